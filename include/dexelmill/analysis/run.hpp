@@ -1,0 +1,81 @@
+// Offline runs of a scenario: the update() loop, recording, summaries and output files. May
+// allocate; nothing here is used by the real-time core.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace dexelmill::analysis {
+
+// One recorded cycle.
+struct Sample {
+  double t = 0.0;
+  double u_x = 0.0, u_y = 0.0;
+  double x = 0.0, y = 0.0;
+  double fx = 0.0, fy = 0.0, torque = 0.0;
+  double spindle_angle = 0.0;  // rad, [0, 2 pi)
+  double chip_max = 0.0;
+  std::uint32_t dexels = 0;
+  std::uint32_t cutting_dexels = 0;
+  std::uint32_t flags = 0;
+};
+
+// Whole revolutions after full immersion: from the first cycle at which the tool centre has passed
+// the workpiece face by one feed per revolution (every tooth then cuts a chip left by an earlier
+// tooth across the full width), until the tool disc would leave the far end, cut to a whole number
+// of spindle revolutions. Only defined for feed along +x at non-zero speed and feed.
+struct Window {
+  bool found = false;
+  std::size_t begin = 0;  // first sample
+  std::size_t end = 0;    // one past the last
+  int revolutions = 0;
+};
+
+struct Stats {
+  double min = 0.0, max = 0.0, mean = 0.0;
+};
+
+struct RunSummary {
+  std::uint64_t steps = 0;
+  double simulated_time_s = 0.0;
+  double cpu_time_s = 0.0;
+  double rtf = 0.0;
+  std::uint32_t dexels_initial = 0;
+  std::uint32_t dexels_final = 0;
+  Stats fx, fy, torque;      // min and max over the run, mean over the window
+  Window window;
+  std::uint32_t flags = 0;   // union of all cycles' flags
+  std::size_t state_bytes = 0;
+  int invalid_cycles = 0;
+};
+
+struct RunResult {
+  std::vector<Sample> samples;  // samples[0] is the placing call at t = 0
+  RunSummary summary;
+};
+
+struct RunOptions {
+  bool record = true;
+  // Called now and then with the fraction done (0..1); for progress bars.
+  std::function<void(double)> progress;
+};
+
+RunResult run(const Scenario& scenario, const RunOptions& options = {});
+
+Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples);
+
+std::vector<std::string> flag_names(std::uint32_t flags);
+nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
+// Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
+void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples);
+
+// Thread CPU time in seconds.
+double thread_cpu_seconds() noexcept;
+
+}  // namespace dexelmill::analysis

@@ -1,0 +1,118 @@
+// The workpiece: parallel dexels along x (the feed direction), sorted by their lateral coordinate y,
+// in arrays whose capacity is fixed at set-up (paper section 2.1).
+//
+// Dexel i is the segment from (x_start_i, y_i) to (x_end, y_i); material lies on it. Cutting moves
+// the start point (r_b = c). Each dexel also records the cut that last shaped it: the lateral
+// position of the tool centre then (NaN while the dexel still is the original face), the tooth and
+// the spindle angle. With its start point the centre gives that cut's arc, from which the material
+// boundary between dexels is reconstructed (NOTES.md item 4). The state before the last cut is
+// kept too, so that a tooth measuring its chip sees the surface left by the teeth before it, not the
+// one it is cutting itself.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace dexelmill {
+
+struct WorkpieceParams {
+  double x_begin = 0.0;  // m, the face the tool enters through
+  double x_end = 0.2;    // m
+  double y_begin = -0.05;
+  double y_end = 0.05;
+  int initial_dexels = 200;     // spread evenly, at the centres of equal strips
+  std::size_t capacity = 65536; // dexels, fixed at set-up
+};
+
+struct DexelRange {
+  std::size_t begin = 0;
+  std::size_t end = 0;  // one past the last
+};
+
+// A surface record: a dexel's start point and the lateral tool-centre position of the cut that
+// made it (NaN: the original flat face).
+// drift: the tool centre's advance in x per radian of spindle turn during that cut (m/rad); the
+// surface a tooth leaves is a trochoid, x = T_x(psi) + R cos(psi), not a circle, and the drift
+// carries the arc's reconstruction from the circle to the trochoid to first order.
+struct SurfacePoint {
+  double x_start = 0.0;
+  double centre_y = std::numeric_limits<double>::quiet_NaN();
+  double drift = 0.0;
+};
+
+// Who is asking: tooth `tooth` at cumulative spindle angle `angle` (rad). Cuts that this tooth made
+// less than half a revolution ago belong to its current pass and are looked through.
+struct Observer {
+  int tooth = -1;
+  double angle = 0.0;
+};
+
+class DexelField {
+ public:
+  static constexpr double kUncut = std::numeric_limits<double>::quiet_NaN();
+
+  // Allocates all memory. The parameters are checked by Model::validate.
+  void setup(const WorkpieceParams& params);
+  // Back to the initial dexels, without allocating.
+  void reset() noexcept;
+
+  std::size_t size() const noexcept { return y_.size(); }
+  std::size_t capacity() const noexcept { return capacity_; }
+  bool full() const noexcept { return y_.size() >= capacity_; }
+  double y(std::size_t i) const noexcept { return y_[i]; }
+  double x_start(std::size_t i) const noexcept { return x_start_[i]; }
+  double cut_centre_y(std::size_t i) const noexcept { return centre_y_[i]; }
+  double x_begin() const noexcept { return params_.x_begin; }
+  double x_end() const noexcept { return params_.x_end; }
+  double y_begin() const noexcept { return params_.y_begin; }
+  double y_end() const noexcept { return params_.y_end; }
+  bool empty(std::size_t i) const noexcept { return x_start_[i] >= params_.x_end; }
+
+  // Dexels with lo <= y <= hi (binary search).
+  DexelRange range(double lo, double hi) const noexcept;
+  // Index of the dexel nearest to y, or size() when there is none.
+  std::size_t nearest(double y) const noexcept;
+
+  // Material removal by `by`: the dexel now starts at x (clipped to its end), cut with the tool
+  // centre at lateral position centre_y.
+  void cut(std::size_t i, double x, double centre_y, double drift, Observer by) noexcept;
+
+  // Inserts a dexel keeping the order, made by `by` from the surface `before` (which it records as
+  // its state before the cut); refused (false) when the field is full. Does not look for near
+  // neighbours: the caller decides that with `nearest`.
+  bool insert(double y, SurfacePoint now, SurfacePoint before, Observer by) noexcept;
+
+  // Estimated start of material at lateral position y as `who` sees it, reconstructed from the
+  // arcs recorded by the two dexels around y (the larger of the two: every recorded arc bounds a
+  // region the tool disc has swept). x = +infinity where there is no material (outside the
+  // workpiece in y).
+  SurfacePoint boundary_at(double y, double radius, Observer who) const noexcept;
+
+  std::size_t bytes() const noexcept {
+    return capacity_ * (8 * sizeof(double) + sizeof(std::int32_t));
+  }
+
+ private:
+  SurfacePoint surface(std::size_t i, Observer who) const noexcept;
+  bool arc_at(std::size_t i, double y, double radius, Observer who, SurfacePoint* out) const noexcept;
+  bool own_pass(std::size_t i, Observer who) const noexcept {
+    return tooth_[i] == who.tooth && who.angle - angle_[i] < kHalfTurn;
+  }
+  static constexpr double kHalfTurn = 3.14159265358979323846;
+
+  WorkpieceParams params_;
+  std::size_t capacity_ = 0;
+  std::vector<double> y_;
+  std::vector<double> x_start_;
+  std::vector<double> centre_y_;
+  std::vector<double> drift_;
+  std::vector<double> before_x_start_;
+  std::vector<double> before_centre_y_;
+  std::vector<double> before_drift_;
+  std::vector<double> angle_;
+  std::vector<std::int32_t> tooth_;
+};
+
+}  // namespace dexelmill

@@ -1,0 +1,52 @@
+// The immutable model: every parameter of a simulation, checked once by validate() and never
+// changed during a run (MuJoCo's mjModel). SI units throughout.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "dexelmill/dexel_field.hpp"
+#include "dexelmill/force_law.hpp"
+#include "dexelmill/structure.hpp"
+#include "dexelmill/tool.hpp"
+
+namespace dexelmill {
+
+// How a step turns edge motion into chip thickness.
+enum class Scheme {
+  // Paper section 2.1 as written: straight chords between step positions, chip = mean projection
+  // over the dexels the chord cuts (Eq. 6), previous chip held in a step that inserts a dexel.
+  paper,
+  // Chords for material removal, but the chip is taken at the edge's position at the end of the
+  // step (no half-step lag, NOTES.md item 6), against the reconstructed boundary.
+  instant,
+  // Default: the edge moves on its true arc (trochoid) between steps, so the surface it leaves is
+  // the one a real tool leaves (no chord error, item 5), and the chip is taken as in `instant`.
+  arc,
+};
+
+const char* to_string(Scheme scheme) noexcept;
+
+// Thrown by validate() and by the scenario reader; the message names the key, the value and the
+// allowed range.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Model {
+  ToolParams tool;
+  ForceLaw cutting;
+  StructureParams structure;
+  WorkpieceParams workpiece;
+  double dt = 1.0e-3;        // s, process step
+  int substeps = 1;          // process steps per update() cycle
+  Scheme scheme = Scheme::arc;
+  double tolerance = 1.0e-9; // m, lengths below this count as zero (NOTES.md item 2)
+
+  // Throws ConfigError naming the first offending key (scenario-file names, e.g. "tool.radius").
+  void validate() const;
+  double cycle_time() const noexcept { return dt * substeps; }
+};
+
+}  // namespace dexelmill

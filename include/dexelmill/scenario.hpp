@@ -1,0 +1,43 @@
+// A scenario: a Model plus the run it describes (a straight feed path at constant spindle speed and
+// depth), read from a TOML file. Every key is checked: unknown keys, wrong types, non-finite or
+// out-of-range values are refused with a ConfigError naming the key, the value and the range.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dexelmill/model.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace dexelmill {
+
+struct Scenario {
+  Model model;
+  Vec2 start{-0.01, 0.0};        // m, commanded tool centre at t = 0
+  double feed = 0.01;            // m/s along the feed direction
+  double feed_direction = 0.0;   // rad from +x
+  double rpm = 2000.0;           // rev/min
+  double depth = 0.01;           // m, axial depth of cut
+  double duration = 0.5;         // s
+  std::string source = "<built-in>";
+
+  // Number of update() cycles after the placing call: duration / cycle time, rounded.
+  std::size_t cycles() const noexcept;
+  // Commanded input at time t.
+  Input input_at(double t) const noexcept;
+  // Throws ConfigError for a run that cannot be simulated (the model is checked too).
+  void validate() const;
+};
+
+// Reads a scenario file; overrides are "table.key=value" with a TOML value (bare words are taken
+// as strings), applied before checking. Throws ConfigError.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<std::string>& overrides = {});
+
+// The paper's Table 1 set-up (one tooth, 2000 rpm, v_x = 0.01 m/s, dt = 1 ms), the built-in default.
+Scenario table1_scenario();
+
+}  // namespace dexelmill

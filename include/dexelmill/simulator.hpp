@@ -1,0 +1,112 @@
+// The one entry point every adapter uses (Ruckig's update(input, output)): one call advances one
+// cycle of `substeps` process steps. After construction nothing here allocates, throws, locks or
+// prints; problems come back as a Result and as flags in the Output.
+//
+// A step is the pipeline   kinematics -> cutting (dexel field) -> forces -> structure.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "dexelmill/dexel_field.hpp"
+#include "dexelmill/model.hpp"
+#include "dexelmill/structure.hpp"
+#include "dexelmill/tool.hpp"
+
+namespace dexelmill {
+
+// Commanded state at the end of the cycle (for example the CNC's position command).
+struct Input {
+  double u_x = 0.0;          // m, commanded tool-centre position
+  double u_y = 0.0;          // m
+  double spindle_rpm = 0.0;  // rev/min, >= 0, counter-clockwise about +z
+  double depth = 0.0;        // m, axial depth of cut, >= 0
+};
+
+enum class Result {
+  ok = 0,
+  capacity_reached = 1,  // a dexel could not be inserted: the field is full; the run goes on
+  invalid_input = 2,     // non-finite or out-of-range input: nothing advanced, last output held
+};
+
+const char* to_string(Result result) noexcept;
+
+namespace flag {
+inline constexpr std::uint32_t capacity_reached = 1u << 0;  // an insertion was refused this cycle
+inline constexpr std::uint32_t invalid_input = 1u << 1;     // this cycle's input was refused
+inline constexpr std::uint32_t step_exceeds_pitch = 1u << 2;  // a step turned the spindle by more
+                                                              // than the smallest tooth pitch
+}  // namespace flag
+
+struct Output {
+  double t = 0.0;            // s, time at the end of the cycle
+  double u_x = 0.0, u_y = 0.0;  // m, commanded position
+  double x = 0.0, y = 0.0;   // m, tool centre (deflected when the structure is not rigid)
+  double vx = 0.0, vy = 0.0; // m/s, tool-centre velocity
+  double fx = 0.0, fy = 0.0; // N, force on the tool in the last step (Eq. 8)
+  double torque = 0.0;       // N m, cutting torque in the last step (Eq. 9)
+  double fx_mean = 0.0, fy_mean = 0.0, torque_mean = 0.0;  // over the cycle's steps
+  double spindle_angle = 0.0;  // rad, in [0, 2 pi): angle of tooth 0 minus its start angle
+  std::array<double, kMaxTeeth> chip{};  // m, chip thickness of each tooth in the last step
+  double chip_max = 0.0;     // m
+  std::uint32_t dexels = 0;          // dexels in the field
+  std::uint32_t cutting_dexels = 0;  // dexels that lost material in the last step
+  std::uint32_t flags = 0;
+  std::uint64_t steps = 0;   // process steps since reset
+};
+
+class Simulator {
+ public:
+  // Validates the model (throws ConfigError) and allocates everything the run will need.
+  explicit Simulator(const Model& model);
+
+  // Advances one cycle. The first call after construction or reset() only places the tool at the
+  // commanded position (t = 0, no cutting).
+  Result update(const Input& input, Output& output) noexcept;
+  // Back to the initial workpiece and an unplaced tool; does not allocate.
+  void reset() noexcept;
+
+  const Model& model() const noexcept { return model_; }
+  const DexelField& field() const noexcept { return field_; }
+  const Tool& tool() const noexcept { return tool_; }
+  // Memory held by the state, fixed at construction.
+  std::size_t state_bytes() const noexcept;
+
+ private:
+  struct StepForce {
+    Vec2 force{};
+    double torque = 0.0;
+    std::uint32_t cutting_dexels = 0;
+  };
+
+  void place(Vec2 u) noexcept;
+  StepForce step(Vec2 u, double omega, double depth) noexcept;
+  double cut_tooth(int j, Vec2 e0, Vec2 e1, Vec2 dir1, Vec2 tcp0, Vec2 tcp1, double phi0,
+                   double dphi, std::uint32_t* cutting) noexcept;
+  std::uint32_t remove_along_chord(Vec2 e0, Vec2 e1, Vec2 tcp0, Vec2 tcp1, Observer me,
+                                   double* chip_sum) noexcept;
+  std::uint32_t remove_along_arc(Vec2 tcp0, Vec2 tcp1, double phi0, double dphi,
+                                 Observer me) noexcept;
+
+  Model model_;
+  Tool tool_;
+  DexelField field_;
+  Structure structure_;
+
+  // State (MuJoCo's mjData): everything that changes.
+  bool placed_ = false;
+  double theta_ = 0.0;  // rad, spindle angle in [0, 2 pi)
+  double angle_total_ = 0.0;  // rad, spindle angle turned since reset (not wrapped)
+  Vec2 u_prev_{};       // commanded position at the end of the previous cycle
+  Vec2 tcp_prev_{};     // tool centre at the previous step
+  std::array<Vec2, kMaxTeeth> edge_prev_{};
+  std::array<double, kMaxTeeth> chip_{};
+  double dphi_ = 0.0;    // rad, spindle turn in the current step
+  std::uint64_t steps_ = 0;
+  std::uint64_t cycles_ = 0;
+  std::uint32_t step_flags_ = 0;
+  Output last_output_{};
+};
+
+}  // namespace dexelmill

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs the Debian packages dexelmill needs, and only those that are missing.
+# Idempotent: a second run calls no apt-get at all.
+set -euo pipefail
+
+packages=(
+  cmake g++ make pkg-config
+  libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-matplotlib python3-numpy
+)
+# Extra groups, selected by the caller: DEXELMILL_SETUP_EXTRA="linuxcnc"
+if [[ " ${DEXELMILL_SETUP_EXTRA:-} " == *" linuxcnc "* ]]; then
+  packages+=(linuxcnc-uspace linuxcnc-uspace-dev)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#packages[@]} Debian packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,162 @@
+#include "dexelmill/analysis/run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <fmt/format.h>
+#include <fstream>
+#include <limits>
+
+namespace dexelmill::analysis {
+
+double thread_cpu_seconds() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+RunResult run(const Scenario& scenario, const RunOptions& options) {
+  scenario.validate();
+  Simulator sim(scenario.model);
+  RunResult result;
+  const std::size_t cycles = scenario.cycles();
+  if (options.record) result.samples.reserve(cycles + 1);
+  const double cycle = scenario.model.cycle_time();
+  RunSummary& s = result.summary;
+  s.dexels_initial = static_cast<std::uint32_t>(sim.field().size());
+  s.state_bytes = sim.state_bytes();
+  s.fx = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0.0};
+  s.fy = s.fx;
+  s.torque = s.fx;
+
+  Output out;
+  const std::size_t report_every = std::max<std::size_t>(1, cycles / 100);
+  const double cpu0 = thread_cpu_seconds();
+  for (std::size_t n = 0; n <= cycles; ++n) {
+    const Result r = sim.update(scenario.input_at(static_cast<double>(n) * cycle), out);
+    if (r == Result::invalid_input) ++s.invalid_cycles;
+    s.flags |= out.flags;
+    if (options.record) {
+      result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
+                                out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels,
+                                out.flags});
+    }
+    auto acc = [](Stats& st, double v) {
+      st.min = std::min(st.min, v);
+      st.max = std::max(st.max, v);
+    };
+    acc(s.fx, out.fx);
+    acc(s.fy, out.fy);
+    acc(s.torque, out.torque);
+    if (options.progress && n % report_every == 0) options.progress(static_cast<double>(n) / cycles);
+  }
+  s.cpu_time_s = thread_cpu_seconds() - cpu0;
+  s.steps = out.steps;
+  s.simulated_time_s = out.t;
+  s.rtf = s.simulated_time_s > 0.0 ? s.cpu_time_s / s.simulated_time_s : 0.0;
+  s.dexels_final = out.dexels;
+  if (options.progress) options.progress(1.0);
+
+  if (options.record) {
+    s.window = steady_window(scenario, result.samples);
+    if (s.window.found) {
+      double fx = 0.0, fy = 0.0, tq = 0.0;
+      for (std::size_t i = s.window.begin; i < s.window.end; ++i) {
+        fx += result.samples[i].fx;
+        fy += result.samples[i].fy;
+        tq += result.samples[i].torque;
+      }
+      const double n = static_cast<double>(s.window.end - s.window.begin);
+      s.fx.mean = fx / n;
+      s.fy.mean = fy / n;
+      s.torque.mean = tq / n;
+    }
+  }
+  return result;
+}
+
+Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples) {
+  Window w;
+  const Model& m = scenario.model;
+  if (scenario.rpm <= 0.0 || scenario.feed <= 0.0 || scenario.feed_direction != 0.0) return w;
+  const double feed_per_rev = scenario.feed * 60.0 / scenario.rpm;
+  const double x_in = m.workpiece.x_begin + feed_per_rev;
+  const double x_out = m.workpiece.x_end - m.tool.radius;
+  std::size_t begin = samples.size();
+  for (std::size_t i = 1; i < samples.size(); ++i) {
+    if (samples[i].x >= x_in) {
+      begin = i;
+      break;
+    }
+  }
+  std::size_t last = begin;
+  while (last < samples.size() && samples[last].x <= x_out) ++last;
+  if (begin >= samples.size() || last <= begin) return w;
+  const double cycle = m.cycle_time();
+  const double rev_time = 60.0 / scenario.rpm;
+  const double available = static_cast<double>(last - begin) * cycle;
+  const int revs = static_cast<int>(std::floor(available / rev_time + 1e-9));
+  if (revs < 1) return w;
+  w.found = true;
+  w.begin = begin;
+  w.end = begin + static_cast<std::size_t>(std::llround(revs * rev_time / cycle));
+  w.end = std::min(w.end, last);
+  w.revolutions = revs;
+  return w;
+}
+
+std::vector<std::string> flag_names(std::uint32_t flags) {
+  std::vector<std::string> names;
+  if (flags & flag::capacity_reached) names.emplace_back("capacity_reached");
+  if (flags & flag::invalid_input) names.emplace_back("invalid_input");
+  if (flags & flag::step_exceeds_pitch) names.emplace_back("step_exceeds_pitch");
+  return names;
+}
+
+nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
+  nlohmann::json j;
+  j["scenario"] = sc.source;
+  j["scheme"] = to_string(sc.model.scheme);
+  j["steps"] = s.steps;
+  j["simulated_time_s"] = s.simulated_time_s;
+  j["cpu_time_s"] = s.cpu_time_s;
+  j["rtf"] = s.rtf;
+  j["dexels_initial"] = s.dexels_initial;
+  j["dexels_final"] = s.dexels_final;
+  j["state_bytes"] = s.state_bytes;
+  auto put = [&](const char* name, const Stats& st, const char* unit) {
+    j[fmt::format("{}_min_{}", name, unit)] = st.min;
+    j[fmt::format("{}_max_{}", name, unit)] = st.max;
+    if (s.window.found) {
+      j[fmt::format("{}_mean_{}", name, unit)] = st.mean;
+    } else {
+      j[fmt::format("{}_mean_{}", name, unit)] = nullptr;
+    }
+  };
+  put("fx", s.fx, "n");
+  put("fy", s.fy, "n");
+  put("torque", s.torque, "nm");
+  nlohmann::json w;
+  w["found"] = s.window.found;
+  w["revolutions"] = s.window.revolutions;
+  w["first_cycle"] = s.window.begin;
+  w["end_cycle"] = s.window.end;
+  j["mean_window"] = w;
+  j["flags"] = flag_names(s.flags);
+  j["invalid_cycles"] = s.invalid_cycles;
+  return j;
+}
+
+void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(fmt::format("cannot write {}", path));
+  f << "t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m\n";
+  for (const Sample& s : samples) {
+    f << fmt::format("{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}\n",
+                     s.t, s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels,
+                     s.cutting_dexels, s.chip_max);
+  }
+  if (!f) throw std::runtime_error(fmt::format("error while writing {}", path));
+}
+
+}  // namespace dexelmill::analysis

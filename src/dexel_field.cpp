@@ -1,0 +1,133 @@
+#include "dexelmill/dexel_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dexelmill {
+
+void DexelField::setup(const WorkpieceParams& params) {
+  params_ = params;
+  capacity_ = params.capacity;
+  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &before_x_start_, &before_centre_y_,
+                  &before_drift_, &angle_}) {
+    v->clear();
+    v->reserve(capacity_);
+  }
+  tooth_.clear();
+  tooth_.reserve(capacity_);
+  reset();
+}
+
+void DexelField::reset() noexcept {
+  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &before_x_start_, &before_centre_y_,
+                  &before_drift_, &angle_}) v->clear();
+  tooth_.clear();
+  const int n = params_.initial_dexels;
+  const double spacing = (params_.y_end - params_.y_begin) / n;
+  for (int i = 0; i < n; ++i) {  // within the reserved capacity: no allocation
+    y_.push_back(params_.y_begin + (i + 0.5) * spacing);
+    x_start_.push_back(params_.x_begin);
+    centre_y_.push_back(kUncut);
+    drift_.push_back(0.0);
+    before_x_start_.push_back(params_.x_begin);
+    before_centre_y_.push_back(kUncut);
+    before_drift_.push_back(0.0);
+    angle_.push_back(-1e300);
+    tooth_.push_back(-1);
+  }
+}
+
+DexelRange DexelField::range(double lo, double hi) const noexcept {
+  const auto first = std::lower_bound(y_.begin(), y_.end(), lo);
+  const auto last = std::upper_bound(first, y_.end(), hi);
+  return {static_cast<std::size_t>(first - y_.begin()), static_cast<std::size_t>(last - y_.begin())};
+}
+
+std::size_t DexelField::nearest(double y) const noexcept {
+  if (y_.empty()) return 0;
+  const std::size_t k =
+      static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
+  if (k == 0) return 0;
+  if (k == y_.size()) return k - 1;
+  return (y - y_[k - 1] <= y_[k] - y) ? k - 1 : k;
+}
+
+void DexelField::cut(std::size_t i, double x, double centre_y, double drift, Observer by) noexcept {
+  if (!own_pass(i, by)) {  // a second cut in the same pass keeps the surface from before the pass
+    before_x_start_[i] = x_start_[i];
+    before_centre_y_[i] = centre_y_[i];
+    before_drift_[i] = drift_[i];
+  }
+  x_start_[i] = x < params_.x_end ? x : params_.x_end;
+  centre_y_[i] = centre_y;
+  drift_[i] = drift;
+  tooth_[i] = by.tooth;
+  angle_[i] = by.angle;
+}
+
+bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observer by) noexcept {
+  if (full()) return false;
+  const auto k = std::lower_bound(y_.begin(), y_.end(), y) - y_.begin();
+  // size() < capacity(): std::vector::insert does not reallocate.
+  y_.insert(y_.begin() + k, y);
+  x_start_.insert(x_start_.begin() + k, std::min(now.x_start, params_.x_end));
+  centre_y_.insert(centre_y_.begin() + k, now.centre_y);
+  drift_.insert(drift_.begin() + k, now.drift);
+  before_x_start_.insert(before_x_start_.begin() + k, std::min(before.x_start, params_.x_end));
+  before_centre_y_.insert(before_centre_y_.begin() + k, before.centre_y);
+  before_drift_.insert(before_drift_.begin() + k, before.drift);
+  angle_.insert(angle_.begin() + k, by.angle);
+  tooth_.insert(tooth_.begin() + k, by.tooth);
+  return true;
+}
+
+SurfacePoint DexelField::surface(std::size_t i, Observer who) const noexcept {
+  if (own_pass(i, who)) return {before_x_start_[i], before_centre_y_[i], before_drift_[i]};
+  return {x_start_[i], centre_y_[i], drift_[i]};
+}
+
+bool DexelField::arc_at(std::size_t i, double y, double radius, Observer who,
+                        SurfacePoint* out) const noexcept {
+  const SurfacePoint s = surface(i, who);
+  if (s.x_start >= params_.x_end) {
+    *out = {params_.x_end, s.centre_y};
+    return true;
+  }
+  if (std::isnan(s.centre_y)) {  // the original, flat face
+    *out = s;
+    return true;
+  }
+  const double r2 = radius * radius;
+  const double dy = y - s.centre_y;
+  const double dyi = y_[i] - s.centre_y;
+  if (dy * dy > r2) return false;  // that cut's arc does not reach y
+  const double c = std::sqrt(r2 - dy * dy);
+  const double ci = std::sqrt(std::max(0.0, r2 - dyi * dyi));
+  // Front branch x = T_x + R cos(psi); psi - psi_i ~ sin(psi - psi_i) = (dy ci - c dyi) / R^2.
+  out->x_start = s.x_start + (c - ci) + s.drift * (dy * ci - c * dyi) / r2;
+  out->centre_y = s.centre_y;
+  out->drift = s.drift;
+  return true;
+}
+
+SurfacePoint DexelField::boundary_at(double y, double radius, Observer who) const noexcept {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
+  const std::size_t k =
+      static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
+  SurfacePoint best{-kNone, kUncut};
+  bool any = false;
+  SurfacePoint p;
+  if (k > 0 && arc_at(k - 1, y, radius, who, &p)) {
+    best = p;
+    any = true;
+  }
+  if (k < y_.size() && arc_at(k, y, radius, who, &p)) {
+    if (!any || p.x_start > best.x_start) best = p;
+    any = true;
+  }
+  if (!any) best = surface(nearest(y), who);
+  return best;
+}
+
+}  // namespace dexelmill

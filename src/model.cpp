@@ -1,0 +1,70 @@
+#include "dexelmill/model.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+namespace dexelmill {
+
+const char* to_string(Scheme scheme) noexcept {
+  switch (scheme) {
+    case Scheme::paper: return "paper";
+    case Scheme::instant: return "instant";
+    case Scheme::arc: return "arc";
+  }
+  return "?";
+}
+
+namespace {
+
+// Checks lo <= value <= hi (open ends where asked) and that value is finite.
+void check(const char* key, double value, double lo, double hi, const char* unit,
+           bool lo_open = false) {
+  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
+  if (!ok) {
+    throw ConfigError(fmt::format("{} = {} is out of range: allowed {}{}, {}] {}", key, value,
+                                  lo_open ? "(" : "[", lo, hi, unit));
+  }
+}
+
+}  // namespace
+
+void Model::validate() const {
+  check("tool.radius", tool.radius, 0.0, 1.0, "m", true);
+  check("tool.teeth", tool.teeth, 1, kMaxTeeth, "");
+  check("tool.start_angle_deg", tool.start_angle * 180.0 / kPi, -360.0, 360.0, "deg");
+  bool uniform = true;
+  double sum = 0.0;
+  for (int j = 1; j < tool.teeth; ++j) {
+    if (tool.pitch[j] != 0.0) uniform = false;
+    sum += tool.pitch[j];
+  }
+  if (!uniform) {
+    for (int j = 1; j < tool.teeth; ++j) {
+      check("tool.pitch_deg", tool.pitch[j] * 180.0 / kPi, 0.0, 360.0, "deg", true);
+    }
+    if (sum >= 2.0 * kPi) {
+      throw ConfigError(fmt::format(
+          "tool.pitch_deg: the pitches from tooth 0 to tooth {} add up to {} deg; allowed: less "
+          "than 360 deg (the last pitch closes the circle)",
+          tool.teeth - 1, sum * 180.0 / kPi));
+    }
+  }
+  check("cutting.kt", cutting.kt, 0.0, 1.0e11, "N/m^2");
+  check("cutting.kr", cutting.kr, 0.0, 1.0e11, "N/m^2");
+  check("cutting.kte", cutting.kte, 0.0, 1.0e7, "N/m");
+  check("cutting.kre", cutting.kre, 0.0, 1.0e7, "N/m");
+
+  check("workpiece.x[0]", workpiece.x_begin, -100.0, 100.0, "m");
+  check("workpiece.x[1]", workpiece.x_end, workpiece.x_begin, 100.0, "m (after x[0])", true);
+  check("workpiece.y[0]", workpiece.y_begin, -100.0, 100.0, "m");
+  check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin, 100.0, "m (after y[0])", true);
+  check("workpiece.capacity", static_cast<double>(workpiece.capacity), 1.0, 67108864.0, "dexels");
+  check("workpiece.dexels", workpiece.initial_dexels, 1.0,
+        static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
+
+  check("simulation.dt", dt, 1.0e-7, 0.1, "s");
+  check("simulation.substeps", substeps, 1, 10000, "");
+  check("simulation.tolerance", tolerance, 1.0e-15, 1.0e-5, "m");
+}
+
+}  // namespace dexelmill

@@ -1,0 +1,299 @@
+#include "dexelmill/scenario.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace dexelmill {
+
+namespace {
+
+constexpr double kDeg = kPi / 180.0;
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// Reads the keys of one table, remembering which were read, so that unknown keys are refused.
+class TableReader {
+ public:
+  TableReader(const toml::table* table, std::string name, std::vector<std::string> known)
+      : table_(table), name_(std::move(name)), known_(std::move(known)) {}
+
+  double number(const char* key, double fallback, double lo, double hi, const char* unit) const {
+    const toml::node* n = find(key);
+    if (n == nullptr) return fallback;
+    double v = 0.0;
+    if (auto i = n->value_exact<int64_t>()) {
+      v = static_cast<double>(*i);
+    } else if (auto f = n->value_exact<double>()) {
+      v = *f;
+    } else {
+      throw ConfigError(fmt::format("{} must be a number ({}), got {}", path(key), unit,
+                                    type_name(*n)));
+    }
+    range(key, v, lo, hi, unit);
+    return v;
+  }
+
+  int integer(const char* key, int fallback, int lo, int hi) const {
+    const toml::node* n = find(key);
+    if (n == nullptr) return fallback;
+    auto i = n->value_exact<int64_t>();
+    if (!i) throw ConfigError(fmt::format("{} must be an integer, got {}", path(key), type_name(*n)));
+    if (*i < lo || *i > hi) {
+      throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}]", path(key), *i, lo, hi));
+    }
+    return static_cast<int>(*i);
+  }
+
+  std::string choice(const char* key, const std::string& fallback,
+                     const std::vector<std::string>& allowed) const {
+    const toml::node* n = find(key);
+    if (n == nullptr) return fallback;
+    auto s = n->value_exact<std::string>();
+    if (!s) throw ConfigError(fmt::format("{} must be a string, got {}", path(key), type_name(*n)));
+    for (const auto& a : allowed) {
+      if (*s == a) return *s;
+    }
+    throw ConfigError(fmt::format("{} = \"{}\" is not allowed: use one of {}", path(key), *s,
+                                  join(allowed)));
+  }
+
+  std::vector<double> numbers(const char* key, std::size_t min_count, std::size_t max_count,
+                              double lo, double hi, const char* unit) const {
+    const toml::node* n = find(key);
+    if (n == nullptr) return {};
+    const toml::array* a = n->as_array();
+    if (a == nullptr) {
+      throw ConfigError(fmt::format("{} must be an array of numbers ({}), got {}", path(key), unit,
+                                    type_name(*n)));
+    }
+    if (a->size() < min_count || a->size() > max_count) {
+      throw ConfigError(fmt::format("{} has {} elements: allowed {}{}", path(key), a->size(),
+                                    min_count,
+                                    max_count == min_count ? "" : fmt::format(" to {}", max_count)));
+    }
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      double v = 0.0;
+      if (auto iv = e.value_exact<int64_t>()) {
+        v = static_cast<double>(*iv);
+      } else if (auto fv = e.value_exact<double>()) {
+        v = *fv;
+      } else {
+        throw ConfigError(fmt::format("{}[{}] must be a number ({}), got {}", path(key), i, unit,
+                                      type_name(e)));
+      }
+      range(fmt::format("{}[{}]", key, i).c_str(), v, lo, hi, unit);
+      out.push_back(v);
+    }
+    return out;
+  }
+
+  void finish() const {
+    if (table_ == nullptr) return;
+    for (const auto& [k, v] : *table_) {
+      bool ok = false;
+      for (const auto& name : known_) ok = ok || name == k.str();
+      if (!ok) {
+        throw ConfigError(fmt::format("unknown key {}.{}: [{}] knows {}", name_, k.str(), name_,
+                                      join(known_)));
+      }
+    }
+  }
+
+ private:
+  const toml::node* find(const char* key) const {
+    return table_ == nullptr ? nullptr : table_->get(key);
+  }
+  std::string path(const char* key) const { return name_ + "." + key; }
+  void range(const char* key, double v, double lo, double hi, const char* unit) const {
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}] {}", path(key), v,
+                                    lo, hi, unit));
+    }
+  }
+  static std::string type_name(const toml::node& n) {
+    std::ostringstream s;
+    s << n.type();
+    return s.str();
+  }
+
+  const toml::table* table_;
+  std::string name_;
+  std::vector<std::string> known_;
+};
+
+void apply_override(toml::table& root, const std::string& item) {
+  const auto eq = item.find('=');
+  const auto dot = item.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
+    throw ConfigError(fmt::format("--set {}: expected table.key=value, e.g. simulation.dt=5e-4", item));
+  }
+  const std::string table = item.substr(0, dot);
+  const std::string key = item.substr(dot + 1, eq - dot - 1);
+  const std::string value = item.substr(eq + 1);
+  if (table.empty() || key.empty()) {
+    throw ConfigError(fmt::format("--set {}: expected table.key=value", item));
+  }
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{{"v", value}};  // a bare word: take it as a string
+  }
+  if (!root.contains(table)) root.insert(table, toml::table{});
+  toml::table* t = root[table].as_table();
+  if (t == nullptr) throw ConfigError(fmt::format("--set {}: {} is not a table", item, table));
+  t->insert_or_assign(key, *parsed.get("v"));
+}
+
+}  // namespace
+
+std::size_t Scenario::cycles() const noexcept {
+  return static_cast<std::size_t>(std::llround(duration / model.cycle_time()));
+}
+
+Input Scenario::input_at(double t) const noexcept {
+  Input in;
+  in.u_x = start.x + feed * t * std::cos(feed_direction);
+  in.u_y = start.y + feed * t * std::sin(feed_direction);
+  in.spindle_rpm = rpm;
+  in.depth = depth;
+  return in;
+}
+
+void Scenario::validate() const {
+  model.validate();
+  if (cycles() < 1) {
+    throw ConfigError(fmt::format(
+        "simulation.duration = {} s is shorter than one cycle (dt * substeps = {} s)", duration,
+        model.cycle_time()));
+  }
+  if (cycles() > 100'000'000) {
+    throw ConfigError(fmt::format(
+        "simulation.duration = {} s is {} cycles: allowed at most 1e8 cycles", duration, cycles()));
+  }
+}
+
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& r = e.source().begin;
+    throw ConfigError(fmt::format("{}:{}:{}: {}", source, r.line, r.column, e.description()));
+  }
+  try {
+    for (const auto& o : overrides) apply_override(root, o);
+
+    const std::vector<std::string> tables = {"tool", "cutting", "spindle", "path",
+                                             "workpiece", "structure", "simulation"};
+    for (const auto& [k, v] : root) {
+      bool ok = false;
+      for (const auto& t : tables) ok = ok || t == k.str();
+      if (!ok) throw ConfigError(fmt::format("unknown table [{}]: known tables are {}", k.str(), join(tables)));
+      if (!v.is_table()) throw ConfigError(fmt::format("{} must be a table", k.str()));
+    }
+    auto table = [&](const char* name) { return root[name].as_table(); };
+
+    Scenario sc;
+    Model& m = sc.model;
+    sc.source = source;
+
+    TableReader tool(table("tool"), "tool", {"radius", "teeth", "start_angle_deg", "pitch_deg"});
+    m.tool.radius = tool.number("radius", 0.01, 1e-6, 1.0, "m");
+    m.tool.teeth = tool.integer("teeth", 1, 1, kMaxTeeth);
+    m.tool.start_angle = tool.number("start_angle_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
+    const auto pitch = tool.numbers("pitch_deg", static_cast<std::size_t>(m.tool.teeth),
+                                    static_cast<std::size_t>(m.tool.teeth), 1e-3, 360.0, "deg");
+    if (!pitch.empty()) {
+      double sum = 0.0;
+      for (double p : pitch) sum += p;
+      if (std::abs(sum - 360.0) > 1e-6) {
+        throw ConfigError(fmt::format("tool.pitch_deg adds up to {} deg: it must add up to 360 deg "
+                                      "(element j is the angle from tooth j to tooth j+1)", sum));
+      }
+      for (int j = 1; j < m.tool.teeth; ++j) m.tool.pitch[j] = pitch[j - 1] * kDeg;
+    }
+    tool.finish();
+
+    TableReader cutting(table("cutting"), "cutting", {"kt", "kr", "kte", "kre", "depth"});
+    m.cutting.kt = cutting.number("kt", 1.0e8, 0.0, 1.0e11, "N/m^2");
+    m.cutting.kr = cutting.number("kr", 0.6e8, 0.0, 1.0e11, "N/m^2");
+    m.cutting.kte = cutting.number("kte", 0.0, 0.0, 1.0e7, "N/m");
+    m.cutting.kre = cutting.number("kre", 0.0, 0.0, 1.0e7, "N/m");
+    sc.depth = cutting.number("depth", 0.01, 0.0, 1.0, "m");
+    cutting.finish();
+
+    TableReader spindle(table("spindle"), "spindle", {"rpm"});
+    sc.rpm = spindle.number("rpm", 2000.0, 0.0, 1.0e5, "rev/min");
+    spindle.finish();
+
+    TableReader path(table("path"), "path", {"start", "feed", "direction_deg"});
+    const auto start = path.numbers("start", 2, 2, -1.0e3, 1.0e3, "m");
+    if (!start.empty()) sc.start = {start[0], start[1]};
+    sc.feed = path.number("feed", 0.01, -10.0, 10.0, "m/s");
+    sc.feed_direction = path.number("direction_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
+    path.finish();
+
+    TableReader wp(table("workpiece"), "workpiece", {"x", "y", "dexels", "capacity"});
+    const auto x = wp.numbers("x", 2, 2, -100.0, 100.0, "m");
+    if (!x.empty()) {
+      m.workpiece.x_begin = x[0];
+      m.workpiece.x_end = x[1];
+    }
+    const auto y = wp.numbers("y", 2, 2, -100.0, 100.0, "m");
+    if (!y.empty()) {
+      m.workpiece.y_begin = y[0];
+      m.workpiece.y_end = y[1];
+    }
+    m.workpiece.initial_dexels = wp.integer("dexels", 200, 1, 1 << 26);
+    m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 26));
+    wp.finish();
+
+    TableReader st(table("structure"), "structure", {"model"});
+    st.choice("model", "rigid", {"rigid"});
+    m.structure.kind = StructureKind::rigid;
+    st.finish();
+
+    TableReader sim(table("simulation"), "simulation",
+                    {"dt", "duration", "substeps", "scheme", "tolerance"});
+    m.dt = sim.number("dt", 1.0e-3, 1.0e-7, 0.1, "s");
+    sc.duration = sim.number("duration", 0.5, 1.0e-7, 1.0e4, "s");
+    m.substeps = sim.integer("substeps", 1, 1, 10000);
+    const std::string scheme = sim.choice("scheme", "arc", {"arc", "instant", "paper"});
+    m.scheme = scheme == "paper" ? Scheme::paper : scheme == "instant" ? Scheme::instant : Scheme::arc;
+    m.tolerance = sim.number("tolerance", 1.0e-9, 1.0e-15, 1.0e-5, "m");
+    sim.finish();
+
+    sc.validate();
+    return sc;
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: {}", source, e.what()));
+  }
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open scenario file", path));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return parse_scenario(buf.str(), path, overrides);
+}
+
+Scenario table1_scenario() {
+  Scenario sc;  // the defaults are Table 1 with the geometry of NOTES.md
+  sc.source = "<built-in Table 1>";
+  return sc;
+}
+
+}  // namespace dexelmill

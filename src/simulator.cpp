@@ -1,0 +1,282 @@
+#include "dexelmill/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "dexelmill/force_law.hpp"
+#include "dexelmill/geometry.hpp"
+
+namespace dexelmill {
+
+namespace {
+constexpr double kTwoPi = 2.0 * kPi;
+// Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
+constexpr double kMinArcAngle = 1.0e-9;
+constexpr double kMaxRpm = 1.0e5;
+constexpr double kMaxDepth = 1.0;        // m
+constexpr double kMaxCoordinate = 1.0e3; // m
+}  // namespace
+
+const char* to_string(Result result) noexcept {
+  switch (result) {
+    case Result::ok: return "ok";
+    case Result::capacity_reached: return "capacity_reached";
+    case Result::invalid_input: return "invalid_input";
+  }
+  return "?";
+}
+
+Simulator::Simulator(const Model& model) : model_(model) {
+  model_.validate();
+  tool_ = Tool::compile(model_.tool);
+  field_.setup(model_.workpiece);
+  structure_.setup(model_.structure, model_.dt);
+  reset();
+}
+
+void Simulator::reset() noexcept {
+  field_.reset();
+  placed_ = false;
+  theta_ = 0.0;
+  angle_total_ = 0.0;
+  steps_ = 0;
+  cycles_ = 0;
+  chip_.fill(0.0);
+  last_output_ = Output{};
+  last_output_.dexels = static_cast<std::uint32_t>(field_.size());
+}
+
+std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes(); }
+
+void Simulator::place(Vec2 u) noexcept {
+  structure_.reset(u);
+  const Vec2 tcp = structure_.position(u);
+  tcp_prev_ = tcp;
+  u_prev_ = u;
+  theta_ = 0.0;
+  for (int j = 0; j < tool_.teeth; ++j) {
+    edge_prev_[j] = tcp + tool_.radius * tool_.direction(j, 1.0, 0.0);
+  }
+  chip_.fill(0.0);
+  placed_ = true;
+}
+
+Result Simulator::update(const Input& in, Output& out) noexcept {
+  const bool valid = std::isfinite(in.u_x) && std::isfinite(in.u_y) &&
+                     std::abs(in.u_x) <= kMaxCoordinate && std::abs(in.u_y) <= kMaxCoordinate &&
+                     in.spindle_rpm >= 0.0 && in.spindle_rpm <= kMaxRpm && in.depth >= 0.0 &&
+                     in.depth <= kMaxDepth;  // comparisons are false for NaN
+  if (!valid) {
+    out = last_output_;
+    out.flags |= flag::invalid_input;
+    return Result::invalid_input;
+  }
+  const Vec2 u{in.u_x, in.u_y};
+  step_flags_ = 0;
+  Vec2 force_sum{};
+  double torque_sum = 0.0;
+  StepForce last{};
+  if (!placed_) {
+    place(u);
+  } else {
+    const double omega = in.spindle_rpm * kTwoPi / 60.0;
+    const int n = model_.substeps;
+    for (int k = 1; k <= n; ++k) {
+      const double w = static_cast<double>(k) / n;
+      const Vec2 uk = (k == n) ? u : u_prev_ + w * (u - u_prev_);
+      last = step(uk, omega, in.depth);
+      force_sum = force_sum + last.force;
+      torque_sum += last.torque;
+    }
+    force_sum = (1.0 / n) * force_sum;
+    torque_sum /= n;
+    u_prev_ = u;
+    ++cycles_;
+  }
+
+  out.t = static_cast<double>(cycles_) * model_.cycle_time();
+  out.u_x = u.x;
+  out.u_y = u.y;
+  out.x = tcp_prev_.x;
+  out.y = tcp_prev_.y;
+  const Vec2 v = structure_.velocity();
+  out.vx = v.x;
+  out.vy = v.y;
+  out.fx = last.force.x;
+  out.fy = last.force.y;
+  out.torque = last.torque;
+  out.fx_mean = force_sum.x;
+  out.fy_mean = force_sum.y;
+  out.torque_mean = torque_sum;
+  out.spindle_angle = theta_;
+  out.chip = chip_;
+  out.chip_max = 0.0;
+  for (int j = 0; j < tool_.teeth; ++j) out.chip_max = std::max(out.chip_max, chip_[j]);
+  out.dexels = static_cast<std::uint32_t>(field_.size());
+  out.cutting_dexels = last.cutting_dexels;
+  out.flags = step_flags_;
+  out.steps = steps_;
+  last_output_ = out;
+  return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
+}
+
+Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcept {
+  // Kinematics: spindle angle and tool-centre position at the end of the step.
+  const double dphi = omega * model_.dt;
+  dphi_ = dphi;
+  if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
+  const double theta0 = theta_;
+  const double theta1 = theta0 + dphi;
+  angle_total_ += dphi;
+  const Vec2 tcp1 = structure_.position(u);
+  const double c1 = std::cos(theta1);
+  const double s1 = std::sin(theta1);
+
+  // Cutting and forces, tooth by tooth.
+  StepForce sf;
+  const double radius = tool_.radius;
+  for (int j = 0; j < tool_.teeth; ++j) {
+    const Vec2 dir1 = tool_.direction(j, c1, s1);
+    const Vec2 e1 = tcp1 + radius * dir1;
+    const double chip = cut_tooth(j, edge_prev_[j], e1, dir1, tcp_prev_, tcp1,
+                                  theta0 + tool_.angle[j], dphi, &sf.cutting_dexels);
+    chip_[j] = chip;
+    edge_prev_[j] = e1;
+    const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
+    sf.force = sf.force + to_xy(dir1, f);                          // Eq. (8)
+    sf.torque += radius * f.tangential;                             // Eq. (9)
+  }
+  tcp_prev_ = tcp1;
+
+  // Structure: the force moves the tool for the next step.
+  structure_.advance(u, sf.force);
+
+  theta_ = theta1 >= kTwoPi ? theta1 - kTwoPi * std::floor(theta1 / kTwoPi) : theta1;
+  ++steps_;
+  return sf;
+}
+
+double Simulator::cut_tooth(int j, Vec2 e0, Vec2 e1, Vec2 dir1, Vec2 tcp0, Vec2 tcp1, double phi0,
+                            double dphi, std::uint32_t* cutting) noexcept {
+  const double tol = model_.tolerance;
+  const double x_end = field_.x_end();
+  // The material boundary at the edge's new position, before this step removes anything.
+  const Observer me{j, angle_total_};
+  const double drift = dphi > kMinArcAngle ? (tcp1.x - tcp0.x) / dphi : 0.0;
+  const SurfacePoint before = field_.boundary_at(e1.y, tool_.radius, me);
+  const double boundary = before.x_start;
+  const bool in_material = boundary < x_end && e1.x > boundary + tol;
+
+  double chip_sum = 0.0;
+  const std::uint32_t cut = (model_.scheme == Scheme::arc && dphi > kMinArcAngle)
+                                ? remove_along_arc(tcp0, tcp1, phi0, dphi, me)
+                                : remove_along_chord(e0, e1, tcp0, tcp1, me, &chip_sum);
+  *cutting += cut;
+
+  // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
+  // two dexels. Insert one at the edge, unless one is already there (NOTES.md item 2).
+  if (cut == 0 && in_material) {
+    const std::size_t k = field_.nearest(e1.y);
+    if (field_.size() == 0 || std::abs(field_.y(k) - e1.y) > tol) {
+      if (!field_.insert(e1.y, {e1.x, tcp1.y, drift}, before, me)) step_flags_ |= flag::capacity_reached;
+    }
+  }
+
+  if (model_.scheme == Scheme::paper) {
+    // Eq. (6) as a mean over the cutting dexels; a step that cut none holds the previous chip
+    // while the edge is in material (NOTES.md items 1 and 3).
+    if (cut > 0) return chip_sum / cut;
+    return in_material ? chip_[j] : 0.0;
+  }
+  // Chip at the edge's current position: the truncated length of a dexel there, projected on
+  // the direction from the tool centre to the edge (Eq. 6 evaluated at e_{j,n}).
+  return in_material ? (std::min(e1.x, x_end) - boundary) * std::abs(dir1.x) : 0.0;
+}
+
+std::uint32_t Simulator::remove_along_chord(Vec2 e0, Vec2 e1, Vec2 tcp0, Vec2 tcp1, Observer me,
+                                            double* chip_sum) noexcept {
+  const double tol = model_.tolerance;
+  const double x_end = field_.x_end();
+  const DexelRange r =
+      field_.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol);
+  const double path_length = norm(e1 - e0);
+  const double drift = dphi_ > kMinArcAngle ? (tcp1.x - tcp0.x) / dphi_ : 0.0;
+  const double tol_mu = path_length > 0.0 ? tol / path_length : 0.0;
+  std::uint32_t count = 0;
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    if (field_.empty(i)) continue;
+    const double yi = field_.y(i);
+    const double xb = field_.x_start(i);
+    const LineIntersection hit = intersect_lines({xb, yi}, {x_end, yi}, e0, e1, tol);  // Eq. (4)
+    if (hit.kind == LineIntersection::Kind::parallel) continue;
+    if (hit.mu < -tol_mu || hit.mu > 1.0 + tol_mu) continue;  // Eq. (5), path side
+    const double cx = xb + hit.lambda * (x_end - xb);
+    if (cx <= xb + tol) continue;  // lambda < 0: the edge is in front of the material
+    // lambda > 1 (beyond the dexel's end) removes the rest of the dexel.
+    const double mu = std::clamp(hit.mu, 0.0, 1.0);
+    const Vec2 c{cx, yi};
+    const Vec2 radial = c - tcp1;
+    const double rn = norm(radial);
+    if (rn > 0.0) *chip_sum += std::abs(radial.x * (std::min(cx, x_end) - xb)) / rn;  // Eq. (6)
+    field_.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), drift, me);
+    ++count;
+  }
+  return count;
+}
+
+std::uint32_t Simulator::remove_along_arc(Vec2 tcp0, Vec2 tcp1, double phi0, double dphi,
+                                          Observer me) noexcept {
+  // The edge moves on e(s) = T(s) + R (cos phi(s), sin phi(s)), s in [0, 1], with the tool centre
+  // T and the angle phi linear in s. The path is split where it turns in y (phi = pi/2 + k pi),
+  // so that each piece crosses each dexel once; on a piece the crossing angle follows from
+  // sin phi = (y_i - T_y(s)) / R, iterated once more when the centre moves in y.
+  const double tol = model_.tolerance;
+  const double radius = tool_.radius;
+  const Vec2 dT = tcp1 - tcp0;
+  const int iterations = dT.y != 0.0 ? 2 : 1;
+  const double drift = dT.x / dphi;
+  const double a0 = phi0 - kTwoPi * std::floor((phi0 + kPi) / kTwoPi);  // [-pi, pi)
+  const double a1 = a0 + dphi;
+  double split = 0.5 * kPi + kPi * (std::floor((a0 - 0.5 * kPi) / kPi) + 1.0);
+  std::uint32_t count = 0;
+  for (double pa = a0; pa < a1; split += kPi) {
+    const double pb = std::min(split, a1);
+    const double sa = (pa - a0) / dphi;
+    const double sb = (pb - a0) / dphi;
+    const double ya = tcp0.y + sa * dT.y + radius * std::sin(pa);
+    const double yb = tcp0.y + sb * dT.y + radius * std::sin(pb);
+    const double mid = 0.5 * (pa + pb);
+    const bool front = std::cos(mid) >= 0.0;
+    const double dy_piece = yb - ya;
+    const DexelRange r = field_.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol);
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      if (field_.empty(i)) continue;
+      const double yi = field_.y(i);
+      double s = std::abs(dy_piece) > 0.0 ? sa + (yi - ya) / dy_piece * (sb - sa) : sa;
+      s = std::clamp(s, sa, sb);
+      double phi = pa;
+      bool reachable = true;
+      for (int it = 0; it < iterations; ++it) {
+        const double q = (yi - (tcp0.y + s * dT.y)) / radius;
+        if (std::abs(q) > 1.0 + 1e-12) {
+          reachable = false;
+          break;
+        }
+        phi = std::asin(std::clamp(q, -1.0, 1.0));
+        if (!front) phi = kPi - phi;
+        phi += kTwoPi * std::round((mid - phi) / kTwoPi);
+        phi = std::clamp(phi, pa, pb);
+        s = (phi - a0) / dphi;
+      }
+      if (!reachable) continue;
+      const double cx = tcp0.x + s * dT.x + radius * std::cos(phi);
+      if (cx <= field_.x_start(i) + tol) continue;
+      field_.cut(i, cx, tcp0.y + s * dT.y, drift, me);
+      ++count;
+    }
+    pa = pb;
+  }
+  return count;
+}
+
+}  // namespace dexelmill

@@ -1,0 +1,32 @@
+#include "dexelmill/tool.hpp"
+
+#include <algorithm>
+
+namespace dexelmill {
+
+Tool Tool::compile(const ToolParams& params) noexcept {
+  Tool tool;
+  tool.radius = params.radius;
+  tool.teeth = params.teeth;
+  const bool uniform = std::all_of(params.pitch.begin(), params.pitch.begin() + params.teeth,
+                                   [](double p) { return p == 0.0; });
+  double a = params.start_angle;
+  tool.min_pitch = 2.0 * kPi;
+  for (int j = 0; j < params.teeth; ++j) {
+    if (j > 0) {
+      const double p = uniform ? 2.0 * kPi / params.teeth : params.pitch[j];
+      a += p;
+      tool.min_pitch = std::min(tool.min_pitch, p);
+    }
+    tool.angle[j] = a;
+    tool.cos_angle[j] = std::cos(a);
+    tool.sin_angle[j] = std::sin(a);
+  }
+  if (params.teeth > 1) {
+    // The pitch from the last tooth back to tooth 0 closes the circle.
+    tool.min_pitch = std::min(tool.min_pitch, 2.0 * kPi - (a - params.start_angle));
+  }
+  return tool;
+}
+
+}  // namespace dexelmill

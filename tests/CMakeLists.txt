@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(dexelmill_tests
+  geometry_test.cpp
+  dexel_field_test.cpp
+  force_law_test.cpp
+  simulator_test.cpp
+  scenario_test.cpp
+  static_validation_test.cpp
+  cli_test.cpp
+)
+target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_compile_definitions(dexelmill_tests PRIVATE
+  DEXELMILL_CLI="$<TARGET_FILE:dexelmill_cli>"
+  DEXELMILL_EXAMPLES="${CMAKE_SOURCE_DIR}/examples")
+add_dependencies(dexelmill_tests dexelmill_cli)
+gtest_discover_tests(dexelmill_tests DISCOVERY_TIMEOUT 60)

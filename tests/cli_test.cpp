@@ -1,0 +1,103 @@
+// The command-line program end to end.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+struct Command {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+Command run_cli(const std::string& args) {
+  const std::string cmd = std::string(DEXELMILL_CLI) + " " + args + " 2>&1";
+  Command c{0, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr) c.output += buf.data();
+  const int st = pclose(p);
+  c.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return c;
+}
+
+std::string temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("dexelmill_cli_test_" + name);
+  std::filesystem::remove_all(d);
+  return d.string();
+}
+
+std::string read(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST(Cli, RunWritesTimeseriesAndSummary) {
+  const std::string out = temp_dir("run");
+  const Command c = run_cli(std::string("run ") + DEXELMILL_EXAMPLES + "/table1_n4.toml --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const std::string csv = read(out + "/timeseries.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1501);  // header, t = 0 .. 1.5 s
+  const auto j = nlohmann::json::parse(read(out + "/summary.json"));
+  for (const char* key : {"steps", "simulated_time_s", "cpu_time_s", "rtf", "dexels_initial",
+                          "dexels_final", "fx_min_n", "fx_max_n", "fx_mean_n", "fy_min_n",
+                          "fy_max_n", "fy_mean_n", "flags", "state_bytes"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["steps"], 1500);
+  EXPECT_NEAR(j["fx_mean_n"].get<double>(), -45.0, 0.225);  // material-removal relation, 0.5 %
+  EXPECT_NEAR(j["fy_mean_n"].get<double>(), -75.0, 0.375);
+  EXPECT_EQ(j["dexels_initial"], 200);
+}
+
+TEST(Cli, SetOverridesAKey) {
+  const std::string out = temp_dir("set");
+  const Command c = run_cli(std::string("run ") + DEXELMILL_EXAMPLES +
+                            "/table1.toml --no-plot --set simulation.duration=0.1 --set simulation.scheme=paper --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_EQ(j["steps"], 100);
+  EXPECT_EQ(j["scheme"], "paper");
+}
+
+TEST(Cli, BadScenarioFailsWithTheKeyNamed) {
+  const std::string dir = temp_dir("bad");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/bad.toml") << "[tool]\nradius = -1\n";
+  const Command c = run_cli("run " + dir + "/bad.toml --out " + dir);
+  EXPECT_EQ(c.status, 2);
+  EXPECT_NE(c.output.find("tool.radius = -1 is out of range"), std::string::npos) << c.output;
+  const Command bad_set = run_cli(std::string("run ") + DEXELMILL_EXAMPLES + "/table1.toml --set tool.teeth=0 --out " + dir);
+  EXPECT_EQ(bad_set.status, 2);
+  EXPECT_NE(bad_set.output.find("tool.teeth = 0"), std::string::npos) << bad_set.output;
+  const Command missing = run_cli("run /nonexistent.toml");
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("nonexistent.toml"), std::string::npos);
+}
+
+TEST(Cli, ValidateStaticWritesReport) {
+  const std::string out = temp_dir("validate");
+  const Command c = run_cli("validate static --rpm-step 2000 --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/static.json"));
+  ASSERT_EQ(j["eq14"].size(), 3u);
+  for (const auto& e : j["eq14"]) {
+    // `instant` (chords with the end-point chip) sees the chord's sagitta (55 um at 12 deg per
+    // step) as extra chip and is not held to the 1 % of the paper and arc schemes.
+    if (e["scheme"] == "instant") continue;
+    EXPECT_NEAR(e["fx_n"].get<double>(), -180.0, 1.8) << e["scheme"];  // 1 %
+    EXPECT_NEAR(e["fy_n"].get<double>(), -300.0, 3.0) << e["scheme"];
+  }
+  EXPECT_EQ(j["cases"].size(), 27u);  // 9 cases x 3 schemes
+  EXPECT_NE(read(out + "/report.md").find("Fig. 9"), std::string::npos);
+}

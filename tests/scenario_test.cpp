@@ -1,0 +1,99 @@
+// Scenario files: every key checked, errors that name the key, the value and the range.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "dexelmill/scenario.hpp"
+
+using namespace dexelmill;
+
+namespace {
+// Expects parse_scenario to throw a ConfigError whose message contains every fragment.
+void expect_error(const std::string& toml, std::initializer_list<const char*> fragments,
+                  const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_scenario(toml, "test.toml", overrides);
+    FAIL() << "no error for:\n" << toml;
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    for (const char* f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg << "\n lacks: " << f;
+  }
+}
+}  // namespace
+
+TEST(Scenario, ExamplesParseToThePapersTable1) {
+  const Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table1.toml");
+  EXPECT_EQ(sc.model.tool.radius, 0.01);
+  EXPECT_EQ(sc.model.tool.teeth, 1);
+  EXPECT_EQ(sc.model.cutting.kt, 1e8);
+  EXPECT_EQ(sc.model.cutting.kr, 0.6e8);
+  EXPECT_EQ(sc.depth, 0.01);
+  EXPECT_EQ(sc.rpm, 2000.0);
+  EXPECT_EQ(sc.feed, 0.01);
+  EXPECT_EQ(sc.model.scheme, Scheme::arc);
+  EXPECT_EQ(load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table1_n2.toml").model.tool.teeth, 2);
+  EXPECT_EQ(load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table1_n4.toml").model.tool.teeth, 4);
+}
+
+TEST(Scenario, EmptyFileGivesTheDefaults) {
+  const Scenario sc = parse_scenario("", "empty.toml");
+  EXPECT_EQ(sc.model.workpiece.initial_dexels, 200);
+  EXPECT_EQ(sc.model.dt, 1e-3);
+  EXPECT_EQ(sc.cycles(), 500u);
+}
+
+TEST(Scenario, UnknownKeysAndTablesAreRefused) {
+  expect_error("[tool]\nradiuss = 0.01\n", {"unknown key tool.radiuss", "radius", "teeth"});
+  expect_error("[tools]\nradius = 0.01\n", {"unknown table [tools]", "tool"});
+}
+
+TEST(Scenario, WrongTypesAreRefused) {
+  expect_error("[tool]\nradius = \"big\"\n", {"tool.radius must be a number", "string"});
+  expect_error("[tool]\nteeth = 2.5\n", {"tool.teeth must be an integer"});
+  expect_error("[path]\nstart = 0.0\n", {"path.start must be an array"});
+  expect_error("[path]\nstart = [0.0]\n", {"path.start has 1 elements", "allowed 2"});
+  expect_error("[simulation]\nscheme = 3\n", {"simulation.scheme must be a string"});
+}
+
+TEST(Scenario, OutOfRangeAndNonFiniteValuesNameTheRange) {
+  expect_error("[tool]\nradius = -0.01\n", {"tool.radius = -0.01", "out of range", "[1e-06, 1] m"});
+  expect_error("[tool]\nteeth = 33\n", {"tool.teeth = 33", "[1, 32]"});
+  expect_error("[simulation]\ndt = nan\n", {"simulation.dt = nan", "out of range"});
+  expect_error("[simulation]\ndt = inf\n", {"simulation.dt = inf"});
+  expect_error("[spindle]\nrpm = -100\n", {"spindle.rpm = -100", "rev/min"});
+  expect_error("[cutting]\ndepth = 2.0\n", {"cutting.depth = 2", "[0, 1] m"});
+  expect_error("[simulation]\nscheme = \"fast\"\n", {"simulation.scheme = \"fast\"", "arc, instant, paper"});
+  expect_error("[structure]\nmodel = \"elastic\"\n", {"structure.model", "rigid"});
+}
+
+TEST(Scenario, CrossFieldChecks) {
+  expect_error("[workpiece]\ndexels = 300\ncapacity = 200\n", {"workpiece.dexels = 300", "capacity"});
+  expect_error("[workpiece]\nx = [0.2, 0.1]\n", {"workpiece.x[1] = 0.1", "after x[0]"});
+  expect_error("[simulation]\ndt = 1e-3\nduration = 1e-4\n", {"simulation.duration", "shorter than one cycle"});
+  expect_error("[tool]\nteeth = 3\npitch_deg = [100, 100, 100]\n", {"tool.pitch_deg adds up to 300"});
+  expect_error("[tool]\nteeth = 3\npitch_deg = [180, 180]\n", {"tool.pitch_deg has 2 elements"});
+}
+
+TEST(Scenario, SyntaxErrorsGiveTheLine) {
+  expect_error("[tool]\nradius = = 0.01\n", {"test.toml:2:"});
+}
+
+TEST(Scenario, OverridesAreAppliedBeforeChecking) {
+  const Scenario sc = parse_scenario("[tool]\nteeth = 1\n", "t.toml",
+                                     {"tool.teeth=4", "simulation.scheme=paper", "workpiece.y=[-0.02, 0.02]",
+                                      "spindle.rpm=600"});
+  EXPECT_EQ(sc.model.tool.teeth, 4);
+  EXPECT_EQ(sc.model.scheme, Scheme::paper);
+  EXPECT_EQ(sc.model.workpiece.y_begin, -0.02);
+  EXPECT_EQ(sc.rpm, 600.0);
+  expect_error("", {"tool.radius = 5"}, {"tool.radius=5"});
+  expect_error("", {"--set teeth=4", "table.key=value"}, {"teeth=4"});
+}
+
+TEST(Scenario, VariablePitch) {
+  const Scenario sc = parse_scenario("[tool]\nteeth = 3\npitch_deg = [100, 130, 130]\n", "t.toml");
+  const Tool tool = Tool::compile(sc.model.tool);
+  EXPECT_NEAR(tool.angle[1] * 180.0 / 3.14159265358979323846, 100.0, 1e-12);
+  EXPECT_NEAR(tool.angle[2] * 180.0 / 3.14159265358979323846, 230.0, 1e-12);
+  EXPECT_NEAR(tool.min_pitch * 180.0 / 3.14159265358979323846, 100.0, 1e-12);
+}

@@ -1,0 +1,239 @@
+// The simulator against analytic results: Eq. (14), the constant N = 4 slot force, the
+// material-removal relation for mean forces, the dexel count, and robustness to degenerate and bad
+// input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dexelmill/analysis/run.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+using namespace dexelmill;
+using analysis::RunResult;
+
+namespace {
+
+Scenario slot(int teeth, double rpm, double feed, double dt, Scheme scheme) {
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = teeth;
+  sc.model.dt = dt;
+  sc.model.scheme = scheme;
+  sc.rpm = rpm;
+  sc.feed = feed;
+  const double rev = 60.0 / rpm;
+  sc.duration = (sc.model.tool.radius + feed * rev) / feed + 4.5 * rev;
+  return sc;
+}
+
+double wrap_pi(double a) { return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi)); }
+}  // namespace
+
+TEST(Simulator, Eq14PeakForceWithinOnePercent) {
+  // Table 1 at dt = 1 ms: 30 steps per revolution, so samples fall on phi = 0.
+  for (Scheme scheme : {Scheme::arc, Scheme::paper}) {
+    const Scenario sc = slot(1, 2000, 0.01, 1e-3, scheme);
+    const RunResult r = analysis::run(sc);
+    ASSERT_TRUE(r.summary.window.found);
+    int checked = 0;
+    for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
+      if (std::abs(wrap_pi(r.samples[i].spindle_angle)) > 1e-6) continue;
+      // The acceptance: 1 %. The paper scheme's chip is the mean over the chord from
+      // -12 deg to 0 deg, about cos(6 deg) = 0.9945 of the peak.
+      EXPECT_NEAR(r.samples[i].fx, -180.0, 1.8) << to_string(scheme);
+      EXPECT_NEAR(r.samples[i].fy, -300.0, 3.0) << to_string(scheme);
+      ++checked;
+    }
+    EXPECT_GE(checked, 4);
+  }
+}
+
+TEST(Simulator, ArcSchemeFollowsTheExactOneToothForce) {
+  // Every sample of the steady window within 0.5 % of the peak |F| of Eq. (12): the arc scheme
+  // reconstructs the trochoid to second order (measured error ~1e-4 %).
+  const Scenario sc = slot(1, 2000, 0.01, 1e-3, Scheme::arc);
+  const RunResult r = analysis::run(sc);
+  const double f = sc.feed * 60.0 / sc.rpm;
+  for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
+    const double phi = wrap_pi(r.samples[i].spindle_angle);
+    const double h = std::cos(phi) > 0 ? f * std::cos(phi) : 0.0;
+    const double fx = (-0.6e8 * std::cos(phi) + 1e8 * std::sin(phi)) * 0.01 * h;
+    const double fy = (-0.6e8 * std::sin(phi) - 1e8 * std::cos(phi)) * 0.01 * h;
+    ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << "phi " << phi;
+    ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << "phi " << phi;
+  }
+}
+
+TEST(Simulator, FourTeethFullSlotForceIsConstant) {
+  // Analytic: Fx = -k_r a f_z = -45 N, Fy = -k_t a f_z = -75 N. 2000 rpm at 1 ms is 7.5 steps per
+  // tooth period, the case NOTES.md item 5 says swings by +-30 % with chords. Tolerance 0.5 % as
+  // above.
+  const RunResult r = analysis::run(slot(4, 2000, 0.01, 1e-3, Scheme::arc));
+  ASSERT_TRUE(r.summary.window.found);
+  for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
+    ASSERT_NEAR(r.samples[i].fx, -45.0, 0.225) << i;
+    ASSERT_NEAR(r.samples[i].fy, -75.0, 0.375) << i;
+  }
+}
+
+TEST(Simulator, PaperSchemeReproducesTheChordErrorOfFig11) {
+  // The paper-faithful scheme must show the flaw the paper shows (Fig. 11 middle): more than 20 %
+  // swing of Fx around -45 N.
+  const RunResult r = analysis::run(slot(4, 2000, 0.01, 1e-3, Scheme::paper));
+  double worst = 0.0;
+  for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
+    worst = std::max(worst, std::abs(r.samples[i].fx + 45.0) / 45.0);
+  }
+  EXPECT_GT(worst, 0.2);
+}
+
+TEST(Simulator, MeanForcesEqualTheMaterialRemovalRelation) {
+  // Full slot, any N: mean Fx = -a v tau k_r / 4, mean Fy = -a v tau k_t / 4, mean torque =
+  // r a v tau k_t / pi. The mean is over whole revolutions of equally spaced samples; 0.5 % covers
+  // the sampling of cos^2 with >= 15 samples per revolution.
+  for (int teeth : {1, 2, 3, 4, 6}) {
+    for (double rpm : {500.0, 2000.0}) {
+      const Scenario sc = slot(teeth, rpm, 0.01, 2e-4, Scheme::arc);
+      const RunResult r = analysis::run(sc);
+      ASSERT_TRUE(r.summary.window.found);
+      const double f = sc.feed * 60.0 / rpm;
+      const double fx = -0.01 * f * 0.6e8 / 4.0, fy = -0.01 * f * 1e8 / 4.0;
+      const double torque = 0.01 * 0.01 * f * 1e8 / kPi;
+      EXPECT_NEAR(r.summary.fx.mean, fx, 0.005 * std::abs(fx)) << teeth << " teeth, " << rpm;
+      EXPECT_NEAR(r.summary.fy.mean, fy, 0.005 * std::abs(fy)) << teeth << " teeth, " << rpm;
+      EXPECT_NEAR(r.summary.torque.mean, torque, 0.005 * torque) << teeth << " teeth, " << rpm;
+    }
+  }
+}
+
+TEST(Simulator, DexelCountStaysBoundedOverLongRuns) {
+  // Table 3's hardest set-up for the count (100 rpm, 0.2 ms): the paper reports 1826 dexels after
+  // 10 s. The count must saturate: from 10 s to 30 s it may grow by at most 2 %, and it stays
+  // below 200 + 2 pi / dphi (one insertion per step over a whole revolution), 9200.
+  Scenario sc = slot(2, 100, 0.02, 2e-4, Scheme::arc);
+  sc.model.workpiece.x_end = 2.0;
+  sc.duration = 30.0;
+  const RunResult r = analysis::run(sc);
+  const auto at = [&](double t) {
+    return r.samples[static_cast<std::size_t>(std::llround(t / sc.model.cycle_time()))].dexels;
+  };
+  EXPECT_LE(at(30.0), at(10.0) * 1.02);
+  EXPECT_LT(at(30.0), 9200u);
+  EXPECT_GT(at(10.0), 1000u);  // adaptive insertion did happen (paper: 1826)
+  EXPECT_EQ(r.summary.flags & flag::capacity_reached, 0u);
+}
+
+TEST(Simulator, StoppedSpindleAndZeroFeedAreHarmless) {
+  Simulator sim(table1_scenario().model);
+  Output out;
+  // Placed with tooth 0 inside the material: a stopped spindle pushing along +x.
+  sim.update({0.0, 0.00025, 0.0, 0.01}, out);
+  for (int n = 1; n <= 50; ++n) {
+    ASSERT_EQ(sim.update({0.0 + n * 1e-5, 0.00025, 0.0, 0.01}, out), Result::ok);
+    ASSERT_TRUE(std::isfinite(out.fx) && std::isfinite(out.fy) && std::isfinite(out.torque));
+  }
+  // The edge moved along the dexel at y = 0.25 mm: that dexel now starts at the edge.
+  const std::size_t k = sim.field().nearest(0.00025);
+  EXPECT_NEAR(sim.field().x_start(k), 0.01 + 50 * 1e-5, 1e-12);
+  // Zero feed, stopped spindle: nothing moves, nothing is removed.
+  const double before = sim.field().x_start(k);
+  for (int n = 0; n < 10; ++n) sim.update({50 * 1e-5, 0.00025, 0.0, 0.01}, out);
+  EXPECT_EQ(sim.field().x_start(k), before);
+}
+
+TEST(Simulator, InvalidInputIsRefusedAndTheLastOutputHeld) {
+  Simulator sim(table1_scenario().model);
+  Output out, held;
+  sim.update({-0.01, 0.0, 2000, 0.01}, out);
+  for (int n = 1; n < 600; ++n) sim.update({-0.01 + n * 1e-5, 0.0, 2000, 0.01}, out);
+  const double nan = std::nan("");
+  for (Input bad : {Input{nan, 0.0, 2000, 0.01}, Input{0.0, INFINITY, 2000, 0.01},
+                    Input{0.0, 0.0, -5.0, 0.01}, Input{0.0, 0.0, 2000, -0.001},
+                    Input{0.0, 0.0, nan, 0.01}}) {
+    EXPECT_EQ(sim.update(bad, held), Result::invalid_input);
+    EXPECT_TRUE(held.flags & flag::invalid_input);
+    EXPECT_EQ(held.t, out.t);
+    EXPECT_EQ(held.fx, out.fx);
+  }
+  EXPECT_EQ(sim.update({-0.01 + 600 * 1e-5, 0.0, 2000, 0.01}, out), Result::ok);
+  EXPECT_NEAR(out.t, 0.6, 1e-12);
+}
+
+TEST(Simulator, CapacityOverflowIsReportedAndTheRunGoesOn) {
+  Scenario sc = slot(1, 200, 0.001, 1e-3, Scheme::arc);  // low speed: many insertions wanted
+  sc.model.workpiece.capacity = 210;
+  const RunResult r = analysis::run(sc);
+  EXPECT_TRUE(r.summary.flags & flag::capacity_reached);
+  EXPECT_EQ(r.summary.dexels_final, 210u);
+  EXPECT_EQ(r.samples.size(), sc.cycles() + 1);
+  for (const auto& s : r.samples) ASSERT_TRUE(std::isfinite(s.fx) && std::isfinite(s.fy));
+}
+
+TEST(Simulator, LeavingAndReenteringTheSlotCutsOnlyNewMaterial) {
+  Simulator sim(table1_scenario().model);
+  Output out;
+  double x = -0.01;
+  const double step = 1e-5;  // 0.01 m/s at 1 ms
+  sim.update({x, 0.0, 2000, 0.01}, out);
+  while (x < 0.005) sim.update({x += step, 0.0, 2000, 0.01}, out);
+  const double x_max = x;
+  while (x > -0.02) sim.update({x -= 10 * step, 0.0, 2000, 0.01}, out);  // leave backwards
+  EXPECT_EQ(out.fx, 0.0);
+  // Re-enter along the same slot: no force until the centre is within a feed of where it was.
+  while (x < x_max - 1e-4) {
+    sim.update({x += 10 * step, 0.0, 2000, 0.01}, out);
+    ASSERT_EQ(out.chip_max, 0.0) << "x = " << x;
+  }
+  double peak = 0.0;
+  for (int n = 0; n < 200; ++n) {
+    sim.update({x += step, 0.0, 2000, 0.01}, out);
+    peak = std::max(peak, out.chip_max);
+  }
+  EXPECT_NEAR(peak, 3e-4, 3e-6);  // the steady chip again, v tau_rev
+}
+
+TEST(Simulator, SpindleSpeedChangeChangesTheChip) {
+  // The angle is integrated, so a speed change mid-run is continuous; the steady chip follows the
+  // new feed per revolution v * 60 / rpm (1 %: the peak is sampled within 6 deg of phi = 0).
+  Simulator sim(table1_scenario().model);
+  Output out;
+  double x = -0.01;
+  sim.update({x, 0.0, 2000, 0.01}, out);
+  for (int n = 0; n < 1500; ++n) sim.update({x += 1e-5, 0.0, 2000, 0.01}, out);
+  for (int n = 0; n < 300; ++n) sim.update({x += 1e-5, 0.0, 1000, 0.01}, out);
+  double peak = 0.0;
+  for (int n = 0; n < 300; ++n) {
+    sim.update({x += 1e-5, 0.0, 1000, 0.01}, out);
+    peak = std::max(peak, out.chip_max);
+  }
+  EXPECT_NEAR(peak, 6e-4, 6e-6);
+}
+
+TEST(Simulator, SubstepsEqualFinerCycles) {
+  // 5 substeps of 0.2 ms per 1 ms cycle against 0.2 ms cycles: the same process, up to the
+  // rounding of the interpolated command (1e-9 relative).
+  Scenario fine = slot(2, 2000, 0.01, 2e-4, Scheme::arc);
+  Scenario coarse = fine;
+  coarse.model.substeps = 5;
+  const RunResult a = analysis::run(fine), b = analysis::run(coarse);
+  ASSERT_EQ(a.samples.size(), 5 * (b.samples.size() - 1) + 1);
+  for (std::size_t i = 0; i < b.samples.size(); ++i) {
+    ASSERT_NEAR(b.samples[i].fx, a.samples[5 * i].fx, 1e-9 * 200.0) << i;
+    ASSERT_NEAR(b.samples[i].fy, a.samples[5 * i].fy, 1e-9 * 300.0) << i;
+  }
+}
+
+TEST(Simulator, ResetRestoresTheInitialState) {
+  Simulator sim(table1_scenario().model);
+  Output first, again;
+  const auto drive = [&](Output& o) {
+    sim.update({-0.01, 0.0, 2000, 0.01}, o);
+    for (int n = 1; n <= 1200; ++n) sim.update({-0.01 + n * 1e-5, 0.0, 2000, 0.01}, o);
+  };
+  drive(first);
+  sim.reset();
+  EXPECT_EQ(sim.field().size(), 200u);
+  drive(again);
+  EXPECT_EQ(first.fx, again.fx);
+  EXPECT_EQ(first.dexels, again.dexels);
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/python3
+"""Plots a `dexelmill run` output directory: forces, torque and dexel count over time.
+
+Usage: plot_run.py DIR   (reads DIR/timeseries.csv, writes DIR/forces.png)
+Needs Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3).
+"""
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main(out_dir: str) -> None:
+    d = np.genfromtxt(f"{out_dir}/timeseries.csv", delimiter=",", names=True)
+    fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    ax[0].plot(d["t_s"], d["fx_n"], lw=0.8, label="Fx")
+    ax[0].plot(d["t_s"], d["fy_n"], lw=0.8, label="Fy")
+    ax[0].set_ylabel("force on the tool (N)")
+    ax[0].legend(loc="lower left")
+    ax[0].grid(alpha=0.3)
+    ax[1].plot(d["t_s"], d["torque_nm"], lw=0.8, color="C2")
+    ax[1].set_ylabel("torque (N m)")
+    ax[1].grid(alpha=0.3)
+    ax[2].plot(d["t_s"], d["dexels"], lw=1.0, color="C3", label="dexels")
+    ax[2].plot(d["t_s"], d["cutting_dexels"], lw=0.6, color="C4", label="cutting dexels")
+    ax[2].set_ylabel("count")
+    ax[2].set_xlabel("time (s)")
+    ax[2].legend(loc="center right")
+    ax[2].grid(alpha=0.3)
+    fig.suptitle(f"dexelmill run: {out_dir}")
+    fig.tight_layout()
+    fig.savefig(f"{out_dir}/forces.png", dpi=110)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: plot_run.py DIR")
+    main(sys.argv[1])
