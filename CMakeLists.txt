@@ -47,6 +47,9 @@ add_library(dexelmill_analysis
   src/analysis/error_metrics.cpp
   src/analysis/run.cpp
   src/analysis/static_validation.cpp
+  src/analysis/chatter.cpp
+  src/analysis/lobes.cpp
+  src/analysis/dynamic_validation.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
@@ -60,6 +63,7 @@ add_executable(dexelmill_cli
   apps/dexelmill/common.cpp
   apps/dexelmill/cmd_run.cpp
   apps/dexelmill/cmd_validate.cpp
+  apps/dexelmill/cmd_lobes.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})

@@ -26,6 +26,44 @@ void check(const char* key, double value, double lo, double hi, const char* unit
   }
 }
 
+void validate_structure(const StructureParams& s, double dt) {
+  if (s.kind == StructureKind::rigid) return;
+  if (s.integrator == Integrator::double_shot && s.force_hold == ForceHold::first_order) {
+    throw ConfigError(
+        "structure.force_hold = \"first-order\" needs structure.integrator = \"exact\": the "
+        "double-shot scheme (Eq. 19) holds the force over the step");
+  }
+  auto check_stable = [&](const char* what, double omega, double zeta) {
+    if (s.integrator != Integrator::double_shot) return;
+    const double limit = double_shot_stability_limit(zeta);
+    if (omega * dt > limit) {
+      throw ConfigError(fmt::format(
+          "structure.integrator = \"double-shot\" is unstable for {} = {:g} rad/s at "
+          "simulation.dt = {:g} s: omega * dt = {:.4g}, stable only up to {:.4g} at damping {:g}; "
+          "use structure.integrator = \"exact\" or simulation.dt <= {:.4g} s",
+          what, omega, dt, omega * dt, limit, zeta, limit / omega));
+    }
+  };
+  if (s.kind == StructureKind::sdof_x) {
+    check("structure.omega0", s.omega0, 0.0, 1.0e6, "rad/s", true);
+    check("structure.damping", s.damping, 0.0, 5.0, "");
+    check("structure.stiffness", s.stiffness, 0.0, 1.0e12, "N/m", true);
+    check_stable("structure.omega0", s.omega0, s.damping);
+    return;
+  }
+  if (s.mode_count < 1 || s.mode_count > kMaxModes) {
+    throw ConfigError(fmt::format("structure.modes has {} modes: allowed 1 to {}", s.mode_count, kMaxModes));
+  }
+  for (int i = 0; i < s.mode_count; ++i) {
+    const Mode& m = s.modes[i];
+    const std::string k = fmt::format("structure.modes[{}]", i);
+    check((k + ".frequency_hz").c_str(), m.frequency_hz, 0.0, 1.0e5, "Hz", true);
+    check((k + ".damping").c_str(), m.damping, 0.0, 5.0, "");
+    check((k + ".stiffness").c_str(), m.stiffness, 0.0, 1.0e12, "N/m", true);
+    check_stable((k + ".frequency_hz * 2 pi").c_str(), 2.0 * kPi * m.frequency_hz, m.damping);
+  }
+}
+
 }  // namespace
 
 void Model::validate() const {
@@ -63,6 +101,7 @@ void Model::validate() const {
         static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
 
   check("simulation.dt", dt, 1.0e-7, 0.1, "s");
+  validate_structure(structure, dt);
   check("simulation.substeps", substeps, 1, 10000, "");
   check("simulation.tolerance", tolerance, 1.0e-15, 1.0e-5, "m");
 }

@@ -260,9 +260,50 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 26));
     wp.finish();
 
-    TableReader st(table("structure"), "structure", {"model"});
-    st.choice("model", "rigid", {"rigid"});
-    m.structure.kind = StructureKind::rigid;
+    TableReader st(table("structure"), "structure",
+                   {"model", "omega0", "damping", "stiffness", "damping_reference", "integrator",
+                    "force_hold", "modes"});
+    const std::string kind = st.choice("model", "rigid", {"rigid", "sdof-x", "modal"});
+    StructureParams& sp = m.structure;
+    sp.kind = kind == "sdof-x" ? StructureKind::sdof_x
+              : kind == "modal" ? StructureKind::modal
+                                : StructureKind::rigid;
+    sp.omega0 = st.number("omega0", 500.0, 1e-6, 1.0e6, "rad/s");
+    sp.damping = st.number("damping", 0.1, 0.0, 5.0, "");
+    sp.stiffness = st.number("stiffness", 1.0e7, 1e-6, 1.0e12, "N/m");
+    sp.damping_reference = st.choice("damping_reference", "absolute", {"absolute", "relative"}) == "relative"
+                               ? DampingReference::relative
+                               : DampingReference::absolute;
+    sp.integrator = st.choice("integrator", "exact", {"exact", "double-shot"}) == "double-shot"
+                        ? Integrator::double_shot
+                        : Integrator::exact;
+    const std::string hold = st.choice("force_hold", sp.integrator == Integrator::exact ? "first-order" : "zero-order",
+                                       {"first-order", "zero-order"});
+    sp.force_hold = hold == "first-order" ? ForceHold::first_order : ForceHold::zero_order;
+    sp.mode_count = 0;
+    if (const toml::table* stt = table("structure"); stt != nullptr && stt->contains("modes")) {
+      const toml::array* modes = stt->get("modes")->as_array();
+      if (modes == nullptr) throw ConfigError("structure.modes must be an array of tables {direction, frequency_hz, damping, stiffness}");
+      if (modes->size() < 1 || modes->size() > static_cast<std::size_t>(kMaxModes)) {
+        throw ConfigError(fmt::format("structure.modes has {} modes: allowed 1 to {}", modes->size(), kMaxModes));
+      }
+      for (std::size_t i = 0; i < modes->size(); ++i) {
+        const toml::table* mt = modes->get(i)->as_table();
+        const std::string name = fmt::format("structure.modes[{}]", i);
+        if (mt == nullptr) throw ConfigError(fmt::format("{} must be a table {{direction, frequency_hz, damping, stiffness}}", name));
+        TableReader mr(mt, name, {"direction", "frequency_hz", "damping", "stiffness"});
+        Mode& mode = sp.modes[i];
+        mode.direction = mr.choice("direction", "x", {"x", "y"}) == "y" ? 1 : 0;
+        mode.frequency_hz = mr.number("frequency_hz", 100.0, 1e-6, 1.0e5, "Hz");
+        mode.damping = mr.number("damping", 0.05, 0.0, 5.0, "");
+        mode.stiffness = mr.number("stiffness", 1.0e7, 1e-6, 1.0e12, "N/m");
+        mr.finish();
+      }
+      sp.mode_count = static_cast<int>(modes->size());
+    }
+    if (sp.kind == StructureKind::modal && sp.mode_count == 0) {
+      throw ConfigError("structure.model = \"modal\" needs structure.modes = [{direction = \"x\", frequency_hz = ..., damping = ..., stiffness = ...}, ...]");
+    }
     st.finish();
 
     TableReader sim(table("simulation"), "simulation",

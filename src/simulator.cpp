@@ -28,9 +28,9 @@ const char* to_string(Result result) noexcept {
 
 Simulator::Simulator(const Model& model) : model_(model) {
   model_.validate();
+  structure_.setup(model_.structure, model_.dt);
   tool_ = Tool::compile(model_.tool);
   field_.setup(model_.workpiece);
-  structure_.setup(model_.structure, model_.dt);
   reset();
 }
 

@@ -1,22 +1,168 @@
 #include "dexelmill/structure.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <Eigen/Dense>
+#include <unsupported/Eigen/MatrixFunctions>
+
 namespace dexelmill {
 
-void Structure::setup(const StructureParams& params, double dt) noexcept {
+const char* to_string(StructureKind kind) noexcept {
+  switch (kind) {
+    case StructureKind::rigid: return "rigid";
+    case StructureKind::sdof_x: return "sdof-x";
+    case StructureKind::modal: return "modal";
+  }
+  return "?";
+}
+
+const char* to_string(Integrator integrator) noexcept {
+  return integrator == Integrator::exact ? "exact" : "double-shot";
+}
+
+namespace {
+
+// One half step of Eq. (19) on (x, v): v' = v + h a(x, v), x' = x + h v'.
+Eigen::Matrix2d half_step(double omega, double zeta, double h) {
+  Eigen::Matrix2d m;
+  const double c = 1.0 - 2.0 * zeta * omega * h;
+  m << 1.0 - h * h * omega * omega, h * c,  // x' = (1 - h^2 w^2) x + h c v
+      -h * omega * omega, c;                 // v' = -h w^2 x + c v
+  return m;
+}
+
+}  // namespace
+
+double double_shot_spectral_radius(double omega_dt, double zeta) {
+  const Eigen::Matrix2d m = half_step(1.0, zeta, 0.5 * omega_dt);
+  const Eigen::Matrix2d full = m * m;
+  return full.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+double double_shot_stability_limit(double zeta) {
+  // The radius grows past 1 at the limit; bisect on w dt in (0, 8].
+  double lo = 0.0, hi = 8.0;
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (double_shot_spectral_radius(mid, zeta) <= 1.0 + 1e-12 ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+void Structure::setup(const StructureParams& params, double dt) {
   params_ = params;
   dt_ = dt;
+  count_ = 0;
+  auto add = [&](int direction, double omega, double zeta, double stiffness) {
+    Oscillator o;
+    o.direction = direction;
+    o.omega = omega;
+    o.zeta = zeta;
+    o.stiffness = stiffness;
+    if (params.integrator == Integrator::double_shot) {
+      // Eq. (19): two half steps with the input held; the input enters as an acceleration.
+      const double h = 0.5 * dt;
+      const Eigen::Matrix2d m = half_step(omega, zeta, h);
+      const Eigen::Vector2d b(h * h, h);  // response of one half step to a unit acceleration
+      const Eigen::Matrix2d full = m * m;
+      const Eigen::Vector2d g = m * b + b;
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) o.phi[r][c] = full(r, c);
+        o.g0[r] = g(r);
+        o.g1[r] = 0.0;
+      }
+    } else {
+      // Exact: exp of the augmented matrix [[A, B, 0], [0, 0, 1/dt], [0, 0, 0]] over dt gives
+      // [Phi, Gamma0, Gamma1]: the responses to a held input and to a unit ramp across the step.
+      Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+      a(0, 1) = 1.0;
+      a(1, 0) = -omega * omega;
+      a(1, 1) = -2.0 * zeta * omega;
+      a(1, 2) = 1.0;
+      a(2, 3) = 1.0 / dt;
+      const Eigen::Matrix4d e = (a * dt).exp();
+      for (int r = 0; r < 2; ++r) {
+        for (int c = 0; c < 2; ++c) o.phi[r][c] = e(r, c);
+        o.g0[r] = e(r, 2);
+        o.g1[r] = params.force_hold == ForceHold::first_order ? e(r, 3) : 0.0;
+      }
+    }
+    osc_[count_++] = o;
+  };
+  if (params.kind == StructureKind::sdof_x) {
+    add(0, params.omega0, params.damping, params.stiffness);
+  } else if (params.kind == StructureKind::modal) {
+    for (int i = 0; i < params.mode_count; ++i) {
+      const Mode& m = params.modes[i];
+      add(m.direction, 2.0 * 3.14159265358979323846 * m.frequency_hz, m.damping, m.stiffness);
+    }
+  }
+}
+
+double Structure::input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept {
+  const double w2 = o.omega * o.omega;
+  const double f = o.direction == 0 ? force.x : force.y;
+  if (params_.kind == StructureKind::sdof_x) {
+    double w = w2 * u.x + w2 * f / o.stiffness;
+    if (params_.damping_reference == DampingReference::relative) w += 2.0 * o.zeta * o.omega * u_dot_.x;
+    return w;
+  }
+  return w2 * f / o.stiffness - (o.direction == 0 ? u_ddot_.x : u_ddot_.y);
 }
 
 void Structure::reset(Vec2 u) noexcept {
-  last_u_ = u;
-  velocity_ = {};
+  u_prev_ = u;
+  u_dot_ = {};
+  u_ddot_ = {};
+  for (int i = 0; i < count_; ++i) {
+    Oscillator& o = osc_[i];
+    o.x = params_.kind == StructureKind::sdof_x ? u.x : 0.0;
+    o.v = 0.0;
+    o.w_prev = input(o, u, {});
+  }
 }
 
-Vec2 Structure::position(Vec2 u) const noexcept { return u; }
+Vec2 Structure::position(Vec2 u) const noexcept {
+  switch (params_.kind) {
+    case StructureKind::rigid: return u;
+    case StructureKind::sdof_x: return {osc_[0].x, u.y};
+    case StructureKind::modal: {
+      Vec2 p = u;
+      for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? p.x : p.y) += osc_[i].x;
+      return p;
+    }
+  }
+  return u;
+}
 
-void Structure::advance(Vec2 u, Vec2 /*force*/) noexcept {
-  velocity_ = (1.0 / dt_) * (u - last_u_);
-  last_u_ = u;
+Vec2 Structure::velocity() const noexcept {
+  switch (params_.kind) {
+    case StructureKind::rigid: return u_dot_;
+    case StructureKind::sdof_x: return {osc_[0].v, u_dot_.y};
+    case StructureKind::modal: {
+      Vec2 v = u_dot_;
+      for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? v.x : v.y) += osc_[i].v;
+      return v;
+    }
+  }
+  return u_dot_;
+}
+
+void Structure::advance(Vec2 u, Vec2 force) noexcept {
+  const Vec2 u_dot = (1.0 / dt_) * (u - u_prev_);
+  u_ddot_ = (1.0 / dt_) * (u_dot - u_dot_);
+  u_dot_ = u_dot;
+  u_prev_ = u;
+  for (int i = 0; i < count_; ++i) {
+    Oscillator& o = osc_[i];
+    const double w = input(o, u, force);
+    const double dw = w - o.w_prev;
+    const double x = o.phi[0][0] * o.x + o.phi[0][1] * o.v + o.g0[0] * w + o.g1[0] * dw;
+    const double v = o.phi[1][0] * o.x + o.phi[1][1] * o.v + o.g0[1] * w + o.g1[1] * dw;
+    o.x = x;
+    o.v = v;
+    o.w_prev = w;
+  }
 }
 
 }  // namespace dexelmill

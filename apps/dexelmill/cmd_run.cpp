@@ -42,6 +42,16 @@ void add_run(CLI::App& app, int& exit_code) {
     } else {
       fmt::print("no whole revolution after full immersion: means not computed\n");
     }
+    if (r.summary.chatter.evaluated) {
+      const auto& c = r.summary.chatter;
+      if (c.stable) {
+        fmt::print("stable ({}), out of cut {:.1f} % of the time\n", c.reason, 100.0 * c.out_of_cut_fraction);
+      } else {
+        fmt::print("CHATTER ({}): {:.0f} rad/s ({:.1f} Hz), out of cut {:.1f} % of the time\n", c.reason,
+                   c.chatter_frequency_rad_s, c.chatter_frequency_rad_s / (2.0 * 3.14159265358979),
+                   100.0 * c.out_of_cut_fraction);
+      }
+    }
     for (const auto& f : analysis::flag_names(r.summary.flags)) fmt::print("flag: {}\n", f);
     if (!args->no_plot) plot("plot_run.py", {args->out});
     fmt::print("wrote {}/timeseries.csv, {}/summary.json\n", args->out, args->out);

@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "dexelmill/analysis/dynamic_validation.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/static_validation.hpp"
 
@@ -42,6 +43,55 @@ void add_validate(CLI::App& app, int& exit_code) {
     }
     if (!args->no_plot) plot("plot_static.py", {args->out});
     fmt::print("wrote {}/static.json, {}/report.md\n", args->out, args->out);
+    exit_code = 0;
+  });
+
+  auto* tr = cmd->add_subcommand("transient", "Section 3.2.2: Fig. 13/14, Table 2 at a = 10 mm and 30 mm");
+  auto tr_out = std::make_shared<std::string>("out/validate-transient");
+  auto tr_no_plot = std::make_shared<bool>(false);
+  tr->add_option("--out", *tr_out, "Output directory")->capture_default_str();
+  tr->add_flag("--no-plot", *tr_no_plot, "Do not draw the PNG plots");
+  tr->callback([tr_out, tr_no_plot, &exit_code] {
+    const auto cases = analysis::validate_transient(*tr_out);
+    for (const auto& c : cases) {
+      fmt::print("{}: {} ({}), chatter frequency {:.0f} rad/s, out of cut {:.1f} %\n", c.id,
+                 c.summary.chatter.stable ? "stable" : "UNSTABLE", c.summary.chatter.reason,
+                 c.summary.chatter.chatter_frequency_rad_s, 100.0 * c.summary.chatter.out_of_cut_fraction);
+    }
+    if (!*tr_no_plot) {
+      const std::string& d = *tr_out;
+      plot("plot_transient.py", {d + "/fig13_14.png", d + "/best_a10mm:Fig. 13: a = 10 mm (stable)",
+                                 d + "/best_a30mm:Fig. 14: a = 30 mm (chatter)"});
+    }
+    fmt::print("wrote {}/transient.json, {}/report.md\n", *tr_out, *tr_out);
+    exit_code = 0;
+  });
+
+  auto* lb = cmd->add_subcommand("lobes", "Section 3.2.3: Fig. 15/16, lobes three ways and simulated points");
+  struct LobeArgs {
+    std::string out = "out/validate-lobes";
+    unsigned jobs = analysis::default_jobs();
+    bool no_plot = false;
+  };
+  auto la = std::make_shared<LobeArgs>();
+  lb->add_option("--out", la->out, "Output directory")->capture_default_str();
+  lb->add_option("--jobs", la->jobs, "Threads")->check(CLI::Range(1u, 256u))->capture_default_str();
+  lb->add_flag("--no-plot", la->no_plot, "Do not draw the PNG plots");
+  lb->callback([la, &exit_code] {
+    analysis::LobeValidationOptions opt;
+    opt.jobs = la->jobs;
+    Progress progress("validate lobes");
+    opt.progress = [&progress](double f) { progress(f); };
+    analysis::validate_lobes(la->out, opt);
+    const std::string& d = la->out;
+    if (!la->no_plot) {
+      plot("plot_lobes.py", {d + "/fig15.png", d + "/lobes_zoa.csv", d + "/lobes_sdm.csv",
+                             d + "/lobes_time_domain.csv", "--points", d + "/points.csv", "--title",
+                             "Fig. 15: Table 2, full slot, N = 10 (dexel model: points and time-domain curve)"});
+      plot("plot_transient.py", {d + "/fig16.png", d + "/fig16_below:Fig. 16: 5 % below the limit, 600 rpm",
+                                 d + "/fig16_above:5 % above the limit"});
+    }
+    fmt::print("wrote {}/lobes.json, {}/report.md\n", d, d);
     exit_code = 0;
   });
 }

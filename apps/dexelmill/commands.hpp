@@ -7,5 +7,6 @@ namespace dexelmill::cli {
 // Each adds its subcommand to the app; the callback runs it and sets the exit code.
 void add_run(CLI::App& app, int& exit_code);
 void add_validate(CLI::App& app, int& exit_code);
+void add_lobes(CLI::App& app, int& exit_code);
 
 }  // namespace dexelmill::cli

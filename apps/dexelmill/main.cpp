@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   dexelmill::cli::add_run(app, exit_code);
   dexelmill::cli::add_validate(app, exit_code);
+  dexelmill::cli::add_lobes(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,33 +1,97 @@
 // The structure stage of the step pipeline: where the tool centre is, given the commanded position
-// and the cutting force. A rigid structure puts it at the command.
+// and the cutting force.
+//
+//  - rigid: the tool centre is the command.
+//  - sdof-x: the paper's Eq. (18), one oscillator in the feed direction x in absolute coordinates,
+//      x'' + 2 D w0 x' + w0^2 x = w0^2 u + w0^2 F_x / k0          (damping_reference = absolute)
+//      x'' + 2 D w0 (x' - u') + w0^2 (x - u) = w0^2 F_x / k0       (damping_reference = relative)
+//    The paper damps the absolute velocity, so a tool fed at v lags its command by 2 D v / w0 even
+//    without cutting (NOTES.md item 8); relative damping is the usual spindle-holder physics.
+//  - modal: any number of modes in x and y (tap-test form: natural frequency, damping ratio, modal
+//    stiffness), each a deflection q relative to the commanded position,
+//      q'' + 2 z w q' + w^2 q = w^2 F_dir / k - u''_dir,   tool centre = u + sum q.
+//
+// Integrators: double-shot (the paper's Eq. 19, explicit, force held over the step; refused where it
+// is unstable) and exact (the exact discretisation of the linear oscillator over a step, stable for
+// any w dt). With the exact integrator the input (force and command) can be held (zero-order) or
+// extrapolated linearly from the last two steps (first-order), which removes the half-step delay
+// of a held force in the regenerative loop.
 #pragma once
+
+#include <array>
 
 #include "dexelmill/geometry.hpp"
 
 namespace dexelmill {
 
-enum class StructureKind { rigid };
+enum class StructureKind { rigid, sdof_x, modal };
+enum class Integrator { double_shot, exact };
+enum class DampingReference { absolute, relative };
+enum class ForceHold { zero_order, first_order };
+
+inline constexpr int kMaxModes = 16;
+
+struct Mode {
+  int direction = 0;          // 0: x, 1: y
+  double frequency_hz = 100;  // natural frequency
+  double damping = 0.05;      // ratio
+  double stiffness = 1e7;     // N/m, modal stiffness
+};
 
 struct StructureParams {
   StructureKind kind = StructureKind::rigid;
+  // sdof-x (Table 2 of the paper)
+  double omega0 = 500.0;      // rad/s
+  double damping = 0.1;       // ratio D
+  double stiffness = 1.0e7;   // N/m, k0
+  DampingReference damping_reference = DampingReference::absolute;
+  // modal
+  std::array<Mode, kMaxModes> modes{};
+  int mode_count = 0;
+  // both
+  Integrator integrator = Integrator::exact;
+  ForceHold force_hold = ForceHold::first_order;
 };
+
+const char* to_string(StructureKind kind) noexcept;
+const char* to_string(Integrator integrator) noexcept;
+
+// Largest w dt at which the double-shot scheme (Eq. 19) is stable for damping ratio zeta.
+double double_shot_stability_limit(double zeta);
+// Spectral radius of the double-shot scheme's homogeneous step matrix.
+double double_shot_spectral_radius(double omega_dt, double zeta);
 
 class Structure {
  public:
-  void setup(const StructureParams& params, double dt) noexcept;
+  // Compiles the discrete step matrices; the parameters are checked by Model::validate.
+  void setup(const StructureParams& params, double dt);
   // At rest at the commanded position u.
   void reset(Vec2 u) noexcept;
   // Tool-centre position for the cutting stage of this step.
   Vec2 position(Vec2 u) const noexcept;
-  // Advances one step under the commanded position u and the cutting force on the tool (N).
+  // Advances one step under the commanded position u (at the start of the step) and the cutting
+  // force on the tool (N).
   void advance(Vec2 u, Vec2 force) noexcept;
-  Vec2 velocity() const noexcept { return velocity_; }
+  // Tool-centre velocity.
+  Vec2 velocity() const noexcept;
 
  private:
+  struct Oscillator {
+    int direction = 0;
+    double omega = 0.0, zeta = 0.0, stiffness = 0.0;
+    // z_{n+1} = phi z_n + g0 w_n + g1 (w_n - w_{n-1})
+    double phi[2][2]{};
+    double g0[2]{}, g1[2]{};
+    double x = 0.0, v = 0.0;  // state: absolute (sdof-x) or deflection (modal)
+    double w_prev = 0.0;
+  };
+  double input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept;
+
   StructureParams params_;
   double dt_ = 0.0;
-  Vec2 last_u_{};
-  Vec2 velocity_{};
+  int count_ = 0;
+  std::array<Oscillator, kMaxModes> osc_{};
+  Vec2 u_prev_{}, u_dot_{}, u_ddot_{};
 };
 
 }  // namespace dexelmill

@@ -1,5 +1,7 @@
 #include "dexelmill/analysis/run.hpp"
 
+#include "dexelmill/analysis/chatter.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <ctime>
@@ -70,6 +72,19 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       s.fx.mean = fx / n;
       s.fy.mean = fy / n;
       s.torque.mean = tq / n;
+    }
+    if (scenario.model.structure.kind != StructureKind::rigid && s.window.found) {
+      const double tooth_period = 60.0 / (scenario.rpm * scenario.model.tool.teeth);
+      const double feed_per_tooth = scenario.feed * tooth_period;
+      // From full immersion to the end of the run (or until the tool reaches the far end).
+      std::size_t end = s.window.begin;
+      while (end < result.samples.size() &&
+             result.samples[end].x <= scenario.model.workpiece.x_end - scenario.model.tool.radius)
+        ++end;
+      const ChatterResult c =
+          detect_chatter(result.samples, s.window.begin, end, tooth_period, feed_per_tooth);
+      s.chatter = {true, c.decided, c.stable, c.chatter_frequency_rad_s, c.out_of_cut_fraction,
+                   c.growth_ratio, c.nonsync_rms_m, c.reason};
     }
   }
   return result;
@@ -144,6 +159,17 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   j["mean_window"] = w;
   j["flags"] = flag_names(s.flags);
   j["invalid_cycles"] = s.invalid_cycles;
+  if (s.chatter.evaluated) {
+    j["stable"] = s.chatter.stable;
+    j["chatter_frequency_rad_s"] = s.chatter.stable ? nlohmann::json(nullptr)
+                                                    : nlohmann::json(s.chatter.chatter_frequency_rad_s);
+    j["out_of_cut_fraction"] = s.chatter.out_of_cut_fraction;
+    j["chatter"] = {{"decided", s.chatter.decided},
+                    {"reason", s.chatter.reason},
+                    {"growth_ratio", s.chatter.growth_ratio},
+                    {"nonsync_rms_m", s.chatter.nonsync_rms_m},
+                    {"dominant_nonsync_frequency_rad_s", s.chatter.chatter_frequency_rad_s}};
+  }
   return j;
 }
 

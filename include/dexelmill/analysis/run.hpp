@@ -41,6 +41,17 @@ struct Stats {
   double min = 0.0, max = 0.0, mean = 0.0;
 };
 
+struct ChatterVerdict {
+  bool evaluated = false;  // the structure is not rigid and a settled window exists
+  bool decided = false;
+  bool stable = true;
+  double chatter_frequency_rad_s = 0.0;
+  double out_of_cut_fraction = 0.0;
+  double growth_ratio = 0.0;
+  double nonsync_rms_m = 0.0;
+  std::string reason;
+};
+
 struct RunSummary {
   std::uint64_t steps = 0;
   double simulated_time_s = 0.0;
@@ -53,6 +64,7 @@ struct RunSummary {
   std::uint32_t flags = 0;   // union of all cycles' flags
   std::size_t state_bytes = 0;
   int invalid_cycles = 0;
+  ChatterVerdict chatter;
 };
 
 struct RunResult {

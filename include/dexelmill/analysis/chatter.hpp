@@ -1,0 +1,43 @@
+// Chatter detection from a simulated run (offline).
+//
+// Criterion: the deflection of the tool (x - u) is sampled once per tooth period (a Poincare
+// section). In a stable cut the vibration becomes periodic with the tooth period, so successive
+// once-per-period samples converge and their differences D_k decay; under regenerative chatter
+// they grow, or saturate at a large amplitude once the tool leaves the cut. The settled window is
+// split in thirds; with r2 and r3 the RMS of D_k in the second and last third:
+//   - r3 below the noise floor (1e-4 of the feed per tooth): stable;
+//   - r3 / r2 > 1.05: growing, unstable; r3 / r2 < 0.95: decaying, stable;
+//   - otherwise (flat): unstable if r3 exceeds 5 % of the feed per tooth (saturated chatter),
+//     else stable (a small forced non-synchronous vibration).
+// The chatter frequency is the largest peak of the deflection's spectrum (Hann window, last half
+// of the window) away from the tooth-passing harmonics; the out-of-cut fraction is the share of
+// samples in the window in which no tooth cuts.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "dexelmill/analysis/run.hpp"
+
+namespace dexelmill::analysis {
+
+struct ChatterResult {
+  bool decided = false;       // false: window too short (fewer than 9 tooth periods)
+  bool stable = true;
+  double chatter_frequency_rad_s = 0.0;  // strongest non-synchronous frequency (0: none found)
+  double out_of_cut_fraction = 0.0;
+  double growth_ratio = 0.0;  // r3 / r2
+  double nonsync_rms_m = 0.0; // r3
+  std::string reason;
+};
+
+// Samples [begin, end) of a run; deflection in x and y is x - u.
+ChatterResult detect_chatter(const std::vector<Sample>& samples, std::size_t begin, std::size_t end,
+                             double tooth_period_s, double feed_per_tooth_m);
+
+// The strongest spectral peak of a uniformly sampled signal away from multiples of
+// `harmonic_rad_s` (rad/s); 0 when there is no such peak.
+double dominant_frequency(const std::vector<double>& signal, double dt, double harmonic_rad_s);
+
+}  // namespace dexelmill::analysis

@@ -1,0 +1,74 @@
+// Stability lobes: the critical depth of cut against spindle speed, three ways.
+//  - zoa: the zeroth-order solution of Altintas & Budak (1995): the directional matrix averaged
+//    over the tooth period, the eigenvalue problem det(I - a (1 - e^{-i w tau}) A0 G(iw)) = 0;
+//  - sdm: the semi-discretization method of Insperger & Stepan (2002, 2004) for the time-periodic
+//    delay equation, which stays correct at low radial immersion;
+//  - time-domain: the dexel model itself, the depth bisected with the chatter criterion.
+//
+// Conventions (those of the simulator): tooth angle phi from +x, counter-clockwise; a tooth cuts
+// for entry <= phi <= exit; the chip is h = (f + dr) . (cos phi, sin phi) with dr the tool-centre
+// displacement against the previous tooth's pass.
+#pragma once
+
+#include <array>
+#include <complex>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dexelmill/scenario.hpp"
+
+namespace dexelmill::analysis {
+
+struct Engagement {
+  double entry = -1.5707963267948966;  // rad
+  double exit = 1.5707963267948966;    // rad
+};
+
+// Entry and exit angles of the scenario's straight cut along +x (from the workpiece's y extent and
+// the path's y). Throws ConfigError for a path that is not along +x or misses the workpiece.
+Engagement engagement_of(const Scenario& scenario);
+
+// Frequency response G(iw) (m/N) of the scenario's structure in x and y (no cross terms).
+struct Frf {
+  std::complex<double> xx, yy;
+};
+Frf frf(const StructureParams& structure, double omega);
+
+// The tooth-period average A0 of the directional matrix (N/m^2 times N/(2 pi)), row = force
+// component, column = displacement component.
+std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
+                                                             Engagement e);
+
+struct LobePoint {
+  double rpm = 0.0;
+  double critical_depth_m = 0.0;      // +inf where no chatter exists in the search range
+  double chatter_frequency_rad_s = 0.0;
+};
+
+struct LobeOptions {
+  std::vector<double> rpms;
+  unsigned jobs = 1;
+  int sdm_intervals = 0;              // 0: automatic (converged default)
+  double relative_tolerance = 0.004;  // of the critical depth, for sdm and time-domain bisection
+  std::function<void(double)> progress;
+};
+
+std::vector<LobePoint> lobes_zoa(const Scenario& scenario, const std::vector<double>& rpms);
+std::vector<LobePoint> lobes_sdm(const Scenario& scenario, const LobeOptions& options);
+std::vector<LobePoint> lobes_time_domain(const Scenario& scenario, const LobeOptions& options);
+
+// Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L).
+double zoa_minimum_depth(const Scenario& scenario);
+
+// Spectral radius of the SDM monodromy matrix at one speed and depth (exposed for tests).
+double sdm_spectral_radius(const Scenario& scenario, double rpm, double depth, int intervals,
+                           double* chatter_frequency_rad_s = nullptr);
+int sdm_default_intervals(const Scenario& scenario, double rpm);
+
+// One time-domain verdict: the scenario at this speed and depth, long enough to settle.
+Scenario time_domain_scenario(const Scenario& scenario, double rpm, double depth);
+
+std::vector<double> parse_rpm_range(const std::string& spec);  // "FROM:TO:STEP"
+
+}  // namespace dexelmill::analysis

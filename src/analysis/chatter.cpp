@@ -1,0 +1,129 @@
+#include "dexelmill/analysis/chatter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <unsupported/Eigen/FFT>
+
+namespace dexelmill::analysis {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double rms(const std::vector<double>& v, std::size_t a, std::size_t b) {
+  double s = 0.0;
+  for (std::size_t i = a; i < b; ++i) s += v[i] * v[i];
+  return b > a ? std::sqrt(s / static_cast<double>(b - a)) : 0.0;
+}
+}  // namespace
+
+double dominant_frequency(const std::vector<double>& signal, double dt, double harmonic_rad_s) {
+  const std::size_t n = signal.size();
+  if (n < 16) return 0.0;
+  std::size_t nfft = 1;
+  while (nfft < 4 * n) nfft <<= 1;  // zero padding for a finer grid
+  double mean = 0.0;
+  for (double v : signal) mean += v;
+  mean /= static_cast<double>(n);
+  std::vector<double> x(nfft, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double w = 0.5 - 0.5 * std::cos(2.0 * kPi * static_cast<double>(i) / static_cast<double>(n - 1));
+    x[i] = (signal[i] - mean) * w;
+  }
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spec;
+  fft.fwd(spec, x);
+  const double dw = 2.0 * kPi / (static_cast<double>(nfft) * dt);  // rad/s per bin
+  // Exclude +-2 bins of the original resolution around every tooth-passing harmonic.
+  const double guard = 2.0 * 2.0 * kPi / (static_cast<double>(n) * dt);
+  std::size_t best = 0;
+  double best_mag = 0.0;
+  for (std::size_t k = 1; k + 1 < nfft / 2; ++k) {
+    const double w = static_cast<double>(k) * dw;
+    if (harmonic_rad_s > 0.0) {
+      const double r = std::fmod(w, harmonic_rad_s);
+      if (std::min(r, harmonic_rad_s - r) < guard) continue;
+    }
+    const double m = std::abs(spec[k]);
+    if (m > best_mag && m >= std::abs(spec[k - 1]) && m >= std::abs(spec[k + 1])) {
+      best_mag = m;
+      best = k;
+    }
+  }
+  if (best == 0) return 0.0;
+  // Parabolic interpolation of the peak on log magnitude.
+  const double a = std::log(std::abs(spec[best - 1]) + 1e-300);
+  const double b = std::log(std::abs(spec[best]) + 1e-300);
+  const double c = std::log(std::abs(spec[best + 1]) + 1e-300);
+  const double denom = a - 2.0 * b + c;
+  const double shift = denom != 0.0 ? 0.5 * (a - c) / denom : 0.0;
+  return (static_cast<double>(best) + std::clamp(shift, -0.5, 0.5)) * dw;
+}
+
+ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, std::size_t end,
+                             double tooth_period, double feed_per_tooth) {
+  ChatterResult r;
+  end = std::min(end, s.size());
+  if (end <= begin + 2) {
+    r.reason = "no settled window";
+    return r;
+  }
+  std::size_t in_air = 0;
+  for (std::size_t i = begin; i < end; ++i) in_air += s[i].chip_max == 0.0 ? 1 : 0;
+  r.out_of_cut_fraction = static_cast<double>(in_air) / static_cast<double>(end - begin);
+
+  // Once-per-tooth-period samples of the deflection, by linear interpolation in time.
+  const double t0 = s[begin].t, t1 = s[end - 1].t;
+  std::vector<double> px, py;
+  std::size_t i = begin;
+  for (double t = t0; t <= t1; t += tooth_period) {
+    while (i + 1 < end && s[i + 1].t < t) ++i;
+    if (i + 1 >= end) break;
+    const double w = (t - s[i].t) / (s[i + 1].t - s[i].t);
+    const double dx0 = s[i].x - s[i].u_x, dx1 = s[i + 1].x - s[i + 1].u_x;
+    const double dy0 = s[i].y - s[i].u_y, dy1 = s[i + 1].y - s[i + 1].u_y;
+    px.push_back(dx0 + w * (dx1 - dx0));
+    py.push_back(dy0 + w * (dy1 - dy0));
+  }
+  if (px.size() < 10) {
+    r.reason = "window shorter than 9 tooth periods";
+    return r;
+  }
+  std::vector<double> d(px.size() - 1);
+  for (std::size_t k = 1; k < px.size(); ++k) {
+    d[k - 1] = std::hypot(px[k] - px[k - 1], py[k] - py[k - 1]);
+  }
+  const std::size_t n = d.size();
+  const double r2 = rms(d, n / 3, 2 * n / 3);
+  const double r3 = rms(d, 2 * n / 3, n);
+  r.decided = true;
+  r.nonsync_rms_m = r3;
+  r.growth_ratio = r2 > 0.0 ? r3 / r2 : (r3 > 0.0 ? 1e9 : 1.0);
+  const double floor = 1e-4 * feed_per_tooth;
+  if (r3 <= floor) {
+    r.stable = true;
+    r.reason = "non-synchronous vibration below the noise floor";
+  } else if (r.growth_ratio > 1.05) {
+    r.stable = false;
+    r.reason = "non-synchronous vibration growing";
+  } else if (r.growth_ratio < 0.95) {
+    r.stable = true;
+    r.reason = "non-synchronous vibration decaying";
+  } else if (r3 > 0.05 * feed_per_tooth) {
+    r.stable = false;
+    r.reason = "saturated non-synchronous vibration (tool leaving the cut)";
+  } else {
+    r.stable = true;
+    r.reason = "small steady non-synchronous vibration";
+  }
+
+  // Spectrum of the x deflection over the last half of the window.
+  std::vector<double> dx;
+  const std::size_t half = begin + (end - begin) / 2;
+  for (std::size_t k = half; k < end; ++k) dx.push_back(s[k].x - s[k].u_x);
+  const double dt = (s[end - 1].t - s[half].t) / static_cast<double>(end - 1 - half);
+  r.chatter_frequency_rad_s = dominant_frequency(dx, dt, 2.0 * kPi / tooth_period);
+  return r;
+}
+
+}  // namespace dexelmill::analysis

@@ -1,0 +1,244 @@
+#include "dexelmill/analysis/dynamic_validation.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "dexelmill/analysis/parallel.hpp"
+
+namespace dexelmill::analysis {
+
+namespace {
+
+void write_lobes_csv(const std::string& path, const std::vector<LobePoint>& lobes, const std::string& method) {
+  std::ofstream f(path);
+  f << "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
+  for (const auto& p : lobes) {
+    f << fmt::format("{:g},{:.9g},{:.9g},{}\n", p.rpm, p.critical_depth_m, p.chatter_frequency_rad_s, method);
+  }
+}
+
+nlohmann::json chatter_json(const RunSummary& s) {
+  return {{"stable", s.chatter.stable},
+          {"decided", s.chatter.decided},
+          {"reason", s.chatter.reason},
+          {"chatter_frequency_rad_s", s.chatter.chatter_frequency_rad_s},
+          {"out_of_cut_fraction", s.chatter.out_of_cut_fraction},
+          {"growth_ratio", s.chatter.growth_ratio},
+          {"nonsync_rms_m", s.chatter.nonsync_rms_m},
+          {"fx_mean_n", s.fx.mean},
+          {"rtf", s.rtf}};
+}
+
+}  // namespace
+
+Scenario table2_scenario() {
+  Scenario sc = table1_scenario();
+  sc.source = "<built-in Table 2>";
+  sc.model.tool.teeth = 10;
+  sc.model.dt = 2e-4;
+  sc.model.scheme = Scheme::arc;
+  StructureParams& s = sc.model.structure;
+  s.kind = StructureKind::sdof_x;
+  s.omega0 = 500.0;
+  s.damping = 0.1;
+  s.stiffness = 1e7;
+  s.damping_reference = DampingReference::absolute;
+  s.integrator = Integrator::exact;
+  s.force_hold = ForceHold::first_order;
+  sc.rpm = 600.0;
+  sc.feed = 0.02;
+  sc.depth = 0.01;
+  sc.duration = 2.0;
+  return sc;
+}
+
+Scenario table2_paper_scenario() {
+  Scenario sc = table2_scenario();
+  sc.source = "<built-in Table 2, paper-faithful>";
+  sc.model.scheme = Scheme::paper;
+  sc.model.structure.integrator = Integrator::double_shot;
+  sc.model.structure.force_hold = ForceHold::zero_order;
+  return sc;
+}
+
+std::vector<TransientCase> validate_transient(const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<TransientCase> cases;
+  nlohmann::json j;
+  for (const auto& [variant, base] : {std::pair{"best", table2_scenario()}, std::pair{"paper", table2_paper_scenario()}}) {
+    for (double depth : {0.01, 0.03}) {
+      Scenario sc = base;
+      sc.depth = depth;
+      const RunResult r = run(sc);
+      const std::string id = fmt::format("{}_a{:.0f}mm", variant, depth * 1e3);
+      std::filesystem::create_directories(dir + "/" + id);
+      write_timeseries_csv(dir + "/" + id + "/timeseries.csv", r.samples);
+      cases.push_back({id, depth, r.summary});
+      nlohmann::json c = chatter_json(r.summary);
+      c["id"] = id;
+      c["depth_m"] = depth;
+      c["scheme"] = to_string(sc.model.scheme);
+      c["integrator"] = to_string(sc.model.structure.integrator);
+      j["cases"].push_back(c);
+    }
+  }
+  std::ofstream(dir + "/transient.json") << j.dump(1) << "\n";
+  std::ofstream md(dir + "/report.md");
+  md << "# Transient cuts (paper section 3.2.2, Fig. 13 and 14)\n\n"
+        "Table 2 (N = 10, 600 rpm, v_x = 0.02 m/s, SDOF in x: omega0 = 500 rad/s, D = 0.1, "
+        "k0 = 1e7 N/m, dt = 0.2 ms). `best` = arc chips, exact integrator with first-order hold; "
+        "`paper` = the paper's chips and its double-shot Eq. (19). Verdicts by the chatter criterion "
+        "of `include/dexelmill/analysis/chatter.hpp` over the cut after full immersion.\n\n"
+        "| case | depth | paper says | verdict | chatter frequency (rad/s) | out of cut | mean Fx (N) |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (const auto& c : cases) {
+    const bool chatter_expected = c.depth > 0.02;
+    md << fmt::format("| {} | {:.0f} mm | {} | {} ({}) | {} | {:.1f} % | {:.1f} |\n", c.id, c.depth * 1e3,
+                      chatter_expected ? "unstable, ~530 rad/s, tool leaves the cut" : "stable, constant Fx",
+                      c.summary.chatter.stable ? "stable" : "unstable", c.summary.chatter.reason,
+                      c.summary.chatter.stable ? std::string("-") : fmt::format("{:.0f}", c.summary.chatter.chatter_frequency_rad_s),
+                      100.0 * c.summary.chatter.out_of_cut_fraction, c.summary.fx.mean);
+  }
+  md << "\nPlot: `fig13_14.png` (deflection x - u and Fx over time).\n";
+  return cases;
+}
+
+void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
+  std::filesystem::create_directories(dir);
+  const Scenario best = table2_scenario();
+  const Scenario paper = table2_paper_scenario();
+  LobeOptions lo;
+  lo.jobs = opt.jobs;
+  lo.rpms = parse_rpm_range("200:1000:10");
+  // Progress: the curves are quick; the time-domain parts dominate.
+  std::atomic<int> stage{0};
+  const int stages = 4;
+  auto stage_progress = [&](double f) {
+    if (opt.progress) opt.progress((stage.load() + f) / stages);
+  };
+  lo.progress = stage_progress;
+
+  const auto zoa = lobes_zoa(best, lo.rpms);
+  const auto sdm = lobes_sdm(best, lo);
+  ++stage;
+  const auto td = lobes_time_domain(best, lo);
+  write_lobes_csv(dir + "/lobes_zoa.csv", zoa, "zoa");
+  write_lobes_csv(dir + "/lobes_sdm.csv", sdm, "sdm");
+  write_lobes_csv(dir + "/lobes_time_domain.csv", td, "time-domain");
+  ++stage;
+
+  // The acceptance speeds, both schemes.
+  LobeOptions check = lo;
+  check.rpms = {200, 300, 400, 500, 600};
+  check.progress = nullptr;
+  const auto td_best = lobes_time_domain(best, check);
+  const auto td_paper = lobes_time_domain(paper, check);
+  const auto zoa_check = lobes_zoa(best, check.rpms);
+
+  // Fig. 15: a grid of simulated points with the best scheme.
+  struct Point {
+    double rpm, depth;
+    bool stable;
+  };
+  std::vector<Point> points;
+  for (double rpm = 200; rpm <= 1000 + 1e-9; rpm += opt.grid_rpm_step) {
+    for (double a = 0.005; a <= 0.045 + 1e-9; a += opt.grid_depth_step) points.push_back({rpm, a, true});
+  }
+  std::atomic<std::size_t> done{0};
+  std::mutex m;
+  parallel_for(points.size(), opt.jobs, [&](std::size_t i) {
+    const RunResult r = run(time_domain_scenario(best, points[i].rpm, points[i].depth));
+    points[i].stable = r.summary.chatter.stable;
+    const std::size_t d = ++done;
+    std::lock_guard<std::mutex> lock(m);
+    stage_progress(static_cast<double>(d) / points.size());
+  });
+  ++stage;
+  {
+    std::ofstream f(dir + "/points.csv");
+    f << "rpm,depth_m,stable\n";
+    for (const auto& p : points) f << fmt::format("{:g},{:.6g},{}\n", p.rpm, p.depth, p.stable ? 1 : 0);
+  }
+
+  // Fig. 16: just below and above the critical depth at 600 rpm (5 % either side).
+  const double a_crit = td_best[4].critical_depth_m;
+  nlohmann::json fig16;
+  for (const auto& [name, factor] : {std::pair{"below", 0.95}, std::pair{"above", 1.05}}) {
+    Scenario sc = best;
+    sc.depth = factor * a_crit;
+    sc.duration = 3.0;
+    const RunResult r = run(sc);
+    std::filesystem::create_directories(dir + "/fig16_" + name);
+    write_timeseries_csv(dir + "/fig16_" + name + "/timeseries.csv", r.samples);
+    nlohmann::json c = chatter_json(r.summary);
+    c["depth_m"] = sc.depth;
+    fig16[name] = c;
+  }
+  ++stage;
+  stage_progress(0.0);
+
+  nlohmann::json j;
+  j["zoa_600rpm_m"] = zoa_check[4].critical_depth_m;
+  j["paper_600rpm_m"] = 0.0166;
+  j["zoa_minimum_m"] = zoa_minimum_depth(best);
+  for (std::size_t i = 0; i < check.rpms.size(); ++i) {
+    j["acceptance"].push_back({{"rpm", check.rpms[i]},
+                               {"zoa_m", zoa_check[i].critical_depth_m},
+                               {"time_domain_best_m", td_best[i].critical_depth_m},
+                               {"time_domain_paper_m", td_paper[i].critical_depth_m},
+                               {"best_deviation_percent", 100.0 * (td_best[i].critical_depth_m / zoa_check[i].critical_depth_m - 1.0)},
+                               {"paper_deviation_percent", 100.0 * (td_paper[i].critical_depth_m / zoa_check[i].critical_depth_m - 1.0)}});
+  }
+  j["fig16"] = fig16;
+  std::size_t agree = 0;
+  for (const auto& p : points) {
+    // Compare each grid point with the zoa curve at its speed.
+    const auto z = lobes_zoa(best, {p.rpm});
+    agree += (p.depth < z[0].critical_depth_m) == p.stable ? 1 : 0;
+  }
+  j["grid_points"] = points.size();
+  j["grid_agreeing_with_zoa"] = agree;
+  std::ofstream(dir + "/lobes.json") << j.dump(1) << "\n";
+
+  std::ofstream md(dir + "/report.md");
+  md << "# Stability lobes (paper section 3.2.3, Fig. 15 and 16)\n\n"
+        "Table 2, full slot, 200..1000 rpm. `zoa` = Altintas-Budak zeroth order; `sdm` = "
+        "semi-discretization; `time-domain` = the dexel model with the chatter criterion, depth "
+        "bisected to 0.4 %. `best` = arc chips with the exact integrator (first-order hold); "
+        "`paper` = the paper's chips with its double-shot Eq. (19).\n\n";
+  md << fmt::format("- zoa critical depth at 600 rpm: **{:.2f} mm** (paper: 16.6 mm); zoa absolute "
+                    "minimum {:.2f} mm (closed form 8 k0 D (1 + D) / (N k_r) = {:.2f} mm).\n",
+                    zoa_check[4].critical_depth_m * 1e3, zoa_minimum_depth(best) * 1e3,
+                    8.0 * 1e7 * 0.1 * 1.1 / (10 * 0.6e8) * 1e3);
+  md << fmt::format("- Fig. 15 grid: {} of {} simulated points fall on the side of the zoa curve "
+                    "the simulation says (stable below, chatter above).\n\n",
+                    agree, points.size());
+  md << "| rpm | zoa (mm) | time domain, best (mm) | deviation | time domain, paper (mm) | deviation |\n"
+        "|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < check.rpms.size(); ++i) {
+    md << fmt::format("| {:g} | {:.2f} | {:.2f} | {:+.1f} % | {:.2f} | {:+.1f} % |\n", check.rpms[i],
+                      zoa_check[i].critical_depth_m * 1e3, td_best[i].critical_depth_m * 1e3,
+                      100.0 * (td_best[i].critical_depth_m / zoa_check[i].critical_depth_m - 1.0),
+                      td_paper[i].critical_depth_m * 1e3,
+                      100.0 * (td_paper[i].critical_depth_m / zoa_check[i].critical_depth_m - 1.0));
+  }
+  md << fmt::format("\nFig. 16 at 600 rpm: depth {:.2f} mm (5 % below the time-domain limit) is {}; "
+                    "{:.2f} mm (5 % above) is {} at {:.0f} rad/s.\n",
+                    fig16["below"]["depth_m"].get<double>() * 1e3,
+                    fig16["below"]["stable"].get<bool>() ? "stable" : "unstable",
+                    fig16["above"]["depth_m"].get<double>() * 1e3,
+                    fig16["above"]["stable"].get<bool>() ? "stable" : "unstable",
+                    fig16["above"]["chatter_frequency_rad_s"].get<double>());
+  md << "\nWhy the paper-faithful scheme sits lower: its chip belongs to the middle of the step "
+        "(NOTES.md item 6) and Eq. (19) holds the force over the next step, so the regenerative "
+        "loop carries extra delay, which acts like negative damping. The best scheme takes the chip "
+        "at the end of the step and extrapolates the force across the step.\n\n"
+        "Plots: `fig15.png` (lobes with simulated points), `fig16.png` (Fx below and above the limit).\n";
+}
+
+}  // namespace dexelmill::analysis

@@ -1,0 +1,438 @@
+#include "dexelmill/analysis/lobes.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <Eigen/Dense>
+#include <fmt/format.h>
+#include <limits>
+#include <sstream>
+#include <mutex>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "dexelmill/analysis/parallel.hpp"
+#include "dexelmill/analysis/run.hpp"
+
+namespace dexelmill::analysis {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using cd = std::complex<double>;
+
+struct Oscillator {
+  int direction;
+  double omega, zeta, stiffness;
+};
+
+std::vector<Oscillator> oscillators(const StructureParams& s) {
+  std::vector<Oscillator> out;
+  if (s.kind == StructureKind::sdof_x) out.push_back({0, s.omega0, s.damping, s.stiffness});
+  if (s.kind == StructureKind::modal) {
+    for (int i = 0; i < s.mode_count; ++i) {
+      const Mode& m = s.modes[i];
+      out.push_back({m.direction, 2.0 * kPi * m.frequency_hz, m.damping, m.stiffness});
+    }
+  }
+  return out;
+}
+
+void require_flexible(const Scenario& sc) {
+  if (sc.model.structure.kind == StructureKind::rigid) {
+    throw ConfigError("stability lobes need a flexible structure: set structure.model = \"sdof-x\" or \"modal\"");
+  }
+}
+
+// Integrals of cos^2, sin^2 and sin cos over [a, b].
+struct TrigIntegrals {
+  double c2 = 0.0, s2 = 0.0, sc = 0.0;
+};
+TrigIntegrals integrate(double a, double b) {
+  TrigIntegrals t;
+  if (b <= a) return t;
+  t.c2 = 0.5 * (b - a) + 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
+  t.s2 = 0.5 * (b - a) - 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
+  t.sc = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
+  return t;
+}
+
+// The directional matrix integrated over an angle range: H = int g(phi) [..] dphi.
+Eigen::Matrix2d directional(const ForceLaw& law, const TrigIntegrals& t) {
+  Eigen::Matrix2d h;
+  h << -law.kr * t.c2 + law.kt * t.sc, -law.kr * t.sc + law.kt * t.s2,
+      -law.kr * t.sc - law.kt * t.c2, -law.kr * t.s2 - law.kt * t.sc;
+  return h;
+}
+
+// Integral of g over [p0, p1] (a span shorter than 2 pi) against the engagement [entry, exit].
+TrigIntegrals engaged(double p0, double p1, Engagement e) {
+  const double shift = 2.0 * kPi * std::floor((p0 + kPi) / (2.0 * kPi));
+  p0 -= shift;
+  p1 -= shift;  // p0 in [-pi, pi)
+  TrigIntegrals total;
+  auto add = [&](double a, double b) {
+    const TrigIntegrals t = integrate(std::max(a, e.entry), std::min(b, e.exit));
+    total.c2 += t.c2;
+    total.s2 += t.s2;
+    total.sc += t.sc;
+  };
+  add(p0, std::min(p1, kPi));
+  if (p1 > kPi) add(p0 - 2.0 * kPi, p1 - 2.0 * kPi);
+  return total;
+}
+
+}  // namespace
+
+Engagement engagement_of(const Scenario& sc) {
+  if (sc.feed_direction != 0.0 || sc.feed <= 0.0) {
+    throw ConfigError("stability lobes need a straight cut along +x: path.direction_deg = 0 and path.feed > 0");
+  }
+  const double r = sc.model.tool.radius;
+  const double ty = sc.start.y;
+  const double lo = (sc.model.workpiece.y_begin - ty) / r;
+  const double hi = (sc.model.workpiece.y_end - ty) / r;
+  if (lo >= 1.0 || hi <= -1.0) {
+    throw ConfigError(fmt::format("the path at y = {} m misses the workpiece y = [{}, {}] m with tool radius {} m",
+                                  ty, sc.model.workpiece.y_begin, sc.model.workpiece.y_end, r));
+  }
+  return {std::asin(std::clamp(lo, -1.0, 1.0)), std::asin(std::clamp(hi, -1.0, 1.0))};
+}
+
+Frf frf(const StructureParams& s, double omega) {
+  Frf g{0.0, 0.0};
+  for (const Oscillator& o : oscillators(s)) {
+    const double r = omega / o.omega;
+    const cd h = (1.0 / o.stiffness) / cd(1.0 - r * r, 2.0 * o.zeta * r);
+    (o.direction == 0 ? g.xx : g.yy) += h;
+  }
+  return g;
+}
+
+std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
+                                                             Engagement e) {
+  const Eigen::Matrix2d h = directional(law, integrate(e.entry, e.exit)) * (teeth / (2.0 * kPi));
+  return {{{h(0, 0), h(0, 1)}, {h(1, 0), h(1, 1)}}};
+}
+
+namespace {
+
+struct ZoaCurvePoint {
+  double omega;
+  cd lambda[2];
+  bool valid[2];
+};
+
+std::vector<ZoaCurvePoint> zoa_curve(const Scenario& sc, int points) {
+  const auto osc = oscillators(sc.model.structure);
+  double wmin = kInf, wmax = 0.0;
+  for (const auto& o : osc) {
+    wmin = std::min(wmin, o.omega);
+    wmax = std::max(wmax, o.omega);
+  }
+  const auto a0 = mean_directional_matrix(sc.model.cutting, sc.model.tool.teeth, engagement_of(sc));
+  std::vector<ZoaCurvePoint> curve(points);
+  const double lo = std::log(0.3 * wmin), hi = std::log(4.0 * wmax);
+  cd prev[2] = {0.0, 0.0};
+  for (int i = 0; i < points; ++i) {
+    const double w = std::exp(lo + (hi - lo) * i / (points - 1));
+    const Frf g = frf(sc.model.structure, w);
+    // Eigenvalues of A0 diag(Gxx, Gyy).
+    const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
+    const cd tr = m00 + m11, det = m00 * m11 - m01 * m10;
+    const cd disc = std::sqrt(tr * tr * 0.25 - det);
+    cd l1 = tr * 0.5 + disc, l2 = tr * 0.5 - disc;
+    if (i > 0 && std::abs(l1 - prev[0]) + std::abs(l2 - prev[1]) > std::abs(l2 - prev[0]) + std::abs(l1 - prev[1])) {
+      std::swap(l1, l2);  // follow the branches continuously
+    }
+    prev[0] = l1;
+    prev[1] = l2;
+    curve[i].omega = w;
+    curve[i].lambda[0] = l1;
+    curve[i].lambda[1] = l2;
+    for (int b = 0; b < 2; ++b) curve[i].valid[b] = curve[i].lambda[b].real() > 0.0;
+  }
+  return curve;
+}
+
+}  // namespace
+
+std::vector<LobePoint> lobes_zoa(const Scenario& sc, const std::vector<double>& rpms) {
+  require_flexible(sc);
+  const int teeth = sc.model.tool.teeth;
+  const auto curve = zoa_curve(sc, 20000);
+  std::vector<LobePoint> out(rpms.size());
+  for (std::size_t r = 0; r < rpms.size(); ++r) out[r] = {rpms[r], kInf, 0.0};
+  if (rpms.empty()) return out;
+  const double rpm_min = *std::min_element(rpms.begin(), rpms.end());
+  const int k_max = static_cast<int>(std::ceil(60.0 * curve.back().omega / (teeth * 2.0 * kPi * rpm_min))) + 1;
+  for (int b = 0; b < 2; ++b) {
+    for (int k = 0; k <= k_max; ++k) {
+      for (std::size_t i = 0; i + 1 < curve.size(); ++i) {
+        if (!curve[i].valid[b] || !curve[i + 1].valid[b]) continue;
+        auto point = [&](const ZoaCurvePoint& c, double* rpm, double* depth) {
+          const cd l = c.lambda[b];
+          const double psi = std::atan(l.imag() / l.real());
+          const double theta = 2.0 * psi + kPi + 2.0 * kPi * k;  // omega tau
+          *rpm = 60.0 * c.omega / (teeth * theta);
+          *depth = 1.0 / (2.0 * l.real());
+        };
+        double r0, a0, r1, a1;
+        point(curve[i], &r0, &a0);
+        point(curve[i + 1], &r1, &a1);
+        const double lo = std::min(r0, r1), hi = std::max(r0, r1);
+        for (std::size_t r = 0; r < rpms.size(); ++r) {
+          if (rpms[r] < lo || rpms[r] > hi || hi == lo) continue;
+          const double w = (rpms[r] - r0) / (r1 - r0);
+          const double a = a0 + w * (a1 - a0);
+          if (a < out[r].critical_depth_m) {
+            out[r].critical_depth_m = a;
+            out[r].chatter_frequency_rad_s = curve[i].omega + w * (curve[i + 1].omega - curve[i].omega);
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+double zoa_minimum_depth(const Scenario& sc) {
+  require_flexible(sc);
+  const auto curve = zoa_curve(sc, 200000);
+  double best = 0.0;
+  for (const auto& c : curve) {
+    for (int b = 0; b < 2; ++b) best = std::max(best, c.lambda[b].real());
+  }
+  return best > 0.0 ? 1.0 / (2.0 * best) : kInf;
+}
+
+int sdm_default_intervals(const Scenario& sc, double rpm) {
+  double fmax = 0.0;
+  for (const auto& o : oscillators(sc.model.structure)) fmax = std::max(fmax, o.omega / (2.0 * kPi));
+  const double tau = 60.0 / (rpm * sc.model.tool.teeth);
+  // 60 intervals per period of the highest mode, at least 60: the critical depth is then within
+  // 0.3 % of its converged value (tests/lobes_test.cpp checks against 4x the intervals).
+  return std::clamp(static_cast<int>(std::ceil(60.0 * tau * fmax)), 60, 200);
+}
+
+double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
+                           double* chatter_frequency) {
+  const auto osc = oscillators(sc.model.structure);
+  const int M = static_cast<int>(osc.size());
+  const int ny = 2 * M;
+  const int n = ny + m * M;
+  const int teeth = sc.model.tool.teeth;
+  const Tool tool = Tool::compile(sc.model.tool);
+  const Engagement e = engagement_of(sc);
+  const double omega_spindle = rpm * 2.0 * kPi / 60.0;
+  const double tau = 2.0 * kPi / (omega_spindle * teeth);  // uniform pitch: the tooth period
+  const double dt = tau / m;
+
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(ny, ny);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, M);   // modal q -> xy displacement
+  Eigen::VectorXd W(M);
+  for (int i = 0; i < M; ++i) {
+    L(i, M + i) = 1.0;
+    L(M + i, i) = -osc[i].omega * osc[i].omega;
+    L(M + i, M + i) = -2.0 * osc[i].zeta * osc[i].omega;
+    P(osc[i].direction, i) = 1.0;
+    W(i) = osc[i].omega * osc[i].omega / osc[i].stiffness;
+  }
+
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(ny + M, ny + M);
+  for (int i = 0; i < m; ++i) {
+    // Mean directional matrix over the interval, all teeth.
+    Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+    const double t0 = i * dt;
+    for (int j = 0; j < teeth; ++j) {
+      const double p0 = omega_spindle * t0 + tool.angle[j];
+      h += directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e));
+    }
+    h /= omega_spindle * dt;  // time average
+    const Eigen::MatrixXd R = depth * W.asDiagonal() * P.transpose() * h * P;  // M x M: q -> q''
+    // y' = (L + R~) y - R~ q(t - tau): exp of [[A, B], [0, 0]] dt.
+    aug.setZero();
+    aug.topLeftCorner(ny, ny) = L;
+    aug.block(M, 0, M, M) += R;
+    aug.block(M, ny, M, M) = -R;
+    const Eigen::MatrixXd E = (aug * dt).exp();
+    const Eigen::MatrixXd Pi = E.topLeftCorner(ny, ny);
+    const Eigen::MatrixXd Qi = E.block(0, ny, ny, M);
+    // z = [y; q_{i-1}; ...; q_{i-m}] -> [P y + Q (q_{i-m+1} + q_{i-m}) / 2; q_i; ...; q_{i-m+1}]
+    Eigen::MatrixXd next(n, n);
+    next.topRows(ny) = Pi * Z.topRows(ny) +
+                       0.5 * Qi * (Z.middleRows(ny + (m - 2) * M, M) + Z.middleRows(ny + (m - 1) * M, M));
+    next.middleRows(ny, M) = Z.topRows(M);
+    if (m > 1) next.middleRows(ny + M, (m - 1) * M) = Z.middleRows(ny, (m - 1) * M);
+    Z.swap(next);
+  }
+  const Eigen::VectorXcd mu = Z.eigenvalues();
+  Eigen::Index k = 0;
+  const double rho = mu.cwiseAbs().maxCoeff(&k);
+  if (chatter_frequency != nullptr) {
+    // The eigenvalue fixes w only up to multiples of the tooth frequency: w = +-arg(mu)/tau +
+    // 2 pi j / tau. Take the alias at which the regenerative loop has the most negative real
+    // response (largest Re of the zeroth-order eigenvalue), where chatter physically occurs.
+    const double base = std::abs(std::arg(mu(k))) / tau;
+    double wmax = 0.0;
+    for (const auto& o : osc) wmax = std::max(wmax, o.omega);
+    const auto a0 = mean_directional_matrix(sc.model.cutting, teeth, e);
+    double best = 0.0, best_re = -kInf;
+    for (int j = 0; j < 400; ++j) {
+      for (double w : {base + 2.0 * kPi * j / tau, -base + 2.0 * kPi * (j + 1) / tau}) {
+        if (w <= 0.0 || w > 4.0 * wmax) continue;
+        const Frf g = frf(sc.model.structure, w);
+        const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
+        const cd tr = m00 + m11, disc = std::sqrt(tr * tr * 0.25 - (m00 * m11 - m01 * m10));
+        const double re = std::max((tr * 0.5 + disc).real(), (tr * 0.5 - disc).real());
+        if (re > best_re) {
+          best_re = re;
+          best = w;
+        }
+      }
+    }
+    *chatter_frequency = best;
+  }
+  return rho;
+}
+
+namespace {
+
+template <class Unstable>
+LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unstable,
+                       double* frequency_at_hi) {
+  // Scan up from `start` by 15 % until unstable, then bisect.
+  double lo = 0.0, hi = start;
+  int guard = 0;
+  while (!unstable(hi, frequency_at_hi)) {
+    lo = hi;
+    hi *= 1.15;
+    if (++guard > 80) return {rpm, kInf, 0.0};
+  }
+  if (lo == 0.0) {  // the start was already unstable: scan down
+    lo = hi;
+    while (lo > start * 1e-3) {
+      lo /= 1.15;
+      if (!unstable(lo, nullptr)) break;
+      hi = lo;
+    }
+  }
+  double f = *frequency_at_hi;
+  while ((hi - lo) > rel_tol * hi) {
+    const double mid = 0.5 * (lo + hi);
+    double fm = 0.0;
+    if (unstable(mid, &fm)) {
+      hi = mid;
+      f = fm;
+    } else {
+      lo = mid;
+    }
+  }
+  *frequency_at_hi = f;
+  return {rpm, 0.5 * (lo + hi), f};
+}
+
+template <class PerSpeed>
+std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
+  std::vector<LobePoint> out(opt.rpms.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex m;
+  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) {
+    out[i] = per_speed(opt.rpms[i]);
+    const std::size_t d = ++done;
+    if (opt.progress) {
+      std::lock_guard<std::mutex> lock(m);
+      opt.progress(static_cast<double>(d) / static_cast<double>(opt.rpms.size()));
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
+  require_flexible(sc);
+  engagement_of(sc);
+  const double a_min = zoa_minimum_depth(sc);
+  // Scan up from half the zeroth-order minimum (flip lobes at low immersion may lie below it).
+  const double start = std::isfinite(a_min) ? 0.5 * a_min : 1e-4;
+  return sweep(opt, [&](double rpm) {
+    const int m = opt.sdm_intervals > 0 ? opt.sdm_intervals : sdm_default_intervals(sc, rpm);
+    double f = 0.0;
+    return bisect_depth(rpm, start, opt.relative_tolerance,
+                        [&](double a, double* freq) {
+                          return sdm_spectral_radius(sc, rpm, a, m, freq) > 1.0;
+                        },
+                        &f);
+  });
+}
+
+Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
+  Scenario sc = base;
+  sc.rpm = rpm;
+  sc.depth = depth;
+  const double tooth_period = 60.0 / (rpm * sc.model.tool.teeth);
+  const double feed_per_rev = sc.feed * 60.0 / rpm;
+  const double immersion = std::max(0.0, (sc.model.workpiece.x_begin + feed_per_rev - sc.start.x) / sc.feed);
+  const double window = std::max(1.0, 60.0 * tooth_period);
+  sc.duration = immersion + window;
+  return sc;
+}
+
+std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& opt) {
+  require_flexible(sc);
+  engagement_of(sc);
+  const auto guess = lobes_zoa(sc, opt.rpms);
+  const double a_min = zoa_minimum_depth(sc);
+  std::vector<double> start(opt.rpms.size());
+  for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
+    const double g = std::isfinite(guess[i].critical_depth_m) ? guess[i].critical_depth_m : a_min;
+    start[i] = 0.8 * (std::isfinite(g) ? g : 1e-3);
+  }
+  std::vector<LobePoint> out(opt.rpms.size());
+  std::atomic<std::size_t> done{0};
+  std::mutex m;
+  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) {
+    const double rpm = opt.rpms[i];
+    double f = 0.0;
+    out[i] = bisect_depth(rpm, start[i], opt.relative_tolerance,
+                          [&](double a, double* freq) {
+                            const Scenario run_sc = time_domain_scenario(sc, rpm, a);
+                            const RunResult r = run(run_sc);
+                            const ChatterVerdict& c = r.summary.chatter;
+                            if (!c.decided) {
+                              throw std::runtime_error(fmt::format(
+                                  "time-domain lobes: no verdict at {} rpm, depth {} m: {}", rpm, a, c.reason));
+                            }
+                            if (freq != nullptr) *freq = c.chatter_frequency_rad_s;
+                            return !c.stable;
+                          },
+                          &f);
+    const std::size_t d = ++done;
+    if (opt.progress) {
+      std::lock_guard<std::mutex> lock(m);
+      opt.progress(static_cast<double>(d) / static_cast<double>(opt.rpms.size()));
+    }
+  });
+  return out;
+}
+
+std::vector<double> parse_rpm_range(const std::string& spec) {
+  double from = 0, to = 0, step = 0;
+  char c1 = 0, c2 = 0;
+  std::istringstream in(spec);
+  if (!(in >> from >> c1 >> to >> c2 >> step) || c1 != ':' || c2 != ':' || !in.eof()) {
+    throw ConfigError(fmt::format("--rpm {}: expected FROM:TO:STEP in rev/min, e.g. 200:1000:10", spec));
+  }
+  if (!(from > 0.0 && to >= from && step > 0.0 && to <= 1e5)) {
+    throw ConfigError(fmt::format("--rpm {}: need 0 < FROM <= TO <= 100000 and STEP > 0", spec));
+  }
+  const double count = std::floor((to - from) / step + 1e-9) + 1.0;
+  if (count > 10000) throw ConfigError(fmt::format("--rpm {}: {} speeds, allowed at most 10000", spec, count));
+  std::vector<double> out;
+  for (int i = 0; i < static_cast<int>(count); ++i) out.push_back(from + step * i);
+  return out;
+}
+
+}  // namespace dexelmill::analysis
