@@ -1,15 +1,24 @@
 #!/usr/bin/env bash
-# The built-in default job of `make demo`: the paper's Table 1 cut and the static validation,
-# with plots. Usage: demo.sh DEXELMILL_BINARY OUT_DIR
+# The built-in default job of `make demo`: the paper's Table 2 chatter case and the stability lobe
+# diagram with simulated points, plus the static and transient validations, all with plots.
+# Usage: demo.sh DEXELMILL_BINARY OUT_DIR
 set -euo pipefail
 bin=${1:-build/bin/dexelmill}
 out=${2:-out/demo}
 mkdir -p "$out"
-echo "== Table 1, N = 4 (Fig. 11): constant slot force after full immersion"
-"$bin" run examples/table1_n4.toml --out "$out/table1_n4"
+echo "== Table 2 at a = 30 mm, 600 rpm: regenerative chatter (Fig. 14)"
+"$bin" run examples/table2.toml --set cutting.depth=0.03 --out "$out/table2_chatter"
 echo
-echo "== Static validation against the paper's section 3.1 (Eq. 14, Fig. 7-11)"
+echo "== Stability lobes of Table 2: zoa, sdm, the dexel model in the time domain, and simulated points (Fig. 15/16)"
+"$bin" validate lobes --out "$out/validate-lobes"
+echo
+echo "== Transient cuts, a = 10 mm and 30 mm (Fig. 13/14)"
+"$bin" validate transient --out "$out/validate-transient"
+echo
+echo "== Static forces against the paper's section 3.1 (Eq. 14, Fig. 7-11)"
 "$bin" validate static --out "$out/validate-static"
 echo
-echo "Plots: $out/table1_n4/forces.png, $out/validate-static/fig{7,8,9,10,11}.png"
-echo "Report: $out/validate-static/report.md"
+echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobes/report.md)"
+echo "Chatter run:   $out/table2_chatter/forces.png"
+echo "Transients:    $out/validate-transient/fig13_14.png"
+echo "Static:        $out/validate-static/fig{7,8,9,10,11}.png"

@@ -9,6 +9,8 @@ add_executable(dexelmill_tests
   scenario_test.cpp
   static_validation_test.cpp
   cli_test.cpp
+  structure_test.cpp
+  lobes_test.cpp
 )
 target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)

@@ -97,3 +97,34 @@ TEST(Scenario, VariablePitch) {
   EXPECT_NEAR(tool.angle[2] * 180.0 / 3.14159265358979323846, 230.0, 1e-12);
   EXPECT_NEAR(tool.min_pitch * 180.0 / 3.14159265358979323846, 100.0, 1e-12);
 }
+
+TEST(Scenario, StructureKeys) {
+  const Scenario t2 = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table2.toml");
+  EXPECT_EQ(t2.model.structure.kind, StructureKind::sdof_x);
+  EXPECT_EQ(t2.model.structure.omega0, 500.0);
+  EXPECT_EQ(t2.model.structure.damping, 0.1);
+  EXPECT_EQ(t2.model.structure.stiffness, 1e7);
+  EXPECT_EQ(t2.model.structure.integrator, Integrator::exact);
+  EXPECT_EQ(t2.model.structure.force_hold, ForceHold::first_order);
+  const Scenario ds = parse_scenario("[structure]\nmodel = \"sdof-x\"\nintegrator = \"double-shot\"\n", "t.toml");
+  EXPECT_EQ(ds.model.structure.force_hold, ForceHold::zero_order);  // Eq. (19) holds the force
+  const Scenario modal = parse_scenario(
+      "[structure]\nmodel = \"modal\"\nmodes = [ {direction = \"x\", frequency_hz = 800, damping = 0.03, "
+      "stiffness = 2e7}, {direction = \"y\", frequency_hz = 900, damping = 0.04, stiffness = 3e7} ]\n",
+      "t.toml");
+  EXPECT_EQ(modal.model.structure.mode_count, 2);
+  EXPECT_EQ(modal.model.structure.modes[1].direction, 1);
+  EXPECT_EQ(modal.model.structure.modes[1].frequency_hz, 900.0);
+}
+
+TEST(Scenario, StructureErrors) {
+  expect_error("[structure]\nmodel = \"sdof-x\"\nintegrator = \"double-shot\"\nomega0 = 20000\n[simulation]\ndt = 1e-3\n",
+               {"double-shot\" is unstable", "structure.omega0 = 20000", "use structure.integrator = \"exact\""});
+  expect_error("[structure]\nmodel = \"modal\"\n", {"needs structure.modes"});
+  expect_error("[structure]\nmodel = \"modal\"\nmodes = [ {direction = \"z\"} ]\n",
+               {"structure.modes[0].direction = \"z\"", "x, y"});
+  expect_error("[structure]\nmodel = \"modal\"\nmodes = [ {frequency_hz = -5} ]\n",
+               {"structure.modes[0].frequency_hz = -5"});
+  expect_error("[structure]\nmodel = \"modal\"\nmodes = [ {freq = 5} ]\n", {"unknown key structure.modes[0].freq"});
+  expect_error("[structure]\ndamping_reference = \"holder\"\n", {"structure.damping_reference", "absolute, relative"});
+}

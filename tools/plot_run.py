@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots a `dexelmill run` output directory: forces, torque and dexel count over time.
+"""Plots a `dexelmill run` output directory: forces, torque, deflection and dexel count over time.
 
 Usage: plot_run.py DIR   (reads DIR/timeseries.csv, writes DIR/forces.png)
 Needs Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3).
@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 
 def main(out_dir: str) -> None:
     d = np.genfromtxt(f"{out_dir}/timeseries.csv", delimiter=",", names=True)
-    fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    fig, ax = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
     ax[0].plot(d["t_s"], d["fx_n"], lw=0.8, label="Fx")
     ax[0].plot(d["t_s"], d["fy_n"], lw=0.8, label="Fy")
     ax[0].set_ylabel("force on the tool (N)")
@@ -24,12 +24,17 @@ def main(out_dir: str) -> None:
     ax[1].plot(d["t_s"], d["torque_nm"], lw=0.8, color="C2")
     ax[1].set_ylabel("torque (N m)")
     ax[1].grid(alpha=0.3)
-    ax[2].plot(d["t_s"], d["dexels"], lw=1.0, color="C3", label="dexels")
-    ax[2].plot(d["t_s"], d["cutting_dexels"], lw=0.6, color="C4", label="cutting dexels")
-    ax[2].set_ylabel("count")
-    ax[2].set_xlabel("time (s)")
-    ax[2].legend(loc="center right")
+    ax[2].plot(d["t_s"], (d["x_m"] - d["u_x_m"]) * 1e6, lw=0.7, color="C0", label="x - u_x")
+    ax[2].plot(d["t_s"], (d["y_m"] - d["u_y_m"]) * 1e6, lw=0.7, color="C1", label="y - u_y")
+    ax[2].set_ylabel("deflection (um)")
+    ax[2].legend(loc="lower left")
     ax[2].grid(alpha=0.3)
+    ax[3].plot(d["t_s"], d["dexels"], lw=1.0, color="C3", label="dexels")
+    ax[3].plot(d["t_s"], d["cutting_dexels"], lw=0.6, color="C4", label="cutting dexels")
+    ax[3].set_ylabel("count")
+    ax[3].set_xlabel("time (s)")
+    ax[3].legend(loc="center right")
+    ax[3].grid(alpha=0.3)
     fig.suptitle(f"dexelmill run: {out_dir}")
     fig.tight_layout()
     fig.savefig(f"{out_dir}/forces.png", dpi=110)

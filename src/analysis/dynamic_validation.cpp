@@ -195,11 +195,13 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
                                {"paper_deviation_percent", 100.0 * (td_paper[i].critical_depth_m / zoa_check[i].critical_depth_m - 1.0)}});
   }
   j["fig16"] = fig16;
+  // Compare each grid point with the zoa curve at its speed.
+  std::vector<double> grid_rpms;
+  for (const auto& p : points) grid_rpms.push_back(p.rpm);
+  const auto zoa_grid = lobes_zoa(best, grid_rpms);
   std::size_t agree = 0;
-  for (const auto& p : points) {
-    // Compare each grid point with the zoa curve at its speed.
-    const auto z = lobes_zoa(best, {p.rpm});
-    agree += (p.depth < z[0].critical_depth_m) == p.stable ? 1 : 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    agree += (points[i].depth < zoa_grid[i].critical_depth_m) == points[i].stable ? 1 : 0;
   }
   j["grid_points"] = points.size();
   j["grid_agreeing_with_zoa"] = agree;

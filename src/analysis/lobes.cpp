@@ -299,16 +299,18 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
 
 namespace {
 
+// Largest depth a lobe search looks at (m); above it the speed counts as free of chatter (+inf).
+constexpr double kMaxSearchDepth = 1.0;
+
 template <class Unstable>
 LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unstable,
                        double* frequency_at_hi) {
   // Scan up from `start` by 15 % until unstable, then bisect.
-  double lo = 0.0, hi = start;
-  int guard = 0;
+  double lo = 0.0, hi = std::min(start, 0.5 * kMaxSearchDepth);
   while (!unstable(hi, frequency_at_hi)) {
     lo = hi;
     hi *= 1.15;
-    if (++guard > 80) return {rpm, kInf, 0.0};
+    if (hi > kMaxSearchDepth) return {rpm, kInf, 0.0};
   }
   if (lo == 0.0) {  // the start was already unstable: scan down
     lo = hi;

@@ -1,0 +1,148 @@
+// Stability lobes and chatter: closed forms, agreement of the three methods, the paper's Table 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/run.hpp"
+
+using namespace dexelmill;
+using namespace dexelmill::analysis;
+
+TEST(Lobes, ZoaAbsoluteMinimumMatchesTheClosedForm) {
+  // Full slot, SDOF in x: a_min = 8 k0 D (1 + D) / (N k_r) (min Re G = -1 / (4 k D (1 + D))).
+  const Scenario sc = table2_scenario();
+  const double closed = 8.0 * 1e7 * 0.1 * 1.1 / (10 * 0.6e8);
+  EXPECT_NEAR(zoa_minimum_depth(sc), closed, 1e-5 * closed);  // grid of 2e5 frequencies
+}
+
+TEST(Lobes, ZoaAt600RpmMatchesThePaper) {
+  // Fig. 16: a_lim = 16.6 mm. Our zeroth-order value is 16.72 mm (the same SDM gives when
+  // converged); the paper's figure carries three digits, so we accept 1 %.
+  const auto z = lobes_zoa(table2_scenario(), {600.0});
+  EXPECT_NEAR(z[0].critical_depth_m, 0.0166, 0.000166);
+  EXPECT_NEAR(z[0].chatter_frequency_rad_s, 530.0, 0.05 * 530.0);
+}
+
+TEST(Lobes, ZoaAndSdmAgreeForFullSlotting) {
+  // With ten teeth in a full slot the directional matrix barely varies: the zeroth order is
+  // near exact, so the converged SDM must agree within 1 %.
+  const Scenario sc = table2_scenario();
+  LobeOptions opt;
+  opt.rpms = {200, 300, 450, 600, 800, 1000};
+  const auto z = lobes_zoa(sc, opt.rpms);
+  const auto s = lobes_sdm(sc, opt);
+  for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
+    EXPECT_NEAR(s[i].critical_depth_m, z[i].critical_depth_m, 0.01 * z[i].critical_depth_m) << opt.rpms[i];
+  }
+}
+
+TEST(Lobes, SdmDefaultResolutionIsConverged) {
+  const Scenario sc = table2_scenario();
+  for (double rpm : {200.0, 600.0}) {
+    LobeOptions coarse, fine;
+    coarse.rpms = fine.rpms = {rpm};
+    fine.sdm_intervals = 4 * sdm_default_intervals(sc, rpm);
+    const double a = lobes_sdm(sc, coarse)[0].critical_depth_m;
+    const double b = lobes_sdm(sc, fine)[0].critical_depth_m;
+    EXPECT_NEAR(a, b, 0.004 * b) << rpm;  // 0.3 % resolution error plus 0.4 % bisection
+  }
+}
+
+TEST(Lobes, SdmSpectralRadiusCrossesOneAtTheCriticalDepth) {
+  const Scenario sc = table2_scenario();
+  const int m = sdm_default_intervals(sc, 600.0);
+  EXPECT_LT(sdm_spectral_radius(sc, 600.0, 0.0, m), 1.0);    // damped structure, no cut
+  EXPECT_LT(sdm_spectral_radius(sc, 600.0, 0.016, m), 1.0);  // below 16.7 mm
+  EXPECT_GT(sdm_spectral_radius(sc, 600.0, 0.0175, m), 1.0); // above
+}
+
+TEST(Chatter, Table2TransientVerdictsAndFrequency) {
+  // Fig. 13 / 14: a = 10 mm stable, a = 30 mm chatter near 530 rad/s with the tool leaving the
+  // cut; the chatter frequency within 5 % (the tolerance).
+  for (const Scenario& base : {table2_scenario(), table2_paper_scenario()}) {
+    Scenario sc = base;
+    sc.depth = 0.01;
+    const RunResult stable = run(sc);
+    EXPECT_TRUE(stable.summary.chatter.decided);
+    EXPECT_TRUE(stable.summary.chatter.stable) << stable.summary.chatter.reason;
+    EXPECT_EQ(stable.summary.chatter.out_of_cut_fraction, 0.0);
+    sc.depth = 0.03;
+    const RunResult chatter = run(sc);
+    EXPECT_FALSE(chatter.summary.chatter.stable);
+    EXPECT_NEAR(chatter.summary.chatter.chatter_frequency_rad_s, 530.0, 0.05 * 530.0);
+    EXPECT_GT(chatter.summary.chatter.out_of_cut_fraction, 0.1);
+  }
+}
+
+TEST(Lobes, TimeDomainCriticalDepthAgreesWithZoa) {
+  // The acceptance: the dexel model at the paper's 0.2 ms step, best scheme, within 3 % of
+  // the zoa curve at 200..600 rpm (measured: -1.9, -0.8, -1.0, +2.5, -0.3 %).
+  const Scenario sc = table2_scenario();
+  LobeOptions opt;
+  opt.rpms = {200.0, 300.0, 400.0, 500.0, 600.0};
+  opt.jobs = 2;
+  const auto td = lobes_time_domain(sc, opt);
+  const auto z = lobes_zoa(sc, opt.rpms);
+  for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
+    EXPECT_NEAR(td[i].critical_depth_m, z[i].critical_depth_m, 0.03 * z[i].critical_depth_m) << opt.rpms[i];
+  }
+}
+
+TEST(Lobes, EngagementFromTheWorkpiece) {
+  Scenario sc = table2_scenario();
+  Engagement e = engagement_of(sc);
+  EXPECT_NEAR(e.entry, -M_PI / 2, 1e-12);
+  EXPECT_NEAR(e.exit, M_PI / 2, 1e-12);
+  // Workpiece only above y = 0.005 with the tool centre at 0: quarter immersion, exit at 90 deg.
+  sc.model.workpiece.y_begin = 0.005;
+  e = engagement_of(sc);
+  EXPECT_NEAR(e.entry, std::asin(0.5), 1e-12);
+  EXPECT_NEAR(e.exit, M_PI / 2, 1e-12);
+  sc.feed_direction = 0.3;
+  EXPECT_THROW(engagement_of(sc), ConfigError);
+}
+
+TEST(Lobes, RpmRangeParsing) {
+  const auto r = parse_rpm_range("200:1000:10");
+  ASSERT_EQ(r.size(), 81u);
+  EXPECT_EQ(r.front(), 200.0);
+  EXPECT_EQ(r.back(), 1000.0);
+  EXPECT_THROW(parse_rpm_range("200-1000"), ConfigError);
+  EXPECT_THROW(parse_rpm_range("1000:200:10"), ConfigError);
+  EXPECT_THROW(parse_rpm_range("200:1000:0"), ConfigError);
+}
+
+TEST(Chatter, DominantFrequencyOfASinusoidAwayFromHarmonics) {
+  // 530 rad/s sampled at 5 kHz for 1 s, with a strong 628 rad/s "tooth" harmonic to ignore:
+  // the peak within 0.2 % (zero-padded FFT with parabolic interpolation).
+  std::vector<double> x;
+  const double dt = 2e-4;
+  for (int i = 0; i < 5000; ++i) {
+    const double t = i * dt;
+    x.push_back(1e-6 * std::sin(530.0 * t) + 5e-6 * std::sin(628.3185307 * t));
+  }
+  EXPECT_NEAR(dominant_frequency(x, dt, 628.3185307), 530.0, 1.0);
+}
+
+TEST(Lobes, AtLowImmersionSdmAgreesWithTheDexelModelWhereZoaFails) {
+  // examples/low_immersion.toml (Insperger & Stepan's benchmark, 5 % up-milling): at 18000 and
+  // 20000 rpm flip lobes set the limit. The dexel model in the time domain is the reference;
+  // measured: SDM within 1 %, ZOA off by 38 % and 106 %. Bounds: SDM within 5 %, ZOA off by > 30 %.
+  const Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/low_immersion.toml");
+  LobeOptions opt;
+  opt.rpms = {18000.0, 20000.0};
+  opt.jobs = 2;
+  const auto td = lobes_time_domain(sc, opt);
+  const auto sdm = lobes_sdm(sc, opt);
+  const auto zoa = lobes_zoa(sc, opt.rpms);
+  for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
+    const double ref = td[i].critical_depth_m;
+    EXPECT_NEAR(sdm[i].critical_depth_m, ref, 0.05 * ref) << opt.rpms[i];
+    EXPECT_GT(std::abs(zoa[i].critical_depth_m - ref), 0.3 * ref) << opt.rpms[i];
+  }
+  // 20000 rpm is a flip: chatter at an odd multiple of half the tooth frequency (1.5 x 4189 rad/s).
+  EXPECT_NEAR(sdm[1].chatter_frequency_rad_s, 1.5 * 20000.0 * 2.0 / 60.0 * 2.0 * M_PI, 1.0);
+}
