@@ -146,3 +146,20 @@ TEST(Lobes, AtLowImmersionSdmAgreesWithTheDexelModelWhereZoaFails) {
   // 20000 rpm is a flip: chatter at an odd multiple of half the tooth frequency (1.5 x 4189 rad/s).
   EXPECT_NEAR(sdm[1].chatter_frequency_rad_s, 1.5 * 20000.0 * 2.0 / 60.0 * 2.0 * M_PI, 1.0);
 }
+
+TEST(Lobes, ModalXYAllThreeMethodsAgreeForAFourToothSlot) {
+  // examples/modal_xy.toml: modes in x and y. With four teeth in a full slot the directional
+  // matrix is constant in time, so zoa is exact: sdm within 1 % (measured 0.2 %), and the dexel
+  // model in the time domain, vibrating in both directions, within 3 % (measured 0.4 %).
+  const Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/modal_xy.toml");
+  LobeOptions opt;
+  opt.rpms = {4000.0, 7000.0};
+  opt.jobs = 2;
+  const auto zoa = lobes_zoa(sc, opt.rpms);
+  const auto sdm = lobes_sdm(sc, opt);
+  const auto td = lobes_time_domain(sc, opt);
+  for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
+    EXPECT_NEAR(sdm[i].critical_depth_m, zoa[i].critical_depth_m, 0.01 * zoa[i].critical_depth_m);
+    EXPECT_NEAR(td[i].critical_depth_m, zoa[i].critical_depth_m, 0.03 * zoa[i].critical_depth_m);
+  }
+}
