@@ -5,11 +5,12 @@
 
 namespace dexelmill {
 
-void DexelField::setup(const WorkpieceParams& params) {
+void DexelField::setup(const WorkpieceParams& params, double tool_radius) {
   params_ = params;
+  radius_ = tool_radius;
   capacity_ = params.capacity;
-  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &before_x_start_, &before_centre_y_,
-                  &before_drift_, &angle_}) {
+  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &offset_, &before_x_start_,
+                  &before_centre_y_, &before_drift_, &before_offset_, &angle_}) {
     v->clear();
     v->reserve(capacity_);
   }
@@ -19,8 +20,10 @@ void DexelField::setup(const WorkpieceParams& params) {
 }
 
 void DexelField::reset() noexcept {
-  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &before_x_start_, &before_centre_y_,
-                  &before_drift_, &angle_}) v->clear();
+  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &offset_, &before_x_start_,
+                  &before_centre_y_, &before_drift_, &before_offset_, &angle_}) {
+    v->clear();
+  }
   tooth_.clear();
   const int n = params_.initial_dexels;
   const double spacing = (params_.y_end - params_.y_begin) / n;
@@ -29,9 +32,11 @@ void DexelField::reset() noexcept {
     x_start_.push_back(params_.x_begin);
     centre_y_.push_back(kUncut);
     drift_.push_back(0.0);
+    offset_.push_back(0.0);
     before_x_start_.push_back(params_.x_begin);
     before_centre_y_.push_back(kUncut);
     before_drift_.push_back(0.0);
+    before_offset_.push_back(0.0);
     angle_.push_back(-1e300);
     tooth_.push_back(-1);
   }
@@ -41,6 +46,46 @@ DexelRange DexelField::range(double lo, double hi) const noexcept {
   const auto first = std::lower_bound(y_.begin(), y_.end(), lo);
   const auto last = std::upper_bound(first, y_.end(), hi);
   return {static_cast<std::size_t>(first - y_.begin()), static_cast<std::size_t>(last - y_.begin())};
+}
+
+// First index i with y_[i] >= y (lower) or y_[i] > y (upper): walk a few dexels from the hint
+// (an edge moves little between steps), else fall back to a binary search.
+std::size_t DexelField::lower_bound(double y, std::size_t k) const noexcept {
+  const std::size_t n = y_.size();
+  const double* v = y_.data();
+  if (k > n) k = n;
+  for (int walk = 0; walk < 8; ++walk) {
+    if (k > 0 && v[k - 1] >= y) {
+      --k;
+    } else if (k < n && v[k] < y) {
+      ++k;
+    } else {
+      return k;
+    }
+  }
+  return static_cast<std::size_t>(std::lower_bound(v, v + n, y) - v);
+}
+
+std::size_t DexelField::upper_bound(double y, std::size_t k) const noexcept {
+  const std::size_t n = y_.size();
+  const double* v = y_.data();
+  if (k > n) k = n;
+  for (int walk = 0; walk < 8; ++walk) {
+    if (k > 0 && v[k - 1] > y) {
+      --k;
+    } else if (k < n && v[k] <= y) {
+      ++k;
+    } else {
+      return k;
+    }
+  }
+  return static_cast<std::size_t>(std::upper_bound(v, v + n, y) - v);
+}
+
+DexelRange DexelField::range(double lo, double hi, std::size_t* hint) const noexcept {
+  const std::size_t b = lower_bound(lo, *hint);
+  *hint = b;
+  return {b, std::max(b, upper_bound(hi, b))};
 }
 
 std::size_t DexelField::nearest(double y) const noexcept {
@@ -57,10 +102,12 @@ void DexelField::cut(std::size_t i, double x, double centre_y, double drift, Obs
     before_x_start_[i] = x_start_[i];
     before_centre_y_[i] = centre_y_[i];
     before_drift_[i] = drift_[i];
+    before_offset_[i] = offset_[i];
   }
   x_start_[i] = x < params_.x_end ? x : params_.x_end;
   centre_y_[i] = centre_y;
   drift_[i] = drift;
+  offset_[i] = arc_offset(y_[i], centre_y);
   tooth_[i] = by.tooth;
   angle_[i] = by.angle;
 }
@@ -73,22 +120,34 @@ bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observe
   x_start_.insert(x_start_.begin() + k, std::min(now.x_start, params_.x_end));
   centre_y_.insert(centre_y_.begin() + k, now.centre_y);
   drift_.insert(drift_.begin() + k, now.drift);
+  offset_.insert(offset_.begin() + k, arc_offset(y, now.centre_y));
   before_x_start_.insert(before_x_start_.begin() + k, std::min(before.x_start, params_.x_end));
   before_centre_y_.insert(before_centre_y_.begin() + k, before.centre_y);
   before_drift_.insert(before_drift_.begin() + k, before.drift);
+  before_offset_.insert(before_offset_.begin() + k, arc_offset(y, before.centre_y));
   angle_.insert(angle_.begin() + k, by.angle);
   tooth_.insert(tooth_.begin() + k, by.tooth);
   return true;
 }
 
-SurfacePoint DexelField::surface(std::size_t i, Observer who) const noexcept {
-  if (own_pass(i, who)) return {before_x_start_[i], before_centre_y_[i], before_drift_[i]};
+double DexelField::arc_offset(double y, double centre_y) const noexcept {
+  if (std::isnan(centre_y)) return 0.0;
+  const double d = y - centre_y;
+  return std::sqrt(std::max(0.0, radius_ * radius_ - d * d));
+}
+
+SurfacePoint DexelField::surface(std::size_t i, Observer who, double* offset) const noexcept {
+  if (own_pass(i, who)) {
+    *offset = before_offset_[i];
+    return {before_x_start_[i], before_centre_y_[i], before_drift_[i]};
+  }
+  *offset = offset_[i];
   return {x_start_[i], centre_y_[i], drift_[i]};
 }
 
-bool DexelField::arc_at(std::size_t i, double y, double radius, Observer who,
-                        SurfacePoint* out) const noexcept {
-  const SurfacePoint s = surface(i, who);
+bool DexelField::arc_at(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept {
+  double ci = 0.0;
+  const SurfacePoint s = surface(i, who, &ci);
   if (s.x_start >= params_.x_end) {
     *out = {params_.x_end, s.centre_y};
     return true;
@@ -97,12 +156,11 @@ bool DexelField::arc_at(std::size_t i, double y, double radius, Observer who,
     *out = s;
     return true;
   }
-  const double r2 = radius * radius;
+  const double r2 = radius_ * radius_;
   const double dy = y - s.centre_y;
   const double dyi = y_[i] - s.centre_y;
   if (dy * dy > r2) return false;  // that cut's arc does not reach y
   const double c = std::sqrt(r2 - dy * dy);
-  const double ci = std::sqrt(std::max(0.0, r2 - dyi * dyi));
   // Front branch x = T_x + R cos(psi); psi - psi_i ~ sin(psi - psi_i) = (dy ci - c dyi) / R^2.
   out->x_start = s.x_start + (c - ci) + s.drift * (dy * ci - c * dyi) / r2;
   out->centre_y = s.centre_y;
@@ -110,23 +168,33 @@ bool DexelField::arc_at(std::size_t i, double y, double radius, Observer who,
   return true;
 }
 
-SurfacePoint DexelField::boundary_at(double y, double radius, Observer who) const noexcept {
-  constexpr double kNone = std::numeric_limits<double>::infinity();
-  if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
+SurfacePoint DexelField::boundary_at(double y, Observer who) const noexcept {
   const std::size_t k =
       static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
+  return boundary_from(k, y, who);
+}
+
+SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint) const noexcept {
+  *hint = lower_bound(y, *hint);
+  return boundary_from(*hint, y, who);
+}
+
+SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who) const noexcept {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
   SurfacePoint best{-kNone, kUncut};
   bool any = false;
   SurfacePoint p;
-  if (k > 0 && arc_at(k - 1, y, radius, who, &p)) {
+  if (k > 0 && arc_at(k - 1, y, who, &p)) {
     best = p;
     any = true;
   }
-  if (k < y_.size() && arc_at(k, y, radius, who, &p)) {
+  if (k < y_.size() && arc_at(k, y, who, &p)) {
     if (!any || p.x_start > best.x_start) best = p;
     any = true;
   }
-  if (!any) best = surface(nearest(y), who);
+  double unused = 0.0;
+  if (!any) best = surface(nearest(y), who, &unused);
   return best;
 }
 

@@ -10,6 +10,15 @@ namespace dexelmill {
 
 namespace {
 constexpr double kTwoPi = 2.0 * kPi;
+
+// asin for the small angles between the start of an arc piece and a crossing: the series to x^9
+// is exact to 1e-16 for |x| < 0.05 (the first neglected term is 35 x^9 / 1152); larger arguments
+// use the library.
+inline double asin_small(double x) noexcept {
+  if (std::abs(x) >= 0.05) return std::asin(x);
+  const double x2 = x * x;
+  return x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0)))));
+}
 // Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
 constexpr double kMinArcAngle = 1.0e-9;
 constexpr double kMaxRpm = 1.0e5;
@@ -30,7 +39,7 @@ Simulator::Simulator(const Model& model) : model_(model) {
   model_.validate();
   structure_.setup(model_.structure, model_.dt);
   tool_ = Tool::compile(model_.tool);
-  field_.setup(model_.workpiece);
+  field_.setup(model_.workpiece, model_.tool.radius);
   reset();
 }
 
@@ -55,7 +64,9 @@ void Simulator::place(Vec2 u) noexcept {
   u_prev_ = u;
   theta_ = 0.0;
   for (int j = 0; j < tool_.teeth; ++j) {
-    edge_prev_[j] = tcp + tool_.radius * tool_.direction(j, 1.0, 0.0);
+    dir_prev_[j] = tool_.direction(j, 1.0, 0.0);
+    edge_prev_[j] = tcp + tool_.radius * dir_prev_[j];
+    hint_[j] = 0;
   }
   chip_.fill(0.0);
   placed_ = true;
@@ -123,7 +134,6 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
 Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * model_.dt;
-  dphi_ = dphi;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
   const double theta0 = theta_;
   const double theta1 = theta0 + dphi;
@@ -132,16 +142,25 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcep
   const double c1 = std::cos(theta1);
   const double s1 = std::sin(theta1);
 
-  // Cutting and forces, tooth by tooth.
+  // Cutting and forces, tooth by tooth. What all teeth share is computed once.
   StepForce sf;
   const double radius = tool_.radius;
+  StepContext ctx;
+  ctx.tcp0 = tcp_prev_;
+  ctx.tcp1 = tcp1;
+  ctx.dT = tcp1 - tcp_prev_;
+  ctx.dphi = dphi;
+  ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
+  ctx.drift = ctx.dT.x * ctx.inv_dphi;
+  ctx.arc = model_.scheme == Scheme::arc && dphi > kMinArcAngle;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Vec2 e1 = tcp1 + radius * dir1;
-    const double chip = cut_tooth(j, edge_prev_[j], e1, dir1, tcp_prev_, tcp1,
-                                  theta0 + tool_.angle[j], dphi, &sf.cutting_dexels);
+    const double chip = cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
+                                  theta0 + tool_.angle[j], &sf.cutting_dexels);
     chip_[j] = chip;
     edge_prev_[j] = e1;
+    dir_prev_[j] = dir1;
     const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
     sf.force = sf.force + to_xy(dir1, f);                          // Eq. (8)
     sf.torque += radius * f.tangential;                             // Eq. (9)
@@ -156,29 +175,37 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcep
   return sf;
 }
 
-double Simulator::cut_tooth(int j, Vec2 e0, Vec2 e1, Vec2 dir1, Vec2 tcp0, Vec2 tcp1, double phi0,
-                            double dphi, std::uint32_t* cutting) noexcept {
+double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
+                            double phi0, std::uint32_t* cutting) noexcept {
   const double tol = model_.tolerance;
   const double x_end = field_.x_end();
-  // The material boundary at the edge's new position, before this step removes anything.
   const Observer me{j, angle_total_};
-  const double drift = dphi > kMinArcAngle ? (tcp1.x - tcp0.x) / dphi : 0.0;
-  const SurfacePoint before = field_.boundary_at(e1.y, tool_.radius, me);
+  // The material boundary at the edge's new position, before this step removes anything.
+  std::size_t& hint = hint_[j];
+  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint);
   const double boundary = before.x_start;
   const bool in_material = boundary < x_end && e1.x > boundary + tol;
 
   double chip_sum = 0.0;
-  const std::uint32_t cut = (model_.scheme == Scheme::arc && dphi > kMinArcAngle)
-                                ? remove_along_arc(tcp0, tcp1, phi0, dphi, me)
-                                : remove_along_chord(e0, e1, tcp0, tcp1, me, &chip_sum);
+  std::uint32_t cut = 0;
+  if (ctx.arc) {
+    cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint)
+                               : remove_along_arc_general(ctx, phi0, me);
+  } else {
+    cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
+  }
   *cutting += cut;
 
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
   // two dexels. Insert one at the edge, unless one is already there (NOTES.md item 2).
   if (cut == 0 && in_material) {
-    const std::size_t k = field_.nearest(e1.y);
-    if (field_.size() == 0 || std::abs(field_.y(k) - e1.y) > tol) {
-      if (!field_.insert(e1.y, {e1.x, tcp1.y, drift}, before, me)) step_flags_ |= flag::capacity_reached;
+    const std::size_t n = field_.size();
+    const bool near_lower = hint > 0 && hint - 1 < n && e1.y - field_.y(hint - 1) <= tol;
+    const bool near_upper = hint < n && field_.y(hint) - e1.y <= tol;
+    if (!near_lower && !near_upper) {
+      if (!field_.insert(e1.y, {e1.x, ctx.tcp1.y, ctx.drift}, before, me)) {
+        step_flags_ |= flag::capacity_reached;
+      }
     }
   }
 
@@ -193,14 +220,13 @@ double Simulator::cut_tooth(int j, Vec2 e0, Vec2 e1, Vec2 dir1, Vec2 tcp0, Vec2 
   return in_material ? (std::min(e1.x, x_end) - boundary) * std::abs(dir1.x) : 0.0;
 }
 
-std::uint32_t Simulator::remove_along_chord(Vec2 e0, Vec2 e1, Vec2 tcp0, Vec2 tcp1, Observer me,
-                                            double* chip_sum) noexcept {
+std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
+                                            std::size_t hint, double* chip_sum) noexcept {
+  const Vec2 tcp0 = ctx.tcp0, tcp1 = ctx.tcp1;
   const double tol = model_.tolerance;
   const double x_end = field_.x_end();
-  const DexelRange r =
-      field_.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol);
+  const DexelRange r = field_.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol, &hint);
   const double path_length = norm(e1 - e0);
-  const double drift = dphi_ > kMinArcAngle ? (tcp1.x - tcp0.x) / dphi_ : 0.0;
   const double tol_mu = path_length > 0.0 ? tol / path_length : 0.0;
   std::uint32_t count = 0;
   for (std::size_t i = r.begin; i < r.end; ++i) {
@@ -218,23 +244,84 @@ std::uint32_t Simulator::remove_along_chord(Vec2 e0, Vec2 e1, Vec2 tcp0, Vec2 tc
     const Vec2 radial = c - tcp1;
     const double rn = norm(radial);
     if (rn > 0.0) *chip_sum += std::abs(radial.x * (std::min(cx, x_end) - xb)) / rn;  // Eq. (6)
-    field_.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), drift, me);
+    field_.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), ctx.drift, me);
     ++count;
   }
   return count;
 }
 
-std::uint32_t Simulator::remove_along_arc(Vec2 tcp0, Vec2 tcp1, double phi0, double dphi,
-                                          Observer me) noexcept {
+std::uint32_t Simulator::remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0,
+                                          Vec2 dir1, Observer me, std::size_t hint) noexcept {
   // The edge moves on e(s) = T(s) + R (cos phi(s), sin phi(s)), s in [0, 1], with the tool centre
-  // T and the angle phi linear in s. The path is split where it turns in y (phi = pi/2 + k pi),
-  // so that each piece crosses each dexel once; on a piece the crossing angle follows from
-  // sin phi = (y_i - T_y(s)) / R, iterated once more when the centre moves in y.
+  // T and the angle phi linear in s (here dphi < pi / 2). Where the edge passes phi = +-pi/2 (dir.x
+  // changes sign) it turns in y, and the path is split there so that each piece crosses each
+  // dexel once. On a piece starting at direction a, the crossing of dexel y_i has
+  // sin(phi - phi_a) = a x (cos phi, sin phi) with sin phi = (y_i - T_y(s)) / R: one square root
+  // and one arcsine, iterated once more when the centre moves in y. No other trigonometry.
+  if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
+    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, hint);
+  }
+  const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // passing the top or the bottom
+  const double s_apex = std::acos(std::clamp(side * dir0.y, -1.0, 1.0)) * ctx.inv_dphi;
+  const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
+  const Vec2 apex{0.0, side};
+  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, hint) +
+         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, hint);
+}
+
+std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb, double ya,
+                                   double yb, Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
+                                   std::size_t hint) noexcept {
   const double tol = model_.tolerance;
   const double radius = tool_.radius;
-  const Vec2 dT = tcp1 - tcp0;
+  const double inv_radius = 1.0 / radius;
+  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const int iterations = dT.y != 0.0 ? 2 : 1;
-  const double drift = dT.x / dphi;
+  const double dy_piece = yb - ya;
+  const DexelRange r = field_.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol, &hint);
+  // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
+  // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
+  // starting beyond it cannot be reached and are passed over before any square root.
+  const bool passes_zero = front && dir_a.y < 0.0 && dir_b.y > 0.0;
+  const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
+                         radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
+  std::uint32_t count = 0;
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    if (field_.x_start(i) >= x_reach || field_.empty(i)) continue;
+    const double yi = field_.y(i);
+    // Start value of s, needed only when the centre moves in y.
+    double s = (iterations > 1 && dy_piece != 0.0) ? std::clamp(sa + (yi - ya) / dy_piece * (sb - sa), sa, sb) : sa;
+    double c = 0.0;
+    bool reachable = true;
+    for (int it = 0; it < iterations; ++it) {
+      const double q = (yi - (tcp0.y + s * dT.y)) * inv_radius;
+      if (std::abs(q) > 1.0 + 1e-12) {
+        reachable = false;
+        break;
+      }
+      const double qc = std::clamp(q, -1.0, 1.0);
+      c = std::sqrt(1.0 - qc * qc);
+      if (!front) c = -c;
+      const double sin_d = dir_a.x * qc - dir_a.y * c;  // sin of the angle from dir_a
+      s = std::clamp(sa + asin_small(std::clamp(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
+    }
+    if (!reachable) continue;
+    const double cx = tcp0.x + s * dT.x + radius * c;
+    if (cx <= field_.x_start(i) + tol) continue;
+    field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+    ++count;
+  }
+  return count;
+}
+
+std::uint32_t Simulator::remove_along_arc_general(const StepContext& ctx, double phi0,
+                                                  Observer me) noexcept {
+  // Steps that turn the spindle by pi / 2 or more: split at every phi = pi/2 + k pi.
+  const double tol = model_.tolerance;
+  const double radius = tool_.radius;
+  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
+  const double dphi = ctx.dphi;
+  const int iterations = dT.y != 0.0 ? 2 : 1;
   const double a0 = phi0 - kTwoPi * std::floor((phi0 + kPi) / kTwoPi);  // [-pi, pi)
   const double a1 = a0 + dphi;
   double split = 0.5 * kPi + kPi * (std::floor((a0 - 0.5 * kPi) / kPi) + 1.0);
@@ -271,7 +358,7 @@ std::uint32_t Simulator::remove_along_arc(Vec2 tcp0, Vec2 tcp1, double phi0, dou
       if (!reachable) continue;
       const double cx = tcp0.x + s * dT.x + radius * std::cos(phi);
       if (cx <= field_.x_start(i) + tol) continue;
-      field_.cut(i, cx, tcp0.y + s * dT.y, drift, me);
+      field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
       ++count;
     }
     pa = pb;

@@ -18,7 +18,7 @@ WorkpieceParams paper_workpiece(std::size_t capacity = 1000) {
 
 TEST(DexelField, InitialLayoutIsEvenAtStripCentres) {
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   ASSERT_EQ(f.size(), 200u);
   EXPECT_NEAR(f.y(0), -0.04975, 1e-15);
   EXPECT_NEAR(f.y(199), 0.04975, 1e-15);
@@ -29,7 +29,7 @@ TEST(DexelField, InitialLayoutIsEvenAtStripCentres) {
 
 TEST(DexelField, RangeIsInclusiveAndBinarySearched) {
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   const DexelRange r = f.range(-0.001, 0.001);  // dexels at -0.75, -0.25, 0.25, 0.75 mm
   EXPECT_EQ(r.end - r.begin, 4u);
   EXPECT_NEAR(f.y(r.begin), -0.00075, 1e-15);
@@ -42,7 +42,7 @@ TEST(DexelField, RangeIsInclusiveAndBinarySearched) {
 TEST(DexelField, InsertKeepsOrderAndRefusesBeyondCapacity) {
   WorkpieceParams p = paper_workpiece(202);
   DexelField f;
-  f.setup(p);
+  f.setup(p, 0.01);
   const Observer who{0, 0.0};
   EXPECT_TRUE(f.insert(0.0001, {0.001, 0.0}, {0.0}, who));
   EXPECT_TRUE(f.insert(-0.0001, {0.002, 0.0}, {0.0}, who));
@@ -56,24 +56,24 @@ TEST(DexelField, InsertKeepsOrderAndRefusesBeyondCapacity) {
 
 TEST(DexelField, BoundaryOfTheOriginalFaceAndOutside) {
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   const Observer who{0, 0.0};
-  EXPECT_EQ(f.boundary_at(0.0123, 0.01, who).x_start, 0.0);
-  EXPECT_TRUE(std::isinf(f.boundary_at(0.06, 0.01, who).x_start));  // outside the workpiece in y
+  EXPECT_EQ(f.boundary_at(0.0123, who).x_start, 0.0);
+  EXPECT_TRUE(std::isinf(f.boundary_at(0.06, who).x_start));  // outside the workpiece in y
 }
 
 TEST(DexelField, BoundaryBetweenDexelsFollowsTheRecordedArc) {
   // Cut two neighbouring dexels on the circle of radius R about (cx, 0): the boundary between them
   // is that circle, to rounding (the reconstruction is exact for a circle).
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   const double R = 0.01, cx = 0.004;
   const Observer tooth0{0, 10.0};
   const std::size_t a = f.nearest(0.00025), b = f.nearest(0.00075);
   for (std::size_t i : {a, b}) f.cut(i, cx + std::sqrt(R * R - f.y(i) * f.y(i)), 0.0, 0.0, tooth0);
   const Observer tooth1{1, 10.5};
   const double y = 0.0005;
-  EXPECT_NEAR(f.boundary_at(y, R, tooth1).x_start, cx + std::sqrt(R * R - y * y), 1e-15);
+  EXPECT_NEAR(f.boundary_at(y, tooth1).x_start, cx + std::sqrt(R * R - y * y), 1e-15);
 }
 
 TEST(DexelField, DriftCarriesTheArcToTheTrochoid) {
@@ -82,7 +82,7 @@ TEST(DexelField, DriftCarriesTheArcToTheTrochoid) {
   // second order: the residual is d (dpsi - sin dpsi) ~ d dpsi^3 / 6 = 1.2e-10 m (dpsi = 0.025 rad);
   // the tolerance is ten times that.
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   const double R = 0.01, d = 3e-4 / (2.0 * 3.14159265358979), T0 = 0.002;
   const std::size_t i = f.nearest(0.00025);
   const double psi_i = std::asin(f.y(i) / R);
@@ -90,7 +90,7 @@ TEST(DexelField, DriftCarriesTheArcToTheTrochoid) {
   const double y = 0.0005;
   const double psi = std::asin(y / R);
   const double truth = T0 + d * psi + R * std::cos(psi);
-  const double got = f.boundary_at(y, R, Observer{1, 1.5}).x_start;
+  const double got = f.boundary_at(y, Observer{1, 1.5}).x_start;
   EXPECT_NEAR(got, truth, 1e-9);
   // Without the drift term the error would be d * (psi - psi_i) = 1.2 um.
   EXPECT_GT(std::abs(d * (psi - psi_i)), 1e-6);
@@ -98,12 +98,12 @@ TEST(DexelField, DriftCarriesTheArcToTheTrochoid) {
 
 TEST(DexelField, AToothLooksThroughItsOwnCurrentPass) {
   DexelField f;
-  f.setup(paper_workpiece());
+  f.setup(paper_workpiece(), 0.01);
   const std::size_t i = f.nearest(0.00025);
   f.cut(i, 0.003, 0.0, 0.0, Observer{2, 100.0});
   // Tooth 2 a moment later sees the surface before its own cut (the original face) ...
-  EXPECT_EQ(f.boundary_at(f.y(i), 0.01, Observer{2, 100.1}).x_start, 0.0);
+  EXPECT_EQ(f.boundary_at(f.y(i), Observer{2, 100.1}).x_start, 0.0);
   // ... one revolution later, and any other tooth, see the cut.
-  EXPECT_EQ(f.boundary_at(f.y(i), 0.01, Observer{2, 100.0 + 6.3}).x_start, 0.003);
-  EXPECT_EQ(f.boundary_at(f.y(i), 0.01, Observer{1, 100.1}).x_start, 0.003);
+  EXPECT_EQ(f.boundary_at(f.y(i), Observer{2, 100.0 + 6.3}).x_start, 0.003);
+  EXPECT_EQ(f.boundary_at(f.y(i), Observer{1, 100.1}).x_start, 0.003);
 }

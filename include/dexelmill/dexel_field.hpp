@@ -53,8 +53,9 @@ class DexelField {
  public:
   static constexpr double kUncut = std::numeric_limits<double>::quiet_NaN();
 
-  // Allocates all memory. The parameters are checked by Model::validate.
-  void setup(const WorkpieceParams& params);
+  // Allocates all memory. The parameters are checked by Model::validate; tool_radius is the
+  // radius of the arcs the cuts leave.
+  void setup(const WorkpieceParams& params, double tool_radius);
   // Back to the initial dexels, without allocating.
   void reset() noexcept;
 
@@ -72,6 +73,12 @@ class DexelField {
 
   // Dexels with lo <= y <= hi (binary search).
   DexelRange range(double lo, double hi) const noexcept;
+  // The same, searching outwards from `hint` (an index near lo), so that a query near the last one
+  // costs O(1) instead of O(log N); the hint is updated to the range's begin.
+  DexelRange range(double lo, double hi, std::size_t* hint) const noexcept;
+  // First dexel with y_i >= y (resp. > y), searching from `hint`.
+  std::size_t lower_bound(double y, std::size_t hint) const noexcept;
+  std::size_t upper_bound(double y, std::size_t hint) const noexcept;
   // Index of the dexel nearest to y, or size() when there is none.
   std::size_t nearest(double y) const noexcept;
 
@@ -88,29 +95,36 @@ class DexelField {
   // arcs recorded by the two dexels around y (the larger of the two: every recorded arc bounds a
   // region the tool disc has swept). x = +infinity where there is no material (outside the
   // workpiece in y).
-  SurfacePoint boundary_at(double y, double radius, Observer who) const noexcept;
+  SurfacePoint boundary_at(double y, Observer who) const noexcept;
+  // The same with a search hint (updated to lower_bound(y)).
+  SurfacePoint boundary_at(double y, Observer who, std::size_t* hint) const noexcept;
 
   std::size_t bytes() const noexcept {
-    return capacity_ * (8 * sizeof(double) + sizeof(std::int32_t));
+    return capacity_ * (10 * sizeof(double) + sizeof(std::int32_t));
   }
 
  private:
-  SurfacePoint surface(std::size_t i, Observer who) const noexcept;
-  bool arc_at(std::size_t i, double y, double radius, Observer who, SurfacePoint* out) const noexcept;
+  SurfacePoint surface(std::size_t i, Observer who, double* offset) const noexcept;
+  SurfacePoint boundary_from(std::size_t k, double y, Observer who) const noexcept;
+  double arc_offset(double y, double centre_y) const noexcept;
+  bool arc_at(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept;
   bool own_pass(std::size_t i, Observer who) const noexcept {
     return tooth_[i] == who.tooth && who.angle - angle_[i] < kHalfTurn;
   }
   static constexpr double kHalfTurn = 3.14159265358979323846;
 
   WorkpieceParams params_;
+  double radius_ = 0.0;
   std::size_t capacity_ = 0;
   std::vector<double> y_;
   std::vector<double> x_start_;
   std::vector<double> centre_y_;
   std::vector<double> drift_;
+  std::vector<double> offset_;  // sqrt(R^2 - (y_i - centre_y)^2), cached
   std::vector<double> before_x_start_;
   std::vector<double> before_centre_y_;
   std::vector<double> before_drift_;
+  std::vector<double> before_offset_;
   std::vector<double> angle_;
   std::vector<std::int32_t> tooth_;
 };

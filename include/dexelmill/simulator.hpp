@@ -82,12 +82,22 @@ class Simulator {
 
   void place(Vec2 u) noexcept;
   StepForce step(Vec2 u, double omega, double depth) noexcept;
-  double cut_tooth(int j, Vec2 e0, Vec2 e1, Vec2 dir1, Vec2 tcp0, Vec2 tcp1, double phi0,
-                   double dphi, std::uint32_t* cutting) noexcept;
-  std::uint32_t remove_along_chord(Vec2 e0, Vec2 e1, Vec2 tcp0, Vec2 tcp1, Observer me,
-                                   double* chip_sum) noexcept;
-  std::uint32_t remove_along_arc(Vec2 tcp0, Vec2 tcp1, double phi0, double dphi,
-                                 Observer me) noexcept;
+  // What every tooth of one step shares.
+  struct StepContext {
+    Vec2 tcp0{}, tcp1{}, dT{};  // tool centre at the start and end of the step
+    double dphi = 0.0, inv_dphi = 0.0;
+    double drift = 0.0;         // m/rad, advance of the centre in x per radian of spindle turn
+    bool arc = false;           // edges move on arcs (scheme arc with a turning spindle)
+  };
+  double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
+                   double phi0, std::uint32_t* cutting) noexcept;
+  std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
+                                   std::size_t hint, double* chip_sum) noexcept;
+  std::uint32_t remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
+                                 Observer me, std::size_t hint) noexcept;
+  std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
+                          Vec2 dir_a, Vec2 dir_b, bool front, Observer me, std::size_t hint) noexcept;
+  std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
 
   Model model_;
   Tool tool_;
@@ -101,8 +111,9 @@ class Simulator {
   Vec2 u_prev_{};       // commanded position at the end of the previous cycle
   Vec2 tcp_prev_{};     // tool centre at the previous step
   std::array<Vec2, kMaxTeeth> edge_prev_{};
+  std::array<Vec2, kMaxTeeth> dir_prev_{};       // unit vector to each edge at the previous step
+  std::array<std::size_t, kMaxTeeth> hint_{};    // dexel index near each edge, for O(1) searches
   std::array<double, kMaxTeeth> chip_{};
-  double dphi_ = 0.0;    // rad, spindle turn in the current step
   std::uint64_t steps_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint32_t step_flags_ = 0;
