@@ -50,6 +50,8 @@ add_library(dexelmill_analysis
   src/analysis/chatter.cpp
   src/analysis/lobes.cpp
   src/analysis/dynamic_validation.cpp
+  src/analysis/baseline.cpp
+  src/analysis/realtime.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
@@ -64,6 +66,7 @@ add_executable(dexelmill_cli
   apps/dexelmill/cmd_run.cpp
   apps/dexelmill/cmd_validate.cpp
   apps/dexelmill/cmd_lobes.cpp
+  apps/dexelmill/cmd_realtime.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})

@@ -171,25 +171,33 @@ bool DexelField::arc_at(std::size_t i, double y, Observer who, SurfacePoint* out
 SurfacePoint DexelField::boundary_at(double y, Observer who) const noexcept {
   const std::size_t k =
       static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
-  return boundary_from(k, y, who);
+  return boundary_from(k, y, who, std::numeric_limits<double>::infinity());
 }
 
-SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint) const noexcept {
+SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint,
+                                     double x_stop) const noexcept {
   *hint = lower_bound(y, *hint);
-  return boundary_from(*hint, y, who);
+  return boundary_from(*hint, y, who, x_stop);
 }
 
-SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who) const noexcept {
+SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who,
+                                       double x_stop) const noexcept {
   constexpr double kNone = std::numeric_limits<double>::infinity();
   if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
   SurfacePoint best{-kNone, kUncut};
   bool any = false;
   SurfacePoint p;
-  if (k > 0 && arc_at(k - 1, y, who, &p)) {
+  // The nearer neighbour first: if it alone puts the boundary at or beyond x_stop, the larger of
+  // the two does too, and the other is not needed.
+  const bool lower_first = k > 0 && (k >= y_.size() || y - y_[k - 1] <= y_[k] - y);
+  const std::size_t first = lower_first ? k - 1 : k;
+  const std::size_t second = lower_first ? k : k - 1;  // may be k - 1 = SIZE_MAX when k = 0
+  if (first < y_.size() && arc_at(first, y, who, &p)) {
     best = p;
     any = true;
+    if (best.x_start >= x_stop) return best;
   }
-  if (k < y_.size() && arc_at(k, y, who, &p)) {
+  if (second < y_.size() && arc_at(second, y, who, &p)) {
     if (!any || p.x_start > best.x_start) best = p;
     any = true;
   }

@@ -103,6 +103,10 @@ void Model::validate() const {
   check("simulation.dt", dt, 1.0e-7, 0.1, "s");
   validate_structure(structure, dt);
   check("simulation.substeps", substeps, 1, 10000, "");
+  if (max_angle_per_step != 0.0) {
+    check("simulation.max_angle_per_step_deg", max_angle_per_step * 180.0 / kPi, 0.0, 90.0, "deg (0: off)", true);
+    check("simulation.max_substeps", max_substeps, substeps, 1000, "(at least simulation.substeps)");
+  }
   check("simulation.tolerance", tolerance, 1.0e-15, 1.0e-5, "m");
 }
 

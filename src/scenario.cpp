@@ -307,13 +307,16 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     st.finish();
 
     TableReader sim(table("simulation"), "simulation",
-                    {"dt", "duration", "substeps", "scheme", "tolerance"});
+                    {"dt", "duration", "substeps", "scheme", "tolerance", "max_angle_per_step_deg",
+                     "max_substeps"});
     m.dt = sim.number("dt", 1.0e-3, 1.0e-7, 0.1, "s");
     sc.duration = sim.number("duration", 0.5, 1.0e-7, 1.0e4, "s");
     m.substeps = sim.integer("substeps", 1, 1, 10000);
     const std::string scheme = sim.choice("scheme", "arc", {"arc", "instant", "paper"});
     m.scheme = scheme == "paper" ? Scheme::paper : scheme == "instant" ? Scheme::instant : Scheme::arc;
     m.tolerance = sim.number("tolerance", 1.0e-9, 1.0e-15, 1.0e-5, "m");
+    m.max_angle_per_step = sim.number("max_angle_per_step_deg", 0.0, 0.0, 90.0, "deg (0: off)") * kDeg;
+    m.max_substeps = sim.integer("max_substeps", 64, 1, 1000);
     sim.finish();
 
     sc.validate();

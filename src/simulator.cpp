@@ -37,7 +37,7 @@ const char* to_string(Result result) noexcept {
 
 Simulator::Simulator(const Model& model) : model_(model) {
   model_.validate();
-  structure_.setup(model_.structure, model_.dt);
+  structure_.setup(model_.structure, model_.cycle_time(), model_.steps_per_cycle_limit());
   tool_ = Tool::compile(model_.tool);
   field_.setup(model_.workpiece, model_.tool.radius);
   reset();
@@ -87,17 +87,33 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   Vec2 force_sum{};
   double torque_sum = 0.0;
   StepForce last{};
+  int n = 0;
   if (!placed_) {
     place(u);
   } else {
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
-    const int n = model_.substeps;
+    const double cycle = model_.cycle_time();
+    n = model_.substeps;
+    if (model_.max_angle_per_step > 0.0) {
+      const double wanted = std::ceil(omega * cycle / model_.max_angle_per_step);
+      if (wanted > model_.max_substeps) {
+        n = model_.max_substeps;
+        step_flags_ |= flag::substeps_limited;
+      } else if (wanted > n) {
+        n = static_cast<int>(wanted);
+      }
+    }
+    const double h = cycle / n;
     for (int k = 1; k <= n; ++k) {
       const double w = static_cast<double>(k) / n;
       const Vec2 uk = (k == n) ? u : u_prev_ + w * (u - u_prev_);
-      last = step(uk, omega, in.depth);
+      last = step(uk, omega, in.depth, h, n);
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
+      if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
+        step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x, last.force.y,
+                            last.torque, theta_};
+      }
     }
     force_sum = (1.0 / n) * force_sum;
     torque_sum /= n;
@@ -127,13 +143,15 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   out.cutting_dexels = last.cutting_dexels;
   out.flags = step_flags_;
   out.steps = steps_;
+  out.steps_in_cycle = static_cast<std::uint32_t>(n);
   last_output_ = out;
   return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
 }
 
-Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcept {
+Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
+                                     int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
-  const double dphi = omega * model_.dt;
+  const double dphi = omega * h;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
   const double theta0 = theta_;
   const double theta1 = theta0 + dphi;
@@ -168,7 +186,7 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth) noexcep
   tcp_prev_ = tcp1;
 
   // Structure: the force moves the tool for the next step.
-  structure_.advance(u, sf.force);
+  structure_.advance(u, sf.force, steps_in_cycle);
 
   theta_ = theta1 >= kTwoPi ? theta1 - kTwoPi * std::floor(theta1 / kTwoPi) : theta1;
   ++steps_;
@@ -182,7 +200,8 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   const Observer me{j, angle_total_};
   // The material boundary at the edge's new position, before this step removes anything.
   std::size_t& hint = hint_[j];
-  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint);
+  // (Stopping early once the boundary is known to lie beyond the edge: then it is in air.)
+  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint, e1.x - tol);
   const double boundary = before.x_start;
   const bool in_material = boundary < x_end && e1.x > boundary + tol;
 

@@ -49,9 +49,44 @@ double double_shot_stability_limit(double zeta) {
   return lo;
 }
 
-void Structure::setup(const StructureParams& params, double dt) {
+Structure::Discrete Structure::discretise(const StructureParams& params, double omega,
+                                          double zeta, double h) {
+  Discrete d;
+  if (params.integrator == Integrator::double_shot) {
+    // Eq. (19): two half steps with the input held; the input enters as an acceleration.
+    const double hh = 0.5 * h;
+    const Eigen::Matrix2d m = half_step(omega, zeta, hh);
+    const Eigen::Vector2d b(hh * hh, hh);  // response of one half step to a unit acceleration
+    const Eigen::Matrix2d full = m * m;
+    const Eigen::Vector2d g = m * b + b;
+    for (int r = 0; r < 2; ++r) {
+      for (int c = 0; c < 2; ++c) d.phi[r][c] = full(r, c);
+      d.g0[r] = g(r);
+      d.g1[r] = 0.0;
+    }
+    return d;
+  }
+  // Exact: exp of the augmented matrix [[A, B, 0], [0, 0, 1/h], [0, 0, 0]] over h gives
+  // [Phi, Gamma0, Gamma1]: the responses to a held input and to a unit ramp across the step.
+  Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+  a(0, 1) = 1.0;
+  a(1, 0) = -omega * omega;
+  a(1, 1) = -2.0 * zeta * omega;
+  a(1, 2) = 1.0;
+  a(2, 3) = 1.0 / h;
+  const Eigen::Matrix4d e = (a * h).exp();
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) d.phi[r][c] = e(r, c);
+    d.g0[r] = e(r, 2);
+    d.g1[r] = params.force_hold == ForceHold::first_order ? e(r, 3) : 0.0;
+  }
+  return d;
+}
+
+void Structure::setup(const StructureParams& params, double cycle, int max_steps_per_cycle) {
   params_ = params;
-  dt_ = dt;
+  cycle_ = cycle;
+  max_steps_ = max_steps_per_cycle;
   count_ = 0;
   auto add = [&](int direction, double omega, double zeta, double stiffness) {
     Oscillator o;
@@ -59,34 +94,6 @@ void Structure::setup(const StructureParams& params, double dt) {
     o.omega = omega;
     o.zeta = zeta;
     o.stiffness = stiffness;
-    if (params.integrator == Integrator::double_shot) {
-      // Eq. (19): two half steps with the input held; the input enters as an acceleration.
-      const double h = 0.5 * dt;
-      const Eigen::Matrix2d m = half_step(omega, zeta, h);
-      const Eigen::Vector2d b(h * h, h);  // response of one half step to a unit acceleration
-      const Eigen::Matrix2d full = m * m;
-      const Eigen::Vector2d g = m * b + b;
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) o.phi[r][c] = full(r, c);
-        o.g0[r] = g(r);
-        o.g1[r] = 0.0;
-      }
-    } else {
-      // Exact: exp of the augmented matrix [[A, B, 0], [0, 0, 1/dt], [0, 0, 0]] over dt gives
-      // [Phi, Gamma0, Gamma1]: the responses to a held input and to a unit ramp across the step.
-      Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
-      a(0, 1) = 1.0;
-      a(1, 0) = -omega * omega;
-      a(1, 1) = -2.0 * zeta * omega;
-      a(1, 2) = 1.0;
-      a(2, 3) = 1.0 / dt;
-      const Eigen::Matrix4d e = (a * dt).exp();
-      for (int r = 0; r < 2; ++r) {
-        for (int c = 0; c < 2; ++c) o.phi[r][c] = e(r, c);
-        o.g0[r] = e(r, 2);
-        o.g1[r] = params.force_hold == ForceHold::first_order ? e(r, 3) : 0.0;
-      }
-    }
     osc_[count_++] = o;
   };
   if (params.kind == StructureKind::sdof_x) {
@@ -95,6 +102,12 @@ void Structure::setup(const StructureParams& params, double dt) {
     for (int i = 0; i < params.mode_count; ++i) {
       const Mode& m = params.modes[i];
       add(m.direction, 2.0 * 3.14159265358979323846 * m.frequency_hz, m.damping, m.stiffness);
+    }
+  }
+  table_.assign(static_cast<std::size_t>(max_steps_) * count_, Discrete{});
+  for (int n = 1; n <= max_steps_; ++n) {
+    for (int i = 0; i < count_; ++i) {
+      table_[(n - 1) * count_ + i] = discretise(params, osc_[i].omega, osc_[i].zeta, cycle / n);
     }
   }
 }
@@ -148,17 +161,21 @@ Vec2 Structure::velocity() const noexcept {
   return u_dot_;
 }
 
-void Structure::advance(Vec2 u, Vec2 force) noexcept {
-  const Vec2 u_dot = (1.0 / dt_) * (u - u_prev_);
-  u_ddot_ = (1.0 / dt_) * (u_dot - u_dot_);
+void Structure::advance(Vec2 u, Vec2 force, int n) noexcept {
+  n = n < 1 ? 1 : (n > max_steps_ ? max_steps_ : n);  // callers pass 1 .. max: guard only
+  const double inv_h = n / cycle_;
+  const Vec2 u_dot = inv_h * (u - u_prev_);
+  u_ddot_ = inv_h * (u_dot - u_dot_);
   u_dot_ = u_dot;
   u_prev_ = u;
+  const Discrete* d = count_ > 0 ? &table_[static_cast<std::size_t>(n - 1) * count_] : nullptr;
   for (int i = 0; i < count_; ++i) {
     Oscillator& o = osc_[i];
+    const Discrete& m = d[i];
     const double w = input(o, u, force);
     const double dw = w - o.w_prev;
-    const double x = o.phi[0][0] * o.x + o.phi[0][1] * o.v + o.g0[0] * w + o.g1[0] * dw;
-    const double v = o.phi[1][0] * o.x + o.phi[1][1] * o.v + o.g0[1] * w + o.g1[1] * dw;
+    const double x = m.phi[0][0] * o.x + m.phi[0][1] * o.v + m.g0[0] * w + m.g1[0] * dw;
+    const double v = m.phi[1][0] * o.x + m.phi[1][1] * o.v + m.g0[1] * w + m.g1[1] * dw;
     o.x = x;
     o.v = v;
     o.w_prev = w;

@@ -11,6 +11,7 @@ add_executable(dexelmill_tests
   cli_test.cpp
   structure_test.cpp
   lobes_test.cpp
+  realtime_test.cpp
 )
 target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
@@ -19,3 +20,9 @@ target_compile_definitions(dexelmill_tests PRIVATE
   DEXELMILL_EXAMPLES="${CMAKE_SOURCE_DIR}/examples")
 add_dependencies(dexelmill_tests dexelmill_cli)
 gtest_discover_tests(dexelmill_tests DISCOVERY_TIMEOUT 60)
+
+# A binary of its own: it replaces the global allocation functions.
+add_executable(dexelmill_alloc_tests alloc_test.cpp)
+target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
+gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)

@@ -101,3 +101,49 @@ TEST(Cli, ValidateStaticWritesReport) {
   EXPECT_EQ(j["cases"].size(), 27u);  // 9 cases x 3 schemes
   EXPECT_NE(read(out + "/report.md").find("Fig. 9"), std::string::npos);
 }
+
+TEST(Cli, LobesWritesTheCsv) {
+  const std::string out = temp_dir("lobes");
+  const Command c = run_cli(std::string("lobes ") + DEXELMILL_EXAMPLES + "/table2.toml --rpm 500:700:100 --method zoa --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const std::string csv = read(out + "/lobes.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "rpm,critical_depth_m,chatter_frequency_rad_s,method");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+  const Command bad = run_cli(std::string("lobes ") + DEXELMILL_EXAMPLES + "/table1.toml --rpm 500:700:100 --no-plot --out " + out);
+  EXPECT_EQ(bad.status, 2);  // a rigid structure has no lobes
+  EXPECT_NE(bad.output.find("flexible structure"), std::string::npos) << bad.output;
+  const Command range = run_cli(std::string("lobes ") + DEXELMILL_EXAMPLES + "/table2.toml --rpm 700:500:100 --no-plot --out " + out);
+  EXPECT_EQ(range.status, 2);
+  EXPECT_NE(range.output.find("--rpm 700:500:100"), std::string::npos) << range.output;
+}
+
+TEST(Cli, RunReportsChatterForAFlexibleTool) {
+  const std::string out = temp_dir("chatter");
+  const Command c = run_cli(std::string("run ") + DEXELMILL_EXAMPLES + "/table2.toml --set cutting.depth=0.03 --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/summary.json"));
+  EXPECT_EQ(j["stable"], false);
+  EXPECT_NEAR(j["chatter_frequency_rad_s"].get<double>(), 530.0, 0.05 * 530.0);
+  EXPECT_GT(j["out_of_cut_fraction"].get<double>(), 0.1);
+}
+
+TEST(Cli, BenchRtfWritesEveryCell) {
+  const std::string out = temp_dir("rtf");
+  const Command c = run_cli("bench rtf --duration 0.05 --no-baseline --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/rtf.json"));
+  EXPECT_EQ(j["cells"].size(), 28u);
+  EXPECT_NE(read(out + "/report.md").find("| 10 | 0.2 | 100 |"), std::string::npos);
+}
+
+TEST(Cli, RtRunsAndReports) {
+  const std::string out = temp_dir("rt");
+  const Command c = run_cli(std::string("rt ") + DEXELMILL_EXAMPLES + "/table1_n4.toml --cycle 1ms --duration 200ms --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/rt.json"));
+  EXPECT_EQ(j["cycles"], 200);
+  EXPECT_EQ(j["missed_deadlines_by_compute"], 0);  // 1 us of work in a 1 ms cycle
+  const Command bad = run_cli(std::string("rt ") + DEXELMILL_EXAMPLES + "/table1_n4.toml --cycle 1h --out " + out);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("--cycle"), std::string::npos) << bad.output;
+}

@@ -33,10 +33,10 @@ TEST(Structure, ExactIntegratorIsExactForAHeldInput) {
   // (1e-10 of the step).
   Structure s;
   const double dt = 2e-4;
-  s.setup(sdof(Integrator::exact), dt);
+  s.setup(sdof(Integrator::exact), dt, 1);
   s.reset({0.0, 0.0});
   for (int n = 1; n <= 2000; ++n) {
-    s.advance({1e-3, 0.0}, {});
+    s.advance({1e-3, 0.0}, {}, 1);
     ASSERT_NEAR(s.position({1e-3, 0.0}).x, 1e-3 * step_response(n * dt, 500.0, 0.1), 1e-13) << n;
   }
 }
@@ -46,12 +46,12 @@ TEST(Structure, DoubleShotFrequencyAndDecayMatchTheOscillator) {
   // exp(-2 pi z / sqrt(1 - z^2)) within 2 % (second-order scheme, errors ~ (w dt)^2).
   Structure s;
   const double dt = 2e-4, w = 500.0, z = 0.1;
-  s.setup(sdof(Integrator::double_shot), dt);
+  s.setup(sdof(Integrator::double_shot), dt, 1);
   s.reset({0.0, 0.0});
   std::vector<double> peaks_t, peaks_x;
   double prev2 = 0.0, prev1 = 0.0;
   for (int n = 1; n <= 20000; ++n) {
-    s.advance({1e-3, 0.0}, {});
+    s.advance({1e-3, 0.0}, {}, 1);
     const double x = s.position({1e-3, 0.0}).x - 1e-3;
     if (n > 2 && prev1 > prev2 && prev1 > x && prev1 > 0) {
       peaks_t.push_back((n - 1) * dt);
@@ -70,9 +70,9 @@ TEST(Structure, DoubleShotFrequencyAndDecayMatchTheOscillator) {
 TEST(Structure, StaticDeflectionIsForceOverStiffness) {
   for (Integrator integ : {Integrator::exact, Integrator::double_shot}) {
     Structure s;
-    s.setup(sdof(integ), 2e-4);
+    s.setup(sdof(integ), 2e-4, 1);
     s.reset({0.0, 0.0});
-    for (int n = 0; n < 20000; ++n) s.advance({0.0, 0.0}, {-300.0, 0.0});  // 4 s, 100 time constants
+    for (int n = 0; n < 20000; ++n) s.advance({0.0, 0.0}, {-300.0, 0.0}, 1);  // 4 s, 100 time constants
     EXPECT_NEAR(s.position({0.0, 0.0}).x, -300.0 / 1e7, 1e-12) << to_string(integ);
   }
 }
@@ -85,10 +85,10 @@ TEST(Structure, AbsoluteDampingLagsAMovingCommand) {
     p.damping_reference = ref;
     Structure s;
     const double dt = 2e-4, v = 0.02;
-    s.setup(p, dt);
+    s.setup(p, dt, 1);
     s.reset({0.0, 0.0});
     double u = 0.0;
-    for (int n = 0; n < 2500; ++n) s.advance({u += v * dt, 0.0}, {});
+    for (int n = 0; n < 2500; ++n) s.advance({u += v * dt, 0.0}, {}, 1);
     const double lag = u + v * dt - s.position({u + v * dt, 0.0}).x;
     const double expected = ref == DampingReference::absolute ? 2.0 * 0.1 * v / 500.0 : 0.0;
     EXPECT_NEAR(lag, expected, 1e-9) << (ref == DampingReference::absolute ? "absolute" : "relative");
@@ -122,9 +122,9 @@ TEST(Structure, ExactIntegratorStaysStableWhereDoubleShotIsRefused) {
   m.structure.integrator = Integrator::exact;
   EXPECT_NO_THROW(m.validate());
   Structure s;
-  s.setup(m.structure, m.dt);
+  s.setup(m.structure, m.dt, 1);
   s.reset({0.0, 0.0});
-  for (int n = 0; n < 1000; ++n) s.advance({1e-3, 0.0}, {});
+  for (int n = 0; n < 1000; ++n) s.advance({1e-3, 0.0}, {}, 1);
   EXPECT_NEAR(s.position({1e-3, 0.0}).x, 1e-3, 1e-12);  // settled at the command, no blow-up
 }
 
@@ -136,10 +136,10 @@ TEST(Structure, ModalModesSumPerDirection) {
   p.modes[1] = {0, 1500.0, 0.05, 5e7};
   p.modes[2] = {1, 900.0, 0.04, 3e7};
   Structure s;
-  s.setup(p, 1e-4);
+  s.setup(p, 1e-4, 1);
   const Vec2 u{0.05, -0.01};
   s.reset(u);
-  for (int n = 0; n < 40000; ++n) s.advance(u, {100.0, -60.0});
+  for (int n = 0; n < 40000; ++n) s.advance(u, {100.0, -60.0}, 1);
   const Vec2 x = s.position(u);
   EXPECT_NEAR(x.x - u.x, 100.0 / 2e7 + 100.0 / 5e7, 1e-13);  // static: sum of F / k_i
   EXPECT_NEAR(x.y - u.y, -60.0 / 3e7, 1e-13);

@@ -5,6 +5,7 @@
 #include "common.hpp"
 #include "dexelmill/analysis/dynamic_validation.hpp"
 #include "dexelmill/analysis/parallel.hpp"
+#include "dexelmill/analysis/realtime.hpp"
 #include "dexelmill/analysis/static_validation.hpp"
 
 namespace dexelmill::cli {
@@ -64,6 +65,34 @@ void add_validate(CLI::App& app, int& exit_code) {
                                  d + "/best_a30mm:Fig. 14: a = 30 mm (chatter)"});
     }
     fmt::print("wrote {}/transient.json, {}/report.md\n", *tr_out, *tr_out);
+    exit_code = 0;
+  });
+
+  auto* ss = cmd->add_subcommand("substeps", "Force errors against spindle speed at a fixed 1 ms cycle with automatic substeps");
+  struct SubArgs {
+    std::string out = "out/validate-substeps";
+    double angle = 3.0;
+    unsigned jobs = analysis::default_jobs();
+    bool no_plot = false;
+  };
+  auto sa = std::make_shared<SubArgs>();
+  ss->add_option("--out", sa->out, "Output directory")->capture_default_str();
+  ss->add_option("--max-angle-per-step-deg", sa->angle, "Largest spindle turn per process step (deg)")
+      ->check(CLI::Range(0.1, 90.0))->capture_default_str();
+  ss->add_option("--jobs", sa->jobs, "Threads")->check(CLI::Range(1u, 256u))->capture_default_str();
+  ss->add_flag("--no-plot", sa->no_plot, "Do not draw substeps.png");
+  ss->callback([sa, &exit_code] {
+    Progress progress("validate substeps");
+    const auto pts = analysis::validate_substeps(1e-3, sa->angle, sa->jobs, [&](double f) { progress(f); });
+    analysis::write_substeps_report(pts, 1e-3, sa->angle, sa->out);
+    for (const auto& p : pts) {
+      if (p.rpm == 20000) {
+        fmt::print("20000 rpm, {}: E_max {:.2f} %, E_mean {:.2f} %, RTF {:.4f}\n", p.variant, p.e_max_percent,
+                   p.e_mean_percent, p.rtf);
+      }
+    }
+    if (!sa->no_plot) plot("plot_substeps.py", {sa->out});
+    fmt::print("wrote {}/substeps.json, {}/report.md\n", sa->out, sa->out);
     exit_code = 0;
   });
 

@@ -8,5 +8,7 @@ namespace dexelmill::cli {
 void add_run(CLI::App& app, int& exit_code);
 void add_validate(CLI::App& app, int& exit_code);
 void add_lobes(CLI::App& app, int& exit_code);
+void add_bench(CLI::App& app, int& exit_code);
+void add_rt(CLI::App& app, int& exit_code);
 
 }  // namespace dexelmill::cli

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   dexelmill::cli::add_run(app, exit_code);
   dexelmill::cli::add_validate(app, exit_code);
   dexelmill::cli::add_lobes(app, exit_code);
+  dexelmill::cli::add_bench(app, exit_code);
+  dexelmill::cli::add_rt(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -39,14 +39,20 @@ struct Model {
   ForceLaw cutting;
   StructureParams structure;
   WorkpieceParams workpiece;
-  double dt = 1.0e-3;        // s, process step
-  int substeps = 1;          // process steps per update() cycle
+  double dt = 1.0e-3;        // s, process step (the largest, when substeps are automatic)
+  int substeps = 1;          // process steps per update() cycle; the cycle is dt * substeps
+  // Automatic substeps: when > 0 (rad), each cycle is cut into as many steps (at least `substeps`,
+  // at most `max_substeps`) as keep the spindle turn per step at or below this angle.
+  double max_angle_per_step = 0.0;
+  int max_substeps = 64;
   Scheme scheme = Scheme::arc;
   double tolerance = 1.0e-9; // m, lengths below this count as zero (NOTES.md item 2)
 
   // Throws ConfigError naming the first offending key (scenario-file names, e.g. "tool.radius").
   void validate() const;
   double cycle_time() const noexcept { return dt * substeps; }
+  // Most process steps a cycle can have.
+  int steps_per_cycle_limit() const noexcept { return max_angle_per_step > 0.0 ? max_substeps : substeps; }
 };
 
 }  // namespace dexelmill

@@ -37,7 +37,16 @@ inline constexpr std::uint32_t capacity_reached = 1u << 0;  // an insertion was 
 inline constexpr std::uint32_t invalid_input = 1u << 1;     // this cycle's input was refused
 inline constexpr std::uint32_t step_exceeds_pitch = 1u << 2;  // a step turned the spindle by more
                                                               // than the smallest tooth pitch
+inline constexpr std::uint32_t substeps_limited = 1u << 3;  // automatic substeps hit max_substeps
 }  // namespace flag
+
+// One process step, for callers that want the force history inside a cycle (see set_step_log).
+struct StepRecord {
+  double t = 0.0;             // s, end of the step
+  double fx = 0.0, fy = 0.0;  // N
+  double torque = 0.0;        // N m
+  double spindle_angle = 0.0; // rad, [0, 2 pi)
+};
 
 struct Output {
   double t = 0.0;            // s, time at the end of the cycle
@@ -54,6 +63,7 @@ struct Output {
   std::uint32_t cutting_dexels = 0;  // dexels that lost material in the last step
   std::uint32_t flags = 0;
   std::uint64_t steps = 0;   // process steps since reset
+  std::uint32_t steps_in_cycle = 0;  // process steps this cycle (substeps)
 };
 
 class Simulator {
@@ -66,6 +76,12 @@ class Simulator {
   Result update(const Input& input, Output& output) noexcept;
   // Back to the initial workpiece and an unplaced tool; does not allocate.
   void reset() noexcept;
+  // Optional: update() writes each process step of the cycle into buffer[0 .. capacity) (the
+  // caller owns the memory; nullptr turns it off). Output::steps_in_cycle says how many.
+  void set_step_log(StepRecord* buffer, std::size_t capacity) noexcept {
+    step_log_ = buffer;
+    step_log_capacity_ = capacity;
+  }
 
   const Model& model() const noexcept { return model_; }
   const DexelField& field() const noexcept { return field_; }
@@ -81,7 +97,7 @@ class Simulator {
   };
 
   void place(Vec2 u) noexcept;
-  StepForce step(Vec2 u, double omega, double depth) noexcept;
+  StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
   // What every tooth of one step shares.
   struct StepContext {
     Vec2 tcp0{}, tcp1{}, dT{};  // tool centre at the start and end of the step
@@ -118,6 +134,8 @@ class Simulator {
   std::uint64_t cycles_ = 0;
   std::uint32_t step_flags_ = 0;
   Output last_output_{};
+  StepRecord* step_log_ = nullptr;
+  std::size_t step_log_capacity_ = 0;
 };
 
 }  // namespace dexelmill

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "dexelmill/geometry.hpp"
 
@@ -63,15 +64,16 @@ double double_shot_spectral_radius(double omega_dt, double zeta);
 
 class Structure {
  public:
-  // Compiles the discrete step matrices; the parameters are checked by Model::validate.
-  void setup(const StructureParams& params, double dt);
+  // Compiles the discrete step matrices for the steps cycle / n, n = 1 .. max_steps_per_cycle
+  // (allocates); the parameters are checked by Model::validate.
+  void setup(const StructureParams& params, double cycle, int max_steps_per_cycle);
   // At rest at the commanded position u.
   void reset(Vec2 u) noexcept;
   // Tool-centre position for the cutting stage of this step.
   Vec2 position(Vec2 u) const noexcept;
-  // Advances one step under the commanded position u (at the start of the step) and the cutting
-  // force on the tool (N).
-  void advance(Vec2 u, Vec2 force) noexcept;
+  // Advances one step of cycle / n under the commanded position u (at the start of the step) and
+  // the cutting force on the tool (N).
+  void advance(Vec2 u, Vec2 force, int n) noexcept;
   // Tool-centre velocity.
   Vec2 velocity() const noexcept;
 
@@ -79,18 +81,23 @@ class Structure {
   struct Oscillator {
     int direction = 0;
     double omega = 0.0, zeta = 0.0, stiffness = 0.0;
-    // z_{n+1} = phi z_n + g0 w_n + g1 (w_n - w_{n-1})
-    double phi[2][2]{};
-    double g0[2]{}, g1[2]{};
     double x = 0.0, v = 0.0;  // state: absolute (sdof-x) or deflection (modal)
     double w_prev = 0.0;
   };
+  // z_{n+1} = phi z_n + g0 w_n + g1 (w_n - w_{n-1}) for one oscillator and one step size.
+  struct Discrete {
+    double phi[2][2]{};
+    double g0[2]{}, g1[2]{};
+  };
   double input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept;
+  static Discrete discretise(const StructureParams& params, double omega, double zeta, double h);
 
   StructureParams params_;
-  double dt_ = 0.0;
+  double cycle_ = 0.0;
+  int max_steps_ = 1;
   int count_ = 0;
   std::array<Oscillator, kMaxModes> osc_{};
+  std::vector<Discrete> table_;  // [(n - 1) * count_ + i]
   Vec2 u_prev_{}, u_dot_{}, u_ddot_{};
 };
 

@@ -125,6 +125,7 @@ std::vector<std::string> flag_names(std::uint32_t flags) {
   if (flags & flag::capacity_reached) names.emplace_back("capacity_reached");
   if (flags & flag::invalid_input) names.emplace_back("invalid_input");
   if (flags & flag::step_exceeds_pitch) names.emplace_back("step_exceeds_pitch");
+  if (flags & flag::substeps_limited) names.emplace_back("substeps_limited");
   return names;
 }
 

@@ -1,0 +1,91 @@
+// dexelmill bench rtf | dexelmill rt SCENARIO --cycle 1ms --duration 10s
+#include <cmath>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/scenario.hpp"
+
+namespace dexelmill::cli {
+
+void add_bench(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("bench", "Speed measurements");
+  cmd->require_subcommand(1);
+  auto* rtf = cmd->add_subcommand("rtf", "The paper's Table 3: real-time factor and dexel count of 28 cells");
+  struct Args {
+    std::string out = "out/bench-rtf";
+    double duration = 10.0;
+    bool no_baseline = false;
+    bool no_plot = false;
+  };
+  auto a = std::make_shared<Args>();
+  rtf->add_option("--out", a->out, "Output directory")->capture_default_str();
+  rtf->add_option("--duration", a->duration, "Simulated seconds per cell (the paper: 10)")
+      ->check(CLI::Range(0.01, 100.0))->capture_default_str();
+  rtf->add_flag("--no-baseline", a->no_baseline, "Skip the straightforward sorted-array implementation");
+  rtf->add_flag("--no-plot", a->no_plot, "Do not draw rtf.png");
+  rtf->callback([a, &exit_code] {
+    Progress progress("bench rtf");
+    const auto cells = analysis::bench_rtf(a->duration, !a->no_baseline, [&](double f) { progress(f); });
+    analysis::write_rtf_report(cells, a->duration, a->out);
+    double worst = 0.0;
+    for (const auto& c : cells) {
+      worst = std::max(worst, c.rtf);
+      fmt::print("N={:2d} dt={:4g} ms {:5g} rpm: RTF {:.5f} (paper {:4g}), dexels {:4d} (paper {:4d}), median step {:.2f} us{}\n",
+                 c.teeth, c.dt * 1e3, c.rpm, c.rtf, c.paper_rtf, c.dexels, c.paper_dexels, c.median_step_s * 1e6,
+                 c.baseline_rtf > 0 ? fmt::format(", baseline RTF {:.5f}", c.baseline_rtf) : std::string());
+    }
+    fmt::print("worst cell RTF {:.5f}\n", worst);
+    if (!a->no_plot) plot("plot_rtf.py", {a->out});
+    fmt::print("wrote {}/rtf.json, {}/report.md\n", a->out, a->out);
+    exit_code = 0;
+  });
+}
+
+void add_rt(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("rt", "Run a scenario paced by the wall clock at a fixed cycle (absolute deadlines)");
+  struct Args {
+    std::string scenario;
+    std::vector<std::string> sets;
+    std::string cycle = "1ms";
+    std::string duration = "10s";
+    int priority = 80;
+    std::string out = "out/rt";
+    bool no_plot = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("scenario", a->scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--set", a->sets, "Override a key: table.key=value, repeatable");
+  cmd->add_option("--cycle", a->cycle, "Cycle time, e.g. 1ms (the scenario's step becomes cycle / substeps)")->capture_default_str();
+  cmd->add_option("--duration", a->duration, "Wall-clock duration, e.g. 10s")->capture_default_str();
+  cmd->add_option("--priority", a->priority, "SCHED_FIFO priority when allowed")->check(CLI::Range(1, 99))->capture_default_str();
+  cmd->add_option("--out", a->out, "Output directory")->capture_default_str();
+  cmd->add_flag("--no-plot", a->no_plot, "Do not draw rt.png");
+  cmd->callback([a, &exit_code] {
+    analysis::RtOptions opt;
+    opt.cycle = analysis::parse_duration(a->cycle, "--cycle");
+    opt.duration = analysis::parse_duration(a->duration, "--duration");
+    opt.priority = a->priority;
+    if (opt.cycle < 1e-5 || opt.cycle > 0.1) throw ConfigError(fmt::format("--cycle = {} is out of range: allowed 10us to 100ms", a->cycle));
+    if (opt.duration / opt.cycle > 1e8) throw ConfigError("--duration / --cycle exceeds 1e8 cycles");
+    Scenario sc = load_scenario(a->scenario, a->sets);
+    sc.model.dt = opt.cycle / sc.model.substeps;
+    sc.duration = opt.duration;
+    sc.validate();
+    fmt::print("running {} for {:g} s at a {:g} ms cycle ...\n", sc.source, opt.duration, opt.cycle * 1e3);
+    const auto r = analysis::run_fixed_cycle(sc, opt);
+    analysis::write_rt_report(r, sc, opt, a->out);
+    fmt::print("{} cycles; memory {}; {}\n", r.cycles, r.memory_locked ? "locked" : "NOT locked (mlockall refused)", r.scheduling_note);
+    fmt::print("compute per cycle: median {:.2f} us, p99 {:.2f} us, p99.9 {:.2f} us, max {:.2f} us\n",
+               r.compute_median_s * 1e6, r.compute_p99_s * 1e6, r.compute_p999_s * 1e6, r.compute_max_s * 1e6);
+    fmt::print("wake-up latency:   median {:.2f} us, p99 {:.2f} us, p99.9 {:.2f} us, max {:.2f} us\n",
+               r.latency_median_s * 1e6, r.latency_p99_s * 1e6, r.latency_p999_s * 1e6, r.latency_max_s * 1e6);
+    fmt::print("missed deadlines: {} by compute time, {} by late wake-up\n", r.missed_by_compute, r.missed_by_wakeup);
+    if (!a->no_plot) plot("plot_rt.py", {a->out});
+    fmt::print("wrote {}/rt.json, {}/cycles.csv\n", a->out, a->out);
+    exit_code = r.missed_by_compute > 0 ? 3 : 0;
+  });
+}
+
+}  // namespace dexelmill::cli

@@ -1,0 +1,124 @@
+// Simulator::update makes no heap allocation after construction. This test binary replaces the
+// global allocation functions with counting ones, builds simulators (which may allocate), then
+// drives long runs through every path of the step: entry, adaptive insertion, exit and re-entry,
+// spindle-speed changes, a stopped spindle, invalid input, capacity overflow, substeps, all three
+// schemes and all structures, and asserts that the count did not move.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  ++g_allocations;
+  return std::malloc(n == 0 ? 1 : n);
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  ++g_allocations;
+  const std::size_t al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace dexelmill;
+
+namespace {
+
+Model model_for(Scheme scheme, StructureKind kind, std::size_t capacity, int substeps) {
+  Model m = table1_scenario().model;
+  m.tool.teeth = 4;
+  m.dt = 2e-4;
+  m.substeps = substeps;
+  m.scheme = scheme;
+  m.workpiece.capacity = capacity;
+  m.structure.kind = kind;
+  if (kind == StructureKind::modal) {
+    m.structure.mode_count = 2;
+    m.structure.modes[0] = {0, 600.0, 0.03, 2e7};
+    m.structure.modes[1] = {1, 700.0, 0.03, 3e7};
+  }
+  return m;
+}
+
+// Drives one simulator through a programme of cycles; returns the allocations counted meanwhile.
+long drive(Simulator& sim) {
+  Output out;
+  const long before = g_allocations.load();
+  double x = -0.01, rpm = 100.0;
+  const double v = 0.02 * sim.model().cycle_time();
+  std::uint32_t flags = 0;
+  for (int n = 0; n < 60000; ++n) {
+    if (n == 20000) rpm = 3000.0;                  // speed change mid-cut
+    if (n == 30000) rpm = 0.0;                     // stopped spindle, still feeding
+    if (n == 31000) rpm = 800.0;
+    const bool back = n >= 40000 && n < 45000;     // leave backwards, then re-enter
+    x += back ? -2.0 * v : v;
+    Input in{x, 0.0003 * std::sin(n * 1e-3), rpm, 0.002};
+    if (n % 9973 == 0) in.u_x = std::nan("");      // refused input
+    sim.update(in, out);
+    flags |= out.flags;
+  }
+  EXPECT_TRUE(flags & flag::invalid_input);
+  return g_allocations.load() - before;
+}
+
+}  // namespace
+
+TEST(NoAllocation, UpdateNeverAllocatesAfterConstruction) {
+  for (Scheme scheme : {Scheme::arc, Scheme::instant, Scheme::paper}) {
+    for (StructureKind kind : {StructureKind::rigid, StructureKind::sdof_x, StructureKind::modal}) {
+      for (int substeps : {1, 5}) {
+        Simulator sim(model_for(scheme, kind, 65536, substeps));
+        EXPECT_EQ(drive(sim), 0) << to_string(scheme) << " " << to_string(kind) << " substeps " << substeps;
+        EXPECT_GT(sim.field().size(), 250u);  // adaptive insertion happened
+      }
+    }
+  }
+}
+
+TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {
+  Simulator sim(model_for(Scheme::arc, StructureKind::rigid, 210, 1));
+  Output out;
+  const long before = g_allocations.load();
+  Result worst = Result::ok;
+  for (int n = 0; n < 20000; ++n) {
+    const Result r = sim.update({-0.01 + n * 4e-6, 0.0, 100.0, 0.002}, out);
+    if (r == Result::capacity_reached) worst = r;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(worst, Result::capacity_reached);
+  EXPECT_EQ(sim.field().size(), 210u);
+}
+
+TEST(NoAllocation, TheCounterCounts) {
+  // The replacement is active: a vector allocates and is counted (guards against a test that
+  // cannot fail).
+  const long before = g_allocations.load();
+  std::vector<int>* v = new std::vector<int>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}

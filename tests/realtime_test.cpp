@@ -1,0 +1,117 @@
+// Real-time features: automatic substeps at a fixed cycle, the Table 3 set-up, the fixed-cycle
+// runner's accounting. No test here asserts a speed: speed is measured by `dexelmill bench rtf`
+// and the Google Benchmark suite.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/simulator.hpp"
+
+using namespace dexelmill;
+using namespace dexelmill::analysis;
+
+TEST(Substeps, AutomaticSubstepsKeepTheErrorsWithinFig9LimitsTo20000Rpm) {
+  // The acceptance: at a fixed 1 ms cycle, E_mean < 5 % and E_max < 10 % up to 20000 rpm.
+  const auto points = validate_substeps(1e-3, 3.0, 2, nullptr);
+  int checked = 0;
+  for (const auto& p : points) {
+    if (p.variant.find("per step") == std::string::npos) continue;
+    EXPECT_LT(p.e_max_percent, 10.0) << p.variant << " " << p.rpm;
+    EXPECT_LT(p.e_mean_percent, 5.0) << p.variant << " " << p.rpm;
+    ++checked;
+    if (p.rpm == 20000) {
+      EXPECT_NEAR(p.mean_substeps, 40.0, 0.5);  // 120 deg per cycle / 3 deg
+    }
+  }
+  EXPECT_EQ(checked, 40);
+  // Without substeps the paper's scheme fails there, as its Fig. 9 says it must.
+  for (const auto& p : points) {
+    if (p.variant == "paper, 1 step per cycle" && p.rpm == 20000) {
+      EXPECT_GT(p.e_mean_percent, 5.0);
+    }
+  }
+}
+
+TEST(Substeps, StepLogAndCycleMeans) {
+  Model m = table1_scenario().model;
+  m.max_angle_per_step = 3.0 * M_PI / 180.0;
+  m.max_substeps = 8;  // 20 wanted at 10000 rpm and 1 ms (60 deg per cycle): limited, and flagged
+  Simulator sim(m);
+  std::vector<StepRecord> log(8);
+  sim.set_step_log(log.data(), log.size());
+  Output out;
+  sim.update({-0.01, 0.0, 10000.0, 0.01}, out);
+  for (int n = 1; n < 1500; ++n) sim.update({-0.01 + n * 1e-5, 0.0, 10000.0, 0.01}, out);
+  EXPECT_EQ(out.steps_in_cycle, 8u);
+  EXPECT_TRUE(out.flags & flag::substeps_limited);
+  double mean = 0.0;
+  for (const auto& r : log) mean += r.fx / 8.0;
+  EXPECT_NEAR(out.fx_mean, mean, 1e-9);
+  EXPECT_EQ(out.fx, log[7].fx);
+  EXPECT_NEAR(log[7].t, out.t, 1e-12);
+}
+
+TEST(Substeps, RefusedOutsideTheirRange) {
+  Model m;
+  m.max_angle_per_step = 100.0 * M_PI / 180.0;
+  EXPECT_THROW(m.validate(), ConfigError);
+  m.max_angle_per_step = 0.05;
+  m.substeps = 10;
+  m.max_substeps = 5;
+  EXPECT_THROW(m.validate(), ConfigError);
+}
+
+TEST(Table3, TheCellsOfThePaper) {
+  const auto cells = table3_cells();
+  ASSERT_EQ(cells.size(), 28u);
+  EXPECT_EQ(cells.front().paper_rtf, 0.1);
+  EXPECT_EQ(cells.back().paper_rtf, 1.96);
+  EXPECT_EQ(cells[21].paper_rtf, 2.77);  // N = 10, 0.2 ms, 100 rpm: the paper's worst
+  EXPECT_EQ(cells[21].teeth, 10);
+  EXPECT_EQ(cells[21].dt, 2e-4);
+  const Scenario sc = table3_scenario(10, 2e-4, 100, 10.0);
+  EXPECT_EQ(sc.feed, 0.02);
+  EXPECT_EQ(sc.model.workpiece.initial_dexels, 200);
+  EXPECT_EQ(sc.model.workpiece.y_end - sc.model.workpiece.y_begin, 0.1);
+}
+
+TEST(Table3, DefaultCapacityHoldsTheHardestCell) {
+  // The hardest cell for the count (N = 2, 0.2 ms, 100 rpm) ends near 1700 dexels after 10 s; the
+  // default capacity, 65536, holds it with room to spare, and no insertion is refused.
+  const Scenario sc = table3_scenario(2, 2e-4, 100, 10.0);
+  Simulator sim(sc.model);
+  Output out;
+  std::uint32_t flags = 0;
+  for (std::size_t i = 0; i <= sc.cycles(); ++i) {
+    sim.update(sc.input_at(static_cast<double>(i) * 2e-4), out);
+    flags |= out.flags;
+  }
+  EXPECT_EQ(flags & flag::capacity_reached, 0u);
+  EXPECT_LT(out.dexels * 10u, sc.model.workpiece.capacity);
+}
+
+TEST(FixedCycle, RunnerAccountsForEveryCycle) {
+  Scenario sc = table3_scenario(4, 1e-3, 2000, 0.3);
+  RtOptions opt;
+  opt.cycle = 1e-3;
+  opt.duration = 0.3;
+  const RtReport r = run_fixed_cycle(sc, opt);
+  EXPECT_EQ(r.cycles, 300u);
+  ASSERT_EQ(r.compute_s.size(), 300u);
+  EXPECT_GT(r.compute_median_s, 0.0);
+  EXPECT_LE(r.compute_median_s, r.compute_p99_s);
+  EXPECT_LE(r.compute_p999_s, r.compute_max_s);
+  EXPECT_GE(r.latency_median_s, 0.0);  // absolute deadlines: never woken early
+  EXPECT_LE(r.missed_by_compute + r.missed_by_wakeup, r.cycles);
+}
+
+TEST(FixedCycle, DurationsParse) {
+  EXPECT_DOUBLE_EQ(parse_duration("1ms", "--cycle"), 1e-3);
+  EXPECT_DOUBLE_EQ(parse_duration("250us", "--cycle"), 250e-6);
+  EXPECT_DOUBLE_EQ(parse_duration("10s", "--duration"), 10.0);
+  EXPECT_DOUBLE_EQ(parse_duration("0.5", "--duration"), 0.5);
+  EXPECT_THROW(parse_duration("fast", "--cycle"), ConfigError);
+  EXPECT_THROW(parse_duration("1h", "--cycle"), ConfigError);
+  EXPECT_THROW(parse_duration("-1ms", "--cycle"), ConfigError);
+}
