@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(dexelmill VERSION 0.1.0 LANGUAGES CXX)
+project(dexelmill VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -35,6 +35,7 @@ add_library(dexelmill
   src/structure.cpp
   src/model.cpp
   src/simulator.cpp
+  src/chatter_monitor.cpp
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
@@ -52,6 +53,7 @@ add_library(dexelmill_analysis
   src/analysis/dynamic_validation.cpp
   src/analysis/baseline.cpp
   src/analysis/realtime.cpp
+  src/analysis/replay.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
@@ -60,6 +62,11 @@ target_link_libraries(dexelmill_analysis PUBLIC dexelmill tomlplusplus::tomlplus
 target_compile_definitions(dexelmill_analysis PUBLIC
   DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# The C interface for adapters (LinuxCNC HAL component, FMU).
+add_library(dexelmill_c STATIC src/c_api.cpp)
+target_compile_options(dexelmill_c PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_c PUBLIC dexelmill_analysis)
+
 add_executable(dexelmill_cli
   apps/dexelmill/main.cpp
   apps/dexelmill/common.cpp
@@ -67,10 +74,38 @@ add_executable(dexelmill_cli
   apps/dexelmill/cmd_validate.cpp
   apps/dexelmill/cmd_lobes.cpp
   apps/dexelmill/cmd_realtime.cpp
+  apps/dexelmill/cmd_replay.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
+
+# The LinuxCNC HAL component (realtime module for rtapi_app, uspace), when LinuxCNC's development
+# files are installed: build/lib/dexelmill.so.
+find_program(HALCOMPILE halcompile)
+if(HALCOMPILE AND EXISTS /usr/include/linuxcnc/hal.h)
+  set(HAL_DIR ${CMAKE_BINARY_DIR}/hal)
+  add_custom_command(OUTPUT ${HAL_DIR}/dexelmill.c
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${HAL_DIR}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/adapters/linuxcnc/dexelmill.comp ${HAL_DIR}/dexelmill.comp
+    COMMAND ${HALCOMPILE} --preprocess ${HAL_DIR}/dexelmill.comp
+    DEPENDS ${CMAKE_SOURCE_DIR}/adapters/linuxcnc/dexelmill.comp
+    COMMENT "halcompile --preprocess dexelmill.comp")
+  add_library(dexelmill_hal MODULE ${HAL_DIR}/dexelmill.c)
+  set_target_properties(dexelmill_hal PROPERTIES OUTPUT_NAME dexelmill PREFIX ""
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib LINKER_LANGUAGE CXX)
+  # The flags of LinuxCNC's Makefile.modinc for uspace modules (halcompile --print-modinc).
+  target_compile_options(dexelmill_hal PRIVATE -Os -DUSPACE -fno-fast-math -mieee-fp
+    -fno-unsafe-math-optimizations -DRTAPI -D_GNU_SOURCE -Drealtime -D__MODULE__ -DSIM
+    -fno-builtin-sin -fno-builtin-cos -fno-builtin-sincos -Wno-unused-parameter -Wno-unused-variable)
+  target_include_directories(dexelmill_hal PRIVATE /usr/include/linuxcnc ${HAL_DIR})
+  target_link_libraries(dexelmill_hal PRIVATE dexelmill_c)
+  target_link_options(dexelmill_hal PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
+  set(DEXELMILL_HAVE_LINUXCNC ON)
+  message(STATUS "LinuxCNC found: building the HAL component build/lib/dexelmill.so")
+else()
+  message(STATUS "LinuxCNC development files not found: no HAL component")
+endif()
 
 if(DEXELMILL_TESTS)
   enable_testing()

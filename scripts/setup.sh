@@ -8,10 +8,13 @@ packages=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  # the real CNC for the hardware-in-the-loop runs (about 2.5 minutes to install)
+  linuxcnc-uspace linuxcnc-uspace-dev
 )
-# Extra groups, selected by the caller: DEXELMILL_SETUP_EXTRA="linuxcnc"
-if [[ " ${DEXELMILL_SETUP_EXTRA:-} " == *" linuxcnc "* ]]; then
-  packages+=(linuxcnc-uspace linuxcnc-uspace-dev)
+# DEXELMILL_SETUP_NO_LINUXCNC=1 leaves LinuxCNC out (the HIL tests are then skipped).
+if [[ -n "${DEXELMILL_SETUP_NO_LINUXCNC:-}" ]]; then
+  packages=("${packages[@]/linuxcnc-uspace*/}")
+  packages=(${packages[@]})
 fi
 
 missing=()

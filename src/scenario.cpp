@@ -195,8 +195,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   try {
     for (const auto& o : overrides) apply_override(root, o);
 
-    const std::vector<std::string> tables = {"tool", "cutting", "spindle", "path",
-                                             "workpiece", "structure", "simulation"};
+    const std::vector<std::string> tables = {"tool", "cutting", "spindle", "path", "workpiece",
+                                             "structure", "simulation", "machine"};
     for (const auto& [k, v] : root) {
       bool ok = false;
       for (const auto& t : tables) ok = ok || t == k.str();
@@ -318,6 +318,14 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.max_angle_per_step = sim.number("max_angle_per_step_deg", 0.0, 0.0, 90.0, "deg (0: off)") * kDeg;
     m.max_substeps = sim.integer("max_substeps", 64, 1, 1000);
     sim.finish();
+
+    TableReader mach(table("machine"), "machine", {"origin", "top_z", "units"});
+    const auto origin = mach.numbers("origin", 2, 2, -100.0, 100.0, "m");
+    if (!origin.empty()) sc.machine.origin = {origin[0], origin[1]};
+    sc.machine.top_z = mach.number("top_z", 0.0, -100.0, 100.0, "m");
+    const std::string units = mach.choice("units", "mm", {"mm", "m", "inch"});
+    sc.machine.units_to_m = units == "mm" ? 1e-3 : units == "inch" ? 0.0254 : 1.0;
+    mach.finish();
 
     sc.validate();
     return sc;

@@ -171,11 +171,14 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
   ctx.arc = model_.scheme == Scheme::arc && dphi > kMinArcAngle;
+  // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed.
+  const bool cutting = depth > 0.0;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Vec2 e1 = tcp1 + radius * dir1;
-    const double chip = cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
-                                  theta0 + tool_.angle[j], &sf.cutting_dexels);
+    const double chip = cutting ? cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
+                                            theta0 + tool_.angle[j], &sf.cutting_dexels)
+                                : 0.0;
     chip_[j] = chip;
     edge_prev_[j] = e1;
     dir_prev_[j] = dir1;

@@ -26,3 +26,11 @@ add_executable(dexelmill_alloc_tests alloc_test.cpp)
 target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
+
+# Hardware-in-the-loop with LinuxCNC: needs the HAL component and root (the module is linked into
+# LinuxCNC's module directory). One test process runs the cases one after another: one LinuxCNC per
+# machine at a time.
+if(DEXELMILL_HAVE_LINUXCNC)
+  add_test(NAME hil.linuxcnc COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/hil_test.py ${CMAKE_BINARY_DIR})
+  set_tests_properties(hil.linuxcnc PROPERTIES TIMEOUT 600 RESOURCE_LOCK linuxcnc)
+endif()

@@ -237,3 +237,15 @@ TEST(Simulator, ResetRestoresTheInitialState) {
   EXPECT_EQ(first.fx, again.fx);
   EXPECT_EQ(first.dexels, again.dexels);
 }
+
+TEST(Simulator, NoDepthNoRemoval) {
+  // A tool above the workpiece (depth 0, as the HAL component passes for Z above the top) moves
+  // through the material's footprint without removing any.
+  Simulator sim(table1_scenario().model);
+  Output out;
+  sim.update({-0.01, 0.0, 2000, 0.0}, out);
+  for (int n = 1; n < 2000; ++n) sim.update({-0.01 + n * 1e-5, 0.0, 2000, 0.0}, out);
+  EXPECT_EQ(out.dexels, 200u);
+  for (std::size_t i = 0; i < sim.field().size(); ++i) ASSERT_EQ(sim.field().x_start(i), 0.0);
+  EXPECT_EQ(out.fx, 0.0);
+}

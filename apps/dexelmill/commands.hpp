@@ -10,5 +10,7 @@ void add_validate(CLI::App& app, int& exit_code);
 void add_lobes(CLI::App& app, int& exit_code);
 void add_bench(CLI::App& app, int& exit_code);
 void add_rt(CLI::App& app, int& exit_code);
+void add_replay(CLI::App& app, int& exit_code);
+void add_hil(CLI::App& app, int& exit_code);
 
 }  // namespace dexelmill::cli

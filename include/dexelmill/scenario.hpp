@@ -13,8 +13,18 @@
 
 namespace dexelmill {
 
+// Where the scenario's workpiece sits on a machine (for the CNC adapters): machine position =
+// origin + scenario position, in machine units (units_to_m metres each); the depth of cut is
+// top_z - z (no cut above the top).
+struct MachineMap {
+  Vec2 origin{0.0, 0.0};   // m, machine XY of the scenario's (0, 0)
+  double top_z = 0.0;      // m, machine Z of the workpiece top
+  double units_to_m = 1e-3;  // metres per machine unit ("mm")
+};
+
 struct Scenario {
   Model model;
+  MachineMap machine;
   Vec2 start{-0.01, 0.0};        // m, commanded tool centre at t = 0
   double feed = 0.01;            // m/s along the feed direction
   double feed_direction = 0.0;   // rad from +x

@@ -22,13 +22,22 @@ double dominant_frequency(const std::vector<double>& signal, double dt, double h
   if (n < 16) return 0.0;
   std::size_t nfft = 1;
   while (nfft < 4 * n) nfft <<= 1;  // zero padding for a finer grid
-  double mean = 0.0;
-  for (double v : signal) mean += v;
-  mean /= static_cast<double>(n);
+  // Remove the linear trend (a ramp in depth moves the static deflection), then a Hann window.
+  double st = 0.0, sv = 0.0, stt = 0.0, stv = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ti = static_cast<double>(i);
+    st += ti;
+    sv += signal[i];
+    stt += ti * ti;
+    stv += ti * signal[i];
+  }
+  const double nn = static_cast<double>(n);
+  const double slope = (nn * stv - st * sv) / (nn * stt - st * st);
+  const double offset = (sv - slope * st) / nn;
   std::vector<double> x(nfft, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const double w = 0.5 - 0.5 * std::cos(2.0 * kPi * static_cast<double>(i) / static_cast<double>(n - 1));
-    x[i] = (signal[i] - mean) * w;
+    x[i] = (signal[i] - offset - slope * static_cast<double>(i)) * w;
   }
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> spec;

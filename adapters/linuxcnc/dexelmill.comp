@@ -1,0 +1,122 @@
+component dexelmill """dexel-based milling force and chatter simulation in the servo thread.
+
+Loads a dexelmill scenario file at load time (all allocation happens there) and, every servo period,
+advances the simulation by one cycle: the commanded machine position and spindle speed go in, the
+deflected tool-centre position and the cutting forces come out. Wire \\fBpos-fb-x\\fR and
+\\fBpos-fb-y\\fR to the joints' motor-pos-fb so that the position loop sees the process.
+
+Load with: loadrt dexelmill scenario=/path/to/scenario.toml ; addf dexelmill.update servo-thread
+(after motion-controller). Positions are in machine units; the scenario's [machine] table maps them
+to the workpiece (origin, top_z, units). The depth of cut is top_z - Z; above the top nothing is cut.""";
+
+pin in float pos_cmd_x "commanded X (machine units), e.g. joint.0.motor-pos-cmd";
+pin in float pos_cmd_y "commanded Y (machine units)";
+pin in float pos_cmd_z "commanded Z (machine units); depth of cut = workpiece top - Z";
+pin in float spindle_rpm "spindle speed (rev/min), e.g. spindle.0.speed-out; the sign is ignored";
+pin in bit enable "0: nothing is cut (the tool still follows the command), e.g. motion.motion-enabled";
+pin out float pos_fb_x "tool-centre X including the simulated deflection (machine units)";
+pin out float pos_fb_y "tool-centre Y including the simulated deflection (machine units)";
+pin out float force_x "cutting force on the tool in X (N)";
+pin out float force_y "cutting force on the tool in Y (N)";
+pin out float torque "cutting torque (N m)";
+pin out float chip_thickness_max "largest chip thickness of the teeth (m)";
+pin out float depth "depth of cut used (m)";
+pin out s32 dexels "dexels in the workpiece model";
+pin out bit chatter "online chatter indicator (once-per-tooth deflection differences above 5 % of the feed per tooth)";
+pin out float chatter_frequency "estimated chatter frequency (rad/s), 0 without chatter";
+pin out s32 exec_time_ns "time spent in this function (ns)";
+pin out s32 period_ns "measured time between calls (ns)";
+pin out bit overflow "the dexel capacity was reached this cycle (the run goes on)";
+pin out bit input_error "the inputs of this cycle were refused (non-finite or out of range); outputs held";
+pin out u32 flags "dexelmill flag bits of this cycle";
+pin out u32 bits_ux_hi "raw bits of the simulator's x input (m), high word, for bit-exact replay";
+pin out u32 bits_ux_lo;
+pin out u32 bits_uy_hi;
+pin out u32 bits_uy_lo;
+pin out u32 bits_rpm_hi;
+pin out u32 bits_rpm_lo;
+pin out u32 bits_depth_hi;
+pin out u32 bits_depth_lo;
+pin out u32 bits_fx_hi "raw bits of the force in x (N)";
+pin out u32 bits_fx_lo;
+pin out u32 bits_fy_hi;
+pin out u32 bits_fy_lo;
+
+option singleton yes;
+option extra_setup yes;
+option extra_cleanup yes;
+
+function update fp "advance the simulation by one servo period";
+license "GPL";
+author "dexelmill developers";
+;;
+
+#include <string.h>
+#include "dexelmill/c_api.h"
+
+static char *scenario = "";
+RTAPI_MP_STRING(scenario, "dexelmill scenario file (TOML)");
+
+static dexelmill_handle *sim;
+static long long last_call_ns;
+
+static void split(double v, hal_u32_t *hi, hal_u32_t *lo) {
+    unsigned long long b;
+    memcpy(&b, &v, sizeof b);
+    *hi = (hal_u32_t)(b >> 32);
+    *lo = (hal_u32_t)(b & 0xffffffffu);
+}
+
+EXTRA_SETUP() {
+    char error[1024];
+    if (scenario == NULL || scenario[0] == 0) {
+        rtapi_print_msg(RTAPI_MSG_ERR, "dexelmill: missing module parameter scenario=FILE\n");
+        return -EINVAL;
+    }
+    sim = dexelmill_open(scenario, error, sizeof error);
+    if (sim == NULL) {
+        rtapi_print_msg(RTAPI_MSG_ERR, "dexelmill: %s\n", error);
+        return -EINVAL;
+    }
+    rtapi_print_msg(RTAPI_MSG_INFO, "dexelmill: %s loaded, cycle %g s\n", scenario, dexelmill_cycle_time(sim));
+    return 0;
+}
+
+EXTRA_CLEANUP() {
+    if (sim != NULL) dexelmill_close(sim);
+    sim = NULL;
+}
+
+FUNCTION(update) {
+    dexelmill_input in;
+    dexelmill_output o;
+    long long t0 = rtapi_get_time();
+    period_ns = last_call_ns ? (hal_s32_t)(t0 - last_call_ns) : (hal_s32_t)period;
+    last_call_ns = t0;
+    in.x_cmd = pos_cmd_x;
+    in.y_cmd = pos_cmd_y;
+    in.z_cmd = pos_cmd_z;
+    in.rpm = spindle_rpm;
+    in.on = enable;
+    dexelmill_update(sim, &in, &o);
+    pos_fb_x = o.x_fb;
+    pos_fb_y = o.y_fb;
+    force_x = o.fx;
+    force_y = o.fy;
+    torque = o.tq;
+    chip_thickness_max = o.chip;
+    depth = o.depth_used;
+    dexels = (hal_s32_t)o.n_dexels;
+    chatter = o.chatter_on;
+    chatter_frequency = o.chatter_freq;
+    overflow = o.capacity_hit;
+    input_error = o.result == 2;
+    flags = o.flag_bits;
+    split(o.sim_u_x, &bits_ux_hi, &bits_ux_lo);
+    split(o.sim_u_y, &bits_uy_hi, &bits_uy_lo);
+    split(o.sim_rpm, &bits_rpm_hi, &bits_rpm_lo);
+    split(o.sim_depth, &bits_depth_hi, &bits_depth_lo);
+    split(o.fx, &bits_fx_hi, &bits_fx_lo);
+    split(o.fy, &bits_fy_hi, &bits_fy_lo);
+    exec_time_ns = (hal_s32_t)(rtapi_get_time() - t0);
+}

@@ -1,0 +1,103 @@
+#!/usr/bin/python3
+"""Headless LinuxCNC front end for dexelmill's hardware-in-the-loop runs.
+
+Started by LinuxCNC as its [DISPLAY] program (`hil_driver.py -ini FILE`): resets E-stop, powers
+on, homes, starts halsampler, opens and runs the program named by [DEXELMILL]PROGRAM, waits until
+the interpreter is idle, watches the error channel, stops the recorder and exits with a status
+(0: the program ran to its end; 1: a LinuxCNC error; 2: a timeout). LinuxCNC then shuts down and
+returns that status.
+"""
+import configparser
+import os
+import subprocess
+import sys
+import time
+
+import linuxcnc
+
+
+def ini_value(path, section, key):
+    cp = configparser.ConfigParser(strict=False, interpolation=None, inline_comment_prefixes=("#",))
+    cp.read(path)
+    return cp.get(section, key)
+
+
+def main():
+    ini = sys.argv[sys.argv.index("-ini") + 1]
+    program = ini_value(ini, "DEXELMILL", "PROGRAM")
+    raw = ini_value(ini, "DEXELMILL", "RECORD")
+    timeout = float(ini_value(ini, "DEXELMILL", "TIMEOUT"))
+    status_file = ini_value(ini, "DEXELMILL", "STATUS")
+
+    c = linuxcnc.command()
+    s = linuxcnc.stat()
+    e = linuxcnc.error_channel()
+    errors = []
+
+    def check_errors():
+        while True:
+            msg = e.poll()
+            if not msg:
+                return
+            kind, text = msg
+            if kind in (linuxcnc.NML_ERROR, linuxcnc.OPERATOR_ERROR):
+                errors.append(text)
+
+    def wait(cond, seconds, what):
+        end = time.time() + seconds
+        while time.time() < end:
+            s.poll()
+            check_errors()
+            if errors:
+                raise RuntimeError(f"LinuxCNC error while {what}: {errors[0]}")
+            if cond():
+                return
+            time.sleep(0.02)
+        raise TimeoutError(f"timed out while {what}")
+
+    recorder = None
+    status = 0
+    message = "ok"
+    try:
+        wait(lambda: True, 5, "connecting")
+        c.state(linuxcnc.STATE_ESTOP_RESET)
+        c.state(linuxcnc.STATE_ON)
+        wait(lambda: s.task_state == linuxcnc.STATE_ON, 10, "powering on")
+        c.mode(linuxcnc.MODE_MANUAL)
+        c.home(-1)
+        wait(lambda: all(s.homed[j] for j in range(s.joints)), 20, "homing")
+        c.mode(linuxcnc.MODE_AUTO)
+        wait(lambda: s.task_mode == linuxcnc.MODE_AUTO, 5, "switching to auto")
+        recorder = subprocess.Popen(["halsampler", "-t"], stdout=open(raw, "w"))
+        time.sleep(0.2)
+        c.program_open(program)
+        c.auto(linuxcnc.AUTO_RUN, 0)
+        wait(lambda: s.interp_state != linuxcnc.INTERP_IDLE, 10, "starting the program")
+        wait(lambda: s.interp_state == linuxcnc.INTERP_IDLE, timeout, "running the program")
+        s.poll()
+        check_errors()
+        if errors:
+            raise RuntimeError(f"LinuxCNC error: {errors[0]}")
+        time.sleep(0.3)  # let the recorder drain the last periods
+    except TimeoutError as exc:
+        status, message = 2, str(exc)
+    except Exception as exc:  # noqa: BLE001 - any failure ends the run with a status
+        status, message = 1, str(exc)
+    finally:
+        if recorder is not None:
+            recorder.terminate()
+            try:
+                recorder.wait(5)
+            except subprocess.TimeoutExpired:
+                recorder.kill()
+        with open(status_file, "w") as f:
+            f.write(f"{status}\n{message}\n")
+        try:
+            c.state(linuxcnc.STATE_ESTOP)
+        except Exception:  # noqa: BLE001
+            pass
+    sys.exit(status)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+// Replay of a hardware-in-the-loop record (servo.csv of dexelmill-hil) through the offline
+// simulator, and the verdicts drawn from it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/analysis/run.hpp"
+#include "dexelmill/scenario.hpp"
+
+namespace dexelmill::analysis {
+
+struct ServoRecord {
+  std::vector<Input> inputs;          // exactly as the HAL component gave them to the simulator
+  std::vector<double> fx, fy;         // the forces it returned
+  std::vector<int> chatter;           // online indicator
+};
+
+// Reads servo.csv (columns sample,t_s,u_x_m,u_y_m,rpm,depth_m,fx_n,fy_n,...). Throws ConfigError.
+ServoRecord read_servo_csv(const std::string& path);
+
+struct Pass {
+  std::size_t begin = 0, end = 0;  // servo periods with a depth of cut and a turning spindle
+  double depth_m = 0.0;            // median depth
+  double rpm = 0.0;
+  ChatterResult verdict;           // over the pass after its entry (first 40 % skipped)
+  double onset_depth_m = 0.0;      // depth where the non-synchronous vibration stopped decaying
+};
+
+struct ReplayResult {
+  std::size_t periods = 0;
+  std::size_t mismatches = 0;      // periods whose fx or fy differ in any bit
+  double max_abs_difference_n = 0.0;
+  std::vector<Sample> samples;     // the replayed run, one sample per servo period
+  std::vector<Pass> passes;
+};
+
+ReplayResult replay(const ServoRecord& record, const Scenario& scenario);
+
+}  // namespace dexelmill::analysis

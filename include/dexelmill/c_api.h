@@ -1,0 +1,52 @@
+/* A C interface to dexelmill for adapters that cannot take C++ (the LinuxCNC HAL component, an FMU).
+ * dexelmill_open allocates everything; dexelmill_update never allocates, locks, prints or throws.
+ * Positions are in machine units and the scenario's [machine] table maps them to the workpiece
+ * (metres inside). */
+#ifndef DEXELMILL_C_API_H
+#define DEXELMILL_C_API_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct dexelmill_handle dexelmill_handle;
+
+/* Field names differ from the HAL pin names on purpose: halcompile defines every pin name as a
+ * macro. */
+typedef struct {
+  double x_cmd, y_cmd, z_cmd; /* commanded position, machine units */
+  double rpm;                 /* spindle speed, rev/min (the sign of the direction is ignored) */
+  int on;                     /* 0: no cutting (depth 0); the tool still follows the command */
+} dexelmill_input;
+
+typedef struct {
+  double x_fb, y_fb;          /* tool centre, machine units */
+  double fx, fy;              /* N, force on the tool */
+  double tq;                  /* N m */
+  double chip;                /* m, largest chip thickness */
+  double depth_used;          /* m, depth of cut */
+  double chatter_freq;        /* rad/s, 0 when no chatter */
+  double chatter_lvl;         /* m, RMS of once-per-tooth deflection differences */
+  uint32_t n_dexels;
+  uint32_t flag_bits;         /* dexelmill::flag bits */
+  int chatter_on;             /* online indicator */
+  int capacity_hit;           /* dexel capacity reached this cycle */
+  int result;                 /* dexelmill::Result */
+  /* The exact inputs given to Simulator::update (metres, rev/min), for bit-exact replay. */
+  double sim_u_x, sim_u_y, sim_rpm, sim_depth;
+} dexelmill_output;
+
+/* Reads the scenario file and builds the simulator; NULL on error, with the message in error. */
+dexelmill_handle* dexelmill_open(const char* scenario_path, char* error, size_t error_size);
+int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, dexelmill_output* out);
+double dexelmill_cycle_time(const dexelmill_handle* h); /* s, dt * substeps of the scenario */
+void dexelmill_close(dexelmill_handle* h);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,196 @@
+#include "dexelmill/analysis/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Dense>
+
+#include "dexelmill/analysis/chatter.hpp"
+
+namespace dexelmill::analysis {
+
+ServoRecord read_servo_csv(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw ConfigError(fmt::format("{}: cannot open the servo record", path));
+  std::string line;
+  std::getline(f, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream hs(line);
+    std::string c;
+    while (std::getline(hs, c, ',')) names.push_back(c);
+  }
+  auto col = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) throw ConfigError(fmt::format("{}: column {} missing (a dexelmill-hil servo.csv?)", path, name));
+    return static_cast<std::size_t>(it - names.begin());
+  };
+  const std::size_t ux = col("u_x_m"), uy = col("u_y_m"), rpm = col("rpm"), depth = col("depth_m"),
+                    fx = col("fx_n"), fy = col("fy_n"), chatter = col("chatter");
+  ServoRecord r;
+  std::size_t row = 1;
+  std::vector<std::string> v;
+  while (std::getline(f, line)) {
+    ++row;
+    v.clear();
+    std::stringstream ls(line);
+    std::string c;
+    while (std::getline(ls, c, ',')) v.push_back(c);
+    if (v.size() != names.size()) throw ConfigError(fmt::format("{}:{}: {} fields, expected {}", path, row, v.size(), names.size()));
+    auto num = [&](std::size_t k) {
+      // strtod reads Python's repr exactly (shortest round-trip digits).
+      char* end = nullptr;
+      const double d = std::strtod(v[k].c_str(), &end);
+      if (end == v[k].c_str()) throw ConfigError(fmt::format("{}:{}: {} = \"{}\" is not a number", path, row, names[k], v[k]));
+      return d;
+    };
+    r.inputs.push_back({num(ux), num(uy), num(rpm), num(depth)});
+    r.fx.push_back(num(fx));
+    r.fy.push_back(num(fy));
+    r.chatter.push_back(static_cast<int>(num(chatter)));
+  }
+  return r;
+}
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Depth at which a ramp pass became unstable. The deflection is sampled once per tooth period;
+// second differences remove what the ramp itself changes steadily (the static deflection), and
+// leave the non-synchronous vibration. Its envelope (running maximum over 11 samples) decays, may
+// sink into the numerical noise floor, and grows once the depth passes the critical one. Near
+// the limit the growth rate is proportional to the distance from it, so the log envelope is a
+// parabola in depth whose vertex is the critical depth: fitted on the growth branch (from 1000
+// times the floor on), so the floor does not bias it. 0 when the pass shows no growth.
+double onset_depth(const std::vector<Sample>& s, const std::vector<Input>& in, std::size_t begin,
+                   std::size_t end, double tooth_period) {
+  std::vector<double> p, depth;
+  double next = s[begin].t;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (s[i].t < next) continue;
+    next += tooth_period;
+    p.push_back(s[i].x - s[i].u_x);
+    depth.push_back(in[i].depth);
+  }
+  if (p.size() < 40) return 0.0;
+  std::vector<double> l(p.size() - 2);
+  for (std::size_t k = 1; k + 1 < p.size(); ++k) l[k - 1] = std::log(std::abs(p[k + 1] - 2.0 * p[k] + p[k - 1]) + 1e-30);
+  std::vector<double> env(l.size());
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    double m = -1e300;
+    for (std::size_t j = k >= 5 ? k - 5 : 0; j < std::min(l.size(), k + 6); ++j) m = std::max(m, l[j]);
+    env[k] = m;
+  }
+  const std::size_t skip = env.size() / 5;
+  const auto lowest = std::min_element(env.begin() + static_cast<std::ptrdiff_t>(skip), env.end());
+  const double floor = *lowest;
+  // Least squares of env = A + B a + C a^2 over the growth branch.
+  double sx[5] = {0, 0, 0, 0, 0}, sy[3] = {0, 0, 0};
+  std::size_t n = 0;
+  for (auto it = lowest; it != env.end(); ++it) {
+    if (*it < floor + std::log(1e3)) continue;
+    const double a = depth[static_cast<std::size_t>(it - env.begin()) + 1] * 1e3;  // mm, for conditioning
+    double ak = 1.0;
+    for (int q = 0; q < 5; ++q) {
+      sx[q] += ak;
+      if (q < 3) sy[q] += ak * *it;
+      ak *= a;
+    }
+    ++n;
+  }
+  if (n < 10) return 0.0;
+  Eigen::Matrix3d m;
+  m << sx[0], sx[1], sx[2], sx[1], sx[2], sx[3], sx[2], sx[3], sx[4];
+  const Eigen::Vector3d c = m.ldlt().solve(Eigen::Vector3d(sy[0], sy[1], sy[2]));
+  if (!(c(2) > 0.0)) return 0.0;
+  return -c(1) / (2.0 * c(2)) * 1e-3;
+}
+
+}  // namespace
+
+ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
+  ReplayResult r;
+  Simulator sim(sc.model);
+  Output out;
+  r.samples.reserve(rec.inputs.size());
+  for (std::size_t i = 0; i < rec.inputs.size(); ++i) {
+    sim.update(rec.inputs[i], out);
+    if (!same_bits(out.fx, rec.fx[i]) || !same_bits(out.fy, rec.fy[i])) {
+      ++r.mismatches;
+      r.max_abs_difference_n = std::max({r.max_abs_difference_n, std::abs(out.fx - rec.fx[i]), std::abs(out.fy - rec.fy[i])});
+    }
+    r.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
+                         out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels, out.flags});
+  }
+  r.periods = rec.inputs.size();
+  // Passes: runs of periods with a depth of cut and a turning spindle, at least one second long.
+  const double cycle = sc.model.cycle_time();
+  std::size_t i = 0;
+  while (i < rec.inputs.size()) {
+    if (!(rec.inputs[i].depth > 0.0 && rec.inputs[i].spindle_rpm > 0.0)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < rec.inputs.size() && rec.inputs[j].depth > 0.0 && rec.inputs[j].spindle_rpm > 0.0) ++j;
+    // Keep the longest run at the cruise feed (within 5 % of the median non-zero speed): not the
+    // plunge, not the acceleration into the cut, not the stop at its end.
+    std::vector<double> speed(j - i, 0.0), moving;
+    for (std::size_t k = i + 1; k < j; ++k) {
+      speed[k - i] = std::hypot(rec.inputs[k].u_x - rec.inputs[k - 1].u_x, rec.inputs[k].u_y - rec.inputs[k - 1].u_y) / cycle;
+      if (speed[k - i] > 0.0) moving.push_back(speed[k - i]);
+    }
+    std::size_t a = i, b = i;
+    if (!moving.empty()) {
+      std::nth_element(moving.begin(), moving.begin() + moving.size() / 2, moving.end());
+      const double cruise = moving[moving.size() / 2];
+      for (std::size_t k = i; k < j;) {
+        if (std::abs(speed[k - i] - cruise) > 0.05 * cruise) {
+          ++k;
+          continue;
+        }
+        std::size_t e = k;
+        while (e < j && std::abs(speed[e - i] - cruise) <= 0.05 * cruise) ++e;
+        if (e - k > b - a) {
+          a = k;
+          b = e;
+        }
+        k = e;
+      }
+    }
+    const std::size_t pass_end = b;
+    if (static_cast<double>(pass_end - a) * cycle >= 1.0) {
+      const std::size_t j0 = j;
+      j = pass_end;
+      Pass p;
+      p.begin = a;
+      p.end = j;
+      std::vector<double> depths, speeds;
+      for (std::size_t k = a; k < j; ++k) {
+        depths.push_back(rec.inputs[k].depth);
+        speeds.push_back(rec.inputs[k].spindle_rpm);
+      }
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      std::nth_element(speeds.begin(), speeds.begin() + speeds.size() / 2, speeds.end());
+      p.depth_m = depths[depths.size() / 2];
+      p.rpm = speeds[speeds.size() / 2];
+      const double tooth_period = 60.0 / (p.rpm * sc.model.tool.teeth);
+      const double cruise_speed = std::hypot(rec.inputs[j - 1].u_x - rec.inputs[a].u_x, rec.inputs[j - 1].u_y - rec.inputs[a].u_y) /
+                           (static_cast<double>(j - a) * cycle);
+      const std::size_t settled = a + (j - a) * 2 / 5;
+      p.verdict = detect_chatter(r.samples, settled, j, tooth_period, cruise_speed * tooth_period);
+      p.onset_depth_m = onset_depth(r.samples, rec.inputs, a, j, tooth_period);
+      r.passes.push_back(p);
+      j = j0;
+    }
+    i = j;
+  }
+  return r;
+}
+
+}  // namespace dexelmill::analysis

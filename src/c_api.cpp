@@ -1,0 +1,82 @@
+#include "dexelmill/c_api.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <memory>
+
+#include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+struct dexelmill_handle {
+  dexelmill::Scenario scenario;
+  std::unique_ptr<dexelmill::Simulator> sim;
+  dexelmill::ChatterMonitor monitor;
+  dexelmill::Output out;
+  double angle_total = 0.0;
+  double last_angle = 0.0;
+};
+
+extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_t error_size) {
+  try {
+    auto h = std::make_unique<dexelmill_handle>();
+    h->scenario = dexelmill::load_scenario(path);
+    h->sim = std::make_unique<dexelmill::Simulator>(h->scenario.model);
+    h->monitor.reset(h->sim->tool().min_pitch);
+    return h.release();
+  } catch (const std::exception& e) {
+    if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
+  } catch (...) {
+    if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "unknown error");
+  }
+  return nullptr;
+}
+
+extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, dexelmill_output* o) {
+  using namespace dexelmill;
+  const MachineMap& m = h->scenario.machine;
+  Input sim_in;
+  sim_in.u_x = in->x_cmd * m.units_to_m - m.origin.x;
+  sim_in.u_y = in->y_cmd * m.units_to_m - m.origin.y;
+  sim_in.spindle_rpm = in->rpm < 0.0 ? -in->rpm : in->rpm;  // M4 turns too
+  const double depth = m.top_z - in->z_cmd * m.units_to_m;
+  // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
+  sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
+  const Result r = h->sim->update(sim_in, h->out);
+  const Output& out = h->out;
+  // Cumulative spindle angle for the monitor, from the wrapped one.
+  double d = out.spindle_angle - h->last_angle;
+  if (d < 0.0) d += 2.0 * kPi;
+  h->angle_total += d;
+  h->last_angle = out.spindle_angle;
+  const double tooth_period = sim_in.spindle_rpm > 0.0 ? 60.0 / (sim_in.spindle_rpm * h->sim->tool().teeth) : 0.0;
+  const double feed_per_tooth = std::hypot(out.vx, out.vy) * tooth_period;
+  h->monitor.update(out.t, h->angle_total, {out.x - out.u_x, out.y - out.u_y}, feed_per_tooth,
+                    out.cutting_dexels > 0 || out.chip_max > 0.0);
+
+  o->x_fb = (out.x + m.origin.x) / m.units_to_m;
+  o->y_fb = (out.y + m.origin.y) / m.units_to_m;
+  o->fx = out.fx;
+  o->fy = out.fy;
+  o->tq = out.torque;
+  o->chip = out.chip_max;
+  o->depth_used = sim_in.depth;
+  o->chatter_on = h->monitor.chatter() ? 1 : 0;
+  o->chatter_freq = h->monitor.frequency_rad_s();
+  o->chatter_lvl = h->monitor.level_m();
+  o->n_dexels = out.dexels;
+  o->flag_bits = out.flags;
+  o->capacity_hit = (out.flags & flag::capacity_reached) ? 1 : 0;
+  o->result = static_cast<int>(r);
+  o->sim_u_x = sim_in.u_x;
+  o->sim_u_y = sim_in.u_y;
+  o->sim_rpm = sim_in.spindle_rpm;
+  o->sim_depth = sim_in.depth;
+  return static_cast<int>(r);
+}
+
+extern "C" double dexelmill_cycle_time(const dexelmill_handle* h) { return h->scenario.model.cycle_time(); }
+
+extern "C" void dexelmill_close(dexelmill_handle* h) { delete h; }

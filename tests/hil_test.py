@@ -1,0 +1,123 @@
+#!/usr/bin/python3
+"""End-to-end tests of dexelmill in LinuxCNC's servo loop (run by CTest when LinuxCNC is installed).
+
+Each case starts a real LinuxCNC (its interpreter, trajectory planner and motion controller) with
+the dexelmill HAL component, through scripts/dexelmill-hil, and checks the recorded servo periods.
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BUILD = sys.argv.pop(1) if len(sys.argv) > 1 else os.path.join(ROOT, "build")
+CLI = os.path.join(BUILD, "bin", "dexelmill")
+HIL = os.path.join(ROOT, "scripts", "dexelmill-hil")
+GCODE = os.path.join(ROOT, "adapters", "linuxcnc", "gcode")
+SCENARIO = os.path.join(ROOT, "adapters", "linuxcnc", "hil.toml")
+MODULE = os.path.join(BUILD, "lib", "dexelmill.so")
+
+
+def leftovers():
+    """LinuxCNC processes still alive (zombies waiting for a reaper do not count)."""
+    out = subprocess.run(["ps", "-eo", "stat=,comm="], capture_output=True, text=True).stdout
+    names = ("rtapi_app", "milltask", "halsampler", "linuxcncsvr", "io", "halui")
+    return [l for l in out.splitlines() if l.split()[-1] in names and not l.strip().startswith("Z")]
+
+
+def hil(program, out, timeout=150):
+    return subprocess.run([HIL, program, "--out", out, "--module", MODULE, "--no-plot"],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def replay(out):
+    r = subprocess.run([CLI, "replay", os.path.join(out, "servo.csv"), SCENARIO], capture_output=True, text=True)
+    with open(os.path.join(out, "replay.json")) as f:
+        return r, json.load(f)
+
+
+class Hil(unittest.TestCase):
+    def tearDown(self):
+        self.assertEqual(leftovers(), [], "LinuxCNC processes left behind")
+
+    def test_slot_programme_verdicts_match_the_offline_simulation(self):
+        out = tempfile.mkdtemp(prefix="hil-slot-")
+        r = hil(os.path.join(GCODE, "table2_slot.ngc"), out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        rr, rep = replay(out)
+        self.assertEqual(rr.returncode, 0, rr.stdout + rr.stderr)
+        self.assertTrue(rep["identical"], "replayed forces differ from the HIL run")
+        self.assertGreater(rep["periods"], 10000)
+        passes = rep["passes"]
+        self.assertEqual(len(passes), 2, passes)
+        self.assertAlmostEqual(passes[0]["depth_m"], 0.010, places=6)
+        self.assertAlmostEqual(passes[1]["depth_m"], 0.030, places=6)
+        # The offline simulation of Table 2 at the same depths (examples/table2.toml).
+        for p in passes:
+            tmp = tempfile.mkdtemp(prefix="hil-offline-")
+            o = subprocess.run([CLI, "run", os.path.join(ROOT, "examples", "table2.toml"), "--no-plot",
+                                "--set", f"cutting.depth={p['depth_m']}", "--out", tmp], capture_output=True, text=True)
+            self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+            with open(os.path.join(tmp, "summary.json")) as f:
+                offline = json.load(f)
+            self.assertEqual(p["stable"], offline["stable"], (p, offline))
+        self.assertTrue(passes[0]["stable"])
+        self.assertFalse(passes[1]["stable"])
+        self.assertAlmostEqual(passes[1]["chatter_frequency_rad_s"], 530.0, delta=0.05 * 530.0)
+
+    def test_ramp_onset_depth_agrees_with_the_time_domain_lobe(self):
+        out = tempfile.mkdtemp(prefix="hil-ramp-")
+        r = hil(os.path.join(GCODE, "depth_ramp.ngc"), out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        rr, rep = replay(out)
+        self.assertTrue(rep["identical"])
+        onset = rep["passes"][0]["onset_depth_m"]
+        lobes = tempfile.mkdtemp(prefix="hil-lobe-")
+        l = subprocess.run([CLI, "lobes", SCENARIO, "--rpm", "600:600:1", "--method", "time-domain", "--no-plot",
+                            "--out", lobes], capture_output=True, text=True)
+        self.assertEqual(l.returncode, 0, l.stdout + l.stderr)
+        with open(os.path.join(lobes, "lobes.csv")) as f:
+            critical = float(f.read().splitlines()[1].split(",")[1])
+        # The issue's acceptance: within 10 % (measured: 16.1 mm against 16.7 mm).
+        self.assertAlmostEqual(onset, critical, delta=0.10 * critical)
+
+    def test_feed_and_speed_changes_in_the_cut(self):
+        out = tempfile.mkdtemp(prefix="hil-feed-")
+        r = hil(os.path.join(GCODE, "feed_speed_change.ngc"), out)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        rr, rep = replay(out)
+        self.assertTrue(rep["identical"])
+        # Mean Fx in the slot follows the feed per revolution the controller produced:
+        # -a k_r v tau_rev / 4 (the material-removal relation), at each of the three settings.
+        import csv
+        rows = list(csv.DictReader(open(os.path.join(out, "servo.csv"))))
+        def mean_fx(x0, x1):
+            sel = [float(r["fx_n"]) for r in rows if x0 < float(r["u_x_m"]) < x1 and float(r["depth_m"]) > 0.0079]
+            return sum(sel) / len(sel)
+        a, kr = 0.008, 0.6e8
+        for (x0, x1), v, rpm in (((0.015, 0.035), 0.02, 600), ((0.05, 0.075), 0.01, 600), ((0.095, 0.115), 0.01, 900)):
+            expected = -a * kr * v * 60.0 / rpm / 4.0
+            self.assertAlmostEqual(mean_fx(x0, x1), expected, delta=0.03 * abs(expected))
+
+    def test_a_linuxcnc_error_makes_the_runner_fail(self):
+        out = tempfile.mkdtemp(prefix="hil-missing-")
+        r = hil(os.path.join(GCODE, "no_such_program.ngc"), out)
+        self.assertNotEqual(r.returncode, 0)
+        with open(os.path.join(out, "hil.json")) as f:
+            self.assertNotEqual(json.load(f)["status"], 0)
+
+    def test_a_killed_runner_leaves_nothing_behind(self):
+        out = tempfile.mkdtemp(prefix="hil-killed-")
+        p = subprocess.Popen([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--out", out, "--module", MODULE,
+                              "--no-plot"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(8)
+        p.send_signal(signal.SIGTERM)
+        self.assertNotEqual(p.wait(60), 0)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
