@@ -3,6 +3,8 @@
 
 Usage: plot_hil.py DIR   (reads DIR/servo.csv, writes DIR/hil.png)
 """
+import json
+import os
 import sys
 
 import matplotlib
@@ -17,7 +19,7 @@ def main(out_dir):
     t = d["t_s"]
     cut = np.nonzero(d["depth_m"] > 0)[0]
     lo, hi = (t[cut[0]] - 0.5, t[cut[-1]] + 0.5) if len(cut) else (t[0], t[-1])
-    fig, ax = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    fig, ax = plt.subplots(5, 1, figsize=(11, 12), sharex=True)
     ax[0].plot(t, d["fx_n"], lw=0.6, label="Fx")
     ax[0].plot(t, d["fy_n"], lw=0.6, label="Fy")
     ax[0].set_ylabel("force on the tool (N)")
@@ -35,6 +37,48 @@ def main(out_dir):
     ax[3].set_ylabel("online")
     ax[3].set_xlabel("time (s)")
     ax[3].legend(loc="upper left")
+    # Verdicts of the offline replay (dexelmill replay), when present: the onset of chatter in a
+    # ramp marked where the depth reached it.
+    replay = f"{out_dir}/replay.json"
+    if os.path.exists(replay):
+        with open(replay) as f:
+            r = json.load(f)
+        for p in r.get("passes", []):
+            t0, t1 = t[p["first_period"]], t[min(p["end_period"], len(t) - 1)]
+            label = "stable" if p["stable"] else f"chatter {p['chatter_frequency_rad_s']:.0f} rad/s"
+            seg_depth = d["depth_m"][p["first_period"]:p["end_period"]] * 1e3
+            span = (f"a = {seg_depth.min():.1f} to {seg_depth.max():.1f} mm" if seg_depth.max() - seg_depth.min() > 0.5
+                    else f"a = {p['depth_m'] * 1e3:.1f} mm")
+            ax[2].annotate(f"{label} ({span})", ((t0 + t1) / 2, p["depth_m"] * 1e3),
+                           textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
+            onset = p.get("onset_depth_m", 0.0)
+            if not p["stable"] and onset > 0.0:
+                seg = np.arange(p["first_period"], min(p["end_period"], len(t)))
+                k = seg[np.argmin(np.abs(d["depth_m"][seg] - onset))]
+                for a in ax:
+                    a.axvline(t[k], color="C3", ls="--", lw=0.8)
+                ax[2].annotate(f"growth begins at {onset * 1e3:.1f} mm", (t[k], onset * 1e3), textcoords="offset points",
+                               xytext=(-10, -20), ha="right", fontsize=8, color="C3")
+        # Non-synchronous vibration: second differences of the deflection sampled once per tooth.
+        teeth = r.get("teeth", 0)
+        full = f"{out_dir}/replay_timeseries.csv"  # the replay's deflection at full precision
+        if teeth and os.path.exists(full):
+            rp = np.genfromtxt(full, delimiter=",", names=True)
+            dev = rp["x_m"] - rp["u_x_m"]
+            ts, vs = [], []
+            next_t = t[0]
+            for k in range(len(t)):
+                if d["rpm"][k] <= 0 or d["depth_m"][k] <= 0 or t[k] < next_t:
+                    continue
+                next_t = t[k] + 60.0 / (d["rpm"][k] * teeth)
+                ts.append(t[k])
+                vs.append(dev[k])
+            vs = np.array(vs)
+            if len(vs) > 3:
+                ax[4].semilogy(ts[1:-1], np.abs(vs[2:] - 2 * vs[1:-1] + vs[:-2]) + 1e-16, lw=0.6, color="C3")
+    ax[4].set_ylabel("non-synchronous (m)")
+    ax[4].set_xlabel("time (s)")
+    ax[3].set_xlabel("")
     for a in ax:
         a.grid(alpha=0.3)
         a.set_xlim(lo, hi)

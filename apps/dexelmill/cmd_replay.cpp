@@ -25,6 +25,8 @@ void add_replay(CLI::App& app, int& exit_code) {
     const auto r = analysis::replay(rec, sc);
     nlohmann::json j;
     j["periods"] = r.periods;
+    j["teeth"] = sc.model.tool.teeth;
+    j["cycle_s"] = sc.model.cycle_time();
     j["mismatches"] = r.mismatches;
     j["identical"] = r.mismatches == 0;
     j["max_abs_difference_n"] = r.max_abs_difference_n;
