@@ -11,13 +11,21 @@ namespace dexelmill {
 namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 
-// asin for the small angles between the start of an arc piece and a crossing: the series to x^9
-// is exact to 1e-16 for |x| < 0.05 (the first neglected term is 35 x^9 / 1152); larger arguments
-// use the library.
-inline double asin_small(double x) noexcept {
-  if (std::abs(x) >= 0.05) return std::asin(x);
+// asin of the angle between the start of an arc piece and a crossing. It only places the tool
+// centre along the step (T(s)), so 2e-7 rad is ample: the position error is at most
+// 2e-7 |dT| / dphi, below 1e-10 m for any feed and speed in range. Taylor series to x^15 for
+// |x| <= 0.5 (first neglected term 6435 x^17 / 557056 < 1e-7), asin x = pi/2 - 2 asin
+// sqrt((1 - x) / 2) beyond.
+inline double asin_series(double x) noexcept {
   const double x2 = x * x;
-  return x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0)))));
+  return x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 +
+         x2 * (63.0 / 2816.0 + x2 * (231.0 / 13312.0 + x2 * (143.0 / 10240.0))))))));
+}
+inline double asin_fast(double x) noexcept {
+  const double a = std::abs(x);
+  if (a <= 0.5) return asin_series(x);
+  const double r = 0.5 * kPi - 2.0 * asin_series(std::sqrt(0.5 * (1.0 - a)));
+  return x < 0.0 ? -r : r;
 }
 // Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
 constexpr double kMinArcAngle = 1.0e-9;
@@ -203,6 +211,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   const Observer me{j, angle_total_};
   // The material boundary at the edge's new position, before this step removes anything.
   std::size_t& hint = hint_[j];
+  const std::size_t hint0 = hint;  // lower_bound of the previous edge position, e0
   // (Stopping early once the boundary is known to lie beyond the edge: then it is in air.)
   const SurfacePoint before = field_.boundary_at(e1.y, me, &hint, e1.x - tol);
   const double boundary = before.x_start;
@@ -211,7 +220,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   double chip_sum = 0.0;
   std::uint32_t cut = 0;
   if (ctx.arc) {
-    cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint)
+    cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint0, hint)
                                : remove_along_arc_general(ctx, phi0, me);
   } else {
     cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
@@ -273,7 +282,8 @@ std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec
 }
 
 std::uint32_t Simulator::remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0,
-                                          Vec2 dir1, Observer me, std::size_t hint) noexcept {
+                                          Vec2 dir1, Observer me, std::size_t hint0,
+                                          std::size_t hint1) noexcept {
   // The edge moves on e(s) = T(s) + R (cos phi(s), sin phi(s)), s in [0, 1], with the tool centre
   // T and the angle phi linear in s (here dphi < pi / 2). Where the edge passes phi = +-pi/2 (dir.x
   // changes sign) it turns in y, and the path is split there so that each piece crosses each
@@ -281,26 +291,28 @@ std::uint32_t Simulator::remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 
   // sin(phi - phi_a) = a x (cos phi, sin phi) with sin phi = (y_i - T_y(s)) / R: one square root
   // and one arcsine, iterated once more when the centre moves in y. No other trigonometry.
   if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, hint);
+    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, hint0, hint1);
   }
   const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // passing the top or the bottom
   const double s_apex = std::acos(std::clamp(side * dir0.y, -1.0, 1.0)) * ctx.inv_dphi;
   const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
   const Vec2 apex{0.0, side};
-  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, hint) +
-         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, hint);
+  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, hint0, hint1) +
+         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, hint1, hint0);
 }
 
 std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb, double ya,
                                    double yb, Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
-                                   std::size_t hint) noexcept {
+                                   std::size_t hint_a, std::size_t hint_b) noexcept {
   const double tol = model_.tolerance;
   const double radius = tool_.radius;
   const double inv_radius = 1.0 / radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const int iterations = dT.y != 0.0 ? 2 : 1;
   const double dy_piece = yb - ya;
-  const DexelRange r = field_.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol, &hint);
+  // Each end of the y range is searched from the dexel index known near it.
+  const DexelRange r = ya <= yb ? DexelRange{field_.lower_bound(ya - tol, hint_a), field_.upper_bound(yb + tol, hint_b)}
+                                : DexelRange{field_.lower_bound(yb - tol, hint_b), field_.upper_bound(ya + tol, hint_a)};
   // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
   // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
   // starting beyond it cannot be reached and are passed over before any square root.
@@ -325,7 +337,7 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
       c = std::sqrt(1.0 - qc * qc);
       if (!front) c = -c;
       const double sin_d = dir_a.x * qc - dir_a.y * c;  // sin of the angle from dir_a
-      s = std::clamp(sa + asin_small(std::clamp(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
+      s = std::clamp(sa + asin_fast(std::clamp(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
     }
     if (!reachable) continue;
     const double cx = tcp0.x + s * dT.x + radius * c;
