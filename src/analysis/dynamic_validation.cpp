@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "dexelmill/analysis/parallel.hpp"
@@ -149,15 +148,10 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
   for (double rpm = 200; rpm <= 1000 + 1e-9; rpm += opt.grid_rpm_step) {
     for (double a = 0.005; a <= 0.045 + 1e-9; a += opt.grid_depth_step) points.push_back({rpm, a, true});
   }
-  std::atomic<std::size_t> done{0};
-  std::mutex m;
   parallel_for(points.size(), opt.jobs, [&](std::size_t i) {
     const RunResult r = run(time_domain_scenario(best, points[i].rpm, points[i].depth));
     points[i].stable = r.summary.chatter.stable;
-    const std::size_t d = ++done;
-    std::lock_guard<std::mutex> lock(m);
-    stage_progress(static_cast<double>(d) / points.size());
-  });
+  }, stage_progress);
   ++stage;
   {
     std::ofstream f(dir + "/points.csv");

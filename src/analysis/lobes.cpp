@@ -1,13 +1,11 @@
 #include "dexelmill/analysis/lobes.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <Eigen/Dense>
 #include <fmt/format.h>
 #include <limits>
 #include <sstream>
-#include <mutex>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "dexelmill/analysis/parallel.hpp"
@@ -338,16 +336,8 @@ LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unst
 template <class PerSpeed>
 std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
   std::vector<LobePoint> out(opt.rpms.size());
-  std::atomic<std::size_t> done{0};
-  std::mutex m;
-  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) {
-    out[i] = per_speed(opt.rpms[i]);
-    const std::size_t d = ++done;
-    if (opt.progress) {
-      std::lock_guard<std::mutex> lock(m);
-      opt.progress(static_cast<double>(d) / static_cast<double>(opt.rpms.size()));
-    }
-  });
+  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) { out[i] = per_speed(i); },
+               opt.progress);
   return out;
 }
 
@@ -359,7 +349,8 @@ std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
   const double a_min = zoa_minimum_depth(sc);
   // Scan up from half the zeroth-order minimum (flip lobes at low immersion may lie below it).
   const double start = std::isfinite(a_min) ? 0.5 * a_min : 1e-4;
-  return sweep(opt, [&](double rpm) {
+  return sweep(opt, [&](std::size_t i) {
+    const double rpm = opt.rpms[i];
     const int m = opt.sdm_intervals > 0 ? opt.sdm_intervals : sdm_default_intervals(sc, rpm);
     double f = 0.0;
     return bisect_depth(rpm, start, opt.relative_tolerance,
@@ -392,32 +383,23 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& 
     const double g = std::isfinite(guess[i].critical_depth_m) ? guess[i].critical_depth_m : a_min;
     start[i] = 0.8 * (std::isfinite(g) ? g : 1e-3);
   }
-  std::vector<LobePoint> out(opt.rpms.size());
-  std::atomic<std::size_t> done{0};
-  std::mutex m;
-  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) {
+  return sweep(opt, [&](std::size_t i) {
     const double rpm = opt.rpms[i];
     double f = 0.0;
-    out[i] = bisect_depth(rpm, start[i], opt.relative_tolerance,
-                          [&](double a, double* freq) {
-                            const Scenario run_sc = time_domain_scenario(sc, rpm, a);
-                            const RunResult r = run(run_sc);
-                            const ChatterVerdict& c = r.summary.chatter;
-                            if (!c.decided) {
-                              throw std::runtime_error(fmt::format(
-                                  "time-domain lobes: no verdict at {} rpm, depth {} m: {}", rpm, a, c.reason));
-                            }
-                            if (freq != nullptr) *freq = c.chatter_frequency_rad_s;
-                            return !c.stable;
-                          },
-                          &f);
-    const std::size_t d = ++done;
-    if (opt.progress) {
-      std::lock_guard<std::mutex> lock(m);
-      opt.progress(static_cast<double>(d) / static_cast<double>(opt.rpms.size()));
-    }
+    return bisect_depth(rpm, start[i], opt.relative_tolerance,
+                        [&](double a, double* freq) {
+                          const Scenario run_sc = time_domain_scenario(sc, rpm, a);
+                          const RunResult r = run(run_sc);
+                          const ChatterVerdict& c = r.summary.chatter;
+                          if (!c.decided) {
+                            throw std::runtime_error(fmt::format(
+                                "time-domain lobes: no verdict at {} rpm, depth {} m: {}", rpm, a, c.reason));
+                          }
+                          if (freq != nullptr) *freq = c.chatter_frequency_rad_s;
+                          return !c.stable;
+                        },
+                        &f);
   });
-  return out;
 }
 
 std::vector<double> parse_rpm_range(const std::string& spec) {

@@ -1,7 +1,6 @@
 #include "dexelmill/analysis/realtime.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -10,7 +9,6 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <pthread.h>
 #include <sched.h>
@@ -179,8 +177,6 @@ std::vector<SubstepPoint> validate_substeps(double cycle, double max_angle_deg, 
   std::vector<double> speeds;
   for (double rpm = 1000; rpm <= 20000 + 1e-9; rpm += 1000) speeds.push_back(rpm);
   std::vector<SubstepPoint> out(speeds.size() * variants.size());
-  std::atomic<std::size_t> done{0};
-  std::mutex m;
   parallel_for(out.size(), jobs, [&](std::size_t k) {
     const Variant& v = variants[k % variants.size()];
     const double rpm = speeds[k / variants.size()];
@@ -217,10 +213,7 @@ std::vector<SubstepPoint> validate_substeps(double cycle, double max_angle_deg, 
     const double cpu = thread_cpu_seconds() - cpu0;
     const ForceError e = force_error(simulated, exact);
     out[k] = {rpm, v.name, e.e_max_percent, e.e_mean_percent, cpu / o.t, substeps / static_cast<double>(cycles)};
-    const std::size_t d = ++done;
-    std::lock_guard<std::mutex> lock(m);
-    if (progress) progress(static_cast<double>(d) / out.size());
-  });
+  }, progress);
   return out;
 }
 

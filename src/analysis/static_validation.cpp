@@ -145,8 +145,6 @@ StaticReport validate_static(const StaticOptions& opt) {
 
   const std::size_t n_cases = rep.cases.size();
   const std::size_t total = n_cases + rep.sweep.size();
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
   parallel_for(total, opt.jobs, [&](std::size_t k) {
     if (k < n_cases) {
       rep.cases[k] = run_static_case(cases[k / opt.schemes.size()], opt.schemes[k % opt.schemes.size()]);
@@ -159,12 +157,7 @@ StaticReport validate_static(const StaticOptions& opt) {
       const CaseResult c = run_static_case(spec, opt.schemes[si]);
       rep.sweep[q] = {opt.dts[di], speeds[ri], opt.schemes[si], c.error};
     }
-    const std::size_t d = ++done;
-    if (opt.progress) {
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      opt.progress(static_cast<double>(d) / total);
-    }
-  });
+  }, opt.progress);
 
   for (double dt : opt.dts) {
     for (Scheme scheme : opt.schemes) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstddef>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -33,6 +34,21 @@ void parallel_for(std::size_t n, unsigned jobs, Fn&& fn) {
   for (unsigned t = 0; t < jobs; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (error) std::rethrow_exception(error);
+}
+
+// The same, reporting the fraction of items done to `progress` (serialised; may be empty).
+template <class Fn>
+void parallel_for(std::size_t n, unsigned jobs, Fn&& fn, const std::function<void(double)>& progress) {
+  std::atomic<std::size_t> done{0};
+  std::mutex m;
+  parallel_for(n, jobs, [&](std::size_t i) {
+    fn(i);
+    const std::size_t d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(m);
+      progress(static_cast<double>(d) / static_cast<double>(n));
+    }
+  });
 }
 
 inline unsigned default_jobs() {
