@@ -145,65 +145,61 @@ SurfacePoint DexelField::surface(std::size_t i, Observer who, double* offset) co
   return {x_start_[i], centre_y_[i], drift_[i]};
 }
 
-bool DexelField::arc_at(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept {
-  double ci = 0.0;
-  const SurfacePoint s = surface(i, who, &ci);
-  if (s.x_start >= params_.x_end) {
-    *out = {params_.x_end, s.centre_y};
-    return true;
-  }
-  if (std::isnan(s.centre_y)) {  // the original, flat face
-    *out = s;
-    return true;
-  }
-  const double r2 = radius_ * radius_;
-  const double dy = y - s.centre_y;
-  const double dyi = y_[i] - s.centre_y;
-  if (dy * dy > r2) return false;  // that cut's arc does not reach y
-  const double c = std::sqrt(r2 - dy * dy);
-  // Front branch x = T_x + R cos(psi); psi - psi_i ~ sin(psi - psi_i) = (dy ci - c dyi) / R^2.
-  out->x_start = s.x_start + (c - ci) + s.drift * (dy * ci - c * dyi) / r2;
-  out->centre_y = s.centre_y;
-  out->drift = s.drift;
-  return true;
-}
-
 SurfacePoint DexelField::boundary_at(double y, Observer who) const noexcept {
   const std::size_t k =
       static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
-  return boundary_from(k, y, who, std::numeric_limits<double>::infinity());
+  return boundary_from(k, y, who);
 }
 
-SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint,
-                                     double x_stop) const noexcept {
+SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint) const noexcept {
   *hint = lower_bound(y, *hint);
-  return boundary_from(*hint, y, who, x_stop);
+  return boundary_from(*hint, y, who);
 }
 
-SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who,
-                                       double x_stop) const noexcept {
+SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who) const noexcept {
   constexpr double kNone = std::numeric_limits<double>::infinity();
   if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
-  SurfacePoint best{-kNone, kUncut};
-  bool any = false;
+  if (k > 0 && k < y_.size()) {
+    // Between two dexels, the usual case: both arcs, combined without data-dependent branches
+    // (they would be mispredicted from tooth to tooth).
+    SurfacePoint a, b;
+    const bool va = arc_value(k - 1, y, who, &a);
+    const bool vb = arc_value(k, y, who, &b);
+    if (va || vb) {
+      const bool take_b = vb && (!va || b.x_start > a.x_start);
+      return take_b ? b : a;
+    }
+    double unused = 0.0;
+    return surface(nearest(y), who, &unused);
+  }
   SurfacePoint p;
-  // The nearer neighbour first: if it alone puts the boundary at or beyond x_stop, the larger of
-  // the two does too, and the other is not needed.
-  const bool lower_first = k > 0 && (k >= y_.size() || y - y_[k - 1] <= y_[k] - y);
-  const std::size_t first = lower_first ? k - 1 : k;
-  const std::size_t second = lower_first ? k : k - 1;  // may be k - 1 = SIZE_MAX when k = 0
-  if (first < y_.size() && arc_at(first, y, who, &p)) {
-    best = p;
-    any = true;
-    if (best.x_start >= x_stop) return best;
-  }
-  if (second < y_.size() && arc_at(second, y, who, &p)) {
-    if (!any || p.x_start > best.x_start) best = p;
-    any = true;
-  }
+  const std::size_t i = k == 0 ? 0 : k - 1;  // beyond the first or the last dexel
+  if (arc_value(i, y, who, &p)) return p;
   double unused = 0.0;
-  if (!any) best = surface(nearest(y), who, &unused);
-  return best;
+  return surface(i, who, &unused);
+}
+
+// The boundary at y along the arc recorded by dexel i, as `who` sees it; false where that arc does
+// not reach y. Written with selects rather than branches.
+bool DexelField::arc_value(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept {
+  const bool own = own_pass(i, who);
+  const double xs = own ? before_x_start_[i] : x_start_[i];
+  const double cy = own ? before_centre_y_[i] : centre_y_[i];
+  const double drift = own ? before_drift_[i] : drift_[i];
+  const double ci = own ? before_offset_[i] : offset_[i];
+  const double r2 = radius_ * radius_;
+  const double dy = y - cy;
+  const double dyi = y_[i] - cy;
+  const double d2 = r2 - dy * dy;  // NaN for the flat face (cy = NaN)
+  const double c = std::sqrt(d2 > 0.0 ? d2 : 0.0);
+  // Front branch x = T_x + R cos(psi); psi - psi_i ~ sin(psi - psi_i) = (dy ci - c dyi) / R^2.
+  const double arc = xs + (c - ci) + drift * (dy * ci - c * dyi) / r2;
+  const bool flat = std::isnan(cy);
+  const bool empty = xs >= params_.x_end;
+  out->x_start = empty ? params_.x_end : (flat ? xs : arc);
+  out->centre_y = cy;
+  out->drift = drift;
+  return empty || flat || d2 >= 0.0;
 }
 
 }  // namespace dexelmill

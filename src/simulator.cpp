@@ -212,8 +212,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   // The material boundary at the edge's new position, before this step removes anything.
   std::size_t& hint = hint_[j];
   const std::size_t hint0 = hint;  // lower_bound of the previous edge position, e0
-  // (Stopping early once the boundary is known to lie beyond the edge: then it is in air.)
-  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint, e1.x - tol);
+  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint);
   const double boundary = before.x_start;
   const bool in_material = boundary < x_end && e1.x > boundary + tol;
 

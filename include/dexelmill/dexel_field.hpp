@@ -96,11 +96,8 @@ class DexelField {
   // region the tool disc has swept). x = +infinity where there is no material (outside the
   // workpiece in y).
   SurfacePoint boundary_at(double y, Observer who) const noexcept;
-  // The same with a search hint (updated to lower_bound(y)). With x_stop, the search may stop as
-  // soon as the boundary is known to lie at or beyond x_stop (then x_start >= x_stop is all the
-  // answer says): enough to decide that a point at x_stop - tolerance is not in material.
-  SurfacePoint boundary_at(double y, Observer who, std::size_t* hint,
-                           double x_stop = std::numeric_limits<double>::infinity()) const noexcept;
+  // The same with a search hint (updated to lower_bound(y)).
+  SurfacePoint boundary_at(double y, Observer who, std::size_t* hint) const noexcept;
 
   std::size_t bytes() const noexcept {
     return capacity_ * (10 * sizeof(double) + sizeof(std::int32_t));
@@ -108,9 +105,9 @@ class DexelField {
 
  private:
   SurfacePoint surface(std::size_t i, Observer who, double* offset) const noexcept;
-  SurfacePoint boundary_from(std::size_t k, double y, Observer who, double x_stop) const noexcept;
+  SurfacePoint boundary_from(std::size_t k, double y, Observer who) const noexcept;
   double arc_offset(double y, double centre_y) const noexcept;
-  bool arc_at(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept;
+  bool arc_value(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept;
   bool own_pass(std::size_t i, Observer who) const noexcept {
     return tooth_[i] == who.tooth && who.angle - angle_[i] < kHalfTurn;
   }
