@@ -108,7 +108,7 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   r.decided = true;
   r.nonsync_rms_m = r3;
   r.growth_ratio = r2 > 0.0 ? r3 / r2 : (r3 > 0.0 ? 1e9 : 1.0);
-  const double floor = 1e-4 * feed_per_tooth;
+  const double floor = 1e-3 * feed_per_tooth;
   if (r3 <= floor) {
     r.stable = true;
     r.reason = "non-synchronous vibration below the noise floor";

@@ -5,7 +5,8 @@
 // once-per-period samples converge and their differences D_k decay; under regenerative chatter
 // they grow, or saturate at a large amplitude once the tool leaves the cut. The settled window is
 // split in thirds; with r2 and r3 the RMS of D_k in the second and last third:
-//   - r3 below the noise floor (1e-4 of the feed per tooth): stable;
+//   - r3 below the floor (1e-3 of the feed per tooth; small steady non-synchronous vibration
+//     from the discretisation stays below it, entry transients start far above it): stable;
 //   - r3 / r2 > 1.05: growing, unstable; r3 / r2 < 0.95: decaying, stable;
 //   - otherwise (flat): unstable if r3 exceeds 5 % of the feed per tooth (saturated chatter),
 //     else stable (a small forced non-synchronous vibration).
