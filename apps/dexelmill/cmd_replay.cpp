@@ -63,6 +63,7 @@ void add_hil(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("hil", "Run a G-code program on LinuxCNC with dexelmill in the servo loop (scripts/dexelmill-hil)");
   cmd->allow_extras();
   cmd->prefix_command();
+  cmd->set_help_flag();  // --help goes to the script
   cmd->callback([cmd, &exit_code] {
     const std::string script = std::string(DEXELMILL_SOURCE_DIR) + "/scripts/dexelmill-hil";
     std::vector<std::string> args = cmd->remaining();
