@@ -110,6 +110,16 @@ class Hil(unittest.TestCase):
         with open(os.path.join(out, "hil.json")) as f:
             self.assertNotEqual(json.load(f)["status"], 0)
 
+    def test_a_bad_scenario_is_reported_with_its_key(self):
+        out = tempfile.mkdtemp(prefix="hil-bad-")
+        bad = os.path.join(out, "bad.toml")
+        with open(bad, "w") as f:
+            f.write("[tool]\nradius = -1\n")
+        r = subprocess.run([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--scenario", bad, "--out", out,
+                            "--module", MODULE, "--no-plot"], capture_output=True, text=True, timeout=120)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("tool.radius = -1 is out of range", r.stdout + r.stderr)
+
     def test_a_killed_runner_leaves_nothing_behind(self):
         out = tempfile.mkdtemp(prefix="hil-killed-")
         p = subprocess.Popen([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--out", out, "--module", MODULE,
