@@ -135,31 +135,15 @@ void Structure::reset(Vec2 u) noexcept {
   }
 }
 
-Vec2 Structure::position(Vec2 u) const noexcept {
-  switch (params_.kind) {
-    case StructureKind::rigid: return u;
-    case StructureKind::sdof_x: return {osc_[0].x, u.y};
-    case StructureKind::modal: {
-      Vec2 p = u;
-      for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? p.x : p.y) += osc_[i].x;
-      return p;
-    }
-  }
-  return u;
+Vec2 Structure::combine(Vec2 base, double Oscillator::*field) const noexcept {
+  if (params_.kind == StructureKind::sdof_x) return {osc_[0].*field, base.y};  // absolute x
+  for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? base.x : base.y) += osc_[i].*field;
+  return base;  // rigid: no oscillators
 }
 
-Vec2 Structure::velocity() const noexcept {
-  switch (params_.kind) {
-    case StructureKind::rigid: return u_dot_;
-    case StructureKind::sdof_x: return {osc_[0].v, u_dot_.y};
-    case StructureKind::modal: {
-      Vec2 v = u_dot_;
-      for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? v.x : v.y) += osc_[i].v;
-      return v;
-    }
-  }
-  return u_dot_;
-}
+Vec2 Structure::position(Vec2 u) const noexcept { return combine(u, &Oscillator::x); }
+
+Vec2 Structure::velocity() const noexcept { return combine(u_dot_, &Oscillator::v); }
 
 void Structure::advance(Vec2 u, Vec2 force, int n) noexcept {
   n = n < 1 ? 1 : (n > max_steps_ ? max_steps_ : n);  // callers pass 1 .. max: guard only

@@ -77,12 +77,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       const double tooth_period = 60.0 / (scenario.rpm * scenario.model.tool.teeth);
       const double feed_per_tooth = scenario.feed * tooth_period;
       // From full immersion to the end of the run (or until the tool reaches the far end).
-      std::size_t end = s.window.begin;
-      while (end < result.samples.size() &&
-             result.samples[end].x <= scenario.model.workpiece.x_end - scenario.model.tool.radius)
-        ++end;
-      const ChatterResult c =
-          detect_chatter(result.samples, s.window.begin, end, tooth_period, feed_per_tooth);
+      const ChatterResult c = detect_chatter(result.samples, s.window.begin, s.window.cut_end,
+                                             tooth_period, feed_per_tooth);
       s.chatter = {true, c.decided, c.stable, c.chatter_frequency_rad_s, c.out_of_cut_fraction,
                    c.growth_ratio, c.nonsync_rms_m, c.reason};
     }
@@ -114,6 +110,7 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
   if (revs < 1) return w;
   w.found = true;
   w.begin = begin;
+  w.cut_end = last;
   w.end = begin + static_cast<std::size_t>(std::llround(revs * rev_time / cycle));
   w.end = std::min(w.end, last);
   w.revolutions = revs;

@@ -34,6 +34,7 @@ struct Window {
   bool found = false;
   std::size_t begin = 0;  // first sample
   std::size_t end = 0;    // one past the last
+  std::size_t cut_end = 0;  // one past the last sample before the tool reaches the far end
   int revolutions = 0;
 };
 
