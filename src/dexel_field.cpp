@@ -8,38 +8,50 @@ namespace dexelmill {
 void DexelField::setup(const WorkpieceParams& params, double tool_radius) {
   params_ = params;
   radius_ = tool_radius;
+  r2_ = tool_radius * tool_radius;
   capacity_ = params.capacity;
-  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &offset_, &before_x_start_,
-                  &before_centre_y_, &before_drift_, &before_offset_, &angle_}) {
-    v->clear();
-    v->reserve(capacity_);
-  }
-  tooth_.clear();
-  tooth_.reserve(capacity_);
+  y_.clear();
+  record_.clear();
+  owner_.clear();
+  y_.reserve(capacity_);
+  record_.reserve(capacity_);
+  owner_.reserve(capacity_);
   reset();
 }
 
 void DexelField::reset() noexcept {
-  for (auto* v : {&y_, &x_start_, &centre_y_, &drift_, &offset_, &before_x_start_,
-                  &before_centre_y_, &before_drift_, &before_offset_, &angle_}) {
-    v->clear();
-  }
-  tooth_.clear();
+  y_.clear();
+  record_.clear();
+  owner_.clear();
   const int n = params_.initial_dexels;
   const double spacing = (params_.y_end - params_.y_begin) / n;
   for (int i = 0; i < n; ++i) {  // within the reserved capacity: no allocation
-    y_.push_back(params_.y_begin + (i + 0.5) * spacing);
-    x_start_.push_back(params_.x_begin);
-    centre_y_.push_back(kUncut);
-    drift_.push_back(0.0);
-    offset_.push_back(0.0);
-    before_x_start_.push_back(params_.x_begin);
-    before_centre_y_.push_back(kUncut);
-    before_drift_.push_back(0.0);
-    before_offset_.push_back(0.0);
-    angle_.push_back(-1e300);
-    tooth_.push_back(-1);
+    const double y = params_.y_begin + (i + 0.5) * spacing;
+    const Surface face = make_surface(y, params_.x_begin, kUncut, 0.0, 0.0);
+    y_.push_back(y);
+    record_.push_back({face, face});
+    owner_.push_back({});
   }
+}
+
+DexelField::Surface DexelField::make_surface(double y, double x, double centre_y, double drift,
+                                             double offset) const noexcept {
+  Surface s;
+  s.x_start = x < params_.x_end ? x : params_.x_end;
+  s.centre_y = centre_y;
+  s.drift = drift;
+  s.pivot = y;
+  if (s.x_start >= params_.x_end || std::isnan(centre_y)) {
+    s.base = s.x_start;  // an empty dexel (x_end) or the flat face: the same x everywhere
+    return s;
+  }
+  const double dyi = y - centre_y;
+  s.base = s.x_start - offset;
+  s.gain = 1.0 - drift * dyi / r2_;
+  s.slope = drift * offset / r2_;
+  s.pivot = centre_y;
+  s.reach2 = r2_;
+  return s;
 }
 
 DexelRange DexelField::range(double lo, double hi) const noexcept {
@@ -88,6 +100,26 @@ DexelRange DexelField::range(double lo, double hi, std::size_t* hint) const noex
   return {b, std::max(b, upper_bound(hi, b))};
 }
 
+DexelRange DexelField::sweep(double y0, double y1, double tol, std::size_t* hint) const noexcept {
+  const std::size_t n = y_.size();
+  const double* v = y_.data();
+  const std::size_t h = lower_bound(y0, *hint);
+  std::size_t b = h, e = h, k = h;
+  if (y1 >= y0) {  // upwards: the result and lower_bound(y1) lie above h
+    while (b > 0 && v[b - 1] >= y0 - tol) --b;
+    while (e < n && v[e] <= y1 + tol) ++e;
+    k = e;  // every index from e on has y > y1 + tol
+    while (k > h && v[k - 1] >= y1) --k;
+  } else {         // downwards
+    while (e < n && v[e] <= y0 + tol) ++e;
+    while (b > 0 && v[b - 1] >= y1 - tol) --b;
+    k = b;  // every index below b has y < y1 - tol
+    while (k < h && v[k] < y1) ++k;
+  }
+  *hint = k;
+  return {b, e};
+}
+
 std::size_t DexelField::nearest(double y) const noexcept {
   if (y_.empty()) return 0;
   const std::size_t k =
@@ -98,18 +130,18 @@ std::size_t DexelField::nearest(double y) const noexcept {
 }
 
 void DexelField::cut(std::size_t i, double x, double centre_y, double drift, Observer by) noexcept {
-  if (!own_pass(i, by)) {  // a second cut in the same pass keeps the surface from before the pass
-    before_x_start_[i] = x_start_[i];
-    before_centre_y_[i] = centre_y_[i];
-    before_drift_[i] = drift_[i];
-    before_offset_[i] = offset_[i];
-  }
-  x_start_[i] = x < params_.x_end ? x : params_.x_end;
-  centre_y_[i] = centre_y;
-  drift_[i] = drift;
-  offset_[i] = arc_offset(y_[i], centre_y);
-  tooth_[i] = by.tooth;
-  angle_[i] = by.angle;
+  cut(i, x, centre_y, drift, arc_offset(y_[i], centre_y), by);
+}
+
+void DexelField::cut(std::size_t i, double x, double centre_y, double drift, double offset,
+                     Observer by) noexcept {
+  Record& r = record_[i];
+  Owner& o = owner_[i];
+  const bool own = o.tooth == by.tooth && by.angle - o.angle < kHalfTurn;
+  if (!own) r.before = r.now;  // a second cut in the same pass keeps the surface from before it
+  r.now = make_surface(y_[i], x, centre_y, drift, offset);
+  o.tooth = by.tooth;
+  o.angle = by.angle;
 }
 
 bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observer by) noexcept {
@@ -117,32 +149,18 @@ bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observe
   const auto k = std::lower_bound(y_.begin(), y_.end(), y) - y_.begin();
   // size() < capacity(): std::vector::insert does not reallocate.
   y_.insert(y_.begin() + k, y);
-  x_start_.insert(x_start_.begin() + k, std::min(now.x_start, params_.x_end));
-  centre_y_.insert(centre_y_.begin() + k, now.centre_y);
-  drift_.insert(drift_.begin() + k, now.drift);
-  offset_.insert(offset_.begin() + k, arc_offset(y, now.centre_y));
-  before_x_start_.insert(before_x_start_.begin() + k, std::min(before.x_start, params_.x_end));
-  before_centre_y_.insert(before_centre_y_.begin() + k, before.centre_y);
-  before_drift_.insert(before_drift_.begin() + k, before.drift);
-  before_offset_.insert(before_offset_.begin() + k, arc_offset(y, before.centre_y));
-  angle_.insert(angle_.begin() + k, by.angle);
-  tooth_.insert(tooth_.begin() + k, by.tooth);
+  const Record r{make_surface(y, now.x_start, now.centre_y, now.drift, arc_offset(y, now.centre_y)),
+                 make_surface(y, before.x_start, before.centre_y, before.drift,
+                              arc_offset(y, before.centre_y))};
+  record_.insert(record_.begin() + k, r);
+  owner_.insert(owner_.begin() + k, Owner{by.angle, by.tooth});
   return true;
 }
 
 double DexelField::arc_offset(double y, double centre_y) const noexcept {
   if (std::isnan(centre_y)) return 0.0;
   const double d = y - centre_y;
-  return std::sqrt(std::max(0.0, radius_ * radius_ - d * d));
-}
-
-SurfacePoint DexelField::surface(std::size_t i, Observer who, double* offset) const noexcept {
-  if (own_pass(i, who)) {
-    *offset = before_offset_[i];
-    return {before_x_start_[i], before_centre_y_[i], before_drift_[i]};
-  }
-  *offset = offset_[i];
-  return {x_start_[i], centre_y_[i], drift_[i]};
+  return std::sqrt(std::max(0.0, r2_ - d * d));
 }
 
 SurfacePoint DexelField::boundary_at(double y, Observer who) const noexcept {
@@ -156,50 +174,43 @@ SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint) 
   return boundary_from(*hint, y, who);
 }
 
+namespace {
+// The value of a recorded surface at y, and whether the surface reaches y.
+template <class S>
+inline double surface_value(const S& s, double y, double r2, bool* valid) noexcept {
+  const double dy = y - s.pivot;
+  const double t = dy * dy;
+  const double d2 = r2 - t;
+  *valid = t <= s.reach2;
+  return s.base + s.gain * std::sqrt(d2 > 0.0 ? d2 : 0.0) + s.slope * dy;
+}
+}  // namespace
+
 SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer who) const noexcept {
   constexpr double kNone = std::numeric_limits<double>::infinity();
-  if (y < params_.y_begin || y > params_.y_end || y_.empty()) return {kNone, kUncut};
-  if (k > 0 && k < y_.size()) {
+  const std::size_t n = y_.size();
+  if (y < params_.y_begin || y > params_.y_end || n == 0) return {kNone, kUncut};
+  if (k > 0 && k < n) {
     // Between two dexels, the usual case: both arcs, combined without data-dependent branches
     // (they would be mispredicted from tooth to tooth).
-    SurfacePoint a, b;
-    const bool va = arc_value(k - 1, y, who, &a);
-    const bool vb = arc_value(k, y, who, &b);
+    const Surface& a = seen_by(k - 1, who);
+    const Surface& b = seen_by(k, who);
+    bool va = false, vb = false;
+    const double xa = surface_value(a, y, r2_, &va);
+    const double xb = surface_value(b, y, r2_, &vb);
     if (va || vb) {
-      const bool take_b = vb && (!va || b.x_start > a.x_start);
-      return take_b ? b : a;
+      const bool take_b = vb && (!va || xb > xa);
+      const Surface& s = take_b ? b : a;
+      return {take_b ? xb : xa, s.centre_y, s.drift};
     }
-    double unused = 0.0;
-    return surface(nearest(y), who, &unused);
+    const Surface& s = seen_by(nearest(y), who);
+    return {s.x_start, s.centre_y, s.drift};
   }
-  SurfacePoint p;
   const std::size_t i = k == 0 ? 0 : k - 1;  // beyond the first or the last dexel
-  if (arc_value(i, y, who, &p)) return p;
-  double unused = 0.0;
-  return surface(i, who, &unused);
-}
-
-// The boundary at y along the arc recorded by dexel i, as `who` sees it; false where that arc does
-// not reach y. Written with selects rather than branches.
-bool DexelField::arc_value(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept {
-  const bool own = own_pass(i, who);
-  const double xs = own ? before_x_start_[i] : x_start_[i];
-  const double cy = own ? before_centre_y_[i] : centre_y_[i];
-  const double drift = own ? before_drift_[i] : drift_[i];
-  const double ci = own ? before_offset_[i] : offset_[i];
-  const double r2 = radius_ * radius_;
-  const double dy = y - cy;
-  const double dyi = y_[i] - cy;
-  const double d2 = r2 - dy * dy;  // NaN for the flat face (cy = NaN)
-  const double c = std::sqrt(d2 > 0.0 ? d2 : 0.0);
-  // Front branch x = T_x + R cos(psi); psi - psi_i ~ sin(psi - psi_i) = (dy ci - c dyi) / R^2.
-  const double arc = xs + (c - ci) + drift * (dy * ci - c * dyi) / r2;
-  const bool flat = std::isnan(cy);
-  const bool empty = xs >= params_.x_end;
-  out->x_start = empty ? params_.x_end : (flat ? xs : arc);
-  out->centre_y = cy;
-  out->drift = drift;
-  return empty || flat || d2 >= 0.0;
+  const Surface& s = seen_by(i, who);
+  bool valid = false;
+  const double x = surface_value(s, y, r2_, &valid);
+  return {valid ? x : s.x_start, s.centre_y, s.drift};
 }
 
 }  // namespace dexelmill

@@ -209,21 +209,31 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   const double tol = model_.tolerance;
   const double x_end = field_.x_end();
   const Observer me{j, angle_total_};
-  // The material boundary at the edge's new position, before this step removes anything.
-  std::size_t& hint = hint_[j];
-  const std::size_t hint0 = hint;  // lower_bound of the previous edge position, e0
-  const SurfacePoint before = field_.boundary_at(e1.y, me, &hint);
-  const double boundary = before.x_start;
-  const bool in_material = boundary < x_end && e1.x > boundary + tol;
-
+  std::size_t& hint = hint_[j];  // lower_bound of the previous edge position, e0
   double chip_sum = 0.0;
   std::uint32_t cut = 0;
-  if (ctx.arc) {
-    cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint0, hint)
-                               : remove_along_arc_general(ctx, phi0, me);
+  SurfacePoint before;
+  if (ctx.arc && ctx.dphi < 0.5 * kPi && (dir0.x >= 0.0) == (dir1.x >= 0.0)) {
+    // The usual arc step: one piece on which the edge moves monotonically in y. One walk from the
+    // previous edge's index gives the swept dexels and the index at the new edge.
+    const DexelRange r = field_.sweep(e0.y, e1.y, tol, &hint);
+    // The material boundary at the edge's new position as this tooth sees it. The removal below
+    // does not change it: the dexels it cuts are then this tooth's own current pass, seen as
+    // they were before.
+    before = field_.boundary_from(hint, e1.y, me);
+    cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
   } else {
-    cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
+    const std::size_t hint0 = hint;
+    before = field_.boundary_at(e1.y, me, &hint);
+    if (ctx.arc) {
+      cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint0, hint)
+                                 : remove_along_arc_general(ctx, phi0, me);
+    } else {
+      cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
+    }
   }
+  const double boundary = before.x_start;
+  const bool in_material = boundary < x_end && e1.x > boundary + tol;
   *cutting += cut;
 
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
@@ -289,33 +299,39 @@ std::uint32_t Simulator::remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 
   // dexel once. On a piece starting at direction a, the crossing of dexel y_i has
   // sin(phi - phi_a) = a x (cos phi, sin phi) with sin phi = (y_i - T_y(s)) / R: one square root
   // and one arcsine, iterated once more when the centre moves in y. No other trigonometry.
+  const double tol = model_.tolerance;
+  // Each end of a piece's y range is searched from the dexel index known near it.
+  const auto piece_range = [&](double ya, double yb, std::size_t hint_a, std::size_t hint_b) {
+    return ya <= yb ? DexelRange{field_.lower_bound(ya - tol, hint_a), field_.upper_bound(yb + tol, hint_b)}
+                    : DexelRange{field_.lower_bound(yb - tol, hint_b), field_.upper_bound(ya + tol, hint_a)};
+  };
   if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, hint0, hint1);
+    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me,
+                     piece_range(e0.y, e1.y, hint0, hint1));
   }
   const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // passing the top or the bottom
   const double s_apex = std::acos(std::clamp(side * dir0.y, -1.0, 1.0)) * ctx.inv_dphi;
   const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
   const Vec2 apex{0.0, side};
-  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, hint0, hint1) +
-         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, hint1, hint0);
+  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me,
+                   piece_range(e0.y, y_apex, hint0, hint1)) +
+         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me,
+                   piece_range(y_apex, e1.y, hint1, hint0));
 }
 
 std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb, double ya,
                                    double yb, Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
-                                   std::size_t hint_a, std::size_t hint_b) noexcept {
+                                   DexelRange r) noexcept {
   const double tol = model_.tolerance;
   const double radius = tool_.radius;
   const double inv_radius = 1.0 / radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const int iterations = dT.y != 0.0 ? 2 : 1;
   const double dy_piece = yb - ya;
-  // Each end of the y range is searched from the dexel index known near it.
-  const DexelRange r = ya <= yb ? DexelRange{field_.lower_bound(ya - tol, hint_a), field_.upper_bound(yb + tol, hint_b)}
-                                : DexelRange{field_.lower_bound(yb - tol, hint_b), field_.upper_bound(ya + tol, hint_a)};
   // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
   // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
   // starting beyond it cannot be reached and are passed over before any square root.
-  const bool passes_zero = front && dir_a.y < 0.0 && dir_b.y > 0.0;
+  const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
   const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
                          radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
   std::uint32_t count = 0;
@@ -341,7 +357,13 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
     if (!reachable) continue;
     const double cx = tcp0.x + s * dT.x + radius * c;
     if (cx <= field_.x_start(i) + tol) continue;
-    field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+    // With the centre fixed in y, c is exactly the recorded arc's offset R cos(psi_i); otherwise
+    // the last iteration moved s, and the offset is recomputed for the centre at s.
+    if (iterations == 1) {
+      field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
+    } else {
+      field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+    }
     ++count;
   }
   return count;

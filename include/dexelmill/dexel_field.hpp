@@ -63,19 +63,23 @@ class DexelField {
   std::size_t capacity() const noexcept { return capacity_; }
   bool full() const noexcept { return y_.size() >= capacity_; }
   double y(std::size_t i) const noexcept { return y_[i]; }
-  double x_start(std::size_t i) const noexcept { return x_start_[i]; }
-  double cut_centre_y(std::size_t i) const noexcept { return centre_y_[i]; }
+  double x_start(std::size_t i) const noexcept { return record_[i].now.x_start; }
+  double cut_centre_y(std::size_t i) const noexcept { return record_[i].now.centre_y; }
   double x_begin() const noexcept { return params_.x_begin; }
   double x_end() const noexcept { return params_.x_end; }
   double y_begin() const noexcept { return params_.y_begin; }
   double y_end() const noexcept { return params_.y_end; }
-  bool empty(std::size_t i) const noexcept { return x_start_[i] >= params_.x_end; }
+  bool empty(std::size_t i) const noexcept { return x_start(i) >= params_.x_end; }
 
   // Dexels with lo <= y <= hi (binary search).
   DexelRange range(double lo, double hi) const noexcept;
   // The same, searching outwards from `hint` (an index near lo), so that a query near the last one
   // costs O(1) instead of O(log N); the hint is updated to the range's begin.
   DexelRange range(double lo, double hi, std::size_t* hint) const noexcept;
+  // The dexels an edge sweeps moving from y0 to y1: those with min(y0, y1) - tol <= y <=
+  // max(y0, y1) + tol. On entry *hint is an index near lower_bound(y0); on return it is exactly
+  // lower_bound(y1). The search walks only over the dexels of the result and those next to it.
+  DexelRange sweep(double y0, double y1, double tol, std::size_t* hint) const noexcept;
   // First dexel with y_i >= y (resp. > y), searching from `hint`.
   std::size_t lower_bound(double y, std::size_t hint) const noexcept;
   std::size_t upper_bound(double y, std::size_t hint) const noexcept;
@@ -83,8 +87,11 @@ class DexelField {
   std::size_t nearest(double y) const noexcept;
 
   // Material removal by `by`: the dexel now starts at x (clipped to its end), cut with the tool
-  // centre at lateral position centre_y.
+  // centre at lateral position centre_y. `offset` = sqrt(R^2 - (y_i - centre_y)^2) when the caller
+  // already has it; the first form computes it.
   void cut(std::size_t i, double x, double centre_y, double drift, Observer by) noexcept;
+  void cut(std::size_t i, double x, double centre_y, double drift, double offset,
+           Observer by) noexcept;
 
   // Inserts a dexel keeping the order, made by `by` from the surface `before` (which it records as
   // its state before the cut); refused (false) when the field is full. Does not look for near
@@ -98,35 +105,53 @@ class DexelField {
   SurfacePoint boundary_at(double y, Observer who) const noexcept;
   // The same with a search hint (updated to lower_bound(y)).
   SurfacePoint boundary_at(double y, Observer who, std::size_t* hint) const noexcept;
+  // The same when k = lower_bound(y) is known.
+  SurfacePoint boundary_from(std::size_t k, double y, Observer who) const noexcept;
 
   std::size_t bytes() const noexcept {
-    return capacity_ * (10 * sizeof(double) + sizeof(std::int32_t));
+    return capacity_ * (sizeof(double) + sizeof(Record) + sizeof(Owner));
   }
 
  private:
-  SurfacePoint surface(std::size_t i, Observer who, double* offset) const noexcept;
-  SurfacePoint boundary_from(std::size_t k, double y, Observer who) const noexcept;
+  // One recorded surface, as recorded and in the form the reconstruction evaluates:
+  //   x(y) = base + gain sqrt(max(R^2 - (y - pivot)^2, 0)) + slope (y - pivot),
+  // valid where (y - pivot)^2 <= reach2. For the arc of a cut this is the front branch
+  // x = T_x + R cos(psi) carried to the trochoid by the drift (psi - psi_i ~ its sine):
+  //   x = x_i + (c - c_i) + drift (dy c_i - c dy_i) / R^2,  c = sqrt(R^2 - dy^2), dy = y - centre,
+  // so base = x_i - c_i, gain = 1 - drift dy_i / R^2, slope = drift c_i / R^2. The flat face and
+  // an empty dexel are constants valid everywhere (gain = slope = 0, reach2 = infinity).
+  struct Surface {
+    double x_start = 0.0;
+    double centre_y = kUncut;
+    double drift = 0.0;
+    double base = 0.0, gain = 0.0, slope = 0.0, pivot = 0.0;
+    double reach2 = std::numeric_limits<double>::infinity();
+  };
+  struct Record {
+    Surface now;     // the dexel's surface
+    Surface before;  // the surface before the last cut, seen by the tooth that made that cut
+  };
+  struct Owner {     // who made the last cut
+    double angle = -1e300;
+    std::int32_t tooth = -1;
+  };
+
+  Surface make_surface(double y, double x, double centre_y, double drift, double offset) const noexcept;
   double arc_offset(double y, double centre_y) const noexcept;
-  bool arc_value(std::size_t i, double y, Observer who, SurfacePoint* out) const noexcept;
-  bool own_pass(std::size_t i, Observer who) const noexcept {
-    return tooth_[i] == who.tooth && who.angle - angle_[i] < kHalfTurn;
+  const Surface& seen_by(std::size_t i, Observer who) const noexcept {
+    const Owner& o = owner_[i];
+    const bool own = o.tooth == who.tooth && who.angle - o.angle < kHalfTurn;
+    return own ? record_[i].before : record_[i].now;
   }
   static constexpr double kHalfTurn = 3.14159265358979323846;
 
   WorkpieceParams params_;
   double radius_ = 0.0;
+  double r2_ = 0.0;
   std::size_t capacity_ = 0;
   std::vector<double> y_;
-  std::vector<double> x_start_;
-  std::vector<double> centre_y_;
-  std::vector<double> drift_;
-  std::vector<double> offset_;  // sqrt(R^2 - (y_i - centre_y)^2), cached
-  std::vector<double> before_x_start_;
-  std::vector<double> before_centre_y_;
-  std::vector<double> before_drift_;
-  std::vector<double> before_offset_;
-  std::vector<double> angle_;
-  std::vector<std::int32_t> tooth_;
+  std::vector<Record> record_;
+  std::vector<Owner> owner_;
 };
 
 }  // namespace dexelmill

@@ -112,8 +112,7 @@ class Simulator {
   std::uint32_t remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                                  Observer me, std::size_t hint0, std::size_t hint1) noexcept;
   std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
-                          Vec2 dir_a, Vec2 dir_b, bool front, Observer me, std::size_t hint_a,
-                          std::size_t hint_b) noexcept;
+                          Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
 
   Model model_;
