@@ -156,7 +156,9 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
 }
 
-Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
+// Flattened: the per-tooth work (cut_tooth, the sweep, the boundary, the removal) is inlined into
+// the tooth loop; as calls, their prologues and argument passing cost about a fifth of a step.
+[[gnu::flatten]] Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
                                      int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
