@@ -39,6 +39,9 @@ add_library(dexelmill
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
+# The core never reads errno: without it, a square root is one instruction rather than one plus a
+# test and a branch to the library for negative arguments. Results are unchanged (IEEE sqrt).
+target_compile_options(dexelmill PRIVATE -fno-math-errno)
 target_link_libraries(dexelmill PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 
 # Everything offline: scenario files, analytic references, error metrics, validations.

@@ -9,6 +9,7 @@ void DexelField::setup(const WorkpieceParams& params, double tool_radius) {
   params_ = params;
   radius_ = tool_radius;
   r2_ = tool_radius * tool_radius;
+  inv_r2_ = 1.0 / r2_;
   capacity_ = params.capacity;
   y_.clear();
   record_.clear();

@@ -28,6 +28,9 @@ inline double asin_fast(double x) noexcept {
   return x < 0.0 ? -r : r;
 }
 // Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
+// min(max(v, lo), hi): compiles to two branch-free instructions (std::clamp takes references and
+// is often compiled to branches, which the data here would mispredict).
+inline double clamp_to(double v, double lo, double hi) noexcept { return std::min(std::max(v, lo), hi); }
 constexpr double kMinArcAngle = 1.0e-9;
 constexpr double kMaxRpm = 1.0e5;
 constexpr double kMaxDepth = 1.0;        // m
@@ -156,9 +159,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
 }
 
-// Flattened: the per-tooth work (cut_tooth, the sweep, the boundary, the removal) is inlined into
-// the tooth loop; as calls, their prologues and argument passing cost about a fifth of a step.
-[[gnu::flatten]] Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
+Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
                                      int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
@@ -336,12 +337,16 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
   const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
   const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
                          radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
+  // An empty dexel starts at x_end: one comparison with the smaller limit passes over both.
+  const double x_limit = std::min(x_reach, field_.x_end());
+  const double sign = front ? 1.0 : -1.0;  // front branch: cos(phi) >= 0
   std::uint32_t count = 0;
   for (std::size_t i = r.begin; i < r.end; ++i) {
-    if (field_.x_start(i) >= x_reach || field_.empty(i)) continue;
+    const double xs = field_.x_start(i);
+    if (xs >= x_limit) continue;
     const double yi = field_.y(i);
     // Start value of s, needed only when the centre moves in y.
-    double s = (iterations > 1 && dy_piece != 0.0) ? std::clamp(sa + (yi - ya) / dy_piece * (sb - sa), sa, sb) : sa;
+    double s = (iterations > 1 && dy_piece != 0.0) ? clamp_to(sa + (yi - ya) / dy_piece * (sb - sa), sa, sb) : sa;
     double c = 0.0;
     bool reachable = true;
     for (int it = 0; it < iterations; ++it) {
@@ -350,15 +355,14 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
         reachable = false;
         break;
       }
-      const double qc = std::clamp(q, -1.0, 1.0);
-      c = std::sqrt(1.0 - qc * qc);
-      if (!front) c = -c;
+      const double qc = clamp_to(q, -1.0, 1.0);
+      c = sign * std::sqrt(1.0 - qc * qc);
       const double sin_d = dir_a.x * qc - dir_a.y * c;  // sin of the angle from dir_a
-      s = std::clamp(sa + asin_fast(std::clamp(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
+      s = clamp_to(sa + asin_fast(clamp_to(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
     }
     if (!reachable) continue;
     const double cx = tcp0.x + s * dT.x + radius * c;
-    if (cx <= field_.x_start(i) + tol) continue;
+    if (cx <= xs + tol) continue;
     // With the centre fixed in y, c is exactly the recorded arc's offset R cos(psi_i); otherwise
     // the last iteration moved s, and the offset is recomputed for the centre at s.
     if (iterations == 1) {

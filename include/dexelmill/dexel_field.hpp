@@ -150,6 +150,7 @@ class DexelField {
   WorkpieceParams params_;
   double radius_ = 0.0;
   double r2_ = 0.0;
+  double inv_r2_ = 0.0;
   std::size_t capacity_ = 0;
   std::vector<double> y_;
   std::vector<Record> record_;
@@ -248,8 +249,8 @@ inline DexelField::Surface DexelField::make_surface(double y, double x, double c
   }
   const double dyi = y - centre_y;
   s.base = s.x_start - offset;
-  s.gain = 1.0 - drift * dyi / r2_;
-  s.slope = drift * offset / r2_;
+  s.gain = 1.0 - drift * dyi * inv_r2_;
+  s.slope = drift * offset * inv_r2_;
   s.pivot = centre_y;
   s.reach2 = r2_;
   return s;

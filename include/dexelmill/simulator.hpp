@@ -97,6 +97,8 @@ class Simulator {
   };
 
   void place(Vec2 u) noexcept;
+  // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
+  // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
   StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
   // What every tooth of one step shares.
   struct StepContext {
@@ -105,13 +107,13 @@ class Simulator {
     double drift = 0.0;         // m/rad, advance of the centre in x per radian of spindle turn
     bool arc = false;           // edges move on arcs (scheme arc with a turning spindle)
   };
-  double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
+  [[gnu::always_inline]] inline double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                    double phi0, std::uint32_t* cutting) noexcept;
   std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
                                    std::size_t hint, double* chip_sum) noexcept;
   std::uint32_t remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                                  Observer me, std::size_t hint0, std::size_t hint1) noexcept;
-  std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
+  [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
                           Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
 
