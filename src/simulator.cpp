@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/geometry.hpp"
@@ -20,6 +21,14 @@ inline double asin_series(double x) noexcept {
   const double x2 = x * x;
   return x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0 + x2 * (35.0 / 1152.0 +
          x2 * (63.0 / 2816.0 + x2 * (231.0 / 13312.0 + x2 * (143.0 / 10240.0))))))));
+}
+// For steps that turn the spindle by at most kShortAsinAngle, |x| <= sin(dphi) <= 0.25 and the
+// series to x^7 suffices: the first neglected term is 35 x^9 / 1152 < 1.2e-7, inside the same
+// 2e-7 rad budget.
+constexpr double kShortAsinAngle = 0.25;
+inline double asin_short(double x) noexcept {
+  const double x2 = x * x;
+  return x * (1.0 + x2 * (1.0 / 6.0 + x2 * (3.0 / 40.0 + x2 * (5.0 / 112.0))));
 }
 inline double asin_fast(double x) noexcept {
   const double a = std::abs(x);
@@ -327,52 +336,61 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
                                    DexelRange r) noexcept {
   const double tol = model_.tolerance;
   const double radius = tool_.radius;
-  const double inv_radius = 1.0 / radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  const int iterations = dT.y != 0.0 ? 2 : 1;
-  const double dy_piece = yb - ya;
   // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
   // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
-  // starting beyond it cannot be reached and are passed over before any square root.
+  // starting beyond it cannot be reached and are passed over before any square root. An empty
+  // dexel starts at x_end: one comparison with the smaller limit passes over both.
   const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
   const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
                          radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
-  // An empty dexel starts at x_end: one comparison with the smaller limit passes over both.
   const double x_limit = std::min(x_reach, field_.x_end());
-  const double sign = front ? 1.0 : -1.0;  // front branch: cos(phi) >= 0
-  std::uint32_t count = 0;
-  for (std::size_t i = r.begin; i < r.end; ++i) {
-    const double xs = field_.x_start(i);
-    if (xs >= x_limit) continue;
-    const double yi = field_.y(i);
-    // Start value of s, needed only when the centre moves in y.
-    double s = (iterations > 1 && dy_piece != 0.0) ? clamp_to(sa + (yi - ya) / dy_piece * (sb - sa), sa, sb) : sa;
-    double c = 0.0;
-    bool reachable = true;
-    for (int it = 0; it < iterations; ++it) {
-      const double q = (yi - (tcp0.y + s * dT.y)) * inv_radius;
-      if (std::abs(q) > 1.0 + 1e-12) {
-        reachable = false;
-        break;
+  const double sign = 2.0 * static_cast<double>(front) - 1.0;  // front branch: cos(phi) >= 0
+  const double inv_radius = 1.0 / radius;
+  const bool short_asin = ctx.dphi <= kShortAsinAngle;
+
+  // The crossing of dexel i: sin(phi) = (y_i - T_y(s)) / R on this branch, and s from the angle
+  // turned since dir_a. When the centre moves in y, T_y depends on s: start from the linear
+  // estimate and iterate once more.
+  const auto crossings = [&](auto moving_y) {
+    constexpr bool kMovingY = decltype(moving_y)::value;
+    const double dy_piece = yb - ya;
+    const double s_per_y = (kMovingY && dy_piece != 0.0) ? (sb - sa) / dy_piece : 0.0;
+    std::uint32_t count = 0;
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      const double xs = field_.x_start(i);
+      if (xs >= x_limit) continue;
+      const double yi = field_.y(i);
+      double s = kMovingY ? clamp_to(sa + (yi - ya) * s_per_y, sa, sb) : sa;
+      double c = 0.0;
+      bool reachable = true;
+      for (int it = 0; it < (kMovingY ? 2 : 1); ++it) {
+        const double q = (yi - (tcp0.y + s * dT.y)) * inv_radius;
+        if (std::abs(q) > 1.0 + 1e-12) {
+          reachable = false;
+          break;
+        }
+        const double qc = clamp_to(q, -1.0, 1.0);
+        c = sign * std::sqrt(1.0 - qc * qc);
+        const double sin_d = clamp_to(dir_a.x * qc - dir_a.y * c, -1.0, 1.0);  // from dir_a
+        const double turned = short_asin ? asin_short(sin_d) : asin_fast(sin_d);
+        s = clamp_to(sa + turned * ctx.inv_dphi, sa, sb);
       }
-      const double qc = clamp_to(q, -1.0, 1.0);
-      c = sign * std::sqrt(1.0 - qc * qc);
-      const double sin_d = dir_a.x * qc - dir_a.y * c;  // sin of the angle from dir_a
-      s = clamp_to(sa + asin_fast(clamp_to(sin_d, -1.0, 1.0)) * ctx.inv_dphi, sa, sb);
+      if (!reachable) continue;
+      const double cx = tcp0.x + s * dT.x + radius * c;
+      if (cx <= xs + tol) continue;
+      if constexpr (kMovingY) {
+        // The last iteration moved s: the recorded arc's offset is recomputed for the centre at s.
+        field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+      } else {
+        // With the centre fixed in y, R |c| is exactly the recorded arc's offset R cos(psi_i).
+        field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
+      }
+      ++count;
     }
-    if (!reachable) continue;
-    const double cx = tcp0.x + s * dT.x + radius * c;
-    if (cx <= xs + tol) continue;
-    // With the centre fixed in y, c is exactly the recorded arc's offset R cos(psi_i); otherwise
-    // the last iteration moved s, and the offset is recomputed for the centre at s.
-    if (iterations == 1) {
-      field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
-    } else {
-      field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
-    }
-    ++count;
-  }
-  return count;
+    return count;
+  };
+  return dT.y != 0.0 ? crossings(std::true_type{}) : crossings(std::false_type{});
 }
 
 std::uint32_t Simulator::remove_along_arc_general(const StepContext& ctx, double phi0,
