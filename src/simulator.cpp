@@ -225,21 +225,35 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   double chip_sum = 0.0;
   std::uint32_t cut = 0;
   SurfacePoint before;
-  if (ctx.arc && ctx.dphi < 0.5 * kPi && (dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-    // The usual arc step: one piece on which the edge moves monotonically in y. One walk from the
-    // previous edge's index gives the swept dexels and the index at the new edge.
-    const DexelRange r = field_.sweep(e0.y, e1.y, tol, &hint);
-    // The material boundary at the edge's new position as this tooth sees it. The removal below
-    // does not change it: the dexels it cuts are then this tooth's own current pass, seen as
-    // they were before.
-    before = field_.boundary_from(hint, e1.y, me);
-    cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
+  if (ctx.arc && ctx.dphi < 0.5 * kPi) {
+    // The usual arc step. The searches start from the previous edge's dexel index and walk over
+    // the swept dexels only; they end at the new edge's index, where the material boundary is
+    // taken as this tooth sees it. The removal does not change that boundary: the dexels it cuts
+    // are then this tooth's own current pass, seen as they were before.
+    if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
+      // One piece, on which the edge moves monotonically in y.
+      const DexelRange r = field_.sweep(e0.y, e1.y, tol, &hint);
+      before = field_.boundary_from(hint, e1.y, me);
+      cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
+    } else {
+      // The edge passes phi = +-pi/2 (dir.x changes sign), where it turns in y: two pieces, split
+      // at the apex, each crossing each dexel once. The angle to the apex has sine |dir0.x|.
+      const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // the top or the bottom
+      const double sin_apex = std::min(std::abs(dir0.x), 1.0);
+      const double to_apex = ctx.dphi <= kShortAsinAngle ? asin_short(sin_apex) : asin_fast(sin_apex);
+      const double s_apex = std::min(to_apex * ctx.inv_dphi, 1.0);
+      const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
+      const Vec2 apex{0.0, side};
+      const DexelRange r0 = field_.sweep(e0.y, y_apex, tol, &hint);
+      const DexelRange r1 = field_.sweep(y_apex, e1.y, tol, &hint);
+      before = field_.boundary_from(hint, e1.y, me);
+      cut = arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, r0) +
+            arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, r1);
+    }
   } else {
-    const std::size_t hint0 = hint;
     before = field_.boundary_at(e1.y, me, &hint);
     if (ctx.arc) {
-      cut = ctx.dphi < 0.5 * kPi ? remove_along_arc(ctx, e0, e1, dir0, dir1, me, hint0, hint)
-                                 : remove_along_arc_general(ctx, phi0, me);
+      cut = remove_along_arc_general(ctx, phi0, me);
     } else {
       cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
     }
@@ -300,35 +314,6 @@ std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec
     ++count;
   }
   return count;
-}
-
-std::uint32_t Simulator::remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0,
-                                          Vec2 dir1, Observer me, std::size_t hint0,
-                                          std::size_t hint1) noexcept {
-  // The edge moves on e(s) = T(s) + R (cos phi(s), sin phi(s)), s in [0, 1], with the tool centre
-  // T and the angle phi linear in s (here dphi < pi / 2). Where the edge passes phi = +-pi/2 (dir.x
-  // changes sign) it turns in y, and the path is split there so that each piece crosses each
-  // dexel once. On a piece starting at direction a, the crossing of dexel y_i has
-  // sin(phi - phi_a) = a x (cos phi, sin phi) with sin phi = (y_i - T_y(s)) / R: one square root
-  // and one arcsine, iterated once more when the centre moves in y. No other trigonometry.
-  const double tol = model_.tolerance;
-  // Each end of a piece's y range is searched from the dexel index known near it.
-  const auto piece_range = [&](double ya, double yb, std::size_t hint_a, std::size_t hint_b) {
-    return ya <= yb ? DexelRange{field_.lower_bound(ya - tol, hint_a), field_.upper_bound(yb + tol, hint_b)}
-                    : DexelRange{field_.lower_bound(yb - tol, hint_b), field_.upper_bound(ya + tol, hint_a)};
-  };
-  if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-    return arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me,
-                     piece_range(e0.y, e1.y, hint0, hint1));
-  }
-  const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // passing the top or the bottom
-  const double s_apex = std::acos(std::clamp(side * dir0.y, -1.0, 1.0)) * ctx.inv_dphi;
-  const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
-  const Vec2 apex{0.0, side};
-  return arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me,
-                   piece_range(e0.y, y_apex, hint0, hint1)) +
-         arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me,
-                   piece_range(y_apex, e1.y, hint1, hint0));
 }
 
 std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb, double ya,

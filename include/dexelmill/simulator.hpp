@@ -111,8 +111,6 @@ class Simulator {
                    double phi0, std::uint32_t* cutting) noexcept;
   std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
                                    std::size_t hint, double* chip_sum) noexcept;
-  std::uint32_t remove_along_arc(const StepContext& ctx, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
-                                 Observer me, std::size_t hint0, std::size_t hint1) noexcept;
   [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
                           Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
