@@ -71,8 +71,7 @@ void Simulator::reset() noexcept {
   steps_ = 0;
   cycles_ = 0;
   chip_.fill(0.0);
-  last_output_ = Output{};
-  last_output_.dexels = static_cast<std::uint32_t>(field_.size());
+  held_ = {};
 }
 
 std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes(); }
@@ -97,8 +96,8 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
                      std::abs(in.u_x) <= kMaxCoordinate && std::abs(in.u_y) <= kMaxCoordinate &&
                      in.spindle_rpm >= 0.0 && in.spindle_rpm <= kMaxRpm && in.depth >= 0.0 &&
                      in.depth <= kMaxDepth;  // comparisons are false for NaN
-  if (!valid) {
-    out = last_output_;
+  if (!valid) {  // the last output again, rebuilt from the unchanged state
+    write_output(out);
     out.flags |= flag::invalid_input;
     return Result::invalid_input;
   }
@@ -141,31 +140,43 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     ++cycles_;
   }
 
+  held_ = {last, force_sum, torque_sum, step_flags_, static_cast<std::uint32_t>(n)};
+  write_output(out);
+  return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
+}
+
+// Everything in an Output is the state after the last valid cycle, so a refused input can be
+// answered with the same output without keeping a copy of it.
+void Simulator::write_output(Output& out) const noexcept {
+  if (!placed_) {  // nothing accepted since reset
+    out = Output{};
+    out.dexels = static_cast<std::uint32_t>(field_.size());
+    return;
+  }
   out.t = static_cast<double>(cycles_) * model_.cycle_time();
-  out.u_x = u.x;
-  out.u_y = u.y;
+  out.u_x = u_prev_.x;
+  out.u_y = u_prev_.y;
   out.x = tcp_prev_.x;
   out.y = tcp_prev_.y;
   const Vec2 v = structure_.velocity();
   out.vx = v.x;
   out.vy = v.y;
-  out.fx = last.force.x;
-  out.fy = last.force.y;
-  out.torque = last.torque;
-  out.fx_mean = force_sum.x;
-  out.fy_mean = force_sum.y;
-  out.torque_mean = torque_sum;
+  out.fx = held_.last.force.x;
+  out.fy = held_.last.force.y;
+  out.torque = held_.last.torque;
+  out.fx_mean = held_.force_mean.x;
+  out.fy_mean = held_.force_mean.y;
+  out.torque_mean = held_.torque_mean;
   out.spindle_angle = theta_;
   out.chip = chip_;
-  out.chip_max = 0.0;
-  for (int j = 0; j < tool_.teeth; ++j) out.chip_max = std::max(out.chip_max, chip_[j]);
+  double chip_max = 0.0;
+  for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, chip_[j]);
+  out.chip_max = chip_max;
   out.dexels = static_cast<std::uint32_t>(field_.size());
-  out.cutting_dexels = last.cutting_dexels;
-  out.flags = step_flags_;
+  out.cutting_dexels = held_.last.cutting_dexels;
+  out.flags = held_.flags;
   out.steps = steps_;
-  out.steps_in_cycle = static_cast<std::uint32_t>(n);
-  last_output_ = out;
-  return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
+  out.steps_in_cycle = held_.steps_in_cycle;
 }
 
 Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,

@@ -97,6 +97,7 @@ class Simulator {
   };
 
   void place(Vec2 u) noexcept;
+  void write_output(Output& out) const noexcept;
   // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
   // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
   StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
@@ -133,7 +134,14 @@ class Simulator {
   std::uint64_t steps_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint32_t step_flags_ = 0;
-  Output last_output_{};
+  struct Held {  // what an Output needs from the last valid cycle beyond the state
+    StepForce last{};
+    Vec2 force_mean{};
+    double torque_mean = 0.0;
+    std::uint32_t flags = 0;
+    std::uint32_t steps_in_cycle = 0;
+  };
+  Held held_{};
   StepRecord* step_log_ = nullptr;
   std::size_t step_log_capacity_ = 0;
 };
