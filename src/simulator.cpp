@@ -82,6 +82,10 @@ void Simulator::place(Vec2 u) noexcept {
   tcp_prev_ = tcp;
   u_prev_ = u;
   theta_ = 0.0;
+  cos_theta_ = 1.0;
+  sin_theta_ = 0.0;
+  turn_dphi_ = -1.0;  // no pair for a turn yet
+  last_dphi_ = -1.0;
   for (int j = 0; j < tool_.teeth; ++j) {
     dir_prev_[j] = tool_.direction(j, 1.0, 0.0);
     edge_prev_[j] = tcp + tool_.radius * dir_prev_[j];
@@ -188,8 +192,27 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   const double theta1 = theta0 + dphi;
   angle_total_ += dphi;
   const Vec2 tcp1 = structure_.position(u);
-  const double c1 = std::cos(theta1);
-  const double s1 = std::sin(theta1);
+  // cos and sin of the new spindle angle: the previous pair turned by dphi while the speed holds
+  // (the pair for dphi is made once the same dphi has come twice in a row), taken afresh from
+  // cos/sin once per revolution (when theta wraps) and whenever dphi changes, so that rounding
+  // cannot accumulate beyond one revolution (~1e-13 at 3000 steps per revolution, 1e-16 a step).
+  const bool wraps = theta1 >= kTwoPi;
+  double c1, s1;
+  if (dphi == turn_dphi_ && !wraps) {
+    c1 = cos_theta_ * turn_cos_ - sin_theta_ * turn_sin_;
+    s1 = sin_theta_ * turn_cos_ + cos_theta_ * turn_sin_;
+  } else {
+    c1 = std::cos(theta1);
+    s1 = std::sin(theta1);
+    if (dphi != turn_dphi_ && dphi == last_dphi_) {
+      turn_dphi_ = dphi;
+      turn_cos_ = std::cos(dphi);
+      turn_sin_ = std::sin(dphi);
+    }
+  }
+  last_dphi_ = dphi;
+  cos_theta_ = c1;
+  sin_theta_ = s1;
 
   // Cutting and forces, tooth by tooth. What all teeth share is computed once.
   StepForce sf;
@@ -222,7 +245,7 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   // Structure: the force moves the tool for the next step.
   structure_.advance(u, sf.force, steps_in_cycle);
 
-  theta_ = theta1 >= kTwoPi ? theta1 - kTwoPi * std::floor(theta1 / kTwoPi) : theta1;
+  theta_ = wraps ? theta1 - kTwoPi * std::floor(theta1 / kTwoPi) : theta1;
   ++steps_;
   return sf;
 }

@@ -124,7 +124,10 @@ class Simulator {
   // State (MuJoCo's mjData): everything that changes.
   bool placed_ = false;
   double theta_ = 0.0;  // rad, spindle angle in [0, 2 pi)
-  double angle_total_ = 0.0;  // rad, spindle angle turned since reset (not wrapped)
+  double angle_total_ = 0.0;
+  double cos_theta_ = 1.0, sin_theta_ = 0.0;  // of theta_
+  double turn_dphi_ = -1.0, turn_cos_ = 1.0, turn_sin_ = 0.0;  // a step's turn and its pair
+  double last_dphi_ = -1.0;  // the previous step's turn  // rad, spindle angle turned since reset (not wrapped)
   Vec2 u_prev_{};       // commanded position at the end of the previous cycle
   Vec2 tcp_prev_{};     // tool centre at the previous step
   std::array<Vec2, kMaxTeeth> edge_prev_{};
