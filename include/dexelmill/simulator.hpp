@@ -14,6 +14,12 @@
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define DEXELMILL_HOT_CLONES [[gnu::target_clones("arch=x86-64-v3", "default")]]
+#else
+#define DEXELMILL_HOT_CLONES
+#endif
+
 namespace dexelmill {
 
 // Commanded state at the end of the cycle (for example the CNC's position command).
@@ -100,7 +106,9 @@ class Simulator {
   void write_output(Output& out) const noexcept;
   // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
   // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
-  StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
+  // On x86-64 it is also compiled for x86-64-v3 (AVX2, FMA), chosen at load time where the CPU
+  // has it: ~10 % faster; fused multiply-adds round differently in the last bit.
+  DEXELMILL_HOT_CLONES StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
   // What every tooth of one step shares.
   struct StepContext {
     Vec2 tcp0{}, tcp1{}, dT{};  // tool centre at the start and end of the step

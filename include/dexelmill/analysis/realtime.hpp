@@ -11,13 +11,16 @@
 namespace dexelmill::analysis {
 
 // ---- Table 3 ----
+inline constexpr int kRtfRuns = 3;
+
 struct RtfCell {
   int teeth = 2;
   double dt = 1e-3;
   double rpm = 100.0;
   double paper_rtf = 0.0;
   int paper_dexels = 0;
-  double rtf = 0.0;             // thread CPU time / simulated time
+  double rtf = 0.0;             // thread CPU time / simulated time, median of kRtfRuns runs
+  double rtf_min = 0.0, rtf_max = 0.0;
   unsigned dexels = 0;          // after the run
   double median_step_s = 0.0;   // wall time of one update
   double p99_step_s = 0.0;
