@@ -107,3 +107,35 @@ TEST(DexelField, AToothLooksThroughItsOwnCurrentPass) {
   EXPECT_EQ(f.boundary_at(f.y(i), Observer{2, 100.0 + 6.3}).x_start, 0.003);
   EXPECT_EQ(f.boundary_at(f.y(i), Observer{1, 100.1}).x_start, 0.003);
 }
+
+TEST(DexelField, SweepGivesTheSweptDexelsAndTheNewEdgesIndex) {
+  // sweep() walks from a hint near lower_bound(y0); it must return exactly the dexels with
+  // min(y0, y1) - tol <= y <= max(y0, y1) + tol (as the binary-searched range gives them) and
+  // leave the hint at lower_bound(y1), for moves up and down, short and long, with dexels lying
+  // exactly at the ends (inserted dexels do), and hints that are off.
+  DexelField f;
+  f.setup(paper_workpiece(4000), 0.01);
+  const Observer who{0, 0.0};
+  for (int i = 0; i < 300; ++i) {  // uneven spacing: insert at pseudo-random places
+    const double y = -0.01 + 0.02 * std::fmod(0.618033988749895 * (i + 1), 1.0);
+    ASSERT_TRUE(f.insert(y, {0.0}, {0.0}, who));
+  }
+  const double tol = 1e-9;
+  int checked = 0;
+  for (int q = 0; q < 2000; ++q) {
+    const double y0 = -0.012 + 0.024 * std::fmod(0.7548776662 * (q + 1), 1.0);
+    const double step = 0.004 * (std::fmod(0.5698402910 * (q + 1), 1.0) - 0.5);
+    double y1 = y0 + step;
+    if (q % 7 == 0) y1 = f.y(f.nearest(y1));  // an end exactly on a dexel
+    const double lo = std::min(y0, y1) - tol, hi = std::max(y0, y1) + tol;
+    const DexelRange want = f.range(lo, hi);
+    const std::size_t exact0 = f.range(y0, y0).begin;  // lower_bound(y0)
+    std::size_t hint = exact0 + static_cast<std::size_t>(q % 3);  // sometimes off by one or two
+    const DexelRange got = f.sweep(y0, y1, tol, &hint);
+    ASSERT_EQ(got.begin, want.begin) << q;
+    ASSERT_EQ(got.end, want.end) << q;
+    ASSERT_EQ(hint, f.range(y1, y1).begin) << q;  // lower_bound(y1)
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2000);
+}

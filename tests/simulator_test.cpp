@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/scenario.hpp"
@@ -61,6 +62,27 @@ TEST(Simulator, ArcSchemeFollowsTheExactOneToothForce) {
     const double fy = (-0.6e8 * std::sin(phi) - 1e8 * std::cos(phi)) * 0.01 * h;
     ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << "phi " << phi;
     ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << "phi " << phi;
+  }
+}
+
+TEST(Simulator, ExactOneToothForceHoldsAtManyStepsPerRevolution) {
+  // The edge directions come from the previous step's cos/sin turned by the step's angle, taken
+  // afresh once a revolution; an error in that (or in the sweeps at small steps) would show here,
+  // at 300 and 1500 steps per revolution. Same reference and tolerance as above (feed per tooth
+  // 0.3 mm in both cases).
+  for (const auto& [rpm, dt, feed] : {std::tuple{1000.0, 2e-4, 0.005}, std::tuple{200.0, 2e-4, 0.001}}) {
+    const Scenario sc = slot(1, rpm, feed, dt, Scheme::arc);
+    const RunResult r = analysis::run(sc);
+    ASSERT_TRUE(r.summary.window.found);
+    const double f = sc.feed * 60.0 / sc.rpm;
+    for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
+      const double phi = wrap_pi(r.samples[i].spindle_angle);
+      const double h = std::cos(phi) > 0 ? f * std::cos(phi) : 0.0;
+      const double fx = (-0.6e8 * std::cos(phi) + 1e8 * std::sin(phi)) * 0.01 * h;
+      const double fy = (-0.6e8 * std::sin(phi) - 1e8 * std::cos(phi)) * 0.01 * h;
+      ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << rpm << " rpm, phi " << phi;
+      ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << rpm << " rpm, phi " << phi;
+    }
   }
 }
 
@@ -152,8 +174,24 @@ TEST(Simulator, InvalidInputIsRefusedAndTheLastOutputHeld) {
                     Input{0.0, 0.0, nan, 0.01}}) {
     EXPECT_EQ(sim.update(bad, held), Result::invalid_input);
     EXPECT_TRUE(held.flags & flag::invalid_input);
+    // The held output is rebuilt from the state: every field as the last valid cycle left it.
     EXPECT_EQ(held.t, out.t);
+    EXPECT_EQ(held.u_x, out.u_x);
+    EXPECT_EQ(held.x, out.x);
+    EXPECT_EQ(held.vx, out.vx);
     EXPECT_EQ(held.fx, out.fx);
+    EXPECT_EQ(held.fy, out.fy);
+    EXPECT_EQ(held.torque, out.torque);
+    EXPECT_EQ(held.fx_mean, out.fx_mean);
+    EXPECT_EQ(held.torque_mean, out.torque_mean);
+    EXPECT_EQ(held.spindle_angle, out.spindle_angle);
+    EXPECT_EQ(held.chip, out.chip);
+    EXPECT_EQ(held.chip_max, out.chip_max);
+    EXPECT_EQ(held.dexels, out.dexels);
+    EXPECT_EQ(held.cutting_dexels, out.cutting_dexels);
+    EXPECT_EQ(held.steps, out.steps);
+    EXPECT_EQ(held.steps_in_cycle, out.steps_in_cycle);
+    EXPECT_EQ(held.flags, out.flags | flag::invalid_input);
   }
   EXPECT_EQ(sim.update({-0.01 + 600 * 1e-5, 0.0, 2000, 0.01}, out), Result::ok);
   EXPECT_NEAR(out.t, 0.6, 1e-12);
