@@ -122,7 +122,10 @@ class DexelField {
   //   x = x_i + (c - c_i) + drift (dy c_i - c dy_i) / R^2,  c = sqrt(R^2 - dy^2), dy = y - centre,
   // so base = x_i - c_i, gain = 1 - drift dy_i / R^2, slope = drift c_i / R^2. The flat face and
   // an empty dexel are constants valid everywhere (gain = slope = 0, reach2 = infinity).
-  struct Surface {
+  // One cache line each (alignas: the vector then allocates with 64-byte alignment). Unaligned,
+  // as malloc happens to place them, every surface straddles two lines and a step is up to 40 %
+  // slower, depending on what the heap did before.
+  struct alignas(64) Surface {
     double x_start = 0.0;
     double centre_y = kUncut;
     double drift = 0.0;
@@ -133,6 +136,7 @@ class DexelField {
     Surface now;     // the dexel's surface
     Surface before;  // the surface before the last cut, seen by the tooth that made that cut
   };
+  static_assert(sizeof(Surface) == 64, "one cache line");
   struct Owner {     // who made the last cut
     double angle = -1e300;
     std::int32_t tooth = -1;
