@@ -36,10 +36,14 @@ inline double asin_fast(double x) noexcept {
   const double r = 0.5 * kPi - 2.0 * asin_series(std::sqrt(0.5 * (1.0 - a)));
   return x < 0.0 ? -r : r;
 }
-// Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
+// The arcsine a step needs: the short series where the step allows it.
+inline double step_asin(double x, bool short_series) noexcept {
+  return short_series ? asin_short(x) : asin_fast(x);
+}
 // min(max(v, lo), hi): compiles to two branch-free instructions (std::clamp takes references and
 // is often compiled to branches, which the data here would mispredict).
 inline double clamp_to(double v, double lo, double hi) noexcept { return std::min(std::max(v, lo), hi); }
+// Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
 constexpr double kMinArcAngle = 1.0e-9;
 constexpr double kMaxRpm = 1.0e5;
 constexpr double kMaxDepth = 1.0;        // m
@@ -66,8 +70,7 @@ Simulator::Simulator(const Model& model) : model_(model) {
 void Simulator::reset() noexcept {
   field_.reset();
   placed_ = false;
-  theta_ = 0.0;
-  angle_total_ = 0.0;
+  spindle_.reset();
   steps_ = 0;
   cycles_ = 0;
   chip_.fill(0.0);
@@ -81,11 +84,6 @@ void Simulator::place(Vec2 u) noexcept {
   const Vec2 tcp = structure_.position(u);
   tcp_prev_ = tcp;
   u_prev_ = u;
-  theta_ = 0.0;
-  cos_theta_ = 1.0;
-  sin_theta_ = 0.0;
-  turn_dphi_ = -1.0;  // no pair for a turn yet
-  last_dphi_ = -1.0;
   for (int j = 0; j < tool_.teeth; ++j) {
     dir_prev_[j] = tool_.direction(j, 1.0, 0.0);
     edge_prev_[j] = tcp + tool_.radius * dir_prev_[j];
@@ -135,7 +133,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
       torque_sum += last.torque;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
         step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x, last.force.y,
-                            last.torque, theta_};
+                            last.torque, spindle_.angle()};
       }
     }
     force_sum = (1.0 / n) * force_sum;
@@ -171,7 +169,7 @@ void Simulator::write_output(Output& out) const noexcept {
   out.fx_mean = held_.force_mean.x;
   out.fy_mean = held_.force_mean.y;
   out.torque_mean = held_.torque_mean;
-  out.spindle_angle = theta_;
+  out.spindle_angle = spindle_.angle();
   out.chip = chip_;
   double chip_max = 0.0;
   for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, chip_[j]);
@@ -188,31 +186,11 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
-  const double theta0 = theta_;
-  const double theta1 = theta0 + dphi;
-  angle_total_ += dphi;
+  const double theta0 = spindle_.angle();
+  spindle_.turn(dphi);
+  const double c1 = spindle_.cos();
+  const double s1 = spindle_.sin();
   const Vec2 tcp1 = structure_.position(u);
-  // cos and sin of the new spindle angle: the previous pair turned by dphi while the speed holds
-  // (the pair for dphi is made once the same dphi has come twice in a row), taken afresh from
-  // cos/sin once per revolution (when theta wraps) and whenever dphi changes, so that rounding
-  // cannot accumulate beyond one revolution (~1e-13 at 3000 steps per revolution, 1e-16 a step).
-  const bool wraps = theta1 >= kTwoPi;
-  double c1, s1;
-  if (dphi == turn_dphi_ && !wraps) {
-    c1 = cos_theta_ * turn_cos_ - sin_theta_ * turn_sin_;
-    s1 = sin_theta_ * turn_cos_ + cos_theta_ * turn_sin_;
-  } else {
-    c1 = std::cos(theta1);
-    s1 = std::sin(theta1);
-    if (dphi != turn_dphi_ && dphi == last_dphi_) {
-      turn_dphi_ = dphi;
-      turn_cos_ = std::cos(dphi);
-      turn_sin_ = std::sin(dphi);
-    }
-  }
-  last_dphi_ = dphi;
-  cos_theta_ = c1;
-  sin_theta_ = s1;
 
   // Cutting and forces, tooth by tooth. What all teeth share is computed once.
   StepForce sf;
@@ -225,6 +203,7 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
   ctx.arc = model_.scheme == Scheme::arc && dphi > kMinArcAngle;
+  ctx.short_asin = dphi <= kShortAsinAngle;
   // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed.
   const bool cutting = depth > 0.0;
   for (int j = 0; j < tool_.teeth; ++j) {
@@ -245,7 +224,6 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   // Structure: the force moves the tool for the next step.
   structure_.advance(u, sf.force, steps_in_cycle);
 
-  theta_ = wraps ? theta1 - kTwoPi * std::floor(theta1 / kTwoPi) : theta1;
   ++steps_;
   return sf;
 }
@@ -254,7 +232,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
                             double phi0, std::uint32_t* cutting) noexcept {
   const double tol = model_.tolerance;
   const double x_end = field_.x_end();
-  const Observer me{j, angle_total_};
+  const Observer me{j, spindle_.total()};
   std::size_t& hint = hint_[j];  // lower_bound of the previous edge position, e0
   double chip_sum = 0.0;
   std::uint32_t cut = 0;
@@ -274,7 +252,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
       // at the apex, each crossing each dexel once. The angle to the apex has sine |dir0.x|.
       const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // the top or the bottom
       const double sin_apex = std::min(std::abs(dir0.x), 1.0);
-      const double to_apex = ctx.dphi <= kShortAsinAngle ? asin_short(sin_apex) : asin_fast(sin_apex);
+      const double to_apex = step_asin(sin_apex, ctx.short_asin);
       const double s_apex = std::min(to_apex * ctx.inv_dphi, 1.0);
       const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
       const Vec2 apex{0.0, side};
@@ -366,7 +344,6 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
   const double x_limit = std::min(x_reach, field_.x_end());
   const double sign = 2.0 * static_cast<double>(front) - 1.0;  // front branch: cos(phi) >= 0
   const double inv_radius = 1.0 / radius;
-  const bool short_asin = ctx.dphi <= kShortAsinAngle;
 
   // The crossing of dexel i: sin(phi) = (y_i - T_y(s)) / R on this branch, and s from the angle
   // turned since dir_a. When the centre moves in y, T_y depends on s: start from the linear
@@ -392,8 +369,7 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
         const double qc = clamp_to(q, -1.0, 1.0);
         c = sign * std::sqrt(1.0 - qc * qc);
         const double sin_d = clamp_to(dir_a.x * qc - dir_a.y * c, -1.0, 1.0);  // from dir_a
-        const double turned = short_asin ? asin_short(sin_d) : asin_fast(sin_d);
-        s = clamp_to(sa + turned * ctx.inv_dphi, sa, sb);
+        s = clamp_to(sa + step_asin(sin_d, ctx.short_asin) * ctx.inv_dphi, sa, sb);
       }
       if (!reachable) continue;
       const double cx = tcp0.x + s * dT.x + radius * c;

@@ -11,6 +11,7 @@
 
 #include "dexelmill/dexel_field.hpp"
 #include "dexelmill/model.hpp"
+#include "dexelmill/spindle.hpp"
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
 
@@ -115,6 +116,7 @@ class Simulator {
     double dphi = 0.0, inv_dphi = 0.0;
     double drift = 0.0;         // m/rad, advance of the centre in x per radian of spindle turn
     bool arc = false;           // edges move on arcs (scheme arc with a turning spindle)
+    bool short_asin = false;    // the turn is small enough for the short arcsine series
   };
   [[gnu::always_inline]] inline double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                    double phi0, std::uint32_t* cutting) noexcept;
@@ -131,11 +133,7 @@ class Simulator {
 
   // State (MuJoCo's mjData): everything that changes.
   bool placed_ = false;
-  double theta_ = 0.0;  // rad, spindle angle in [0, 2 pi)
-  double angle_total_ = 0.0;
-  double cos_theta_ = 1.0, sin_theta_ = 0.0;  // of theta_
-  double turn_dphi_ = -1.0, turn_cos_ = 1.0, turn_sin_ = 0.0;  // a step's turn and its pair
-  double last_dphi_ = -1.0;  // the previous step's turn  // rad, spindle angle turned since reset (not wrapped)
+  Spindle spindle_;
   Vec2 u_prev_{};       // commanded position at the end of the previous cycle
   Vec2 tcp_prev_{};     // tool centre at the previous step
   std::array<Vec2, kMaxTeeth> edge_prev_{};
