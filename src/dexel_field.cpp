@@ -7,7 +7,6 @@ namespace dexelmill {
 
 void DexelField::setup(const WorkpieceParams& params, double tool_radius) {
   params_ = params;
-  radius_ = tool_radius;
   r2_ = tool_radius * tool_radius;
   inv_r2_ = 1.0 / r2_;
   capacity_ = params.capacity;
@@ -35,30 +34,14 @@ void DexelField::reset() noexcept {
   }
 }
 
-
 DexelRange DexelField::range(double lo, double hi) const noexcept {
   const auto first = std::lower_bound(y_.begin(), y_.end(), lo);
   const auto last = std::upper_bound(first, y_.end(), hi);
   return {static_cast<std::size_t>(first - y_.begin()), static_cast<std::size_t>(last - y_.begin())};
 }
 
-// upper_bound: walk a few dexels from the hint (an edge moves little between steps), else fall
-// back to a binary search; lower_bound, the same, is in the header.
-
-std::size_t DexelField::upper_bound(double y, std::size_t k) const noexcept {
-  const std::size_t n = y_.size();
-  const double* v = y_.data();
-  if (k > n) k = n;
-  for (int walk = 0; walk < 8; ++walk) {
-    if (k > 0 && v[k - 1] > y) {
-      --k;
-    } else if (k < n && v[k] <= y) {
-      ++k;
-    } else {
-      return k;
-    }
-  }
-  return static_cast<std::size_t>(std::upper_bound(v, v + n, y) - v);
+std::size_t DexelField::upper_bound(double y, std::size_t hint) const noexcept {
+  return bound<true>(y, hint);
 }
 
 DexelRange DexelField::range(double lo, double hi, std::size_t* hint) const noexcept {
@@ -67,11 +50,9 @@ DexelRange DexelField::range(double lo, double hi, std::size_t* hint) const noex
   return {b, std::max(b, upper_bound(hi, b))};
 }
 
-
 std::size_t DexelField::nearest(double y) const noexcept {
   if (y_.empty()) return 0;
-  const std::size_t k =
-      static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
+  const std::size_t k = search(y);
   if (k == 0) return 0;
   if (k == y_.size()) return k - 1;
   return (y - y_[k - 1] <= y_[k] - y) ? k - 1 : k;
@@ -81,10 +62,9 @@ void DexelField::cut(std::size_t i, double x, double centre_y, double drift, Obs
   cut(i, x, centre_y, drift, arc_offset(y_[i], centre_y), by);
 }
 
-
 bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observer by) noexcept {
   if (full()) return false;
-  const auto k = std::lower_bound(y_.begin(), y_.end(), y) - y_.begin();
+  const auto k = static_cast<std::ptrdiff_t>(search(y));
   // size() < capacity(): std::vector::insert does not reallocate.
   y_.insert(y_.begin() + k, y);
   const Record r{make_surface(y, now.x_start, now.centre_y, now.drift, arc_offset(y, now.centre_y)),
@@ -102,16 +82,12 @@ double DexelField::arc_offset(double y, double centre_y) const noexcept {
 }
 
 SurfacePoint DexelField::boundary_at(double y, Observer who) const noexcept {
-  const std::size_t k =
-      static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
-  return boundary_from(k, y, who);
+  return boundary_from(search(y), y, who);
 }
 
 SurfacePoint DexelField::boundary_at(double y, Observer who, std::size_t* hint) const noexcept {
   *hint = lower_bound(y, *hint);
   return boundary_from(*hint, y, who);
 }
-
-
 
 }  // namespace dexelmill

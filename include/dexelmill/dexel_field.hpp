@@ -144,53 +144,65 @@ class DexelField {
 
   Surface make_surface(double y, double x, double centre_y, double drift, double offset) const noexcept;
   double arc_offset(double y, double centre_y) const noexcept;
-  const Surface& seen_by(std::size_t i, Observer who) const noexcept {
-    const Owner& o = owner_[i];
-    const bool own = o.tooth == who.tooth && who.angle - o.angle < kHalfTurn;
-    return own ? record_[i].before : record_[i].now;
+  // Whether the last cut of a dexel belongs to `who`'s current pass (its own tooth, less than
+  // half a turn ago): then `who` sees the surface from before it.
+  static bool own_pass(const Owner& o, Observer who) noexcept {
+    return o.tooth == who.tooth && who.angle - o.angle < kHalfTurn;
   }
+  const Surface& seen_by(std::size_t i, Observer who) const noexcept {
+    return own_pass(owner_[i], who) ? record_[i].before : record_[i].now;
+  }
+  // The value of a recorded surface at y, and whether the surface reaches y.
+  double value(const Surface& s, double y, bool* valid) const noexcept {
+    const double dy = y - s.pivot;
+    const double t = dy * dy;
+    const double d2 = r2_ - t;
+    *valid = t <= s.reach2;
+    return s.base + s.gain * std::sqrt(d2 > 0.0 ? d2 : 0.0) + s.slope * dy;
+  }
+  // First index i with y(i) >= y (upper: > y), walking from k, with a binary search when the
+  // walk does not end within a few dexels.
+  template <bool kUpper>
+  std::size_t bound(double y, std::size_t k) const noexcept;
   static constexpr double kHalfTurn = 3.14159265358979323846;
 
   WorkpieceParams params_;
-  double radius_ = 0.0;
   double r2_ = 0.0;
   double inv_r2_ = 0.0;
   std::size_t capacity_ = 0;
   std::vector<double> y_;
   std::vector<Record> record_;
   std::vector<Owner> owner_;
+  // lower_bound(y) by binary search over all dexels.
+  std::size_t search(double y) const noexcept {
+    return static_cast<std::size_t>(std::lower_bound(y_.begin(), y_.end(), y) - y_.begin());
+  }
 };
 
 // Hot paths, inline: they run for every tooth in every step.
 
-namespace detail {
-// The value of a recorded surface at y, and whether the surface reaches y.
-template <class S>
-inline double surface_value(const S& s, double y, double r2, bool* valid) noexcept {
-  const double dy = y - s.pivot;
-  const double t = dy * dy;
-  const double d2 = r2 - t;
-  *valid = t <= s.reach2;
-  return s.base + s.gain * std::sqrt(d2 > 0.0 ? d2 : 0.0) + s.slope * dy;
-}
-}  // namespace detail
 
-// First index i with y_[i] >= y: walk a few dexels from the hint (an edge moves little between
-// steps), else fall back to a binary search.
-inline std::size_t DexelField::lower_bound(double y, std::size_t k) const noexcept {
+template <bool kUpper>
+inline std::size_t DexelField::bound(double y, std::size_t k) const noexcept {
   const std::size_t n = y_.size();
   const double* v = y_.data();
+  // Dexel values before the bound: y(i) < y (lower) or y(i) <= y (upper).
+  const auto before = [y](double vi) { return kUpper ? vi <= y : vi < y; };
   if (k > n) k = n;
-  for (int walk = 0; walk < 8; ++walk) {
-    if (k > 0 && v[k - 1] >= y) {
+  for (int walk = 0; walk < 8; ++walk) {  // an edge moves little between steps
+    if (k > 0 && !before(v[k - 1])) {
       --k;
-    } else if (k < n && v[k] < y) {
+    } else if (k < n && before(v[k])) {
       ++k;
     } else {
       return k;
     }
   }
-  return static_cast<std::size_t>(std::lower_bound(v, v + n, y) - v);
+  return static_cast<std::size_t>(std::partition_point(v, v + n, before) - v);
+}
+
+inline std::size_t DexelField::lower_bound(double y, std::size_t hint) const noexcept {
+  return bound<false>(y, hint);
 }
 
 inline DexelRange DexelField::sweep(double y0, double y1, double tol, std::size_t* hint) const noexcept {
@@ -223,8 +235,8 @@ inline SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer 
     const Surface& a = seen_by(k - 1, who);
     const Surface& b = seen_by(k, who);
     bool va = false, vb = false;
-    const double xa = detail::surface_value(a, y, r2_, &va);
-    const double xb = detail::surface_value(b, y, r2_, &vb);
+    const double xa = value(a, y, &va);
+    const double xb = value(b, y, &vb);
     if (va || vb) {
       const bool take_b = vb && (!va || xb > xa);
       const Surface& s = take_b ? b : a;
@@ -236,7 +248,7 @@ inline SurfacePoint DexelField::boundary_from(std::size_t k, double y, Observer 
   const std::size_t i = k == 0 ? 0 : k - 1;  // beyond the first or the last dexel
   const Surface& s = seen_by(i, who);
   bool valid = false;
-  const double x = detail::surface_value(s, y, r2_, &valid);
+  const double x = value(s, y, &valid);
   return {valid ? x : s.x_start, s.centre_y, s.drift};
 }
 
@@ -264,8 +276,7 @@ inline void DexelField::cut(std::size_t i, double x, double centre_y, double dri
                      Observer by) noexcept {
   Record& r = record_[i];
   Owner& o = owner_[i];
-  const bool own = o.tooth == by.tooth && by.angle - o.angle < kHalfTurn;
-  if (!own) r.before = r.now;  // a second cut in the same pass keeps the surface from before it
+  if (!own_pass(o, by)) r.before = r.now;  // a second cut in the same pass keeps `before`
   r.now = make_surface(y_[i], x, centre_y, drift, offset);
   o.tooth = by.tooth;
   o.angle = by.angle;
