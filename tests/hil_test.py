@@ -44,13 +44,19 @@ class Hil(unittest.TestCase):
     def tearDown(self):
         self.assertEqual(leftovers(), [], "LinuxCNC processes left behind")
 
-    def test_slot_programme_verdicts_match_the_offline_simulation(self):
-        out = tempfile.mkdtemp(prefix="hil-slot-")
-        r = hil(os.path.join(GCODE, "table2_slot.ngc"), out)
+    def cut_and_replay(self, program, prefix):
+        """Runs a G-code programme through LinuxCNC with dexelmill in the servo loop, replays the
+        recording offline and checks that the replayed forces are bit-identical."""
+        out = tempfile.mkdtemp(prefix=prefix)
+        r = hil(os.path.join(GCODE, program), out)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         rr, rep = replay(out)
         self.assertEqual(rr.returncode, 0, rr.stdout + rr.stderr)
         self.assertTrue(rep["identical"], "replayed forces differ from the HIL run")
+        return out, rep
+
+    def test_slot_programme_verdicts_match_the_offline_simulation(self):
+        _, rep = self.cut_and_replay("table2_slot.ngc", "hil-slot-")
         self.assertGreater(rep["periods"], 10000)
         passes = rep["passes"]
         self.assertEqual(len(passes), 2, passes)
@@ -70,11 +76,7 @@ class Hil(unittest.TestCase):
         self.assertAlmostEqual(passes[1]["chatter_frequency_rad_s"], 530.0, delta=0.05 * 530.0)
 
     def test_ramp_onset_depth_agrees_with_the_time_domain_lobe(self):
-        out = tempfile.mkdtemp(prefix="hil-ramp-")
-        r = hil(os.path.join(GCODE, "depth_ramp.ngc"), out)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        rr, rep = replay(out)
-        self.assertTrue(rep["identical"])
+        _, rep = self.cut_and_replay("depth_ramp.ngc", "hil-ramp-")
         onset = rep["passes"][0]["onset_depth_m"]
         lobes = tempfile.mkdtemp(prefix="hil-lobe-")
         l = subprocess.run([CLI, "lobes", SCENARIO, "--rpm", "600:600:1", "--method", "time-domain", "--no-plot",
@@ -86,11 +88,7 @@ class Hil(unittest.TestCase):
         self.assertAlmostEqual(onset, critical, delta=0.10 * critical)
 
     def test_feed_and_speed_changes_in_the_cut(self):
-        out = tempfile.mkdtemp(prefix="hil-feed-")
-        r = hil(os.path.join(GCODE, "feed_speed_change.ngc"), out)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        rr, rep = replay(out)
-        self.assertTrue(rep["identical"])
+        out, rep = self.cut_and_replay("feed_speed_change.ngc", "hil-feed-")
         # Mean Fx in the slot follows the feed per revolution the controller produced:
         # -a k_r v tau_rev / 4 (the material-removal relation), at each of the three settings.
         import csv

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <tuple>
 
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/scenario.hpp"
@@ -49,41 +48,35 @@ TEST(Simulator, Eq14PeakForceWithinOnePercent) {
   }
 }
 
-TEST(Simulator, ArcSchemeFollowsTheExactOneToothForce) {
-  // Every sample of the steady window within 0.5 % of the peak |F| of Eq. (12): the arc scheme
-  // reconstructs the trochoid to second order (measured error ~1e-4 %).
-  const Scenario sc = slot(1, 2000, 0.01, 1e-3, Scheme::arc);
+namespace {
+// Every sample of the steady window of a one-tooth slot within 0.5 % of the peak |F| of Eq. (12)
+// (about 350 N for Table 1): h = f cos(phi) in the front half.
+void expect_exact_one_tooth_force(const Scenario& sc) {
   const RunResult r = analysis::run(sc);
+  ASSERT_TRUE(r.summary.window.found);
   const double f = sc.feed * 60.0 / sc.rpm;
   for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
     const double phi = wrap_pi(r.samples[i].spindle_angle);
     const double h = std::cos(phi) > 0 ? f * std::cos(phi) : 0.0;
     const double fx = (-0.6e8 * std::cos(phi) + 1e8 * std::sin(phi)) * 0.01 * h;
     const double fy = (-0.6e8 * std::sin(phi) - 1e8 * std::cos(phi)) * 0.01 * h;
-    ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << "phi " << phi;
-    ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << "phi " << phi;
+    ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << sc.rpm << " rpm, phi " << phi;
+    ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << sc.rpm << " rpm, phi " << phi;
   }
+}
+}  // namespace
+
+TEST(Simulator, ArcSchemeFollowsTheExactOneToothForce) {
+  // The arc scheme reconstructs the trochoid to second order (measured error ~1e-4 %).
+  expect_exact_one_tooth_force(slot(1, 2000, 0.01, 1e-3, Scheme::arc));
 }
 
 TEST(Simulator, ExactOneToothForceHoldsAtManyStepsPerRevolution) {
   // The edge directions come from the previous step's cos/sin turned by the step's angle, taken
   // afresh once a revolution; an error in that (or in the sweeps at small steps) would show here,
-  // at 300 and 1500 steps per revolution. Same reference and tolerance as above (feed per tooth
-  // 0.3 mm in both cases).
-  for (const auto& [rpm, dt, feed] : {std::tuple{1000.0, 2e-4, 0.005}, std::tuple{200.0, 2e-4, 0.001}}) {
-    const Scenario sc = slot(1, rpm, feed, dt, Scheme::arc);
-    const RunResult r = analysis::run(sc);
-    ASSERT_TRUE(r.summary.window.found);
-    const double f = sc.feed * 60.0 / sc.rpm;
-    for (std::size_t i = r.summary.window.begin; i < r.summary.window.end; ++i) {
-      const double phi = wrap_pi(r.samples[i].spindle_angle);
-      const double h = std::cos(phi) > 0 ? f * std::cos(phi) : 0.0;
-      const double fx = (-0.6e8 * std::cos(phi) + 1e8 * std::sin(phi)) * 0.01 * h;
-      const double fy = (-0.6e8 * std::sin(phi) - 1e8 * std::cos(phi)) * 0.01 * h;
-      ASSERT_NEAR(r.samples[i].fx, fx, 0.005 * 350.0) << rpm << " rpm, phi " << phi;
-      ASSERT_NEAR(r.samples[i].fy, fy, 0.005 * 350.0) << rpm << " rpm, phi " << phi;
-    }
-  }
+  // at 300 and 1500 steps per revolution (feed per tooth 0.3 mm in both cases).
+  expect_exact_one_tooth_force(slot(1, 1000, 0.005, 2e-4, Scheme::arc));
+  expect_exact_one_tooth_force(slot(1, 200, 0.001, 2e-4, Scheme::arc));
 }
 
 TEST(Simulator, FourTeethFullSlotForceIsConstant) {
