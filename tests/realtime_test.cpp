@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;
@@ -114,4 +115,39 @@ TEST(FixedCycle, DurationsParse) {
   EXPECT_THROW(parse_duration("fast", "--cycle"), ConfigError);
   EXPECT_THROW(parse_duration("1h", "--cycle"), ConfigError);
   EXPECT_THROW(parse_duration("-1ms", "--cycle"), ConfigError);
+}
+
+TEST(Table3, TheWorstCellExampleIsTheBenchCell) {
+  // examples/table3_worst.toml is offered to look at one run of the bench's hardest cell; it must
+  // be that cell (same model inputs as table3_scenario), and it cuts about 16 dexels per step
+  // after full immersion (README), between 10 and 20 here: 10 teeth, half of them in the cut,
+  // each crossing some 3 dexels of 0.5 mm in its 2.1 mm of arc per step.
+  const Scenario ex = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table3_worst.toml");
+  const Scenario cell = table3_scenario(10, 2e-4, 10000, 10.0);
+  EXPECT_EQ(ex.model.tool.teeth, cell.model.tool.teeth);
+  EXPECT_EQ(ex.model.tool.radius, cell.model.tool.radius);
+  EXPECT_EQ(ex.model.dt, cell.model.dt);
+  EXPECT_EQ(ex.rpm, cell.rpm);
+  EXPECT_EQ(ex.feed, cell.feed);
+  EXPECT_EQ(ex.depth, cell.depth);
+  EXPECT_EQ(ex.start.x, cell.start.x);
+  EXPECT_EQ(ex.model.workpiece.initial_dexels, cell.model.workpiece.initial_dexels);
+  EXPECT_EQ(ex.model.workpiece.y_begin, cell.model.workpiece.y_begin);
+  EXPECT_EQ(ex.model.workpiece.y_end, cell.model.workpiece.y_end);
+  EXPECT_EQ(ex.model.scheme, cell.model.scheme);
+  EXPECT_EQ(ex.duration, cell.duration);
+
+  Simulator sim(ex.model);
+  Output out;
+  double cut = 0.0;
+  int counted = 0;
+  for (std::size_t i = 0; i <= 15000; ++i) {  // 3 s: full immersion after ~0.5 s
+    sim.update(ex.input_at(static_cast<double>(i) * ex.model.dt), out);
+    if (i > 5000) {
+      cut += out.cutting_dexels;
+      ++counted;
+    }
+  }
+  EXPECT_GT(cut / counted, 10.0);
+  EXPECT_LT(cut / counted, 20.0);
 }

@@ -167,7 +167,7 @@ void write_rtf_report(const std::vector<RtfCell>& cells, double duration, const 
         "per tooth and step, the sweep over the dexels the edge passed (one walk from the dexel "
         "index the tooth saw last step: no search), the boundary at the edge (two neighbouring "
         "surfaces in evaluation form, one square root each) and, per dexel the edge crosses, one "
-        "square root, a short arcsine series and the cut record; at 10000 rpm about 13 dexels are "
+        "square root, a short arcsine series and the cut record; at 10000 rpm about 16 dexels are "
         "cut per step, which is why the cell is the worst. The per-tooth path is inlined into the "
         "step and compiled for x86-64-v3 where the CPU has it (about 10 %). What no longer costs: "
         "call overhead per tooth (a fifth of a step before inlining), a sine and cosine per step "
