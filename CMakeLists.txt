@@ -57,6 +57,7 @@ add_library(dexelmill_analysis
   src/analysis/baseline.cpp
   src/analysis/realtime.cpp
   src/analysis/replay.cpp
+  src/analysis/output.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})

@@ -1,33 +1,61 @@
 # dexelmill: the two commands that do everything on a fresh Debian 12 machine.
 #   make demo   set up, build, run the built-in default, write plots to out/demo
-#   make test   set up, build, run the whole test suite (CTest)
+#   make test   set up, build, run the whole test suite (CTest), then the sanitizer and fuzz jobs
+# Every target that builds runs the set-up first (idempotent: a dpkg query when nothing is missing),
+# and the build directory is configured again whenever it is incomplete (an earlier configure
+# failed or was interrupted) or CMAKE_FLAGS changed, so a failed first attempt heals itself.
 BUILD ?= build
 JOBS  ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DDEXELMILL_WERROR=$(if $(CI),ON,OFF)
+# The sanitizer build (ASan + UBSan, unit tests) and the fuzzers (clang + libFuzzer).
+SAN_BUILD  ?= build-asan
+FUZZ_BUILD ?= build-fuzz
+FUZZ_SECONDS ?= 60
 
-.PHONY: all setup configure build demo test bench clean
+.PHONY: all setup configure build demo test test-unit test-sanitize fuzz bench clean
 
 all: build
 
 setup:
 	@bash scripts/setup.sh
 
-$(BUILD)/CMakeCache.txt:
-	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
+# configure DIR FLAGS...: runs cmake unless DIR holds a complete configuration made with FLAGS.
+define configure_dir
+	@if [ ! -f $(1)/Makefile ] || [ ! -f $(1)/CMakeCache.txt ] || [ "$$(cat $(1)/.dexelmill-flags 2>/dev/null)" != "$(2)" ]; then \
+	  echo "configure: cmake -S . -B $(1) $(2)"; \
+	  rm -f $(1)/.dexelmill-flags; \
+	  cmake -S . -B $(1) $(2) && echo "$(2)" > $(1)/.dexelmill-flags; \
+	fi
+endef
 
-configure: $(BUILD)/CMakeCache.txt
+configure: setup
+	$(call configure_dir,$(BUILD),$(CMAKE_FLAGS))
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: setup build
+demo: build
 	bash scripts/demo.sh $(BUILD)/bin/dexelmill out/demo
 
-test: setup build
+# The whole suite: CTest (GoogleTest, the CLI end to end, LinuxCNC in the loop), then the unit tests
+# under ASan + UBSan and every fuzz target for FUZZ_SECONDS under the sanitizers.
+test: test-unit test-sanitize fuzz
+
+test-unit: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-bench: setup build
+test-sanitize: setup
+	$(call configure_dir,$(SAN_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEXELMILL_SANITIZE=ON -DDEXELMILL_BENCH=OFF)
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	cd $(SAN_BUILD) && ctest --output-on-failure -j $(JOBS) -LE slow
+
+fuzz: setup
+	$(call configure_dir,$(FUZZ_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDEXELMILL_FUZZ=ON -DDEXELMILL_TESTS=OFF -DDEXELMILL_BENCH=OFF)
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	bash scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
+
+bench: build
 	$(BUILD)/bin/dexelmill_bench --benchmark_min_time=0.2
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) $(SAN_BUILD) $(FUZZ_BUILD) out

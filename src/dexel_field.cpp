@@ -75,6 +75,21 @@ bool DexelField::insert(double y, SurfacePoint now, SurfacePoint before, Observe
   return true;
 }
 
+DexelField::DiscContact DexelField::contact(double cx, double cy, double r) const noexcept {
+  DiscContact c;
+  const DexelRange under = range(cy - r, cy + r);
+  for (std::size_t i = under.begin; i < under.end; ++i) {
+    const double xs = x_start(i);
+    if (xs >= params_.x_end) continue;  // empty
+    const double dy = y_[i] - cy;
+    const double w = std::sqrt(std::max(0.0, r * r - dy * dy));
+    if (w <= 0.0) continue;
+    c.overlap = std::max(c.overlap, std::min(cx + w, params_.x_end) - std::max(cx - w, xs));
+    c.ahead_by = std::max(c.ahead_by, cx + w - xs);
+  }
+  return c;
+}
+
 double DexelField::arc_offset(double y, double centre_y) const noexcept {
   if (std::isnan(centre_y)) return 0.0;
   const double d = y - centre_y;

@@ -96,7 +96,7 @@ void Model::validate() const {
   check("workpiece.x[1]", workpiece.x_end, workpiece.x_begin, 100.0, "m (after x[0])", true);
   check("workpiece.y[0]", workpiece.y_begin, -100.0, 100.0, "m");
   check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin, 100.0, "m (after y[0])", true);
-  check("workpiece.capacity", static_cast<double>(workpiece.capacity), 1.0, 67108864.0, "dexels");
+  check("workpiece.capacity", static_cast<double>(workpiece.capacity), 1.0, 16777216.0, "dexels (152 B each: 2.5 GB at most)");
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,
         static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
 

@@ -170,8 +170,46 @@ Input Scenario::input_at(double t) const noexcept {
   return in;
 }
 
+namespace {
+
+// The refusals of flag::path_not_representable, decided before the run for the straight path of a
+// scenario (the simulator would halt on the same conditions).
+void check_path(const Scenario& sc) {
+  if (!(sc.depth > 0.0)) return;  // nothing is cut
+  const WorkpieceParams& w = sc.model.workpiece;
+  const double r = sc.model.tool.radius;
+  const Vec2 a = sc.start;
+  const Vec2 b{a.x + sc.feed * sc.duration * std::cos(sc.feed_direction),
+               a.y + sc.feed * sc.duration * std::sin(sc.feed_direction)};
+  const bool over = std::max(a.x, b.x) + r > w.x_begin && std::min(a.x, b.x) - r < w.x_end &&
+                    std::max(a.y, b.y) + r > w.y_begin && std::min(a.y, b.y) - r < w.y_end;
+  if (!over) return;  // the tool never comes near the workpiece
+  if (sc.feed_direction != 0.0 && sc.feed_direction != kPi) {
+    throw ConfigError(fmt::format(
+        "path.direction_deg = {:g} crosses the workpiece: the present material model (one "
+        "interval per dexel, entered from the -x face) follows cuts along x only "
+        "(path.direction_deg = 0 or 180); other directions are refused rather than answered with "
+        "wrong forces",
+        sc.feed_direction * 180.0 / kPi));
+  }
+  // The disc at the start must stand in front of the face in every row of the workpiece it covers.
+  const double dy = a.y < w.y_begin ? w.y_begin - a.y : a.y > w.y_end ? a.y - w.y_end : 0.0;
+  if (dy >= r) return;
+  const double reach = a.x + std::sqrt(r * r - dy * dy);
+  if (reach > w.x_begin + kEntryMarginOfRadius * r + sc.model.tolerance) {
+    throw ConfigError(fmt::format(
+        "path.start = [{:g}, {:g}] m puts the tool inside or past the workpiece (its disc reaches "
+        "x = {:g} m, the face workpiece.x[0] is at {:g} m): the present model enters material "
+        "from the -x face only; start with path.start[0] <= {:g} m",
+        a.x, a.y, reach, w.x_begin, w.x_begin - std::sqrt(r * r - dy * dy)));
+  }
+}
+
+}  // namespace
+
 void Scenario::validate() const {
   model.validate();
+  check_path(*this);
   if (cycles() < 1) {
     throw ConfigError(fmt::format(
         "simulation.duration = {} s is shorter than one cycle (dt * substeps = {} s)", duration,
@@ -242,7 +280,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     const auto start = path.numbers("start", 2, 2, -1.0e3, 1.0e3, "m");
     if (!start.empty()) sc.start = {start[0], start[1]};
     sc.feed = path.number("feed", 0.01, -10.0, 10.0, "m/s");
-    sc.feed_direction = path.number("direction_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
+    // Taken modulo 360 deg: 360 and -360 are +x, -90 is 270.
+    double direction_deg = std::fmod(path.number("direction_deg", 0.0, -360.0, 360.0, "deg"), 360.0);
+    if (direction_deg < 0.0) direction_deg += 360.0;
+    sc.feed_direction = direction_deg == 180.0 ? kPi : direction_deg * kDeg;
     path.finish();
 
     TableReader wp(table("workpiece"), "workpiece", {"x", "y", "dexels", "capacity"});
@@ -256,8 +297,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       m.workpiece.y_begin = y[0];
       m.workpiece.y_end = y[1];
     }
-    m.workpiece.initial_dexels = wp.integer("dexels", 200, 1, 1 << 26);
-    m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 26));
+    m.workpiece.initial_dexels = wp.integer("dexels", 200, 1, 1 << 24);
+    m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 24));
     wp.finish();
 
     TableReader st(table("structure"), "structure",

@@ -45,9 +45,6 @@ inline double step_asin(double x, bool short_series) noexcept {
 inline double clamp_to(double v, double lo, double hi) noexcept { return std::min(std::max(v, lo), hi); }
 // Below this spindle rotation per step (rad) the arc and its chord coincide to 1e-18 R.
 constexpr double kMinArcAngle = 1.0e-9;
-constexpr double kMaxRpm = 1.0e5;
-constexpr double kMaxDepth = 1.0;        // m
-constexpr double kMaxCoordinate = 1.0e3; // m
 }  // namespace
 
 const char* to_string(Result result) noexcept {
@@ -55,6 +52,7 @@ const char* to_string(Result result) noexcept {
     case Result::ok: return "ok";
     case Result::capacity_reached: return "capacity_reached";
     case Result::invalid_input: return "invalid_input";
+    case Result::halted: return "halted";
   }
   return "?";
 }
@@ -75,6 +73,8 @@ void Simulator::reset() noexcept {
   cycles_ = 0;
   chip_.fill(0.0);
   held_ = {};
+  halted_ = 0;
+  depth_prev_ = 0.0;
 }
 
 std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes(); }
@@ -95,9 +95,9 @@ void Simulator::place(Vec2 u) noexcept {
 
 Result Simulator::update(const Input& in, Output& out) noexcept {
   const bool valid = std::isfinite(in.u_x) && std::isfinite(in.u_y) &&
-                     std::abs(in.u_x) <= kMaxCoordinate && std::abs(in.u_y) <= kMaxCoordinate &&
-                     in.spindle_rpm >= 0.0 && in.spindle_rpm <= kMaxRpm && in.depth >= 0.0 &&
-                     in.depth <= kMaxDepth;  // comparisons are false for NaN
+                     std::abs(in.u_x) <= kMaxInputCoordinate && std::abs(in.u_y) <= kMaxInputCoordinate &&
+                     in.spindle_rpm >= 0.0 && in.spindle_rpm <= kMaxInputRpm && in.depth >= 0.0 &&
+                     in.depth <= kMaxInputDepth;  // comparisons are false for NaN
   if (!valid) {  // the last output again, rebuilt from the unchanged state
     write_output(out);
     out.flags |= flag::invalid_input;
@@ -111,7 +111,11 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   int n = 0;
   if (!placed_) {
     place(u);
+    if (halted_ == 0) halted_ |= check_motion(u, in.depth, true);
   } else {
+    if (halted_ == 0) halted_ |= check_motion(u, in.depth, depth_prev_ <= 0.0);
+    // Halted: the tool follows the command, but nothing is cut.
+    const double depth = halted_ != 0 ? 0.0 : in.depth;
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
     const double cycle = model_.cycle_time();
     n = model_.substeps;
@@ -128,7 +132,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     for (int k = 1; k <= n; ++k) {
       const double w = static_cast<double>(k) / n;
       const Vec2 uk = (k == n) ? u : u_prev_ + w * (u - u_prev_);
-      last = step(uk, omega, in.depth, h, n);
+      last = step(uk, omega, depth, h, n);
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
@@ -140,11 +144,42 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     torque_sum /= n;
     u_prev_ = u;
     ++cycles_;
+    if (halted_ == 0 && omega == 0.0) halted_ |= check_standing(in.depth);
   }
+  depth_prev_ = in.depth;
 
+  step_flags_ |= halted_;
   held_ = {last, force_sum, torque_sum, step_flags_, static_cast<std::uint32_t>(n)};
   write_output(out);
+  if (halted_ != 0) return Result::halted;
   return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
+}
+
+std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const noexcept {
+  if (!(depth > 0.0)) return 0;  // nothing is cut without a depth of cut
+  const double r = tool_.radius;
+  const double tol = model_.tolerance;
+  // Over the workpiece: the disc swept from u_prev_ to u meets the workpiece's extent.
+  const Vec2 a = u_prev_;  // place() has set it on the first cycle
+  const bool over = std::max(a.x, u.x) + r > field_.x_begin() && std::min(a.x, u.x) - r < field_.x_end() &&
+                    std::max(a.y, u.y) + r > field_.y_begin() && std::min(a.y, u.y) - r < field_.y_end();
+  if (!over) return 0;
+  const Vec2 du = u - a;
+  // Along x only: forwards into the material ahead, or back along the slot already cut.
+  if (std::abs(du.y) > tol) return flag::path_not_representable;
+  if (entering) {
+    // The cut starts here (first cycle, or the depth rose from zero): the disc must stand in
+    // front of the material it covers, not in it or past it.
+    const DexelField::DiscContact k = field_.contact(tcp_prev_.x, tcp_prev_.y, r);
+    if (k.ahead_by > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
+  }
+  return 0;
+}
+
+std::uint32_t Simulator::check_standing(double depth) const noexcept {
+  if (!(depth > 0.0)) return 0;
+  const DexelField::DiscContact k = field_.contact(tcp_prev_.x, tcp_prev_.y, tool_.radius);
+  return k.overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
 
 // Everything in an Output is the state after the last valid cycle, so a refused input can be
@@ -204,8 +239,9 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
   ctx.arc = model_.scheme == Scheme::arc && dphi > kMinArcAngle;
   ctx.short_asin = dphi <= kShortAsinAngle;
-  // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed.
-  const bool cutting = depth > 0.0;
+  // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed;
+  // a standing spindle removes nothing either (update() flags it when the tool is in material).
+  const bool cutting = depth > 0.0 && dphi > 0.0;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Vec2 e1 = tcp1 + radius * dir1;
@@ -271,7 +307,9 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
     }
   }
   const double boundary = before.x_start;
-  const bool in_material = boundary < x_end && e1.x > boundary + tol;
+  // One interval per dexel: material lies between the boundary and the workpiece's end, and an
+  // edge past the end is in air whatever the boundary behind it says.
+  const bool in_material = boundary < x_end && e1.x > boundary + tol && e1.x < x_end;
   *cutting += cut;
 
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
@@ -295,7 +333,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   }
   // Chip at the edge's current position: the truncated length of a dexel there, projected on
   // the direction from the tool centre to the edge (Eq. 6 evaluated at e_{j,n}).
-  return in_material ? (std::min(e1.x, x_end) - boundary) * std::abs(dir1.x) : 0.0;
+  return in_material ? (e1.x - boundary) * std::abs(dir1.x) : 0.0;
 }
 
 std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,

@@ -69,20 +69,24 @@ long drive(Simulator& sim) {
   Output out;
   const long before = g_allocations.load();
   double x = -0.01, rpm = 100.0;
-  const double v = 0.02 * sim.model().cycle_time();
+  // 3 um per cycle, whatever the cycle: the programme stays inside the 0.2 m block (the stop at
+  // cycle 50000 is at x = 0.095 m, in material).
+  const double v = 3e-6;
   std::uint32_t flags = 0;
+  double y = 0.0;
   for (int n = 0; n < 60000; ++n) {
     if (n == 20000) rpm = 3000.0;                  // speed change mid-cut
-    if (n == 30000) rpm = 0.0;                     // stopped spindle, still feeding
-    if (n == 31000) rpm = 800.0;
-    const bool back = n >= 40000 && n < 45000;     // leave backwards, then re-enter
+    if (n == 50000) rpm = 0.0;                     // stopped spindle, still feeding: halts
+    const bool back = n >= 30000 && n < 35000;     // leave backwards, then re-enter
     x += back ? -2.0 * v : v;
-    Input in{x, 0.0003 * std::sin(n * 1e-3), rpm, 0.002};
+    if (n >= 55000) y += v;                        // a feed in y: not representable
+    Input in{x, y, rpm, 0.002};
     if (n % 9973 == 0) in.u_x = std::nan("");      // refused input
     sim.update(in, out);
     flags |= out.flags;
   }
   EXPECT_TRUE(flags & flag::invalid_input);
+  EXPECT_TRUE(flags & flag::spindle_stopped_in_material);
   return g_allocations.load() - before;
 }
 

@@ -138,22 +138,72 @@ TEST(Simulator, DexelCountStaysBoundedOverLongRuns) {
   EXPECT_EQ(r.summary.flags & flag::capacity_reached, 0u);
 }
 
-TEST(Simulator, StoppedSpindleAndZeroFeedAreHarmless) {
+TEST(Simulator, AStoppedSpindleInMaterialCutsNothingAndIsFlagged) {
+  // Issue 13, item 2: rpm = 0 with a depth of cut used to grow the chip with the distance fed.
   Simulator sim(table1_scenario().model);
   Output out;
-  // Placed with tooth 0 inside the material: a stopped spindle pushing along +x.
-  sim.update({0.0, 0.00025, 0.0, 0.01}, out);
-  for (int n = 1; n <= 50; ++n) {
-    ASSERT_EQ(sim.update({0.0 + n * 1e-5, 0.00025, 0.0, 0.01}, out), Result::ok);
-    ASSERT_TRUE(std::isfinite(out.fx) && std::isfinite(out.fy) && std::isfinite(out.torque));
+  sim.update({-0.011, 0.0, 0.0, 0.01}, out);
+  // In front of the face the standing tool touches nothing: no flag.
+  for (int n = 1; n <= 100; ++n) {
+    ASSERT_EQ(sim.update({-0.011 + n * 1e-6, 0.0, 0.0, 0.01}, out), Result::ok) << n;
   }
-  // The edge moved along the dexel at y = 0.25 mm: that dexel now starts at the edge.
-  const std::size_t k = sim.field().nearest(0.00025);
-  EXPECT_NEAR(sim.field().x_start(k), 0.01 + 50 * 1e-5, 1e-12);
-  // Zero feed, stopped spindle: nothing moves, nothing is removed.
-  const double before = sim.field().x_start(k);
-  for (int n = 0; n < 10; ++n) sim.update({50 * 1e-5, 0.00025, 0.0, 0.01}, out);
-  EXPECT_EQ(sim.field().x_start(k), before);
+  // Pushed 1 mm into the material without turning: flagged, halted, no force, nothing removed.
+  Result r = Result::ok;
+  for (int n = 101; n <= 1100; ++n) r = sim.update({-0.011 + n * 1e-6, 0.0, 0.0, 0.01}, out);
+  EXPECT_EQ(r, Result::halted);
+  EXPECT_TRUE(out.flags & flag::spindle_stopped_in_material);
+  EXPECT_EQ(out.fx, 0.0);
+  EXPECT_EQ(out.fy, 0.0);
+  const std::size_t k = sim.field().nearest(0.0);
+  EXPECT_EQ(sim.field().x_start(k), 0.0);  // the face is untouched
+  // The halt holds, even when the spindle turns again, until reset().
+  EXPECT_EQ(sim.update({-0.01 + 0.0011, 0.0, 2000.0, 0.01}, out), Result::halted);
+  EXPECT_EQ(out.fx, 0.0);
+  sim.reset();
+  EXPECT_EQ(sim.update({-0.01, 0.0, 2000.0, 0.01}, out), Result::ok);
+  EXPECT_EQ(out.flags & flag::halting, 0u);
+}
+
+TEST(Simulator, ZeroFeedWithAStoppedSpindleOutsideTheMaterialIsHarmless) {
+  Simulator sim(table1_scenario().model);
+  Output out;
+  for (int n = 0; n < 10; ++n) ASSERT_EQ(sim.update({-0.02, 0.0, 0.0, 0.01}, out), Result::ok);
+  EXPECT_EQ(out.flags, 0u);
+  EXPECT_EQ(out.fx, 0.0);
+}
+
+// Issue 13, item 1: paths the one-interval field cannot follow halt the cutting with a flag.
+TEST(Simulator, PathsTheModelCannotFollowAreHalted) {
+  struct Case {
+    const char* what;
+    Vec2 start, step;  // commanded position at t = 0 and its change per 1 ms cycle
+  };
+  const Case cases[] = {
+      {"start inside the workpiece", {0.005, 0.0}, {1e-5, 0.0}},
+      {"start past the face within the slot width", {-0.005, 0.02}, {1e-5, 0.0}},
+      {"feed along +y into the block", {0.1, -0.07}, {0.0, 1e-5}},
+      {"feed at 45 deg into the face", {-0.02, 0.0}, {0.7e-5, 0.7e-5}},
+  };
+  for (const Case& c : cases) {
+    Simulator sim(table1_scenario().model);
+    Output out;
+    Result r = sim.update({c.start.x, c.start.y, 2000.0, 0.01}, out);
+    for (int n = 1; n <= 3000 && r != Result::halted; ++n) {
+      r = sim.update({c.start.x + n * c.step.x, c.start.y + n * c.step.y, 2000.0, 0.01}, out);
+    }
+    EXPECT_EQ(r, Result::halted) << c.what;
+    EXPECT_TRUE(out.flags & flag::path_not_representable) << c.what;
+    EXPECT_EQ(out.fx, 0.0) << c.what;
+  }
+  // A tool past the far end (in air, moving away) is not halted, and cuts nothing.
+  Simulator sim(table1_scenario().model);
+  Output out;
+  double fmax = 0.0;
+  for (int n = 0; n < 1000; ++n) {
+    EXPECT_EQ(sim.update({0.5 + n * 1e-5, 0.0, 2000.0, 0.01}, out), Result::ok);
+    fmax = std::max(fmax, std::abs(out.fx) + std::abs(out.fy));
+  }
+  EXPECT_EQ(fmax, 0.0);
 }
 
 TEST(Simulator, InvalidInputIsRefusedAndTheLastOutputHeld) {

@@ -1,7 +1,7 @@
 // dexelmill lobes SCENARIO --rpm FROM:TO:STEP --method zoa|sdm|time-domain [--jobs N] [--out DIR]
 #include <chrono>
 #include <fmt/format.h>
-#include <fstream>
+#include "dexelmill/analysis/output.hpp"
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -42,19 +42,18 @@ void add_lobes(CLI::App& app, int& exit_code) {
     opt.sdm_intervals = args->intervals;
     Progress progress(fmt::format("lobes {}", args->method));
     opt.progress = [&progress](double f) { progress(f); };
+    const analysis::OutputDir out(args->out);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<analysis::LobePoint> lobes;
     if (args->method == "zoa") lobes = analysis::lobes_zoa(sc, opt.rpms);
     else if (args->method == "sdm") lobes = analysis::lobes_sdm(sc, opt);
     else lobes = analysis::lobes_time_domain(sc, opt);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ensure_dir(args->out);
-    std::ofstream csv(args->out + "/lobes.csv");
-    csv << "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
+    std::string csv = "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
     for (const auto& p : lobes) {
-      csv << fmt::format("{:g},{:.9g},{:.9g},{}\n", p.rpm, p.critical_depth_m, p.chatter_frequency_rad_s, args->method);
+      csv += fmt::format("{:g},{:.9g},{:.9g},{}\n", p.rpm, p.critical_depth_m, p.chatter_frequency_rad_s, args->method);
     }
-    csv.close();
+    analysis::write_file(out / "lobes.csv", csv);
     auto best = std::min_element(lobes.begin(), lobes.end(), [](const auto& a, const auto& b) {
       return a.critical_depth_m < b.critical_depth_m;
     });

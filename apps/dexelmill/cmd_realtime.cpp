@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/realtime.hpp"
 #include "dexelmill/scenario.hpp"
 
@@ -26,6 +27,7 @@ void add_bench(CLI::App& app, int& exit_code) {
   rtf->add_flag("--no-baseline", a->no_baseline, "Skip the straightforward sorted-array implementation");
   rtf->add_flag("--no-plot", a->no_plot, "Do not draw rtf.png");
   rtf->callback([a, &exit_code] {
+    const analysis::OutputDir out(a->out);
     Progress progress("bench rtf");
     const auto cells = analysis::bench_rtf(a->duration, !a->no_baseline, [&](double f) { progress(f); });
     analysis::write_rtf_report(cells, a->duration, a->out);
@@ -73,6 +75,7 @@ void add_rt(CLI::App& app, int& exit_code) {
     sc.model.dt = opt.cycle / sc.model.substeps;
     sc.duration = opt.duration;
     sc.validate();
+    const analysis::OutputDir out(a->out);
     fmt::print("running {} for {:g} s at a {:g} ms cycle ...\n", sc.source, opt.duration, opt.cycle * 1e3);
     const auto r = analysis::run_fixed_cycle(sc, opt);
     analysis::write_rt_report(r, sc, opt, a->out);

@@ -1,6 +1,6 @@
 // dexelmill replay DIR/servo.csv SCENARIO [--out DIR] | dexelmill hil PROGRAM.ngc [...]
 #include <fmt/format.h>
-#include <fstream>
+#include "dexelmill/analysis/output.hpp"
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -21,6 +21,12 @@ void add_replay(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", a->out, "Write replay.json here (default: next to servo.csv)");
   cmd->callback([a, &exit_code] {
     const Scenario sc = load_scenario(a->scenario);
+    std::string out_dir = a->out;
+    if (out_dir.empty()) {
+      const auto slash = a->csv.find_last_of('/');
+      out_dir = slash == std::string::npos ? "." : a->csv.substr(0, slash);
+    }
+    const analysis::OutputDir out(out_dir);
     const auto rec = analysis::read_servo_csv(a->csv);
     const auto r = analysis::replay(rec, sc);
     nlohmann::json j;
@@ -30,6 +36,7 @@ void add_replay(CLI::App& app, int& exit_code) {
     j["mismatches"] = r.mismatches;
     j["identical"] = r.mismatches == 0;
     j["max_abs_difference_n"] = r.max_abs_difference_n;
+    j["flags"] = analysis::flag_names(r.flags);
     for (const auto& p : r.passes) {
       j["passes"].push_back({{"first_period", p.begin}, {"end_period", p.end}, {"depth_m", p.depth_m}, {"rpm", p.rpm},
                              {"stable", p.verdict.stable}, {"decided", p.verdict.decided}, {"reason", p.verdict.reason},
@@ -37,14 +44,8 @@ void add_replay(CLI::App& app, int& exit_code) {
                              {"out_of_cut_fraction", p.verdict.out_of_cut_fraction},
                              {"onset_depth_m", p.onset_depth_m}});
     }
-    std::string out = a->out;
-    if (out.empty()) {
-      const auto slash = a->csv.find_last_of('/');
-      out = slash == std::string::npos ? "." : a->csv.substr(0, slash);
-    }
-    ensure_dir(out);
-    std::ofstream(out + "/replay.json") << j.dump(1) << "\n";
-    analysis::write_timeseries_csv(out + "/replay_timeseries.csv", r.samples);
+    analysis::write_file(out / "replay.json", j.dump(1) + "\n");
+    analysis::write_timeseries_csv(out / "replay_timeseries.csv", r.samples);
     fmt::print("replayed {} servo periods: {}\n", r.periods,
                r.mismatches == 0 ? std::string("forces identical, bit for bit")
                                  : fmt::format("{} periods differ (max {:.3g} N)", r.mismatches, r.max_abs_difference_n));
@@ -54,8 +55,11 @@ void add_replay(CLI::App& app, int& exit_code) {
                  p.verdict.stable ? std::string() : fmt::format(", {:.0f} rad/s", p.verdict.chatter_frequency_rad_s),
                  p.onset_depth_m * 1e3);
     }
-    fmt::print("wrote {}/replay.json\n", out);
-    exit_code = r.mismatches == 0 ? 0 : 1;
+    for (const auto& w : analysis::flag_warnings(r.flags)) fmt::print("WARNING: {}\n", w);
+    fmt::print("wrote {}/replay.json\n", out.dir());
+    // 1: the HIL run and the replay differ; 2: the model halted (the record's path left what it
+    // can represent), so its forces from there on are not the process's.
+    exit_code = r.mismatches != 0 ? 1 : (r.flags & flag::halting) ? 2 : 0;
   });
 }
 

@@ -1,6 +1,6 @@
 // dexelmill run SCENARIO [--set table.key=value]... [--out DIR]
 #include <fmt/format.h>
-#include <fstream>
+#include "dexelmill/analysis/output.hpp"
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -24,14 +24,14 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw forces.png");
   cmd->callback([args, &exit_code] {
     const Scenario sc = load_scenario(args->scenario, args->sets);
-    ensure_dir(args->out);
+    const analysis::OutputDir out(args->out);  // one run per directory at a time
     Progress progress("run");
     analysis::RunOptions opt;
     opt.progress = [&progress](double f) { progress(f); };
     const analysis::RunResult r = analysis::run(sc, opt);
-    analysis::write_timeseries_csv(args->out + "/timeseries.csv", r.samples);
+    analysis::write_timeseries_csv(out / "timeseries.csv", r.samples);
     const auto summary = analysis::to_json(r.summary, sc);
-    std::ofstream(args->out + "/summary.json") << summary.dump(2) << "\n";
+    analysis::write_file(out / "summary.json", summary.dump(2) + "\n");
     fmt::print("{}: {} steps, {:.4g} s simulated, RTF {:.3g}, dexels {} -> {}\n", sc.source,
                r.summary.steps, r.summary.simulated_time_s, r.summary.rtf, r.summary.dexels_initial,
                r.summary.dexels_final);
@@ -52,7 +52,7 @@ void add_run(CLI::App& app, int& exit_code) {
                    100.0 * c.out_of_cut_fraction);
       }
     }
-    for (const auto& f : analysis::flag_names(r.summary.flags)) fmt::print("flag: {}\n", f);
+    for (const auto& w : analysis::flag_warnings(r.summary.flags)) fmt::print("WARNING: {}\n", w);
     if (!args->no_plot) plot("plot_run.py", {args->out});
     fmt::print("wrote {}/timeseries.csv, {}/summary.json\n", args->out, args->out);
     exit_code = 0;

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/realtime.hpp"
 #include "dexelmill/analysis/static_validation.hpp"
@@ -30,6 +31,7 @@ void add_validate(CLI::App& app, int& exit_code) {
     analysis::StaticOptions opt;
     opt.jobs = args->jobs;
     opt.rpm_step = args->rpm_step;
+    const analysis::OutputDir out(args->out);
     Progress progress("validate static");
     opt.progress = [&progress](double f) { progress(f); };
     const auto rep = analysis::validate_static(opt);
@@ -53,6 +55,7 @@ void add_validate(CLI::App& app, int& exit_code) {
   tr->add_option("--out", *tr_out, "Output directory")->capture_default_str();
   tr->add_flag("--no-plot", *tr_no_plot, "Do not draw the PNG plots");
   tr->callback([tr_out, tr_no_plot, &exit_code] {
+    const analysis::OutputDir out(*tr_out);
     const auto cases = analysis::validate_transient(*tr_out);
     for (const auto& c : cases) {
       fmt::print("{}: {} ({}), chatter frequency {:.0f} rad/s, out of cut {:.1f} %\n", c.id,
@@ -82,6 +85,7 @@ void add_validate(CLI::App& app, int& exit_code) {
   ss->add_option("--jobs", sa->jobs, "Threads")->check(CLI::Range(1u, 256u))->capture_default_str();
   ss->add_flag("--no-plot", sa->no_plot, "Do not draw substeps.png");
   ss->callback([sa, &exit_code] {
+    const analysis::OutputDir out(sa->out);
     Progress progress("validate substeps");
     const auto pts = analysis::validate_substeps(1e-3, sa->angle, sa->jobs, [&](double f) { progress(f); });
     analysis::write_substeps_report(pts, 1e-3, sa->angle, sa->out);
@@ -109,6 +113,7 @@ void add_validate(CLI::App& app, int& exit_code) {
   lb->callback([la, &exit_code] {
     analysis::LobeValidationOptions opt;
     opt.jobs = la->jobs;
+    const analysis::OutputDir out(la->out);
     Progress progress("validate lobes");
     opt.progress = [&progress](double f) { progress(f); };
     analysis::validate_lobes(la->out, opt);

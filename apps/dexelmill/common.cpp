@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -8,21 +9,48 @@
 
 namespace dexelmill::cli {
 
-Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(2) != 0) {}
+namespace {
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+std::string duration_text(double s) {
+  if (s < 90.0) return fmt::format("{:.0f} s", s);
+  if (s < 5400.0) return fmt::format("{:.0f} min", s / 60.0);
+  return fmt::format("{:.1f} h", s / 3600.0);
+}
+}  // namespace
+
+Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(2) != 0), start_(now_s()) {
+  last_line_ = start_;
+}
 
 Progress::~Progress() {
   if (tty_ && last_ >= 0) std::fputs("\n", stderr);
 }
 
 void Progress::operator()(double fraction) {
-  if (!tty_) return;
+  if (!(fraction >= 0.0)) fraction = 0.0;
+  if (fraction > 1.0) fraction = 1.0;
+  const double t = now_s();
+  const double elapsed = t - start_;
+  // The time left, once there is something to extrapolate from.
+  const std::string left = fraction > 0.01 && fraction < 1.0 && elapsed > 1.0
+                               ? fmt::format(", about {} left", duration_text(elapsed * (1.0 - fraction) / fraction))
+                               : std::string();
+  if (!tty_) {
+    if (t - last_line_ < 10.0 || fraction >= 1.0) return;
+    last_line_ = t;
+    fmt::print(stderr, "{}: {:.0f} % after {}{}\n", label_, 100.0 * fraction, duration_text(elapsed), left);
+    return;
+  }
   const int pct = static_cast<int>(fraction * 100.0 + 0.5);
-  if (pct == last_) return;
+  if (pct == last_ && t - last_line_ < 1.0) return;
   last_ = pct;
+  last_line_ = t;
   const int width = 30;
   const int filled = pct * width / 100;
-  fmt::print(stderr, "\r{} [{}{}] {:3d}%", label_, std::string(filled, '#'),
-             std::string(width - filled, ' '), pct);
+  fmt::print(stderr, "\r{} [{}{}] {:3d}%{}\033[K", label_, std::string(filled, '#'),
+             std::string(width - filled, ' '), pct, left);
   std::fflush(stderr);
 }
 
@@ -61,7 +89,5 @@ bool plot(const std::string& script, const std::vector<std::string>& args) {
   }
   return true;
 }
-
-void ensure_dir(const std::string& dir) { std::filesystem::create_directories(dir); }
 
 }  // namespace dexelmill::cli

@@ -6,7 +6,8 @@
 
 namespace dexelmill::cli {
 
-// A progress bar on stderr, drawn only when stderr is a terminal.
+// Progress on stderr with an estimate of the time left: a bar redrawn in place when stderr is a
+// terminal, otherwise one line every 10 s (only for work that takes that long).
 class Progress {
  public:
   explicit Progress(std::string label);
@@ -17,12 +18,13 @@ class Progress {
   std::string label_;
   bool tty_;
   int last_ = -1;
+  double start_ = 0.0;       // s, monotonic clock
+  double last_line_ = 0.0;   // s, when the last line was printed (no terminal)
 };
 
 // Runs tools/<script> with Debian's python3 (which sees python3-matplotlib). Returns false, after
 // a warning, when plotting is not possible; plots are never a reason to fail a run.
 bool plot(const std::string& script, const std::vector<std::string>& args);
 
-void ensure_dir(const std::string& dir);
 
 }  // namespace dexelmill::cli

@@ -73,6 +73,20 @@ class DexelField {
   double y_end() const noexcept { return params_.y_end; }
   bool empty(std::size_t i) const noexcept { return x_start(i) >= params_.x_end; }
 
+  // Where a tool disc (centre c, radius r) stands against the material, from the dexels under it
+  // (|y_i - c.y| < r) that still hold material [x_start_i, x_end]:
+  //  - overlap: the longest piece of one dexel's material inside the disc (m);
+  //  - ahead_by: the most the disc reaches past a dexel's start point, c.x + sqrt(r^2 - dy^2) -
+  //    x_start_i (m). With one interval per dexel, material is cut from the -x side only, so a disc
+  //    may enter material where it is ahead_by <= 0 (in front of every dexel it covers) and nowhere
+  //    else; -infinity when no dexel with material lies under the disc.
+  // O(dexels under the disc); for the checks of update(), not for the step.
+  struct DiscContact {
+    double overlap = 0.0;
+    double ahead_by = -std::numeric_limits<double>::infinity();
+  };
+  DiscContact contact(double cx, double cy, double r) const noexcept;
+
   // Dexels with lo <= y <= hi (binary search).
   DexelRange range(double lo, double hi) const noexcept;
   // The same, searching outwards from `hint` (an index near lo), so that a query near the last one
@@ -110,8 +124,9 @@ class DexelField {
   // The same when k = lower_bound(y) is known.
   SurfacePoint boundary_from(std::size_t k, double y, Observer who) const noexcept;
 
-  std::size_t bytes() const noexcept {
-    return capacity_ * (sizeof(double) + sizeof(Record) + sizeof(Owner));
+  std::size_t bytes() const noexcept { return capacity_ * bytes_per_dexel(); }
+  static constexpr std::size_t bytes_per_dexel() noexcept {
+    return sizeof(double) + sizeof(Record) + sizeof(Owner);
   }
 
  private:

@@ -27,14 +27,27 @@ namespace dexelmill {
 struct Input {
   double u_x = 0.0;          // m, commanded tool-centre position
   double u_y = 0.0;          // m
-  double spindle_rpm = 0.0;  // rev/min, >= 0, counter-clockwise about +z
-  double depth = 0.0;        // m, axial depth of cut, >= 0
+  double spindle_rpm = 0.0;  // rev/min, [0, 1e5], counter-clockwise about +z
+  double depth = 0.0;        // m, axial depth of cut, [0, 1]
 };
+// Inputs outside these ranges (or non-finite) are refused with Result::invalid_input.
+inline constexpr double kMaxInputRpm = 1.0e5;
+inline constexpr double kMaxInputDepth = 1.0;          // m
+inline constexpr double kMaxInputCoordinate = 1.0e3;   // m
+// How far (relative to the tool radius) a disc may reach into a dexel's material when it starts to
+// cut (flag::path_not_representable): a re-plunge into the slot just cut finds the dexels up to
+// one feed per tooth ahead of the tool's front, which this allows for feeds per tooth up to 1 %
+// of the radius.
+inline constexpr double kEntryMarginOfRadius = 0.01;
 
 enum class Result {
   ok = 0,
   capacity_reached = 1,  // a dexel could not be inserted: the field is full; the run goes on
   invalid_input = 2,     // non-finite or out-of-range input: nothing advanced, last output held
+  // The tool went where the model cannot follow (see flag::path_not_representable and
+  // flag::spindle_stopped_in_material): from then on nothing is cut and the cutting force is zero
+  // until reset(); the tool and structure still follow the command. Every later cycle returns it.
+  halted = 3,
 };
 
 const char* to_string(Result result) noexcept;
@@ -45,6 +58,16 @@ inline constexpr std::uint32_t invalid_input = 1u << 1;     // this cycle's inpu
 inline constexpr std::uint32_t step_exceeds_pitch = 1u << 2;  // a step turned the spindle by more
                                                               // than the smallest tooth pitch
 inline constexpr std::uint32_t substeps_limited = 1u << 3;  // automatic substeps hit max_substeps
+// The present material model has one interval per dexel, cut from the -x side: it can follow a
+// tool that, at a depth of cut, moves along +x only while it is over the workpiece, and that
+// starts cutting in front of the material (not inside it, not past it). Anything else sets this
+// flag and halts the cutting (Result::halted). Sticky until reset().
+inline constexpr std::uint32_t path_not_representable = 1u << 4;
+// The spindle stands (rpm = 0) while the tool, at a depth of cut, is in material: a real tool
+// would break; nothing is removed and no cutting force computed. Halts like the flag above.
+inline constexpr std::uint32_t spindle_stopped_in_material = 1u << 5;
+// Flags that halt the cutting.
+inline constexpr std::uint32_t halting = path_not_representable | spindle_stopped_in_material;
 }  // namespace flag
 
 // One process step, for callers that want the force history inside a cycle (see set_step_log).
@@ -104,6 +127,10 @@ class Simulator {
   };
 
   void place(Vec2 u) noexcept;
+  // The checks of flag::halting for one cycle from the commanded u_prev_ to u (before stepping),
+  // and after it for a standing spindle. Return the halting flags found.
+  std::uint32_t check_motion(Vec2 u, double depth, bool entering) const noexcept;
+  std::uint32_t check_standing(double depth) const noexcept;
   void write_output(Output& out) const noexcept;
   // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
   // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
@@ -143,6 +170,8 @@ class Simulator {
   std::uint64_t steps_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint32_t step_flags_ = 0;
+  std::uint32_t halted_ = 0;  // the halting flags raised since reset (sticky)
+  double depth_prev_ = 0.0;   // depth of the previous cycle
   struct Held {  // what an Output needs from the last valid cycle beyond the state
     StepForce last{};
     Vec2 force_mean{};

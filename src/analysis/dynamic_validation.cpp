@@ -4,9 +4,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
+#include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 
 namespace dexelmill::analysis {
@@ -14,11 +15,11 @@ namespace dexelmill::analysis {
 namespace {
 
 void write_lobes_csv(const std::string& path, const std::vector<LobePoint>& lobes, const std::string& method) {
-  std::ofstream f(path);
-  f << "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
+  std::string text = "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
   for (const auto& p : lobes) {
-    f << fmt::format("{:g},{:.9g},{:.9g},{}\n", p.rpm, p.critical_depth_m, p.chatter_frequency_rad_s, method);
+    text += fmt::format("{:g},{:.9g},{:.9g},{}\n", p.rpm, p.critical_depth_m, p.chatter_frequency_rad_s, method);
   }
+  write_file(path, text);
 }
 
 nlohmann::json chatter_json(const RunSummary& s) {
@@ -66,7 +67,7 @@ Scenario table2_paper_scenario() {
 }
 
 std::vector<TransientCase> validate_transient(const std::string& dir) {
-  std::filesystem::create_directories(dir);
+  make_directories(dir);
   std::vector<TransientCase> cases;
   nlohmann::json j;
   for (const auto& [variant, base] : {std::pair{"best", table2_scenario()}, std::pair{"paper", table2_paper_scenario()}}) {
@@ -75,7 +76,7 @@ std::vector<TransientCase> validate_transient(const std::string& dir) {
       sc.depth = depth;
       const RunResult r = run(sc);
       const std::string id = fmt::format("{}_a{:.0f}mm", variant, depth * 1e3);
-      std::filesystem::create_directories(dir + "/" + id);
+      make_directories(dir + "/" + id);
       write_timeseries_csv(dir + "/" + id + "/timeseries.csv", r.samples);
       cases.push_back({id, depth, r.summary});
       nlohmann::json c = chatter_json(r.summary);
@@ -86,8 +87,8 @@ std::vector<TransientCase> validate_transient(const std::string& dir) {
       j["cases"].push_back(c);
     }
   }
-  std::ofstream(dir + "/transient.json") << j.dump(1) << "\n";
-  std::ofstream md(dir + "/report.md");
+  write_file(dir + "/transient.json", j.dump(1) + "\n");
+  std::ostringstream md;
   md << "# Transient cuts (paper section 3.2.2, Fig. 13 and 14)\n\n"
         "Table 2 (N = 10, 600 rpm, v_x = 0.02 m/s, SDOF in x: omega0 = 500 rad/s, D = 0.1, "
         "k0 = 1e7 N/m, dt = 0.2 ms). `best` = arc chips, exact integrator with first-order hold; "
@@ -104,11 +105,12 @@ std::vector<TransientCase> validate_transient(const std::string& dir) {
                       100.0 * c.summary.chatter.out_of_cut_fraction, c.summary.fx.mean);
   }
   md << "\nPlot: `fig13_14.png` (deflection x - u and Fx over time).\n";
+  write_file(dir + "/report.md", md.str());
   return cases;
 }
 
 void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
-  std::filesystem::create_directories(dir);
+  make_directories(dir);
   const Scenario best = table2_scenario();
   const Scenario paper = table2_paper_scenario();
   LobeOptions lo;
@@ -154,9 +156,9 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
   }, stage_progress);
   ++stage;
   {
-    std::ofstream f(dir + "/points.csv");
-    f << "rpm,depth_m,stable\n";
-    for (const auto& p : points) f << fmt::format("{:g},{:.6g},{}\n", p.rpm, p.depth, p.stable ? 1 : 0);
+    std::string f = "rpm,depth_m,stable\n";
+    for (const auto& p : points) f += fmt::format("{:g},{:.6g},{}\n", p.rpm, p.depth, p.stable ? 1 : 0);
+    write_file(dir + "/points.csv", f);
   }
 
   // Fig. 16: just below and above the critical depth at 600 rpm (5 % either side).
@@ -167,7 +169,7 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
     sc.depth = factor * a_crit;
     sc.duration = 3.0;
     const RunResult r = run(sc);
-    std::filesystem::create_directories(dir + "/fig16_" + name);
+    make_directories(dir + "/fig16_" + name);
     write_timeseries_csv(dir + "/fig16_" + name + "/timeseries.csv", r.samples);
     nlohmann::json c = chatter_json(r.summary);
     c["depth_m"] = sc.depth;
@@ -199,9 +201,9 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
   }
   j["grid_points"] = points.size();
   j["grid_agreeing_with_zoa"] = agree;
-  std::ofstream(dir + "/lobes.json") << j.dump(1) << "\n";
+  write_file(dir + "/lobes.json", j.dump(1) + "\n");
 
-  std::ofstream md(dir + "/report.md");
+  std::ostringstream md;
   md << "# Stability lobes (paper section 3.2.3, Fig. 15 and 16)\n\n"
         "Table 2, full slot, 200..1000 rpm. `zoa` = Altintas-Budak zeroth order; `sdm` = "
         "semi-discretization; `time-domain` = the dexel model with the chatter criterion, depth "
@@ -235,6 +237,7 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
         "loop carries extra delay, which acts like negative damping. The best scheme takes the chip "
         "at the end of the step and extrapolates the force across the step.\n\n"
         "Plots: `fig15.png` (lobes with simulated points), `fig16.png` (Fx below and above the limit).\n";
+  write_file(dir + "/report.md", md.str());
 }
 
 }  // namespace dexelmill::analysis

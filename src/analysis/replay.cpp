@@ -16,8 +16,15 @@ namespace dexelmill::analysis {
 ServoRecord read_servo_csv(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw ConfigError(fmt::format("{}: cannot open the servo record", path));
+  std::stringstream text;
+  text << f.rdbuf();
+  return parse_servo_csv(text.str(), path);
+}
+
+ServoRecord parse_servo_csv(const std::string& text, const std::string& path) {
+  std::istringstream f(text);
   std::string line;
-  std::getline(f, line);
+  if (!std::getline(f, line)) throw ConfigError(fmt::format("{}: empty servo record (no header line)", path));
   std::vector<std::string> names;
   {
     std::stringstream hs(line);
@@ -41,17 +48,25 @@ ServoRecord read_servo_csv(const std::string& path) {
     std::string c;
     while (std::getline(ls, c, ',')) v.push_back(c);
     if (v.size() != names.size()) throw ConfigError(fmt::format("{}:{}: {} fields, expected {}", path, row, v.size(), names.size()));
-    auto num = [&](std::size_t k) {
+    auto num = [&](std::size_t k, double lo, double hi, const char* unit) {
       // strtod reads Python's repr exactly (shortest round-trip digits).
       char* end = nullptr;
       const double d = std::strtod(v[k].c_str(), &end);
-      if (end == v[k].c_str()) throw ConfigError(fmt::format("{}:{}: {} = \"{}\" is not a number", path, row, names[k], v[k]));
+      if (end == v[k].c_str() || *end != '\0') {
+        throw ConfigError(fmt::format("{}:{}: {} = \"{}\" is not a number", path, row, names[k], v[k]));
+      }
+      if (!(d >= lo && d <= hi)) {  // also refuses NaN
+        throw ConfigError(fmt::format("{}:{}: {} = {} is out of range: allowed [{:g}, {:g}] {}", path, row,
+                                      names[k], v[k], lo, hi, unit));
+      }
       return d;
     };
-    r.inputs.push_back({num(ux), num(uy), num(rpm), num(depth)});
-    r.fx.push_back(num(fx));
-    r.fy.push_back(num(fy));
-    r.chatter.push_back(static_cast<int>(num(chatter)));
+    r.inputs.push_back({num(ux, -kMaxInputCoordinate, kMaxInputCoordinate, "m"),
+                        num(uy, -kMaxInputCoordinate, kMaxInputCoordinate, "m"),
+                        num(rpm, 0.0, kMaxInputRpm, "rev/min"), num(depth, 0.0, kMaxInputDepth, "m")});
+    r.fx.push_back(num(fx, -1e12, 1e12, "N"));
+    r.fy.push_back(num(fy, -1e12, 1e12, "N"));
+    r.chatter.push_back(num(chatter, 0.0, 1.0, "(0 or 1)") > 0.5 ? 1 : 0);
   }
   return r;
 }
@@ -120,6 +135,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   r.samples.reserve(rec.inputs.size());
   for (std::size_t i = 0; i < rec.inputs.size(); ++i) {
     sim.update(rec.inputs[i], out);
+    r.flags |= out.flags;
     if (!same_bits(out.fx, rec.fx[i]) || !same_bits(out.fy, rec.fy[i])) {
       ++r.mismatches;
       r.max_abs_difference_n = std::max({r.max_abs_difference_n, std::abs(out.fx - rec.fx[i]), std::abs(out.fy - rec.fy[i])});

@@ -6,8 +6,9 @@
 #include <cmath>
 #include <ctime>
 #include <fmt/format.h>
-#include <fstream>
+#include "dexelmill/analysis/output.hpp"
 #include <limits>
+#include <unistd.h>
 
 namespace dexelmill::analysis {
 
@@ -17,8 +18,39 @@ double thread_cpu_seconds() noexcept {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+std::size_t memory_budget_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::size_t{4} << 30;  // unknown: 4 GiB
+  return static_cast<std::size_t>(pages) / 2 * static_cast<std::size_t>(page);
+}
+
+std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options) {
+  const std::size_t state = sizeof(Simulator) + scenario.model.workpiece.capacity * DexelField::bytes_per_dexel();
+  return state + (options.record ? (scenario.cycles() + 1) * sizeof(Sample) : 0);
+}
+
+namespace {
+std::string bytes_text(double b) {
+  if (b >= 1e9) return fmt::format("{:.1f} GB", b / 1e9);
+  if (b >= 1e6) return fmt::format("{:.0f} MB", b / 1e6);
+  return fmt::format("{:.0f} kB", b / 1e3);
+}
+}  // namespace
+
 RunResult run(const Scenario& scenario, const RunOptions& options) {
   scenario.validate();
+  const std::size_t need = run_memory_bytes(scenario, options);
+  if (const std::size_t budget = memory_budget_bytes(); need > budget) {
+    throw ConfigError(fmt::format(
+        "{}: the run would hold about {} in memory: {} cycles (simulation.duration = {:g} s over "
+        "cycles of {:g} s) recorded at {} B each, and the dexel field at {} B per dexel of "
+        "workpiece.capacity = {}; allowed: half of this machine's memory, {}. Shorten "
+        "simulation.duration, raise simulation.dt or lower workpiece.capacity",
+        scenario.source, bytes_text(static_cast<double>(need)), scenario.cycles(), scenario.duration,
+        scenario.model.cycle_time(), sizeof(Sample), DexelField::bytes_per_dexel(),
+        scenario.model.workpiece.capacity, bytes_text(static_cast<double>(budget))));
+  }
   Simulator sim(scenario.model);
   RunResult result;
   const std::size_t cycles = scenario.cycles();
@@ -117,13 +149,48 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
   return w;
 }
 
+namespace {
+struct FlagText {
+  std::uint32_t bit;
+  const char* name;
+  const char* meaning;
+};
+// Every flag of the simulator, its name in summary.json and what it tells the user.
+constexpr FlagText kFlags[] = {
+    {flag::capacity_reached, "capacity_reached",
+     "the dexel field was full: dexels that should have been inserted were not, the surface is "
+     "coarser than the model's resolution (raise workpiece.capacity)"},
+    {flag::invalid_input, "invalid_input",
+     "some cycles' inputs were refused (non-finite or out of range); the last output was held"},
+    {flag::step_exceeds_pitch, "step_exceeds_pitch",
+     "a process step turned the spindle by more than the smallest tooth pitch: the forces are not "
+     "reliable (lower simulation.dt or set simulation.max_angle_per_step_deg)"},
+    {flag::substeps_limited, "substeps_limited",
+     "automatic substeps hit simulation.max_substeps: some steps turned by more than "
+     "simulation.max_angle_per_step_deg"},
+    {flag::path_not_representable, "path_not_representable",
+     "the tool moved over the workpiece in a way the material model cannot follow (not along +x, "
+     "or it started to cut inside or past the material): cutting stopped there"},
+    {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
+     "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
+     "cut and no cutting force computed from there on (a real tool would break)"},
+};
+}  // namespace
+
 std::vector<std::string> flag_names(std::uint32_t flags) {
   std::vector<std::string> names;
-  if (flags & flag::capacity_reached) names.emplace_back("capacity_reached");
-  if (flags & flag::invalid_input) names.emplace_back("invalid_input");
-  if (flags & flag::step_exceeds_pitch) names.emplace_back("step_exceeds_pitch");
-  if (flags & flag::substeps_limited) names.emplace_back("substeps_limited");
+  for (const FlagText& f : kFlags) {
+    if (flags & f.bit) names.emplace_back(f.name);
+  }
   return names;
+}
+
+std::vector<std::string> flag_warnings(std::uint32_t flags) {
+  std::vector<std::string> lines;
+  for (const FlagText& f : kFlags) {
+    if (flags & f.bit) lines.push_back(fmt::format("{}: {}", f.name, f.meaning));
+  }
+  return lines;
 }
 
 nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
@@ -172,15 +239,17 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
 }
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(fmt::format("cannot write {}", path));
-  f << "t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m\n";
+  OutputFile f(path);
+  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m\n");
+  fmt::memory_buffer line;
   for (const Sample& s : samples) {
-    f << fmt::format("{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}\n",
-                     s.t, s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels,
-                     s.cutting_dexels, s.chip_max);
+    line.clear();
+    fmt::format_to(std::back_inserter(line),
+                   "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}\n", s.t,
+                   s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max);
+    f.write({line.data(), line.size()});
   }
-  if (!f) throw std::runtime_error(fmt::format("error while writing {}", path));
+  f.commit();
 }
 
 }  // namespace dexelmill::analysis

@@ -19,6 +19,9 @@ struct ServoRecord {
 
 // Reads servo.csv (columns sample,t_s,u_x_m,u_y_m,rpm,depth_m,fx_n,fy_n,...). Throws ConfigError.
 ServoRecord read_servo_csv(const std::string& path);
+// The same from the file's text; `path` names it in messages. Every value is checked (finite, in
+// the simulator's input ranges): ConfigError naming the row and the column otherwise.
+ServoRecord parse_servo_csv(const std::string& text, const std::string& path);
 
 struct Pass {
   std::size_t begin = 0, end = 0;  // servo periods with a depth of cut and a turning spindle
@@ -34,6 +37,7 @@ struct ReplayResult {
   double max_abs_difference_n = 0.0;
   std::vector<Sample> samples;     // the replayed run, one sample per servo period
   std::vector<Pass> passes;
+  std::uint32_t flags = 0;         // union of the simulator's flags over the record
 };
 
 ReplayResult replay(const ServoRecord& record, const Scenario& scenario);

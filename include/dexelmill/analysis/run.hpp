@@ -84,6 +84,13 @@ RunResult run(const Scenario& scenario, const RunOptions& options = {});
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples);
 
 std::vector<std::string> flag_names(std::uint32_t flags);
+
+// Memory a run will hold (bytes): the simulator's state and, when recording, the time series.
+std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options);
+// Half of this machine's physical memory: run() refuses (ConfigError) a run that needs more.
+std::size_t memory_budget_bytes();
+// One line per flag set: its name and what it means for the results.
+std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples);
