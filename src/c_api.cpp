@@ -24,7 +24,7 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
     auto h = std::make_unique<dexelmill_handle>();
     h->scenario = dexelmill::load_scenario(path);
     h->sim = std::make_unique<dexelmill::Simulator>(h->scenario.model);
-    h->monitor.reset(h->sim->tool().min_pitch);
+    h->monitor.reset(h->sim->tool().period_angle);
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());

@@ -137,6 +137,13 @@ void apply_override(toml::table& root, const std::string& item) {
   if (eq == std::string::npos || dot == std::string::npos || dot > eq) {
     throw ConfigError(fmt::format("--set {}: expected table.key=value, e.g. simulation.dt=5e-4", item));
   }
+  for (char c : item) {
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\t') {
+      throw ConfigError(fmt::format(
+          "--set {}: contains a control character (a line break?): give one table.key=value per --set",
+          item.substr(0, item.find_first_of("\r\n"))));
+    }
+  }
   const std::string table = item.substr(0, dot);
   const std::string key = item.substr(dot + 1, eq - dot - 1);
   const std::string value = item.substr(eq + 1);

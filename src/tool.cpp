@@ -22,6 +22,7 @@ Tool Tool::compile(const ToolParams& params) noexcept {
     tool.cos_angle[j] = std::cos(a);
     tool.sin_angle[j] = std::sin(a);
   }
+  tool.period_angle = uniform ? 2.0 * kPi / params.teeth : 2.0 * kPi;
   if (params.teeth > 1) {
     // The pitch from the last tooth back to tooth 0 closes the circle.
     tool.min_pitch = std::min(tool.min_pitch, 2.0 * kPi - (a - params.start_angle));

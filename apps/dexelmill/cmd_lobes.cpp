@@ -31,7 +31,7 @@ void add_lobes(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"zoa", "sdm", "time-domain"}))->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Threads (sdm, time-domain)")->check(CLI::Range(1u, 256u))->capture_default_str();
   cmd->add_option("--sdm-intervals", args->intervals, "Semi-discretization intervals per tooth period (0: automatic)")
-      ->check(CLI::Range(0, 2000))->capture_default_str();
+      ->check(CLI::Range(0, analysis::kMaxSdmIntervals))->capture_default_str();
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw lobes.png");
   cmd->callback([args, &exit_code] {

@@ -14,6 +14,13 @@ inline constexpr int kMaxTeeth = 32;
 inline constexpr double kPi = 3.14159265358979323846;
 
 struct ToolParams {
+  bool uniform_pitch() const noexcept {
+    for (int j = 1; j < teeth; ++j) {
+      if (pitch[j] != 0.0) return false;
+    }
+    return true;
+  }
+
   double radius = 0.01;      // m
   int teeth = 1;
   double start_angle = 0.0;  // rad, angle of tooth 0 at t = 0
@@ -30,6 +37,9 @@ struct Tool {
   std::array<double, kMaxTeeth> cos_angle{};
   std::array<double, kMaxTeeth> sin_angle{};
   double min_pitch = 0.0;  // rad
+  // The spindle turn after which the cut repeats itself (rad): one pitch for a uniform pitch, a
+  // whole revolution for a variable-pitch cutter. Once-per-period samples of a stable cut agree.
+  double period_angle = 0.0;
 
   static Tool compile(const ToolParams& params) noexcept;
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <fmt/format.h>
 #include <unsupported/Eigen/FFT>
 
 namespace dexelmill::analysis {
@@ -69,8 +70,25 @@ double dominant_frequency(const std::vector<double>& signal, double dt, double h
   return (static_cast<double>(best) + std::clamp(shift, -0.5, 0.5)) * dw;
 }
 
+double nominal_out_of_cut_fraction(const double* angles, int teeth, double entry, double exit) {
+  constexpr int kSamples = 7200;  // 0.05 deg: the fraction to 1.4e-4
+  int out = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double theta = 2.0 * kPi * (k + 0.5) / kSamples;
+    bool engaged = false;
+    for (int j = 0; j < teeth && !engaged; ++j) {
+      double phi = std::fmod(theta + angles[j] + kPi, 2.0 * kPi);  // to [-pi, pi)
+      if (phi < 0.0) phi += 2.0 * kPi;
+      phi -= kPi;
+      engaged = phi >= entry && phi <= exit;
+    }
+    out += engaged ? 0 : 1;
+  }
+  return static_cast<double>(out) / kSamples;
+}
+
 ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, std::size_t end,
-                             double tooth_period, double feed_per_tooth) {
+                             double tooth_period, double feed_per_tooth, double nominal_out_of_cut) {
   ChatterResult r;
   end = std::min(end, s.size());
   if (end <= begin + 2) {
@@ -112,6 +130,10 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   if (r3 <= floor) {
     r.stable = true;
     r.reason = "non-synchronous vibration below the noise floor";
+  } else if (nominal_out_of_cut >= 0.0 && r.out_of_cut_fraction > nominal_out_of_cut + 0.02) {
+    r.stable = false;
+    r.reason = fmt::format("the tool jumps out of the cut ({:.1f} % of the time out of cut, {:.1f} % by geometry)",
+                           100.0 * r.out_of_cut_fraction, 100.0 * nominal_out_of_cut);
   } else if (r.growth_ratio > 1.05) {
     r.stable = false;
     r.reason = "non-synchronous vibration growing";

@@ -42,6 +42,20 @@ void require_flexible(const Scenario& sc) {
   }
 }
 
+void require_speeds(const std::vector<double>& rpms) {
+  if (rpms.size() > kMaxLobeSpeeds) {
+    throw ConfigError(fmt::format("{} spindle speeds: allowed at most {}", rpms.size(), kMaxLobeSpeeds));
+  }
+  for (double rpm : rpms) {
+    if (!(rpm >= kMinLobeRpm && rpm <= kMaxLobeRpm)) {
+      throw ConfigError(fmt::format("spindle speed {} rpm is out of range: allowed [{:g}, {:g}] rev/min",
+                                    rpm, kMinLobeRpm, kMaxLobeRpm));
+    }
+  }
+}
+
+bool uniform_pitch(const ToolParams& tool) { return tool.uniform_pitch(); }
+
 // Integrals of cos^2, sin^2 and sin cos over [a, b].
 struct TrigIntegrals {
   double c2 = 0.0, s2 = 0.0, sc = 0.0;
@@ -157,12 +171,24 @@ std::vector<ZoaCurvePoint> zoa_curve(const Scenario& sc, int points) {
 
 std::vector<LobePoint> lobes_zoa(const Scenario& sc, const std::vector<double>& rpms) {
   require_flexible(sc);
+  require_speeds(rpms);
+  if (!uniform_pitch(sc.model.tool)) {
+    throw ConfigError(
+        "tool.pitch_deg: the zeroth-order method (zoa) assumes uniform pitch, one delay for all teeth; "
+        "for a variable-pitch cutter use --method sdm (one delay per tooth) or time-domain");
+  }
   const int teeth = sc.model.tool.teeth;
   const auto curve = zoa_curve(sc, 20000);
   std::vector<LobePoint> out(rpms.size());
   for (std::size_t r = 0; r < rpms.size(); ++r) out[r] = {rpms[r], kInf, 0.0};
   if (rpms.empty()) return out;
-  const double rpm_min = *std::min_element(rpms.begin(), rpms.end());
+  // The speeds in ascending order, so that each curve segment visits only the speeds it spans.
+  std::vector<std::size_t> order(rpms.size());
+  for (std::size_t r = 0; r < order.size(); ++r) order[r] = r;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rpms[a] < rpms[b]; });
+  std::vector<double> sorted(rpms.size());
+  for (std::size_t r = 0; r < order.size(); ++r) sorted[r] = rpms[order[r]];
+  const double rpm_min = sorted.front();
   const int k_max = static_cast<int>(std::ceil(60.0 * curve.back().omega / (teeth * 2.0 * kPi * rpm_min))) + 1;
   for (int b = 0; b < 2; ++b) {
     for (int k = 0; k <= k_max; ++k) {
@@ -179,8 +205,9 @@ std::vector<LobePoint> lobes_zoa(const Scenario& sc, const std::vector<double>& 
         point(curve[i], &r0, &a0);
         point(curve[i + 1], &r1, &a1);
         const double lo = std::min(r0, r1), hi = std::max(r0, r1);
-        for (std::size_t r = 0; r < rpms.size(); ++r) {
-          if (rpms[r] < lo || rpms[r] > hi || hi == lo) continue;
+        if (hi == lo) continue;
+        for (auto it = std::lower_bound(sorted.begin(), sorted.end(), lo); it != sorted.end() && *it <= hi; ++it) {
+          const std::size_t r = order[static_cast<std::size_t>(it - sorted.begin())];
           const double w = (rpms[r] - r0) / (r1 - r0);
           const double a = a0 + w * (a1 - a0);
           if (a < out[r].critical_depth_m) {
@@ -218,13 +245,49 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
   const auto osc = oscillators(sc.model.structure);
   const int M = static_cast<int>(osc.size());
   const int ny = 2 * M;
-  const int n = ny + m * M;
   const int teeth = sc.model.tool.teeth;
   const Tool tool = Tool::compile(sc.model.tool);
   const Engagement e = engagement_of(sc);
   const double omega_spindle = rpm * 2.0 * kPi / 60.0;
-  const double tau = 2.0 * kPi / (omega_spindle * teeth);  // uniform pitch: the tooth period
-  const double dt = tau / m;
+  // The principal period and the delays. Uniform pitch: the system repeats every tooth period
+  // and every tooth cuts what the one before it left one tooth period earlier: one delay, m
+  // intervals. Variable pitch (Altintas, Engin, Budak 1999; Insperger & Stepan 2004): it repeats
+  // once a revolution, and tooth j cuts the surface left by the tooth ahead of it (j + 1), so its
+  // delay is the pitch between them over the spindle speed: one delay per tooth, m intervals per
+  // mean tooth period, m N per revolution.
+  struct DelayGroup {
+    double delay = 0.0;       // s
+    std::vector<int> teeth;   // the teeth with this delay
+    int back = 0;             // the delayed value lies between q_{i-back} and q_{i-back-1} ...
+    double weight = 0.0;      // ... with this weight on q_{i-back-1} (linear interpolation)
+  };
+  std::vector<DelayGroup> groups;
+  const bool uniform = uniform_pitch(sc.model.tool);
+  const double tooth_period = 2.0 * kPi / (omega_spindle * teeth);
+  const double period = uniform ? tooth_period : 2.0 * kPi / omega_spindle;
+  const int intervals = uniform ? m : m * teeth;
+  const double dt = period / intervals;
+  if (uniform) {
+    DelayGroup g{tooth_period, {}, 0, 0.0};
+    for (int j = 0; j < teeth; ++j) g.teeth.push_back(j);
+    groups.push_back(g);
+  } else {
+    for (int j = 0; j < teeth; ++j) {
+      const double ahead = j + 1 < teeth ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi;
+      groups.push_back({(ahead - tool.angle[j]) / omega_spindle, {j}, 0, 0.0});
+    }
+  }
+  int history = 1;  // samples q_{i-1} .. q_{i-history} kept in the state
+  for (DelayGroup& g : groups) {
+    // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).
+    const double s = g.delay / dt - 0.5;
+    g.back = static_cast<int>(std::floor(s));
+    g.weight = s - g.back;
+    history = std::max(history, g.back + 1);
+  }
+  const int n = ny + history * M;
+  // Rows of q_{i-k} in the state z = [y; q_{i-1}; ...; q_{i-history}] (q_i is the top of y).
+  const auto row_of = [&](int k) { return k == 0 ? 0 : ny + (k - 1) * M; };
 
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(ny, ny);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, M);   // modal q -> xy displacement
@@ -238,31 +301,42 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
   }
 
   Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(ny + M, ny + M);
-  for (int i = 0; i < m; ++i) {
-    // Mean directional matrix over the interval, all teeth.
-    Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(2 * ny, 2 * ny);
+  std::vector<Eigen::MatrixXd> R(groups.size());
+  Eigen::MatrixXd next(n, n);
+  for (int i = 0; i < intervals; ++i) {
+    // Each group's directional matrix averaged over the interval: q -> q'' gains R_g.
     const double t0 = i * dt;
-    for (int j = 0; j < teeth; ++j) {
-      const double p0 = omega_spindle * t0 + tool.angle[j];
-      h += directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e));
+    Eigen::MatrixXd R_sum = Eigen::MatrixXd::Zero(M, M);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+      for (int j : groups[g].teeth) {
+        const double p0 = omega_spindle * t0 + tool.angle[j];
+        h += directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e));
+      }
+      h /= omega_spindle * dt;  // time average
+      R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
+      R_sum += R[g];
     }
-    h /= omega_spindle * dt;  // time average
-    const Eigen::MatrixXd R = depth * W.asDiagonal() * P.transpose() * h * P;  // M x M: q -> q''
-    // y' = (L + R~) y - R~ q(t - tau): exp of [[A, B], [0, 0]] dt.
+    // y' = A y - sum_g R~_g q(t - delay_g), A = L + R~: over the interval, with the delayed
+    // values held, y_{i+1} = exp(A dt) y_i + int_0^dt exp(A s) ds B_g q_g, B_g = [0; -R_g].
     aug.setZero();
     aug.topLeftCorner(ny, ny) = L;
-    aug.block(M, 0, M, M) += R;
-    aug.block(M, ny, M, M) = -R;
+    aug.block(M, 0, M, M) += R_sum;
+    aug.topRightCorner(ny, ny).setIdentity();
     const Eigen::MatrixXd E = (aug * dt).exp();
     const Eigen::MatrixXd Pi = E.topLeftCorner(ny, ny);
-    const Eigen::MatrixXd Qi = E.block(0, ny, ny, M);
-    // z = [y; q_{i-1}; ...; q_{i-m}] -> [P y + Q (q_{i-m+1} + q_{i-m}) / 2; q_i; ...; q_{i-m+1}]
-    Eigen::MatrixXd next(n, n);
-    next.topRows(ny) = Pi * Z.topRows(ny) +
-                       0.5 * Qi * (Z.middleRows(ny + (m - 2) * M, M) + Z.middleRows(ny + (m - 1) * M, M));
+    const Eigen::MatrixXd Phi = E.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
+    next.topRows(ny) = Pi * Z.topRows(ny);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
+      const DelayGroup& d = groups[g];
+      next.topRows(ny) += Q * ((1.0 - d.weight) * Z.middleRows(row_of(d.back), M) +
+                               d.weight * Z.middleRows(row_of(d.back + 1), M));
+    }
+    // Shift the history: q_{i} becomes q_{(i+1)-1}, and so on.
     next.middleRows(ny, M) = Z.topRows(M);
-    if (m > 1) next.middleRows(ny + M, (m - 1) * M) = Z.middleRows(ny, (m - 1) * M);
+    if (history > 1) next.middleRows(ny + M, (history - 1) * M) = Z.middleRows(ny, (history - 1) * M);
     Z.swap(next);
   }
   const Eigen::VectorXcd mu = Z.eigenvalues();
@@ -272,6 +346,7 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
     // The eigenvalue fixes w only up to multiples of the tooth frequency: w = +-arg(mu)/tau +
     // 2 pi j / tau. Take the alias at which the regenerative loop has the most negative real
     // response (largest Re of the zeroth-order eigenvalue), where chatter physically occurs.
+    const double tau = period;  // aliases are 2 pi / period apart
     const double base = std::abs(std::arg(mu(k))) / tau;
     double wmax = 0.0;
     for (const auto& o : osc) wmax = std::max(wmax, o.omega);
@@ -345,6 +420,11 @@ std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
 
 std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
   require_flexible(sc);
+  require_speeds(opt.rpms);
+  if (opt.sdm_intervals < 0 || opt.sdm_intervals > kMaxSdmIntervals) {
+    throw ConfigError(fmt::format("--sdm-intervals = {} is out of range: allowed 0 (automatic) to {}",
+                                  opt.sdm_intervals, kMaxSdmIntervals));
+  }
   engagement_of(sc);
   const double a_min = zoa_minimum_depth(sc);
   // Scan up from half the zeroth-order minimum (flip lobes at low immersion may lie below it).
@@ -365,7 +445,9 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
   Scenario sc = base;
   sc.rpm = rpm;
   sc.depth = depth;
-  const double tooth_period = 60.0 / (rpm * sc.model.tool.teeth);
+  // Long enough for the criterion: 60 periods of the cut (tooth periods, or revolutions for
+  // variable pitch), at least a second.
+  const double tooth_period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
   const double feed_per_rev = sc.feed * 60.0 / rpm;
   const double immersion = std::max(0.0, (sc.model.workpiece.x_begin + feed_per_rev - sc.start.x) / sc.feed);
   const double window = std::max(1.0, 60.0 * tooth_period);
@@ -375,9 +457,13 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
 
 std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& opt) {
   require_flexible(sc);
+  require_speeds(opt.rpms);
   engagement_of(sc);
-  const auto guess = lobes_zoa(sc, opt.rpms);
-  const double a_min = zoa_minimum_depth(sc);
+  // Where to start the bisection: the zeroth-order limit of the same tool with uniform pitch.
+  Scenario uniform = sc;
+  uniform.model.tool.pitch = {};
+  const auto guess = lobes_zoa(uniform, opt.rpms);
+  const double a_min = zoa_minimum_depth(uniform);
   std::vector<double> start(opt.rpms.size());
   for (std::size_t i = 0; i < opt.rpms.size(); ++i) {
     const double g = std::isfinite(guess[i].critical_depth_m) ? guess[i].critical_depth_m : a_min;
@@ -409,11 +495,14 @@ std::vector<double> parse_rpm_range(const std::string& spec) {
   if (!(in >> from >> c1 >> to >> c2 >> step) || c1 != ':' || c2 != ':' || !in.eof()) {
     throw ConfigError(fmt::format("--rpm {}: expected FROM:TO:STEP in rev/min, e.g. 200:1000:10", spec));
   }
-  if (!(from > 0.0 && to >= from && step > 0.0 && to <= 1e5)) {
-    throw ConfigError(fmt::format("--rpm {}: need 0 < FROM <= TO <= 100000 and STEP > 0", spec));
+  if (!(from >= kMinLobeRpm && to >= from && to <= kMaxLobeRpm && step > 0.0)) {
+    throw ConfigError(fmt::format("--rpm {}: need {:g} <= FROM <= TO <= {:g} (rev/min) and STEP > 0", spec,
+                                  kMinLobeRpm, kMaxLobeRpm));
   }
   const double count = std::floor((to - from) / step + 1e-9) + 1.0;
-  if (count > 10000) throw ConfigError(fmt::format("--rpm {}: {} speeds, allowed at most 10000", spec, count));
+  if (!(count <= static_cast<double>(kMaxLobeSpeeds))) {
+    throw ConfigError(fmt::format("--rpm {}: {:g} speeds, allowed at most {}", spec, count, kMaxLobeSpeeds));
+  }
   std::vector<double> out;
   for (int i = 0; i < static_cast<int>(count); ++i) out.push_back(from + step * i);
   return out;

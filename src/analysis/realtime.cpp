@@ -277,7 +277,8 @@ double parse_duration(const std::string& text, const char* what) {
   else if (unit == "ms") scale = 1e-3;
   else if (unit == "us") scale = 1e-6;
   else throw ConfigError(fmt::format("{} = \"{}\": unknown unit \"{}\" (use s, ms or us)", what, text, unit));
-  v *= scale;
+  // To whole nanoseconds, so that "10us" is the same number as 1e-5 (10 * 1e-6 is not).
+  v = std::round(v * scale * 1e9) / 1e9;
   if (!std::isfinite(v) || v <= 0.0) throw ConfigError(fmt::format("{} = \"{}\" must be a positive time", what, text));
   return v;
 }

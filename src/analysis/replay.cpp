@@ -195,11 +195,13 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       std::nth_element(speeds.begin(), speeds.begin() + speeds.size() / 2, speeds.end());
       p.depth_m = depths[depths.size() / 2];
       p.rpm = speeds[speeds.size() / 2];
-      const double tooth_period = 60.0 / (p.rpm * sc.model.tool.teeth);
+      // Sampled once per period of the cut: a tooth period, or a revolution for variable pitch.
+      const double tooth_period = Tool::compile(sc.model.tool).period_angle / (p.rpm * 2.0 * kPi / 60.0);
       const double cruise_speed = std::hypot(rec.inputs[j - 1].u_x - rec.inputs[a].u_x, rec.inputs[j - 1].u_y - rec.inputs[a].u_y) /
                            (static_cast<double>(j - a) * cycle);
       const std::size_t settled = a + (j - a) * 2 / 5;
-      p.verdict = detect_chatter(r.samples, settled, j, tooth_period, cruise_speed * tooth_period);
+      p.verdict = detect_chatter(r.samples, settled, j, tooth_period,
+                                 cruise_speed * 60.0 / (p.rpm * sc.model.tool.teeth));
       p.onset_depth_m = onset_depth(r.samples, rec.inputs, a, j, tooth_period);
       r.passes.push_back(p);
       j = j0;

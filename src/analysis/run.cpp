@@ -1,6 +1,7 @@
 #include "dexelmill/analysis/run.hpp"
 
 #include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/analysis/lobes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -18,11 +19,26 @@ double thread_cpu_seconds() noexcept {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+namespace {
+// The out-of-cut share of a stable cut by geometry, for the chatter criterion; -1 where the
+// engagement is not defined (a path not along +x).
+double nominal_out_of_cut(const Scenario& sc) {
+  try {
+    const Engagement e = engagement_of(sc);
+    const Tool tool = Tool::compile(sc.model.tool);
+    return nominal_out_of_cut_fraction(tool.angle.data(), tool.teeth, e.entry, e.exit);
+  } catch (const ConfigError&) {
+    return -1.0;
+  }
+}
+}  // namespace
+
 std::size_t memory_budget_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES);
   const long page = sysconf(_SC_PAGESIZE);
-  if (pages <= 0 || page <= 0) return std::size_t{4} << 30;  // unknown: 4 GiB
-  return static_cast<std::size_t>(pages) / 2 * static_cast<std::size_t>(page);
+  constexpr std::size_t kCap = std::size_t{4} << 30;  // 4 GiB: ~40 million recorded cycles
+  if (pages <= 0 || page <= 0) return kCap;
+  return std::min(kCap, static_cast<std::size_t>(pages) / 4 * static_cast<std::size_t>(page));
 }
 
 std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options) {
@@ -45,7 +61,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     throw ConfigError(fmt::format(
         "{}: the run would hold about {} in memory: {} cycles (simulation.duration = {:g} s over "
         "cycles of {:g} s) recorded at {} B each, and the dexel field at {} B per dexel of "
-        "workpiece.capacity = {}; allowed: half of this machine's memory, {}. Shorten "
+        "workpiece.capacity = {}; allowed: {} (a quarter of this machine's memory, at most 4 GiB). Shorten "
         "simulation.duration, raise simulation.dt or lower workpiece.capacity",
         scenario.source, bytes_text(static_cast<double>(need)), scenario.cycles(), scenario.duration,
         scenario.model.cycle_time(), sizeof(Sample), DexelField::bytes_per_dexel(),
@@ -108,9 +124,11 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     if (scenario.model.structure.kind != StructureKind::rigid && s.window.found) {
       const double tooth_period = 60.0 / (scenario.rpm * scenario.model.tool.teeth);
       const double feed_per_tooth = scenario.feed * tooth_period;
+      // Sampled once per period of the cut: a tooth period, or a revolution for variable pitch.
+      const double period = Tool::compile(scenario.model.tool).period_angle / (scenario.rpm * 2.0 * kPi / 60.0);
       // From full immersion to the end of the run (or until the tool reaches the far end).
       const ChatterResult c = detect_chatter(result.samples, s.window.begin, s.window.cut_end,
-                                             tooth_period, feed_per_tooth);
+                                             period, feed_per_tooth, nominal_out_of_cut(scenario));
       s.chatter = {true, c.decided, c.stable, c.chatter_frequency_rad_s, c.out_of_cut_fraction,
                    c.growth_ratio, c.nonsync_rms_m, c.reason};
     }

@@ -10,6 +10,10 @@
 //   - r3 / r2 > 1.05: growing, unstable; r3 / r2 < 0.95: decaying, stable;
 //   - otherwise (flat): unstable if r3 exceeds 5 % of the feed per tooth (saturated chatter),
 //     else stable (a small forced non-synchronous vibration).
+// Before the growth ratio is read: when the teeth are out of the cut clearly more often than the
+// geometry of the cut says (2 % of the time more; `nominal_out_of_cut`, when known), the tool is
+// jumping out of the cut, which a stable cut never does: unstable. A saturated chatter whose
+// amplitude beats could otherwise look "decaying" between two thirds of the window.
 // The chatter frequency is the largest peak of the deflection's spectrum (Hann window, last half
 // of the window) away from the tooth-passing harmonics; the out-of-cut fraction is the share of
 // samples in the window in which no tooth cuts.
@@ -34,8 +38,15 @@ struct ChatterResult {
 };
 
 // Samples [begin, end) of a run; deflection in x and y is x - u.
+// nominal_out_of_cut: the share of time in which no tooth is engaged by geometry alone (see
+// nominal_out_of_cut_fraction), or < 0 when not known.
 ChatterResult detect_chatter(const std::vector<Sample>& samples, std::size_t begin, std::size_t end,
-                             double tooth_period_s, double feed_per_tooth_m);
+                             double tooth_period_s, double feed_per_tooth_m,
+                             double nominal_out_of_cut = -1.0);
+
+// The share of a revolution in which no tooth (at `tooth_angles`, rad) lies inside the engagement
+// [entry, exit] (rad, the angle from +x as in lobes.hpp): the out-of-cut fraction of a stable cut.
+double nominal_out_of_cut_fraction(const double* tooth_angles, int teeth, double entry, double exit);
 
 // The strongest spectral peak of a uniformly sampled signal away from multiples of
 // `harmonic_rad_s` (rad/s); 0 when there is no such peak.

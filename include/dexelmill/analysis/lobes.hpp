@@ -40,6 +40,14 @@ Frf frf(const StructureParams& structure, double omega);
 std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
                                                              Engagement e);
 
+// What a lobe computation accepts: spindle speeds (rev/min) and how many of them.
+inline constexpr double kMinLobeRpm = 10.0;
+inline constexpr double kMaxLobeRpm = 1.0e5;
+inline constexpr std::size_t kMaxLobeSpeeds = 10000;
+// Semi-discretization intervals per tooth period: at 800 one speed takes about 10 s (the state has
+// 800 M + 2 M rows for M modes), beyond it minutes.
+inline constexpr int kMaxSdmIntervals = 800;
+
 struct LobePoint {
   double rpm = 0.0;
   double critical_depth_m = 0.0;      // +inf where no chatter exists in the search range

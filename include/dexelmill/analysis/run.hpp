@@ -87,7 +87,8 @@ std::vector<std::string> flag_names(std::uint32_t flags);
 
 // Memory a run will hold (bytes): the simulator's state and, when recording, the time series.
 std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options);
-// Half of this machine's physical memory: run() refuses (ConfigError) a run that needs more.
+// What a run may hold: a quarter of this machine's physical memory, at most 4 GiB; run() refuses
+// (ConfigError, with the estimate) a run that needs more.
 std::size_t memory_budget_bytes();
 // One line per flag set: its name and what it means for the results.
 std::vector<std::string> flag_warnings(std::uint32_t flags);
