@@ -9,36 +9,9 @@
 #include <sstream>
 #include <string>
 
-namespace {
-struct Command {
-  int status;
-  std::string output;  // stdout and stderr
-};
+#include "cli_util.hpp"
 
-Command run_cli(const std::string& args) {
-  const std::string cmd = std::string(DEXELMILL_CLI) + " " + args + " 2>&1";
-  Command c{0, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) c.output += buf.data();
-  const int st = pclose(p);
-  c.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return c;
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("dexelmill_cli_test_" + name);
-  std::filesystem::remove_all(d);
-  return d.string();
-}
-
-std::string read(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-}  // namespace
+using namespace dexelmill::test;
 
 TEST(Cli, RunWritesTimeseriesAndSummary) {
   const std::string out = temp_dir("run");
@@ -139,10 +112,17 @@ TEST(Cli, BenchRtfWritesEveryCell) {
 TEST(Cli, RtRunsAndReports) {
   const std::string out = temp_dir("rt");
   const Command c = run_cli(std::string("rt ") + DEXELMILL_EXAMPLES + "/table1_n4.toml --cycle 1ms --duration 200ms --no-plot --out " + out);
-  ASSERT_EQ(c.status, 0) << c.output;
+  ASSERT_TRUE(c.status == 0 || c.status == 3) << c.output;
   const auto j = nlohmann::json::parse(read(out + "/rt.json"));
   EXPECT_EQ(j["cycles"], 200);
-  EXPECT_EQ(j["missed_deadlines_by_compute"], 0);  // 1 us of work in a 1 ms cycle
+  // Every cycle is in cycles.csv, and the exit status says whether any missed its deadline by
+  // compute time. Whether one did depends on what else runs on the machine (ctest runs tests side
+  // by side), so that count is not asserted; the median compute time of about 1 us is, against the
+  // 1 ms cycle (a median ignores the odd preempted cycle).
+  const std::string csv = read(out + "/cycles.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 200);
+  EXPECT_LT(j["compute_s"]["median"].get<double>(), 0.5e-3);
+  EXPECT_EQ(c.status == 3, j["missed_deadlines_by_compute"].get<int>() > 0);
   const Command bad = run_cli(std::string("rt ") + DEXELMILL_EXAMPLES + "/table1_n4.toml --cycle 1h --out " + out);
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.output.find("--cycle"), std::string::npos) << bad.output;

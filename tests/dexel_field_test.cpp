@@ -92,8 +92,12 @@ TEST(DexelField, DriftCarriesTheArcToTheTrochoid) {
   const double truth = T0 + d * psi + R * std::cos(psi);
   const double got = f.boundary_at(y, Observer{1, 1.5}).x_start;
   EXPECT_NEAR(got, truth, 1e-9);
-  // Without the drift term the error would be d * (psi - psi_i) = 1.2 um.
-  EXPECT_GT(std::abs(d * (psi - psi_i)), 1e-6);
+  // The same cut recorded without its drift is reconstructed on a circle, off by about
+  // d (psi - psi_i) = 1.2 um: the drift term is what makes the reconstruction exact.
+  DexelField circle;
+  circle.setup(paper_workpiece(), 0.01);
+  circle.cut(i, T0 + d * psi_i + R * std::cos(psi_i), 0.0, 0.0, Observer{0, 1.0});
+  EXPECT_GT(std::abs(circle.boundary_at(y, Observer{1, 1.5}).x_start - truth), 1e-6);
 }
 
 TEST(DexelField, AToothLooksThroughItsOwnCurrentPass) {
@@ -121,7 +125,6 @@ TEST(DexelField, SweepGivesTheSweptDexelsAndTheNewEdgesIndex) {
     ASSERT_TRUE(f.insert(y, {0.0}, {0.0}, who));
   }
   const double tol = 1e-9;
-  int checked = 0;
   for (int q = 0; q < 2000; ++q) {
     const double y0 = -0.012 + 0.024 * std::fmod(0.7548776662 * (q + 1), 1.0);
     const double step = 0.004 * (std::fmod(0.5698402910 * (q + 1), 1.0) - 0.5);
@@ -135,7 +138,5 @@ TEST(DexelField, SweepGivesTheSweptDexelsAndTheNewEdgesIndex) {
     ASSERT_EQ(got.begin, want.begin) << q;
     ASSERT_EQ(got.end, want.end) << q;
     ASSERT_EQ(hint, f.range(y1, y1).begin) << q;  // lower_bound(y1)
-    ++checked;
   }
-  EXPECT_EQ(checked, 2000);
 }

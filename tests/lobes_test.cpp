@@ -163,3 +163,60 @@ TEST(Lobes, ModalXYAllThreeMethodsAgreeForAFourToothSlot) {
     EXPECT_NEAR(td[i].critical_depth_m, zoa[i].critical_depth_m, 0.03 * zoa[i].critical_depth_m);
   }
 }
+
+// Issue 13, item 7: variable-pitch cutters (the classic chatter-suppression tool). zoa assumes one
+// delay for all teeth and refuses them; sdm takes one delay per tooth over the revolution and must
+// agree with the dexel model in the time domain, which cuts with the real tooth angles.
+namespace {
+Scenario variable_pitch(int teeth, std::vector<double> pitch_deg) {
+  Scenario sc = table2_scenario();  // the SDOF structure of Table 2, full slot, v_x = 0.02 m/s
+  sc.model.tool.teeth = teeth;
+  sc.model.tool.pitch = {};
+  for (int j = 1; j < teeth; ++j) sc.model.tool.pitch[j] = pitch_deg[j - 1] * kPi / 180.0;
+  sc.model.workpiece.x_end = 1.0;  // room for the longer runs (60 revolutions)
+  return sc;
+}
+}  // namespace
+
+TEST(Lobes, ZoaRefusesVariablePitch) {
+  const Scenario sc = variable_pitch(4, {70, 110, 70});
+  EXPECT_THROW(lobes_zoa(sc, {400.0}), ConfigError);
+}
+
+TEST(Lobes, SdmWithOneDelayPerToothAgreesWithTheTimeDomainForVariablePitch) {
+  struct Case {
+    int teeth;
+    std::vector<double> pitch;
+    std::vector<double> rpms;
+  };
+  // Speeds where the stable cut keeps every tooth in contact (linear theory holds; at depths
+  // above ~110 mm the forced vibration alone lifts teeth out of the cut and the limit becomes
+  // a nonlinear one that no linear method predicts). Not 400 rpm for the four teeth: there the
+  // dexel model settles, 10-15 % above the sdm limit, into a small steady chatter (6 um, 1 % of
+  // the feed per tooth) that the present criterion calls stable (see the low-immersion issue).
+  const Case cases[] = {{4, {70, 110, 70}, {250, 500, 625}}, {3, {100, 120}, {250, 500, 1000}}};
+  for (const Case& c : cases) {
+    const Scenario sc = variable_pitch(c.teeth, c.pitch);
+    LobeOptions opt;
+    opt.rpms = c.rpms;
+    opt.jobs = 2;
+    const auto sdm = lobes_sdm(sc, opt);
+    const auto td = lobes_time_domain(sc, opt);
+    for (std::size_t i = 0; i < c.rpms.size(); ++i) {
+      // 3 %: the issue's bound; sdm is converged to 0.3 %, both bisections stop at 0.4 %.
+      EXPECT_NEAR(td[i].critical_depth_m, sdm[i].critical_depth_m, 0.03 * sdm[i].critical_depth_m)
+          << c.teeth << " teeth at " << c.rpms[i] << " rpm";
+    }
+  }
+  // What variable pitch is for: near the speed where the two delays put the chatter out of phase
+  // (a 40 deg pitch difference at ~530 rad/s: 40/360 * 60/rpm * 530 = pi at about 1100 rpm) the
+  // limit of the same four teeth is more than doubled (sdm: 75 mm uniform, 167 mm variable at
+  // 1000 rpm).
+  Scenario uniform = variable_pitch(4, {90, 90, 90});
+  uniform.model.tool.pitch = {};
+  LobeOptions at1000;
+  at1000.rpms = {1000.0};
+  const double a_uniform = lobes_sdm(uniform, at1000)[0].critical_depth_m;
+  const double a_variable = lobes_sdm(variable_pitch(4, {70, 110, 70}), at1000)[0].critical_depth_m;
+  EXPECT_GT(a_variable, 1.5 * a_uniform);
+}

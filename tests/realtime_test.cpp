@@ -3,6 +3,8 @@
 // and the Google Benchmark suite.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "dexelmill/analysis/realtime.hpp"
@@ -63,18 +65,20 @@ TEST(Substeps, RefusedOutsideTheirRange) {
   EXPECT_THROW(m.validate(), ConfigError);
 }
 
-TEST(Table3, TheCellsOfThePaper) {
+TEST(Table3, DexelCountsOfThePaperAreReproduced) {
+  // Every cell of the paper's Table 3 is simulated for its 10 s; the adaptive insertion must end
+  // with the paper's dexel count N_D within 12 % (README: "within about 10 %"; measured -9 % to
+  // +10 %: the paper does not say how it spreads its 200 initial dexels, nor its tolerance).
   const auto cells = table3_cells();
-  ASSERT_EQ(cells.size(), 28u);
-  EXPECT_EQ(cells.front().paper_rtf, 0.1);
-  EXPECT_EQ(cells.back().paper_rtf, 1.96);
-  EXPECT_EQ(cells[21].paper_rtf, 2.77);  // N = 10, 0.2 ms, 100 rpm: the paper's worst
-  EXPECT_EQ(cells[21].teeth, 10);
-  EXPECT_EQ(cells[21].dt, 2e-4);
-  const Scenario sc = table3_scenario(10, 2e-4, 100, 10.0);
-  EXPECT_EQ(sc.feed, 0.02);
-  EXPECT_EQ(sc.model.workpiece.initial_dexels, 200);
-  EXPECT_EQ(sc.model.workpiece.y_end - sc.model.workpiece.y_begin, 0.1);
+  ASSERT_EQ(cells.size(), 28u);  // 2 step sizes x 2 tooth counts x 7 speeds
+  for (const auto& c : cells) {
+    const Scenario sc = table3_scenario(c.teeth, c.dt, c.rpm, 10.0);
+    Simulator sim(sc.model);
+    Output out;
+    for (std::size_t i = 0; i <= sc.cycles(); ++i) sim.update(sc.input_at(static_cast<double>(i) * c.dt), out);
+    EXPECT_NEAR(out.dexels, c.paper_dexels, 0.12 * c.paper_dexels)
+        << "N = " << c.teeth << ", dt = " << c.dt << " s, " << c.rpm << " rpm";
+  }
 }
 
 TEST(Table3, DefaultCapacityHoldsTheHardestCell) {
@@ -100,11 +104,18 @@ TEST(FixedCycle, RunnerAccountsForEveryCycle) {
   const RtReport r = run_fixed_cycle(sc, opt);
   EXPECT_EQ(r.cycles, 300u);
   ASSERT_EQ(r.compute_s.size(), 300u);
-  EXPECT_GT(r.compute_median_s, 0.0);
-  EXPECT_LE(r.compute_median_s, r.compute_p99_s);
-  EXPECT_LE(r.compute_p999_s, r.compute_max_s);
-  EXPECT_GE(r.latency_median_s, 0.0);  // absolute deadlines: never woken early
-  EXPECT_LE(r.missed_by_compute + r.missed_by_wakeup, r.cycles);
+  ASSERT_EQ(r.latency_s.size(), 300u);
+  // The report's figures are those of the recorded cycles, recomputed here independently.
+  std::vector<double> c = r.compute_s;
+  std::sort(c.begin(), c.end());
+  EXPECT_DOUBLE_EQ(r.compute_max_s, c.back());
+  EXPECT_GE(r.compute_median_s, c[149]);
+  EXPECT_LE(r.compute_median_s, c[150]);
+  const auto over = static_cast<std::size_t>(std::count_if(r.compute_s.begin(), r.compute_s.end(),
+                                                            [&](double t) { return t > opt.cycle; }));
+  EXPECT_EQ(r.missed_by_compute, over);  // a cycle whose compute time exceeds the cycle
+  // The work is what update() costs (a few us), never a sleep: a 1 ms cycle leaves ample room.
+  EXPECT_LT(r.compute_median_s, 0.2e-3);
 }
 
 TEST(FixedCycle, DurationsParse) {
