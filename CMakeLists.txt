@@ -15,6 +15,20 @@ option(DEXELMILL_WERROR "Treat warnings as errors" OFF)
 option(DEXELMILL_TESTS "Build the tests" ON)
 option(DEXELMILL_BENCH "Build the benchmarks" ON)
 
+option(DEXELMILL_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DEXELMILL_FUZZ "Build the libFuzzer targets (clang only; implies the sanitizers)" OFF)
+if(DEXELMILL_SANITIZE OR DEXELMILL_FUZZ)
+  # Any finding stops the program (no recovery), so a test or a fuzz run fails on it.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DEXELMILL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DEXELMILL_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 set(DEXELMILL_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
 if(DEXELMILL_WERROR)
   list(APPEND DEXELMILL_WARNINGS -Werror)
@@ -87,7 +101,7 @@ target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
 # The LinuxCNC HAL component (realtime module for rtapi_app, uspace), when LinuxCNC's development
 # files are installed: build/lib/dexelmill.so.
 find_program(HALCOMPILE halcompile)
-if(HALCOMPILE AND EXISTS /usr/include/linuxcnc/hal.h)
+if(HALCOMPILE AND EXISTS /usr/include/linuxcnc/hal.h AND NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   set(HAL_DIR ${CMAKE_BINARY_DIR}/hal)
   add_custom_command(OUTPUT ${HAL_DIR}/dexelmill.c
     COMMAND ${CMAKE_COMMAND} -E make_directory ${HAL_DIR}
@@ -117,4 +131,7 @@ if(DEXELMILL_TESTS)
 endif()
 if(DEXELMILL_BENCH)
   add_subdirectory(bench)
+endif()
+if(DEXELMILL_FUZZ)
+  add_subdirectory(fuzz)
 endif()

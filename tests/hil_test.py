@@ -126,6 +126,28 @@ class Hil(unittest.TestCase):
         p.send_signal(signal.SIGTERM)
         self.assertNotEqual(p.wait(60), 0)
 
+    def test_a_killed_realtime_process_fails_the_run_and_leaves_nothing_behind(self):
+        """kill -9 of rtapi_app (the process that runs the servo thread and dexelmill) in the
+        middle of the programme: the runner must notice, exit non-zero with a message and leave no
+        LinuxCNC process (tearDown checks)."""
+        out = tempfile.mkdtemp(prefix="hil-rtapi-killed-")
+        p = subprocess.Popen([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--out", out, "--module", MODULE,
+                              "--no-plot", "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                             text=True)
+        time.sleep(12)  # LinuxCNC is up and the first pass is being cut (it starts after ~5 s)
+        killed = False
+        for _ in range(20):
+            killed = subprocess.run(["pkill", "-9", "-x", "rtapi_app"]).returncode == 0
+            if killed:
+                break
+            time.sleep(1)
+        self.assertTrue(killed, "rtapi_app never ran")
+        output, _ = p.communicate(timeout=180)
+        self.assertNotEqual(p.returncode, 0, output)
+        self.assertIn("dexelmill-hil:", output)
+        with open(os.path.join(out, "hil.json")) as f:
+            self.assertNotEqual(json.load(f)["status"], 0)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
