@@ -19,11 +19,13 @@ all: build
 setup:
 	@bash scripts/setup.sh
 
-# configure DIR FLAGS...: runs cmake unless DIR holds a complete configuration made with FLAGS.
+# configure DIR FLAGS...: unless DIR holds a complete configuration made with exactly FLAGS, throws
+# away its CMake cache (what a failed or interrupted configure, or other flags, left there; the
+# compiled objects stay) and configures afresh. The flags are remembered only on success.
 define configure_dir
 	@if [ ! -f $(1)/Makefile ] || [ ! -f $(1)/CMakeCache.txt ] || [ "$$(cat $(1)/.dexelmill-flags 2>/dev/null)" != "$(2)" ]; then \
 	  echo "configure: cmake -S . -B $(1) $(2)"; \
-	  rm -f $(1)/.dexelmill-flags; \
+	  rm -rf $(1)/.dexelmill-flags $(1)/CMakeCache.txt $(1)/CMakeFiles/CMakeError.log; \
 	  cmake -S . -B $(1) $(2) && echo "$(2)" > $(1)/.dexelmill-flags; \
 	fi
 endef
@@ -39,18 +41,22 @@ demo: build
 
 # The whole suite: CTest (GoogleTest, the CLI end to end, LinuxCNC in the loop), then the unit tests
 # under ASan + UBSan and every fuzz target for FUZZ_SECONDS under the sanitizers.
-test: test-unit test-sanitize fuzz
+# One after another, also under make -j (each uses all cores itself).
+test:
+	$(MAKE) test-unit
+	$(MAKE) test-sanitize
+	$(MAKE) fuzz
 
 test-unit: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 test-sanitize: setup
-	$(call configure_dir,$(SAN_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DDEXELMILL_SANITIZE=ON -DDEXELMILL_BENCH=OFF)
+	$(call configure_dir,$(SAN_BUILD),-DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DDEXELMILL_SANITIZE=ON -DDEXELMILL_BENCH=OFF)
 	cmake --build $(SAN_BUILD) -j $(JOBS)
 	cd $(SAN_BUILD) && ctest --output-on-failure -j $(JOBS) -LE slow
 
 fuzz: setup
-	$(call configure_dir,$(FUZZ_BUILD),-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDEXELMILL_FUZZ=ON -DDEXELMILL_TESTS=OFF -DDEXELMILL_BENCH=OFF)
+	$(call configure_dir,$(FUZZ_BUILD),-DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDEXELMILL_FUZZ=ON -DDEXELMILL_TESTS=OFF -DDEXELMILL_BENCH=OFF)
 	cmake --build $(FUZZ_BUILD) -j $(JOBS)
 	bash scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)
 

@@ -35,3 +35,7 @@ if(DEXELMILL_HAVE_LINUXCNC)
   add_test(NAME hil.linuxcnc COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/hil_test.py ${CMAKE_BINARY_DIR})
   set_tests_properties(hil.linuxcnc PROPERTIES TIMEOUT 600 RESOURCE_LOCK linuxcnc)
 endif()
+
+# The Makefile heals a failed or interrupted configure (configures a scratch directory, ~10 s).
+add_test(NAME build.make_recovers_from_a_failed_configure COMMAND bash ${CMAKE_SOURCE_DIR}/tests/make_recovery_test.sh)
+set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIMEOUT 300 LABELS slow)

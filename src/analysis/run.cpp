@@ -187,7 +187,7 @@ constexpr FlagText kFlags[] = {
      "automatic substeps hit simulation.max_substeps: some steps turned by more than "
      "simulation.max_angle_per_step_deg"},
     {flag::path_not_representable, "path_not_representable",
-     "the tool moved over the workpiece in a way the material model cannot follow (not along +x, "
+     "the tool moved over the workpiece in a way the material model cannot follow (not along x, "
      "or it started to cut inside or past the material): cutting stopped there"},
     {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
      "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
