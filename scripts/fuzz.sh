@@ -7,7 +7,12 @@ build=${1:-build-fuzz}
 seconds=${2:-60}
 root=$(cd "$(dirname "$0")/.." && pwd)
 status=0
-for exe in "$build"/fuzz/fuzz_*; do
+shopt -s nullglob
+targets=("$build"/bin/fuzz_*)
+if ((${#targets[@]} == 0)); then
+  echo "fuzz: no fuzz targets in $build/bin (configure with -DDEXELMILL_FUZZ=ON)"; exit 1
+fi
+for exe in "${targets[@]}"; do
   name=$(basename "$exe")
   target=${name#fuzz_}
   work="$root/out/fuzz/$target"

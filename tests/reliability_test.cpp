@@ -171,6 +171,11 @@ TEST(Reliability, LobeSpeedsAndResolutionAreBounded) {
   const Command m = run_cli("lobes " + kTable2 + " --rpm 600:600:1 --method sdm --sdm-intervals 2000 --no-plot --out " + out);
   EXPECT_NE(m.status, 0) << m.output;
   EXPECT_TRUE(contains(m.output, "--sdm-intervals")) << m.output;
+  // Work is estimated before it starts: 9991 time-domain speeds take several minutes.
+  const Command w = run_cli("lobes " + kTable2 + " --rpm 10:10000:1 --method time-domain --max-minutes 1 --no-plot --out " + out);
+  EXPECT_EQ(w.status, 2) << w.output;
+  EXPECT_TRUE(contains(w.output, "estimated to take about")) << w.output;
+  EXPECT_TRUE(contains(w.output, "--max-minutes")) << w.output;
   // 9991 speeds by zoa took about 2 hours (every speed against every curve segment); now each
   // segment visits only the speeds it spans. ctest's time limit is the bound here.
   const Command z = run_cli("lobes " + kTable2 + " --rpm 10:10000:1 --method zoa --no-plot --out " + out);

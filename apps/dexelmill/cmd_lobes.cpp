@@ -19,6 +19,7 @@ void add_lobes(CLI::App& app, int& exit_code) {
     std::string method = "zoa";
     unsigned jobs = analysis::default_jobs();
     int intervals = 0;
+    double max_minutes = 60.0;
     std::string out = "out/lobes";
     bool no_plot = false;
   };
@@ -32,6 +33,8 @@ void add_lobes(CLI::App& app, int& exit_code) {
   cmd->add_option("--jobs", args->jobs, "Threads (sdm, time-domain)")->check(CLI::Range(1u, 256u))->capture_default_str();
   cmd->add_option("--sdm-intervals", args->intervals, "Semi-discretization intervals per tooth period (0: automatic)")
       ->check(CLI::Range(0, analysis::kMaxSdmIntervals))->capture_default_str();
+  cmd->add_option("--max-minutes", args->max_minutes, "Refuse a computation estimated to take longer (minutes)")
+      ->check(CLI::Range(0.1, 10000.0))->capture_default_str();
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw lobes.png");
   cmd->callback([args, &exit_code] {
@@ -40,6 +43,17 @@ void add_lobes(CLI::App& app, int& exit_code) {
     opt.rpms = analysis::parse_rpm_range(args->rpm);
     opt.jobs = args->jobs;
     opt.sdm_intervals = args->intervals;
+    const double estimate = analysis::lobes_estimated_seconds(sc, opt, args->method);
+    if (estimate > 60.0 * args->max_minutes) {
+      throw ConfigError(fmt::format(
+          "lobes --method {} over {} speeds is estimated to take about {:.0f} min on {} threads, more "
+          "than --max-minutes = {:g}: fewer speeds (--rpm), more --jobs, or a larger --max-minutes",
+          args->method, opt.rpms.size(), estimate / 60.0, opt.jobs, args->max_minutes));
+    }
+    if (estimate > 10.0) {
+      fmt::print(stderr, "lobes: {} speeds by {}, estimated {:.0f} s on {} threads\n", opt.rpms.size(),
+                 args->method, estimate, opt.jobs);
+    }
     Progress progress(fmt::format("lobes {}", args->method));
     opt.progress = [&progress](double f) { progress(f); };
     const analysis::OutputDir out(args->out);

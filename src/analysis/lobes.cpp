@@ -488,6 +488,29 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& 
   });
 }
 
+double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const std::string& method) {
+  constexpr double kEvaluations = 20.0;  // the scan up and the bisection to 0.4 %, per speed
+  double total = 0.0;
+  if (method == "sdm") {
+    const double M = static_cast<double>(oscillators(sc.model.structure).size());
+    const double teeth = sc.model.tool.uniform_pitch() ? 1.0 : sc.model.tool.teeth;
+    for (double rpm : opt.rpms) {
+      const double m = opt.sdm_intervals > 0 ? opt.sdm_intervals : sdm_default_intervals(sc, rpm);
+      const double intervals = m * teeth;
+      const double n = 2.0 * M + m * M;
+      // Calibrated here: Table 2 at 800 intervals (n = 802) takes 9.5 s per speed on one core.
+      total += kEvaluations * (intervals * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
+    }
+  } else if (method == "time-domain") {
+    for (double rpm : opt.rpms) {
+      const Scenario run_sc = time_domain_scenario(sc, rpm, 0.01);
+      const double steps = static_cast<double>(run_sc.cycles()) * run_sc.model.substeps;
+      total += kEvaluations * steps * (40e-9 * sc.model.tool.teeth + 100e-9);
+    }
+  }
+  return total / std::max(1u, opt.jobs);
+}
+
 std::vector<double> parse_rpm_range(const std::string& spec) {
   double from = 0, to = 0, step = 0;
   char c1 = 0, c2 = 0;
