@@ -50,6 +50,7 @@ add_library(dexelmill
   src/model.cpp
   src/simulator.cpp
   src/chatter_monitor.cpp
+  src/path.cpp
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
@@ -72,6 +73,7 @@ add_library(dexelmill_analysis
   src/analysis/realtime.cpp
   src/analysis/replay.cpp
   src/analysis/output.cpp
+  src/analysis/gcode.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "dexelmill/analysis/gcode.hpp"
+
 namespace dexelmill {
 
 namespace {
@@ -50,6 +52,14 @@ class TableReader {
       throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}]", path(key), *i, lo, hi));
     }
     return static_cast<int>(*i);
+  }
+
+  std::string text(const char* key, const std::string& fallback) const {
+    const toml::node* n = find(key);
+    if (n == nullptr) return fallback;
+    auto s = n->value_exact<std::string>();
+    if (!s || s->empty()) throw ConfigError(fmt::format("{} must be a non-empty string, got {}", path(key), type_name(*n)));
+    return *s;
   }
 
   std::string choice(const char* key, const std::string& fallback,
@@ -131,6 +141,53 @@ class TableReader {
   std::vector<std::string> known_;
 };
 
+// [[path.segment]]: to = [x, y] (m), optional arc_center = [x, y] with turn = "ccw" | "cw", and
+// feed (m/s), rpm and depth (m) that default to path.feed, spindle.rpm and cutting.depth.
+void read_segments(const toml::array& segments, Scenario& sc) {
+  sc.program.set_start(sc.start, sc.depth, sc.rpm);
+  double depth = sc.depth;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const toml::table* t = segments.get(i)->as_table();
+    const std::string name = fmt::format("path.segment[{}]", i);
+    if (t == nullptr) throw ConfigError(fmt::format("{} must be a table {{to = [x, y], ...}}", name));
+    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth"});
+    const auto to = r.numbers("to", 2, 2, -1.0e3, 1.0e3, "m");
+    if (to.empty()) throw ConfigError(fmt::format("{}.to is missing: the end point [x, y] in m", name));
+    const auto centre = r.numbers("arc_center", 2, 2, -1.0e3, 1.0e3, "m");
+    const std::string turn = r.choice("turn", "", {"ccw", "cw"});
+    if (!centre.empty() && turn.empty()) throw ConfigError(fmt::format("{}: an arc needs turn = \"ccw\" or \"cw\"", name));
+    if (centre.empty() && !turn.empty()) throw ConfigError(fmt::format("{}.turn needs arc_center", name));
+    PathSegment s;
+    s.line = static_cast<int>(i) + 1;
+    s.speed = r.number("feed", sc.feed, 1e-6, 10.0, "m/s");
+    s.rpm = r.number("rpm", sc.rpm, 0.0, 1.0e5, "rev/min");
+    const double d = r.number("depth", sc.depth, 0.0, 1.0, "m");
+    r.finish();
+    if (d != depth) {  // the depth steps at the segment's start
+      PathSegment step;
+      step.kind = PathSegment::Kind::dwell;
+      step.to = sc.program.empty() ? sc.start : sc.program.segment(sc.program.size() - 1).to;
+      step.depth_end = d;
+      step.rpm = s.rpm;
+      step.line = s.line;
+      sc.program.add(step);
+      depth = d;
+    }
+    s.depth_end = d;
+    s.to = {to[0], to[1]};
+    if (!centre.empty()) {
+      s.kind = PathSegment::Kind::arc;
+      s.centre = {centre[0], centre[1]};
+      s.turn = turn == "cw" ? -1 : 1;
+    }
+    try {
+      sc.program.add(s);
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("{}: {}", name, e.what()));
+    }
+  }
+}
+
 void apply_override(toml::table& root, const std::string& item) {
   const auto eq = item.find('=');
   const auto dot = item.find('.');
@@ -169,6 +226,7 @@ std::size_t Scenario::cycles() const noexcept {
 }
 
 Input Scenario::input_at(double t) const noexcept {
+  if (!program.empty()) return program.at(t);
   Input in;
   in.u_x = start.x + feed * t * std::cos(feed_direction);
   in.u_y = start.y + feed * t * std::sin(feed_direction);
@@ -182,6 +240,7 @@ namespace {
 // The refusals of flag::path_not_representable, decided before the run for the straight path of a
 // scenario (the simulator would halt on the same conditions).
 void check_path(const Scenario& sc) {
+  if (!sc.straight()) return;     // a programme: update() halts where the model cannot follow
   if (!(sc.depth > 0.0)) return;  // nothing is cut
   const WorkpieceParams& w = sc.model.workpiece;
   const double r = sc.model.tool.radius;
@@ -283,7 +342,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     sc.rpm = spindle.number("rpm", 2000.0, 0.0, 1.0e5, "rev/min");
     spindle.finish();
 
-    TableReader path(table("path"), "path", {"start", "feed", "direction_deg"});
+    TableReader path(table("path"), "path", {"start", "feed", "direction_deg", "gcode", "segment"});
     const auto start = path.numbers("start", 2, 2, -1.0e3, 1.0e3, "m");
     if (!start.empty()) sc.start = {start[0], start[1]};
     sc.feed = path.number("feed", 0.01, -10.0, 10.0, "m/s");
@@ -291,6 +350,18 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     double direction_deg = std::fmod(path.number("direction_deg", 0.0, -360.0, 360.0, "deg"), 360.0);
     if (direction_deg < 0.0) direction_deg += 360.0;
     sc.feed_direction = direction_deg == 180.0 ? kPi : direction_deg * kDeg;
+    const std::string gcode = path.text("gcode", "");
+    const toml::array* segments = nullptr;
+    if (const toml::table* pt = table("path"); pt != nullptr && pt->contains("segment")) {
+      segments = pt->get("segment")->as_array();
+      if (segments == nullptr || segments->empty()) {
+        throw ConfigError("path.segment must be an array of tables: [[path.segment]] to = [x, y] ...");
+      }
+      if (!gcode.empty()) throw ConfigError("path.gcode and [[path.segment]] exclude each other: give one programme");
+    }
+    if ((segments != nullptr || !gcode.empty()) && table("path")->contains("direction_deg")) {
+      throw ConfigError("path.direction_deg belongs to the straight path: a programme (path.gcode or [[path.segment]]) gives its own directions");
+    }
     path.finish();
 
     TableReader wp(table("workpiece"), "workpiece", {"x", "y", "dexels", "capacity"});
@@ -373,7 +444,27 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     sc.machine.top_z = mach.number("top_z", 0.0, -100.0, 100.0, "m");
     const std::string units = mach.choice("units", "mm", {"mm", "m", "inch"});
     sc.machine.units_to_m = units == "mm" ? 1e-3 : units == "inch" ? 0.0254 : 1.0;
+    sc.machine.rapid_speed = mach.number("rapid_speed", 0.1, 1e-3, 10.0, "m/s");
     mach.finish();
+
+    if (segments != nullptr) {
+      read_segments(*segments, sc);
+      sc.program_source = "[[path.segment]]";
+    } else if (!gcode.empty()) {
+      // Relative to the scenario file's directory.
+      std::string file = gcode;
+      const auto slash = source.find_last_of('/');
+      if (file[0] != '/' && slash != std::string::npos) file = source.substr(0, slash + 1) + file;
+      analysis::GcodeProgram g = analysis::import_gcode(file, sc.machine);
+      sc.program = std::move(g.path);
+      sc.program_source = file;
+      sc.program_warnings = std::move(g.warnings);
+    }
+    if (!sc.program.empty()) {
+      const toml::table* simulation_table = table("simulation");
+      const bool explicit_duration = simulation_table != nullptr && simulation_table->contains("duration");
+      sc.duration = explicit_duration ? std::min(sc.duration, sc.program.duration()) : sc.program.duration();
+    }
 
     sc.validate();
     return sc;

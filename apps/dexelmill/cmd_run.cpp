@@ -1,5 +1,7 @@
 // dexelmill run SCENARIO [--set table.key=value]... [--out DIR]
 #include <fmt/format.h>
+#include <filesystem>
+
 #include "dexelmill/analysis/output.hpp"
 
 #include "commands.hpp"
@@ -9,21 +11,43 @@
 
 namespace dexelmill::cli {
 
+namespace {
+// A TOML basic string holding `s`.
+std::string toml_string(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q.push_back('\\');
+    q.push_back(c);
+  }
+  return q + "\"";
+}
+}  // namespace
+
 void add_run(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("run", "Simulate a scenario file; writes timeseries.csv, summary.json, forces.png");
   struct Args {
     std::string scenario;
     std::vector<std::string> sets;
     std::string out = "out/run";
+    std::string gcode;
     bool no_plot = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenario", args->scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--set", args->sets, "Override a key: table.key=value (TOML value), repeatable");
   cmd->add_option("--out", args->out, "Output directory")->capture_default_str();
+  cmd->add_option("--gcode", args->gcode, "Run this G-code programme (read by LinuxCNC's rs274) instead of the scenario's path")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw forces.png");
   cmd->callback([args, &exit_code] {
-    const Scenario sc = load_scenario(args->scenario, args->sets);
+    std::vector<std::string> sets = args->sets;
+    if (!args->gcode.empty()) {
+      std::error_code ec;
+      const auto file = std::filesystem::absolute(args->gcode, ec).string();
+      sets.push_back("path.gcode=" + toml_string(file));
+    }
+    const Scenario sc = load_scenario(args->scenario, sets);
+    for (const auto& w : sc.program_warnings) fmt::print("WARNING: {}\n", w);
     const analysis::OutputDir out(args->out);  // one run per directory at a time
     Progress progress("run");
     analysis::RunOptions opt;
@@ -53,9 +77,25 @@ void add_run(CLI::App& app, int& exit_code) {
       }
     }
     for (const auto& w : analysis::flag_warnings(r.summary.flags)) fmt::print("WARNING: {}\n", w);
+    const auto at = [&](const analysis::RunSummary::Event& e) {
+      return fmt::format("t = {:.4f} s, tool at ({:.3f}, {:.3f}) mm{}", e.t, e.x * 1e3, e.y * 1e3,
+                         e.line > 0 ? fmt::format(", {} line {}", sc.program_source, e.line) : std::string());
+    };
+    if (r.summary.rapid_in_material.t >= 0.0) {
+      fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
+    }
     if (!args->no_plot) plot("plot_run.py", {args->out});
     fmt::print("wrote {}/timeseries.csv, {}/summary.json\n", args->out, args->out);
     exit_code = 0;
+    if (r.summary.halted.t >= 0.0 && (r.summary.flags & flag::path_not_representable)) {
+      // The results up to the halt are written; the run as a whole is refused.
+      fmt::print(stderr, "error: the model cannot follow this path from {}: the tool leaves what one "
+                 "material interval per dexel, cut from -x, can represent (it moves over the workpiece "
+                 "other than along x, or starts to cut inside the material)\n", at(r.summary.halted));
+      exit_code = 2;
+    } else if (r.summary.halted.t >= 0.0) {
+      fmt::print("the spindle stood in material from {}\n", at(r.summary.halted));
+    }
   });
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dexelmill/model.hpp"
+#include "dexelmill/path.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace dexelmill {
@@ -20,6 +21,7 @@ struct MachineMap {
   Vec2 origin{0.0, 0.0};   // m, machine XY of the scenario's (0, 0)
   double top_z = 0.0;      // m, machine Z of the workpiece top
   double units_to_m = 1e-3;  // metres per machine unit ("mm")
+  double rapid_speed = 0.1;  // m/s, G0 moves of an offline G-code run (the machine's rapid rate)
 };
 
 struct Scenario {
@@ -32,6 +34,13 @@ struct Scenario {
   double depth = 0.01;           // m, axial depth of cut
   double duration = 0.5;         // s
   std::string source = "<built-in>";
+  // A programme: [[path.segment]] tables or a G-code file (path.gcode). When it is not empty it
+  // drives the run (input_at) instead of the straight feed above, and the run lasts as long as
+  // the programme (or simulation.duration, when that is shorter).
+  Path program;
+  std::string program_source;     // the G-code file, or "[[path.segment]]"
+  std::vector<std::string> program_warnings;
+  bool straight() const noexcept { return program.empty(); }
 
   // Number of update() cycles after the placing call: duration / cycle time, rounded.
   std::size_t cycles() const noexcept;

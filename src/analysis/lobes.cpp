@@ -97,6 +97,9 @@ TrigIntegrals engaged(double p0, double p1, Engagement e) {
 }  // namespace
 
 Engagement engagement_of(const Scenario& sc) {
+  if (!sc.straight()) {
+    throw ConfigError("stability lobes need the straight cut of a scenario (path.start, path.feed), not a programme");
+  }
   if (sc.feed_direction != 0.0 || sc.feed <= 0.0) {
     throw ConfigError("stability lobes need a straight cut along +x: path.direction_deg = 0 and path.feed > 0");
   }

@@ -86,6 +86,14 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     const Result r = sim.update(scenario.input_at(static_cast<double>(n) * cycle), out);
     if (r == Result::invalid_input) ++s.invalid_cycles;
     s.flags |= out.flags;
+    if (r == Result::halted && s.halted.t < 0.0) {
+      s.halted = {out.t, out.x, out.y, scenario.straight() ? 0 : scenario.program.segment(scenario.program.segment_at(out.t)).line};
+    }
+    if (!scenario.straight() && s.rapid_in_material.t < 0.0 && (out.cutting_dexels > 0 || out.chip_max > 0.0) && n > 0) {
+      // The move that ran during this cycle (the end of the previous one).
+      const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(out.t - 0.5 * cycle));
+      if (seg.kind == PathSegment::Kind::rapid) s.rapid_in_material = {out.t, out.x, out.y, seg.line};
+    }
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                                 out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels,
@@ -139,7 +147,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples) {
   Window w;
   const Model& m = scenario.model;
-  if (scenario.rpm <= 0.0 || scenario.feed <= 0.0 || scenario.feed_direction != 0.0) return w;
+  if (!scenario.straight() || scenario.rpm <= 0.0 || scenario.feed <= 0.0 || scenario.feed_direction != 0.0) return w;
   const double feed_per_rev = scenario.feed * 60.0 / scenario.rpm;
   const double x_in = m.workpiece.x_begin + feed_per_rev;
   const double x_out = m.workpiece.x_end - m.tool.radius;
@@ -241,6 +249,13 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   w["end_cycle"] = s.window.end;
   j["mean_window"] = w;
   j["flags"] = flag_names(s.flags);
+  if (s.rapid_in_material.t >= 0.0) j["flags"].push_back("rapid_in_material");
+  const auto event = [](const RunSummary::Event& e) {
+    return nlohmann::json{{"t_s", e.t}, {"x_m", e.x}, {"y_m", e.y}, {"line", e.line}};
+  };
+  if (s.halted.t >= 0.0) j["halted"] = event(s.halted);
+  if (s.rapid_in_material.t >= 0.0) j["rapid_in_material"] = event(s.rapid_in_material);
+  if (!sc.straight()) j["programme"] = sc.program_source;
   j["invalid_cycles"] = s.invalid_cycles;
   if (s.chatter.evaluated) {
     j["stable"] = s.chatter.stable;

@@ -66,6 +66,15 @@ struct RunSummary {
   std::size_t state_bytes = 0;
   int invalid_cycles = 0;
   ChatterVerdict chatter;
+  // Where something went wrong first (time < 0: never): the cutting halted (flag::halting), or a
+  // rapid move (G0) cut material. line: the programme's line (G-code) or segment (1-based), 0
+  // for the straight path.
+  struct Event {
+    double t = -1.0;
+    double x = 0.0, y = 0.0;
+    int line = 0;
+  };
+  Event halted, rapid_in_material;
 };
 
 struct RunResult {

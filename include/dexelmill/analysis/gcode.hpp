@@ -1,0 +1,33 @@
+// A G-code programme read by LinuxCNC's own interpreter: the standalone `rs274` of the
+// linuxcnc-uspace package runs it in batch mode and prints the canonical machining commands
+// (STRAIGHT_FEED, ARC_FEED, STRAIGHT_TRAVERSE, SET_FEED_RATE, SET_SPINDLE_SPEED, ...); dexelmill
+// turns those into a Path. It parses no G-code itself: it only numbers the programme's lines
+// (N words) so that every command, and every interpreter error, names its source line.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dexelmill/path.hpp"
+#include "dexelmill/scenario.hpp"
+
+namespace dexelmill::analysis {
+
+struct GcodeProgram {
+  Path path;
+  std::vector<std::string> warnings;  // what the model simplifies, once each
+  std::string file;
+};
+
+// Runs `rs274` on the file and maps machine positions to the scenario with the [machine] table:
+// scenario XY = programme XY (in the programme's units, G20/G21) - origin, depth of cut =
+// top_z - Z (nothing cut above the top). Straight feeds, XY arcs (G2/G3, also helical), rapids at
+// machine.rapid_speed and dwells are supported. Throws ConfigError naming the file and line for
+// an interpreter error, a missing file or rs274, and for what the model cannot run (arcs outside
+// the XY plane, inverse-time or per-revolution feed, probing, splines).
+GcodeProgram import_gcode(const std::string& file, const MachineMap& machine);
+
+// The canonical commands, for a caller that ran rs274 itself; `source` names the programme.
+GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& machine);
+
+}  // namespace dexelmill::analysis

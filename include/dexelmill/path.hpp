@@ -1,0 +1,67 @@
+// A tool path as the machine runs it: straight feeds, circular arcs in the XY plane, rapid moves
+// and dwells, each at its own feed, spindle speed and depth of cut, one after another at the
+// programmed speed (no acceleration: the offline twin of a CNC with ideal axes). It turns time
+// into the commanded Input of Simulator::update. Built once (it allocates its segment list);
+// sampling it does not allocate.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "dexelmill/geometry.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace dexelmill {
+
+struct PathSegment {
+  enum class Kind { feed, arc, rapid, dwell };
+  Kind kind = Kind::feed;
+  Vec2 to{};            // m, tool centre at the end
+  Vec2 centre{};        // m, arc centre (arc)
+  int turn = 1;         // arc: +1 counter-clockwise (G3), -1 clockwise (G2), seen from +z
+  double speed = 0.0;   // m/s along the path (feed or rapid); dwell: unused
+  double dwell = 0.0;   // s (dwell)
+  double rpm = 0.0;     // rev/min during the segment
+  double depth_end = 0.0;  // m, depth of cut at the end; it changes linearly from the start's
+  double dz = 0.0;      // m, the tool's travel in z along the segment: the feed is along the
+                        // whole 3D path (a plunge takes time, a helix is longer than its arc)
+  int line = 0;         // where it comes from: G-code line or [[path.segment]] number (1-based)
+};
+
+class Path {
+ public:
+  // Appends a segment starting where the last one ended (or at `start`). Throws ConfigError for
+  // a segment that cannot be run: a non-positive speed, an arc whose end is not on its circle
+  // (beyond 1e-6 of the radius, the G-code convention), a degenerate arc.
+  void set_start(Vec2 start, double depth, double rpm);
+  void add(const PathSegment& segment);
+
+  bool empty() const noexcept { return segments_.empty(); }
+  std::size_t size() const noexcept { return segments_.size(); }
+  const PathSegment& segment(std::size_t i) const noexcept { return segments_[i]; }
+  double duration() const noexcept { return t_end_.empty() ? 0.0 : t_end_.back(); }
+  // Segment running at time t (the last one after the end).
+  std::size_t segment_at(double t) const noexcept;
+  // Commanded tool centre, spindle speed and depth at time t (clamped to [0, duration]).
+  Input at(double t) const noexcept;
+  Vec2 start() const noexcept { return start_; }
+
+ private:
+  struct Geometry {
+    Vec2 from{};
+    double length = 0.0;     // m along the path
+    double radius = 0.0;     // arc
+    double angle0 = 0.0;     // arc: start angle about the centre (rad)
+    double sweep = 0.0;      // arc: signed angle swept (rad)
+    double depth0 = 0.0;     // depth at the start
+  };
+  Vec2 start_{};
+  double start_depth_ = 0.0;
+  double start_rpm_ = 0.0;
+  std::vector<PathSegment> segments_;
+  std::vector<Geometry> geometry_;
+  std::vector<double> t_end_;  // s, end time of each segment
+};
+
+}  // namespace dexelmill
