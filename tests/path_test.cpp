@@ -188,6 +188,17 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
                ConfigError);
 }
 
+TEST(Gcode, FuzzFindingsAreRefusedNotUndefined) {
+  // Found by fuzz_canonical: a rotation far outside int was converted to int (undefined
+  // behaviour); a command without its number read past the end of its arguments.
+  MachineMap m;
+  for (const char* text : {"1 N3 SET_FEED_RATE(100)\n2 N4 ARC_FEED(20, 0, 15, 0, 1e300, 0, 0, 0, 0)\n",
+                           "1 N3 SET_FEED_RATE(100)\n2 N4 ARC_FEED(20, 0, 15, 0, nan, 0, 0, 0, 0)\n",
+                           "1 N3 SET_FEED_RATE()\n", "1 N3 DWELL()\n"}) {
+    EXPECT_THROW(analysis::parse_canonical(text, "f.ngc", m), ConfigError) << text;
+  }
+}
+
 TEST(Gcode, TheHilSlotProgrammeRunsOfflineWithTheHilForces) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   // The Table 2 slot programme of the HIL through LinuxCNC's interpreter, without LinuxCNC:

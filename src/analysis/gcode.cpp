@@ -117,11 +117,16 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     const auto fail = [&](const std::string& why) {
       return ConfigError(fmt::format("{}:{}: {}", source, line, why));
     };
+    const auto first = [&](const std::string& a) {
+      const auto v = numbers(a);
+      if (v.empty() || !std::isfinite(v[0])) throw fail(name + ": expected a number");
+      return v[0];
+    };
     const double rpm = spindle_on ? rpm_set : 0.0;
     if (name == "USE_LENGTH_UNITS") {
       unit = args.find("INCHES") != std::string::npos ? 0.0254 : args.find("CM") != std::string::npos ? 0.01 : 1e-3;
     } else if (name == "SET_FEED_RATE") {
-      feed = numbers(args).at(0);
+      feed = first(args);
     } else if (name == "SET_FEED_MODE") {
       const auto v = numbers(args);
       if (v.size() >= 2 && v[1] != 0.0) throw fail("only feed per minute (G94) is supported, not inverse time (G93) or per revolution (G95)");
@@ -164,8 +169,8 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       const auto v = numbers(args);
       if (v.size() < 6) throw fail("ARC_FEED: expected end, centre, rotation and axis end point");
       if (!xy_plane) throw fail("arcs outside the XY plane (G18, G19) cannot be run: the model is planar in XY");
-      const int rotation = static_cast<int>(v[4]);
-      if (std::abs(rotation) != 1) throw fail("an arc of more than one full turn (P > 1) is not supported");
+      if (std::abs(v[4]) != 1.0) throw fail("an arc of more than one full turn (P > 1) is not supported");
+      const int rotation = v[4] > 0.0 ? 1 : -1;
       if (!(feed > 0.0)) throw fail("an arc without a feed rate (F)");
       PathSegment s;
       s.kind = PathSegment::Kind::arc;
@@ -188,7 +193,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.kind = PathSegment::Kind::dwell;
       s.to = to_xy(x, y);
       s.depth_end = depth_at(z);
-      s.dwell = numbers(args).at(0);
+      s.dwell = first(args);
       s.rpm = rpm;
       s.line = line;
       prog.path.add(s);
