@@ -338,8 +338,10 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     sc.depth = cutting.number("depth", 0.01, 0.0, 1.0, "m");
     cutting.finish();
 
-    TableReader spindle(table("spindle"), "spindle", {"rpm"});
+    TableReader spindle(table("spindle"), "spindle", {"rpm", "direction"});
     sc.rpm = spindle.number("rpm", 2000.0, 0.0, 1.0e5, "rev/min");
+    const std::string direction = spindle.choice("direction", "", {"ccw", "cw"});
+    m.clockwise = direction == "cw";
     spindle.finish();
 
     TableReader path(table("path"), "path", {"start", "feed", "direction_deg", "gcode", "segment"});
@@ -459,6 +461,14 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       sc.program = std::move(g.path);
       sc.program_source = file;
       sc.program_warnings = std::move(g.warnings);
+      if (g.direction != 0) {
+        if (!direction.empty() && (direction == "cw") != (g.direction < 0)) {
+          throw ConfigError(fmt::format("spindle.direction = \"{}\" contradicts {}, which turns the spindle {} ({})",
+                                        direction, file, g.direction < 0 ? "clockwise" : "counter-clockwise",
+                                        g.direction < 0 ? "M3" : "M4"));
+        }
+        m.clockwise = g.direction < 0;
+      }
     }
     if (!sc.program.empty()) {
       const toml::table* simulation_table = table("simulation");

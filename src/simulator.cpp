@@ -57,11 +57,23 @@ const char* to_string(Result result) noexcept {
   return "?";
 }
 
-Simulator::Simulator(const Model& model) : model_(model) {
+Model Simulator::frame_of(const Model& model) {
+  Model m = model;
+  if (model.clockwise) {
+    // Mirrored at y = 0: a clockwise tooth at angle a is a counter-clockwise one at -a, the teeth
+    // follow each other in the same order and pitches; the workpiece's y extent flips.
+    m.tool.start_angle = -model.tool.start_angle;
+    m.workpiece.y_begin = -model.workpiece.y_end;
+    m.workpiece.y_end = -model.workpiece.y_begin;
+  }
+  return m;
+}
+
+Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)) {
   model_.validate();
-  structure_.setup(model_.structure, model_.cycle_time(), model_.steps_per_cycle_limit());
-  tool_ = Tool::compile(model_.tool);
-  field_.setup(model_.workpiece, model_.tool.radius);
+  structure_.setup(frame_.structure, frame_.cycle_time(), frame_.steps_per_cycle_limit());
+  tool_ = Tool::compile(frame_.tool);
+  field_.setup(frame_.workpiece, frame_.tool.radius);
   reset();
 }
 
@@ -103,7 +115,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     out.flags |= flag::invalid_input;
     return Result::invalid_input;
   }
-  const Vec2 u{in.u_x, in.u_y};
+  const Vec2 u{in.u_x, mirror_y() * in.u_y};  // into the simulator's frame
   step_flags_ = 0;
   Vec2 force_sum{};
   double torque_sum = 0.0;
@@ -136,8 +148,8 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
-        step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x, last.force.y,
-                            last.torque, spindle_.angle()};
+        step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x,
+                            mirror_y() * last.force.y, last.torque, spindle_.angle()};
       }
     }
     force_sum = (1.0 / n) * force_sum;
@@ -190,19 +202,21 @@ void Simulator::write_output(Output& out) const noexcept {
     out.dexels = static_cast<std::uint32_t>(field_.size());
     return;
   }
+  // Back from the simulator's frame (mirrored for a clockwise spindle).
+  const double m = mirror_y();
   out.t = static_cast<double>(cycles_) * model_.cycle_time();
   out.u_x = u_prev_.x;
-  out.u_y = u_prev_.y;
+  out.u_y = m * u_prev_.y;
   out.x = tcp_prev_.x;
-  out.y = tcp_prev_.y;
+  out.y = m * tcp_prev_.y;
   const Vec2 v = structure_.velocity();
   out.vx = v.x;
-  out.vy = v.y;
+  out.vy = m * v.y;
   out.fx = held_.last.force.x;
-  out.fy = held_.last.force.y;
+  out.fy = m * held_.last.force.y;
   out.torque = held_.last.torque;
   out.fx_mean = held_.force_mean.x;
-  out.fy_mean = held_.force_mean.y;
+  out.fy_mean = m * held_.force_mean.y;
   out.torque_mean = held_.torque_mean;
   out.spindle_angle = spindle_.angle();
   out.chip = chip_;

@@ -208,7 +208,7 @@ TEST(Gcode, TheHilSlotProgrammeRunsOfflineWithTheHilForces) {
                               {"path.gcode=\"" + std::string(DEXELMILL_SOURCE_DIR) +
                                "/adapters/linuxcnc/gcode/table2_slot.ngc\""});
   ASSERT_FALSE(sc.straight());
-  EXPECT_EQ(sc.program_warnings.size(), 1u);  // M3 run counter-clockwise, said once
+  EXPECT_TRUE(sc.model.clockwise);  // M3
   const analysis::RunResult r = analysis::run(sc);
   EXPECT_LT(r.summary.halted.t, 0.0);
   double fx = 0.0;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "dexelmill/analysis/exact.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
@@ -329,4 +330,94 @@ TEST(Simulator, NoDepthNoRemoval) {
   EXPECT_EQ(out.dexels, 200u);
   for (std::size_t i = 0; i < sim.field().size(); ++i) ASSERT_EQ(sim.field().x_start(i), 0.0);
   EXPECT_EQ(out.fx, 0.0);
+}
+
+// The pitch in front sets a tooth's chip: with teeth at 0 and 120 deg, tooth 0 cuts what tooth 1
+// (120 deg ahead in the turn) left a third of a revolution earlier, tooth 1 what tooth 0 left two
+// thirds earlier. The exact reference of the validations must agree (it had them swapped).
+TEST(Simulator, VariablePitchChipsFollowThePitchInFront) {
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = 2;
+  sc.model.tool.pitch[1] = 120.0 * kPi / 180.0;
+  sc.model.dt = 1e-4;
+  Simulator sim(sc.model);
+  const analysis::ExactSlot exact{Tool::compile(sc.model.tool), sc.model.cutting, sc.depth, sc.feed, sc.rpm};
+  Output out;
+  double peak[2] = {0.0, 0.0}, ref[2] = {0.0, 0.0};
+  for (int i = 0; i <= 15000; ++i) {
+    sim.update(sc.input_at(i * 1e-4), out);
+    if (i < 10000) continue;  // full immersion after 1 s
+    for (int j = 0; j < 2; ++j) {
+      peak[j] = std::max(peak[j], out.chip[j]);
+      ref[j] = std::max(ref[j], exact.chip(j, out.spindle_angle));
+    }
+  }
+  const double f_rev = sc.feed * 60.0 / sc.rpm;
+  // 0.5 %: the peak is sampled within 1.2 deg of phi = 0 (cos > 0.9998).
+  EXPECT_NEAR(peak[0], f_rev / 3.0, 0.005 * f_rev);
+  EXPECT_NEAR(peak[1], 2.0 * f_rev / 3.0, 0.005 * f_rev);
+  EXPECT_NEAR(ref[0], peak[0], 0.005 * f_rev);
+  EXPECT_NEAR(ref[1], peak[1], 0.005 * f_rev);
+}
+
+// Partial radial immersion, up- and down-milling, both spindle directions: the force history
+// against the closed form written here independently of the simulator's frames. Tooth j turns
+// at psi_j(t) = a_j + s Omega t (s = +1 counter-clockwise, -1 clockwise), cuts h = f_z cos(psi)
+// while its edge is in the strip of material (y_c + R sin(psi) inside the workpiece's y extent,
+// in front of the centre), and pushes the tool by -F_r (cos, sin)(psi) - F_t s (-sin, cos)(psi).
+TEST(Simulator, PartialImmersionBothDirectionsMatchTheClosedForm) {
+  const double R = 0.01, v = 0.002, rpm = 2000.0, dt = 1e-4;
+  const double omega = rpm * 2.0 * kPi / 60.0;
+  for (bool clockwise : {false, true}) {
+    for (int side : {1, -1}) {  // the strip of material above or below the path: up or down milling
+      for (double immersion : {0.10, 0.25, 0.50, 0.75}) {
+        for (int teeth : {1, 3}) {
+          Scenario sc = table1_scenario();
+          sc.model.tool.teeth = teeth;
+          sc.model.dt = dt;
+          sc.model.clockwise = clockwise;
+          sc.model.workpiece.initial_dexels = 400;
+          sc.feed = v;
+          sc.rpm = rpm;
+          const double edge = side * (R - 2.0 * R * immersion);  // the strip's inner edge
+          sc.model.workpiece.y_begin = side > 0 ? edge : -0.05;
+          sc.model.workpiece.y_end = side > 0 ? 0.05 : edge;
+          Simulator sim(sc.model);
+          const double s = clockwise ? -1.0 : 1.0;
+          const double f_z = v * 60.0 / (rpm * teeth);
+          double e_max = 0.0, f_max = 0.0;
+          Output out;
+          // From -10 mm at 2 mm/s the front half of the disc is all in material from t = 5 s on.
+          const int n_end = static_cast<int>(6.0 / dt);
+          for (int i = 0; i <= n_end; ++i) {
+            sim.update(sc.input_at(i * dt), out);
+            if (i * dt < 5.2) continue;
+            const double t = out.t;
+            Vec2 f{};
+            bool near_edge = false;
+            for (int j = 0; j < teeth; ++j) {
+              const double psi = s * 2.0 * kPi * j / teeth + s * omega * t;
+              const double c = std::cos(psi), sn = std::sin(psi);
+              const double y_edge = out.u_y + R * sn;
+              near_edge = near_edge || std::abs(y_edge - edge) < R * omega * dt;  // within a step of the entry
+              const bool engaged = c > 0.0 && y_edge >= sc.model.workpiece.y_begin && y_edge <= sc.model.workpiece.y_end;
+              if (!engaged) continue;
+              const double h = f_z * c;
+              const double fr = sc.model.cutting.kr * sc.depth * h, ft = sc.model.cutting.kt * sc.depth * h;
+              f.x += -fr * c - ft * s * -sn;
+              f.y += -fr * sn - ft * s * c;
+            }
+            if (near_edge) continue;  // the chip jumps there: a sample a step off is off by the jump
+            f_max = std::max(f_max, std::hypot(f.x, f.y));
+            e_max = std::max(e_max, std::hypot(out.fx - f.x, out.fy - f.y));
+          }
+          ASSERT_GT(f_max, 0.0);
+          // 2 % of the peak force (the bound); what remains is the trochoid's shift of
+          // the entry (f_z / R = 0.6 % at N = 1) and the boundary between dexels.
+          EXPECT_LT(e_max / f_max, 0.02) << (clockwise ? "cw" : "ccw") << " side " << side << " immersion "
+                                         << immersion << " teeth " << teeth;
+        }
+      }
+    }
+  }
 }

@@ -46,6 +46,10 @@ struct Model {
   double max_angle_per_step = 0.0;
   int max_substeps = 64;
   Scheme scheme = Scheme::arc;
+  // The spindle turns clockwise seen from +z (M3 on a usual machine) instead of counter-clockwise
+  // (the paper's tool). The simulator then works in the frame mirrored at y = 0, where the same
+  // cut turns counter-clockwise: up- and down-milling come out right with the unchanged core.
+  bool clockwise = false;
   double tolerance = 1.0e-9; // m, lengths below this count as zero (NOTES.md item 2)
 
   // Throws ConfigError naming the first offending key (scenario-file names, e.g. "tool.radius").

@@ -114,7 +114,10 @@ class Simulator {
   }
 
   const Model& model() const noexcept { return model_; }
+  // The workpiece in the simulator's frame: for a clockwise spindle mirrored at y = 0 (see
+  // Model::clockwise); mirror_y() maps between the frames.
   const DexelField& field() const noexcept { return field_; }
+  double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
   // Memory held by the state, fixed at construction.
   std::size_t state_bytes() const noexcept;
@@ -153,7 +156,10 @@ class Simulator {
                           Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
 
-  Model model_;
+  // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
+  static Model frame_of(const Model& model);
+  Model model_;   // as given
+  Model frame_;   // in the simulator's frame
   Tool tool_;
   DexelField field_;
   Structure structure_;

@@ -8,9 +8,10 @@ double ExactSlot::chip(int j, double theta) const noexcept {
   const double phi = theta + tool.angle[j];
   const double c = std::cos(phi);  // g(phi) of Eq. (11): in cut while cos(phi) > 0
   if (c <= 0.0) return 0.0;
+  // The pitch in front: tooth j + 1 (at the larger angle) passed here first, one pitch earlier.
   const double pitch = tool.teeth == 1 ? 2.0 * kPi
-                       : j == 0 ? 2.0 * kPi - (tool.angle[tool.teeth - 1] - tool.angle[0])
-                                : tool.angle[j] - tool.angle[j - 1];
+                       : j + 1 < tool.teeth ? tool.angle[j + 1] - tool.angle[j]
+                                            : tool.angle[0] + 2.0 * kPi - tool.angle[tool.teeth - 1];
   const double tau_rev = 60.0 / rpm;
   return feed * tau_rev * pitch / (2.0 * kPi) * c;  // Eq. (10)
 }

@@ -94,7 +94,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
   double unit = 1e-3;               // m per programme unit
   double feed = 0.0;                // programme units per minute
   double rpm_set = 0.0;
-  bool spindle_on = false, warned_cw = false;
+  bool spindle_on = false;
   bool xy_plane = true;
   double x = 0.0, y = 0.0, z = 0.0; // machine position, programme units (rs274 starts at 0, 0, 0)
   const auto depth_at = [&](double zz) { return std::max(0.0, m.top_z - zz * unit); };
@@ -137,13 +137,11 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       rpm_set = v.size() >= 2 ? std::abs(v[1]) : 0.0;
     } else if (name == "START_SPINDLE_CLOCKWISE" || name == "START_SPINDLE_COUNTERCLOCKWISE") {
       spindle_on = true;
-      if (name == "START_SPINDLE_CLOCKWISE" && !warned_cw) {
-        warned_cw = true;
-        prog.warnings.push_back(fmt::format(
-            "{}:{}: M3 (clockwise) is run counter-clockwise, as the paper's tool turns, and as the HIL "
-            "component does: up- and down-milling are exchanged until the spindle direction is modelled",
-            source, line));
+      const int direction = name == "START_SPINDLE_CLOCKWISE" ? -1 : 1;
+      if (prog.direction != 0 && prog.direction != direction) {
+        throw fail("the programme turns the spindle both ways (M3 and M4): the spindle direction is fixed for a run");
       }
+      prog.direction = direction;
     } else if (name == "STOP_SPINDLE_TURNING") {
       spindle_on = false;
     } else if (name == "STRAIGHT_TRAVERSE" || name == "STRAIGHT_FEED") {

@@ -104,9 +104,12 @@ Engagement engagement_of(const Scenario& sc) {
     throw ConfigError("stability lobes need a straight cut along +x: path.direction_deg = 0 and path.feed > 0");
   }
   const double r = sc.model.tool.radius;
-  const double ty = sc.start.y;
-  const double lo = (sc.model.workpiece.y_begin - ty) / r;
-  const double hi = (sc.model.workpiece.y_end - ty) / r;
+  // In the simulator's frame: mirrored at y = 0 for a clockwise spindle (Model::clockwise), where
+  // the same cut turns counter-clockwise; stability is the same in both frames.
+  const double m = sc.model.clockwise ? -1.0 : 1.0;
+  const double ty = m * sc.start.y;
+  const double lo = (std::min(m * sc.model.workpiece.y_begin, m * sc.model.workpiece.y_end) - ty) / r;
+  const double hi = (std::max(m * sc.model.workpiece.y_begin, m * sc.model.workpiece.y_end) - ty) / r;
   if (lo >= 1.0 || hi <= -1.0) {
     throw ConfigError(fmt::format("the path at y = {} m misses the workpiece y = [{}, {}] m with tool radius {} m",
                                   ty, sc.model.workpiece.y_begin, sc.model.workpiece.y_end, r));

@@ -16,12 +16,14 @@ namespace dexelmill::analysis {
 struct GcodeProgram {
   Path path;
   std::vector<std::string> warnings;  // what the model simplifies, once each
+  int direction = 0;  // the spindle's: +1 counter-clockwise (M4), -1 clockwise (M3), 0 never started
   std::string file;
 };
 
 // Runs `rs274` on the file and maps machine positions to the scenario with the [machine] table:
 // scenario XY = programme XY (in the programme's units, G20/G21) - origin, depth of cut =
-// top_z - Z (nothing cut above the top). Straight feeds, XY arcs (G2/G3, also helical), rapids at
+// top_z - Z (nothing cut above the top). M3 turns the spindle clockwise, M4 counter-clockwise; a
+// programme that uses both is refused (the direction is a property of the run). Straight feeds, XY arcs (G2/G3, also helical), rapids at
 // machine.rapid_speed and dwells are supported. Throws ConfigError naming the file and line for
 // an interpreter error, a missing file or rs274, and for what the model cannot run (arcs outside
 // the XY plane, inverse-time or per-revolution feed, probing, splines).
