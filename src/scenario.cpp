@@ -492,7 +492,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 }
 
 Scenario table1_scenario() {
-  Scenario sc;  // the defaults are Table 1 with the geometry of NOTES.md
+  Scenario sc;  // the defaults are Table 1 with the geometry of docs/paper-notes.md
   sc.source = "<built-in Table 1>";
   return sc;
 }

@@ -327,7 +327,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   *cutting += cut;
 
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
-  // two dexels. Insert one at the edge, unless one is already there (NOTES.md item 2).
+  // two dexels. Insert one at the edge, unless one is already there (docs/paper-notes.md item 2).
   if (cut == 0 && in_material) {
     const std::size_t n = field_.size();
     const bool near_lower = hint > 0 && hint - 1 < n && e1.y - field_.y(hint - 1) <= tol;
@@ -341,7 +341,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
 
   if (model_.scheme == Scheme::paper) {
     // Eq. (6) as a mean over the cutting dexels; a step that cut none holds the previous chip
-    // while the edge is in material (NOTES.md items 1 and 3).
+    // while the edge is in material (docs/paper-notes.md items 1 and 3).
     if (cut > 0) return chip_sum / cut;
     return in_material ? chip_[j] : 0.0;
   }

@@ -10,7 +10,7 @@ using namespace dexelmill;
 
 namespace {
 WorkpieceParams paper_workpiece(std::size_t capacity = 1000) {
-  WorkpieceParams p;  // 200 dexels over 0.1 m: 0.5 mm spacing (NOTES.md)
+  WorkpieceParams p;  // 200 dexels over 0.1 m: 0.5 mm spacing (docs/paper-notes.md)
   p.capacity = capacity;
   return p;
 }

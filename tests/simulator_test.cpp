@@ -82,7 +82,7 @@ TEST(Simulator, ExactOneToothForceHoldsAtManyStepsPerRevolution) {
 
 TEST(Simulator, FourTeethFullSlotForceIsConstant) {
   // Analytic: Fx = -k_r a f_z = -45 N, Fy = -k_t a f_z = -75 N. 2000 rpm at 1 ms is 7.5 steps per
-  // tooth period, the case NOTES.md item 5 says swings by +-30 % with chords. Tolerance 0.5 % as
+  // tooth period, the case docs/paper-notes.md item 5 says swings by +-30 % with chords. Tolerance 0.5 % as
   // above.
   const RunResult r = analysis::run(slot(4, 2000, 0.01, 1e-3, Scheme::arc));
   ASSERT_TRUE(r.summary.window.found);

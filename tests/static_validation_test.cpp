@@ -25,7 +25,7 @@ TEST(StaticValidation, ArcSchemeMeetsOrBeatsThePapersFig9Limits) {
 }
 
 TEST(StaticValidation, PaperSchemeHalfStepLagSetsItsMeanError) {
-  // NOTES.md item 6: with the paper's scheme E_mean ~ 100 * Omega * dt / pi percent. At 2000 rpm
+  // docs/paper-notes.md item 6: with the paper's scheme E_mean ~ 100 * Omega * dt / pi percent. At 2000 rpm
   // and 1 ms that is 6.7 %; accept 3 % to 10 % (the chord error adds to and partly cancels it).
   const CaseResult c = run_static_case({"t", "t", 1, 2000, 0.02, 1e-3, ""}, Scheme::paper);
   EXPECT_GT(c.error.e_mean_percent, 3.0);

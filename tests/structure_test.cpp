@@ -78,7 +78,7 @@ TEST(Structure, StaticDeflectionIsForceOverStiffness) {
 }
 
 TEST(Structure, AbsoluteDampingLagsAMovingCommand) {
-  // NOTES.md item 8: at feed v the paper's oscillator lags by 2 D v / w0 = 8 um (Table 2);
+  // docs/paper-notes.md item 8: at feed v the paper's oscillator lags by 2 D v / w0 = 8 um (Table 2);
   // relative damping does not lag. Settled after 0.5 s (25 time constants), to 1 nm.
   for (DampingReference ref : {DampingReference::absolute, DampingReference::relative}) {
     StructureParams p = sdof(Integrator::exact, ForceHold::first_order);

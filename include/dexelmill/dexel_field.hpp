@@ -5,7 +5,7 @@
 // the start point (r_b = c). Each dexel also records the cut that last shaped it: the lateral
 // position of the tool centre then (NaN while the dexel still is the original face), the tooth and
 // the spindle angle. With its start point the centre gives that cut's arc, from which the material
-// boundary between dexels is reconstructed (NOTES.md item 4). The state before the last cut is
+// boundary between dexels is reconstructed (docs/paper-notes.md item 4). The state before the last cut is
 // kept too, so that a tooth measuring its chip sees the surface left by the teeth before it, not the
 // one it is cutting itself.
 #pragma once

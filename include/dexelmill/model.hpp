@@ -18,7 +18,7 @@ enum class Scheme {
   // over the dexels the chord cuts (Eq. 6), previous chip held in a step that inserts a dexel.
   paper,
   // Chords for material removal, but the chip is taken at the edge's position at the end of the
-  // step (no half-step lag, NOTES.md item 6), against the reconstructed boundary.
+  // step (no half-step lag, docs/paper-notes.md item 6), against the reconstructed boundary.
   instant,
   // Default: the edge moves on its true arc (trochoid) between steps, so the surface it leaves is
   // the one a real tool leaves (no chord error, item 5), and the chip is taken as in `instant`.
@@ -50,7 +50,7 @@ struct Model {
   // (the paper's tool). The simulator then works in the frame mirrored at y = 0, where the same
   // cut turns counter-clockwise: up- and down-milling come out right with the unchanged core.
   bool clockwise = false;
-  double tolerance = 1.0e-9; // m, lengths below this count as zero (NOTES.md item 2)
+  double tolerance = 1.0e-9; // m, lengths below this count as zero (docs/paper-notes.md item 2)
 
   // Throws ConfigError naming the first offending key (scenario-file names, e.g. "tool.radius").
   void validate() const;

@@ -6,7 +6,7 @@
 //      x'' + 2 D w0 x' + w0^2 x = w0^2 u + w0^2 F_x / k0          (damping_reference = absolute)
 //      x'' + 2 D w0 (x' - u') + w0^2 (x - u) = w0^2 F_x / k0       (damping_reference = relative)
 //    The paper damps the absolute velocity, so a tool fed at v lags its command by 2 D v / w0 even
-//    without cutting (NOTES.md item 8); relative damping is the usual spindle-holder physics.
+//    without cutting (docs/paper-notes.md item 8); relative damping is the usual spindle-holder physics.
 //  - modal: any number of modes in x and y (tap-test form: natural frequency, damping ratio, modal
 //    stiffness), each a deflection q relative to the commanded position,
 //      q'' + 2 z w q' + w^2 q = w^2 F_dir / k - u''_dir,   tool centre = u + sum q.

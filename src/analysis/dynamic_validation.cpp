@@ -233,7 +233,7 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
                     fig16["above"]["stable"].get<bool>() ? "stable" : "unstable",
                     fig16["above"]["chatter_frequency_rad_s"].get<double>());
   md << "\nWhy the paper-faithful scheme sits lower: its chip belongs to the middle of the step "
-        "(NOTES.md item 6) and Eq. (19) holds the force over the next step, so the regenerative "
+        "(docs/paper-notes.md item 6) and Eq. (19) holds the force over the next step, so the regenerative "
         "loop carries extra delay, which acts like negative damping. The best scheme takes the chip "
         "at the end of the step and extrapolates the force across the step.\n\n"
         "Plots: `fig15.png` (lobes with simulated points), `fig16.png` (Fx below and above the limit).\n";

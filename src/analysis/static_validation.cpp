@@ -270,7 +270,7 @@ void write_static_report(const StaticReport& rep, const std::string& dir) {
   md << "## Where the paper-faithful scheme lands, and why\n\n"
         "The `paper` scheme's chip is the mean over the chord the edge travelled in the step, so it "
         "belongs to the middle of the step while the force is rotated with the angle at its end "
-        "(NOTES.md item 6). That half-step lag alone gives E_mean ~ 100 Omega dt / pi percent, which "
+        "(docs/paper-notes.md item 6). That half-step lag alone gives E_mean ~ 100 Omega dt / pi percent, which "
         "reaches 5 % at Omega = 5 pi / (100 dt):\n\n"
         "| dt (ms) | predicted E_mean = 5 % at (rpm) | measured first E_mean > 5 % (rpm) |\n|---|---|---|\n";
   for (const auto& l : rep.limits) {
@@ -280,7 +280,7 @@ void write_static_report(const StaticReport& rep, const std::string& dir) {
   }
   md << "\nIts E_max limit comes earlier and is erratic: in a step whose chord runs between two "
         "dexels the paper inserts a dexel and the chip of that step is undefined; holding the "
-        "previous value (NOTES.md item 3) leaves isolated force errors whose size depends on how "
+        "previous value (docs/paper-notes.md item 3) leaves isolated force errors whose size depends on how "
         "the steps fall against the dexels, so single speeds exceed 10 % well below the paper's "
         "limits. The paper's own curve (Fig. 9) is drawn on a coarser speed grid. The `instant` "
         "scheme removes the lag (chip at the end point) but keeps the chords, whose sagitta then "

@@ -2,7 +2,7 @@
 // dexels in a sorted std::vector, one fresh binary search per query, chords between steps, Eq. (4)
 // per candidate dexel, the mean chip of Eq. (6), insertion where a chord crosses no dexel. It is
 // what one writes first; `dexelmill bench rtf` times it next to the simulator. Rigid tool only;
-// not for accuracy (it interpolates the boundary linearly and has none of the fixes of NOTES.md).
+// not for accuracy (it interpolates the boundary linearly and has none of the fixes of docs/paper-notes.md).
 #pragma once
 
 #include <vector>

@@ -29,7 +29,7 @@ struct RtfCell {
   unsigned baseline_dexels = 0;
 };
 
-// The scenario of a Table 3 cell (NOTES.md: full slot, v_x = 0.02 m/s, 200 initial dexels over
+// The scenario of a Table 3 cell (docs/paper-notes.md: full slot, v_x = 0.02 m/s, 200 initial dexels over
 // 0.1 m, the arc scheme by default).
 Scenario table3_scenario(int teeth, double dt, double rpm, double duration);
 std::vector<RtfCell> table3_cells();
