@@ -90,6 +90,27 @@ DexelField::DiscContact DexelField::contact(double cx, double cy, double r) cons
   return c;
 }
 
+double DexelField::area() const noexcept {
+  const std::size_t n = y_.size();
+  if (n == 0) return 0.0;
+  constexpr int kPoints = 16;
+  const Observer everyone{-2, 0.0};  // no tooth: every dexel as it is now
+  double a = 0.0;
+  // Gaps: [y_begin, y_0], [y_0, y_1], ..., [y_{n-1}, y_end]; k = lower_bound of the gap's points.
+  for (std::size_t g = 0; g <= n; ++g) {
+    const double lo = g == 0 ? params_.y_begin : y_[g - 1];
+    const double hi = g == n ? params_.y_end : y_[g];
+    const double h = (hi - lo) / kPoints;
+    if (!(h > 0.0)) continue;
+    for (int p = 0; p < kPoints; ++p) {
+      const double y = lo + (p + 0.5) * h;
+      const double x = boundary_from(g, y, everyone).x_start;
+      a += std::max(0.0, params_.x_end - std::min(x, params_.x_end)) * h;
+    }
+  }
+  return a;
+}
+
 double DexelField::arc_offset(double y, double centre_y) const noexcept {
   if (std::isnan(centre_y)) return 0.0;
   const double d = y - centre_y;

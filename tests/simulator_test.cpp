@@ -421,3 +421,38 @@ TEST(Simulator, PartialImmersionBothDirectionsMatchTheClosedForm) {
     }
   }
 }
+
+// Material removal, two ways. (1) The field's area after a straight full slot equals the region
+// the tool swept, 2 R x_c + pi R^2 / 2 for a centre that entered from x = -R and stands at x_c
+// (0.5 %: the last teeth's trochoids lie up to a feed per tooth behind the disc's front; the area
+// integrates the boundary reconstructed between dexels, so the slot walls sit where the arcs end,
+// not half-way to the next dexel, which alone was 1.2 % off). (2) Power balance: the mean torque equals
+// k_t a (removed area per second) / omega, with the removal rate taken from the field itself
+// (0.5 %).
+TEST(Simulator, RemovedAreaAndTorqueBalance) {
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = 4;
+  sc.model.dt = 2e-4;
+  Simulator sim(sc.model);
+  const double R = sc.model.tool.radius;
+  const double a0 = sim.field().area();
+  Output out;
+  double area_t1 = 0.0, torque_sum = 0.0;
+  int n = 0;
+  const double t1 = 2.0, t2 = 4.0;  // full immersion from t = 1 s (x_c = 0) on
+  for (int i = 0; i <= static_cast<int>(t2 / 2e-4); ++i) {
+    sim.update(sc.input_at(i * 2e-4), out);
+    if (std::abs(out.t - t1) < 1e-9) area_t1 = sim.field().area();
+    if (out.t > t1 + 1e-9) {
+      torque_sum += out.torque;
+      ++n;
+    }
+  }
+  const double x_c = out.u_x;
+  const double swept = 2.0 * R * x_c + 0.5 * kPi * R * R;
+  EXPECT_NEAR(a0 - sim.field().area(), swept, 0.005 * swept);
+  const double rate = (area_t1 - sim.field().area()) / (t2 - t1);  // m^2/s
+  const double omega = sc.rpm * 2.0 * kPi / 60.0;
+  const double balance = sc.model.cutting.kt * sc.depth * rate / omega;
+  EXPECT_NEAR(torque_sum / n, balance, 0.005 * balance);
+}

@@ -54,6 +54,7 @@ void add_run(CLI::App& app, int& exit_code) {
     opt.progress = [&progress](double f) { progress(f); };
     const analysis::RunResult r = analysis::run(sc, opt);
     analysis::write_timeseries_csv(out / "timeseries.csv", r.samples);
+    analysis::write_workpiece_csv(out / "workpiece.csv", r.workpiece);
     const auto summary = analysis::to_json(r.summary, sc);
     analysis::write_file(out / "summary.json", summary.dump(2) + "\n");
     fmt::print("{}: {} steps, {:.4g} s simulated, RTF {:.3g}, dexels {} -> {}\n", sc.source,
@@ -84,8 +85,14 @@ void add_run(CLI::App& app, int& exit_code) {
     if (r.summary.rapid_in_material.t >= 0.0) {
       fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
     }
-    if (!args->no_plot) plot("plot_run.py", {args->out});
-    fmt::print("wrote {}/timeseries.csv, {}/summary.json\n", args->out, args->out);
+    if (!args->no_plot) {
+      plot("plot_run.py", {args->out});
+      plot("plot_workpiece.py", {args->out});
+    }
+    fmt::print("material {:.6g} -> {:.6g} mm^2 (removed {:.6g} mm^2)\n", r.summary.workpiece_area_initial_m2 * 1e6,
+               r.summary.workpiece_area_final_m2 * 1e6,
+               (r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2) * 1e6);
+    fmt::print("wrote {}/timeseries.csv, {}/summary.json, {}/workpiece.csv\n", args->out, args->out, args->out);
     exit_code = 0;
     if (r.summary.halted.t >= 0.0 && (r.summary.flags & flag::path_not_representable)) {
       // The results up to the halt are written; the run as a whole is refused.

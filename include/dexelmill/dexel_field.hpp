@@ -87,6 +87,11 @@ class DexelField {
   };
   DiscContact contact(double cx, double cy, double r) const noexcept;
 
+  // Area of the material (m^2): the length from the reconstructed boundary (boundary_at, the arcs
+  // the cuts left) to x_end, integrated over y by the midpoint rule with 16 points between
+  // neighbouring dexels (and out to the workpiece's edges). Offline: O(16 dexels).
+  double area() const noexcept;
+
   // Dexels with lo <= y <= hi (binary search).
   DexelRange range(double lo, double hi) const noexcept;
   // The same, searching outwards from `hint` (an index near lo), so that a query near the last one

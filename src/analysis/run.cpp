@@ -74,6 +74,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   const double cycle = scenario.model.cycle_time();
   RunSummary& s = result.summary;
   s.dexels_initial = static_cast<std::uint32_t>(sim.field().size());
+  s.workpiece_area_initial_m2 = sim.field().area();
   s.state_bytes = sim.state_bytes();
   s.fx = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0.0};
   s.fy = s.fx;
@@ -113,6 +114,16 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.simulated_time_s = out.t;
   s.rtf = s.simulated_time_s > 0.0 ? s.cpu_time_s / s.simulated_time_s : 0.0;
   s.dexels_final = out.dexels;
+  s.workpiece_area_final_m2 = sim.field().area();
+  if (options.record) {
+    const DexelField& f = sim.field();
+    const double m = sim.mirror_y();  // back from the simulator's frame, ascending y
+    result.workpiece.resize(f.size());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::size_t k = m > 0.0 ? i : f.size() - 1 - i;
+      result.workpiece[i] = {m * f.y(k), std::min(f.x_start(k), f.x_end()), f.x_end()};
+    }
+  }
   if (options.progress) options.progress(1.0);
 
   if (options.record) {
@@ -230,6 +241,8 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   j["dexels_initial"] = s.dexels_initial;
   j["dexels_final"] = s.dexels_final;
   j["state_bytes"] = s.state_bytes;
+  j["workpiece_area_initial_m2"] = s.workpiece_area_initial_m2;
+  j["workpiece_area_final_m2"] = s.workpiece_area_final_m2;
   auto put = [&](const char* name, const Stats& st, const char* unit) {
     j[fmt::format("{}_min_{}", name, unit)] = st.min;
     j[fmt::format("{}_max_{}", name, unit)] = st.max;
@@ -269,6 +282,13 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
                     {"dominant_nonsync_frequency_rad_s", s.chatter.chatter_frequency_rad_s}};
   }
   return j;
+}
+
+void write_workpiece_csv(const std::string& path, const std::vector<DexelInterval>& dexels) {
+  OutputFile f(path);
+  f.write("y_m,x_start_m,x_end_m\n");
+  for (const DexelInterval& d : dexels) f.write(fmt::format("{:.12g},{:.12g},{:.12g}\n", d.y, d.x_start, d.x_end));
+  f.commit();
 }
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples) {

@@ -75,9 +75,17 @@ struct RunSummary {
     int line = 0;
   };
   Event halted, rapid_in_material;
+  double workpiece_area_initial_m2 = 0.0;  // of the material, from the dexel field
+  double workpiece_area_final_m2 = 0.0;
+};
+
+// One dexel at the end of a run: its y and its material interval (m), in the scenario's frame.
+struct DexelInterval {
+  double y = 0.0, x_start = 0.0, x_end = 0.0;
 };
 
 struct RunResult {
+  std::vector<DexelInterval> workpiece;  // the final field, ascending y (when recording)
   std::vector<Sample> samples;  // samples[0] is the placing call at t = 0
   RunSummary summary;
 };
@@ -104,6 +112,8 @@ std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples);
+// workpiece.csv: y_m,x_start_m,x_end_m, one dexel a row.
+void write_workpiece_csv(const std::string& path, const std::vector<DexelInterval>& dexels);
 
 // Thread CPU time in seconds.
 double thread_cpu_seconds() noexcept;
