@@ -70,13 +70,9 @@ void Model::validate() const {
   check("tool.radius", tool.radius, 0.0, 1.0, "m", true);
   check("tool.teeth", tool.teeth, 1, kMaxTeeth, "");
   check("tool.start_angle_deg", tool.start_angle * 180.0 / kPi, -360.0, 360.0, "deg");
-  bool uniform = true;
   double sum = 0.0;
-  for (int j = 1; j < tool.teeth; ++j) {
-    if (tool.pitch[j] != 0.0) uniform = false;
-    sum += tool.pitch[j];
-  }
-  if (!uniform) {
+  for (int j = 1; j < tool.teeth; ++j) sum += tool.pitch[j];
+  if (!tool.uniform_pitch()) {
     for (int j = 1; j < tool.teeth; ++j) {
       check("tool.pitch_deg", tool.pitch[j] * 180.0 / kPi, 0.0, 360.0, "deg", true);
     }

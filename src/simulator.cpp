@@ -126,6 +126,13 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, true);
   } else {
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, depth_prev_ <= 0.0);
+    // One planar layer: a depth of cut that steps up over the workpiece would put the new, deeper
+    // layer under material the model already counts as cut. A ramp (LinuxCNC's depth_ramp.ngc
+    // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
+    if (halted_ == 0 && depth_prev_ > 0.0 && in.depth > 1.01 * depth_prev_ + model_.tolerance &&
+        over_workpiece(u)) {
+      halted_ |= flag::path_not_representable;
+    }
     // Halted: the tool follows the command, but nothing is cut.
     const double depth = halted_ != 0 ? 0.0 : in.depth;
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
@@ -171,11 +178,8 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   if (!(depth > 0.0)) return 0;  // nothing is cut without a depth of cut
   const double r = tool_.radius;
   const double tol = model_.tolerance;
-  // Over the workpiece: the disc swept from u_prev_ to u meets the workpiece's extent.
   const Vec2 a = u_prev_;  // place() has set it on the first cycle
-  const bool over = std::max(a.x, u.x) + r > field_.x_begin() && std::min(a.x, u.x) - r < field_.x_end() &&
-                    std::max(a.y, u.y) + r > field_.y_begin() && std::min(a.y, u.y) - r < field_.y_end();
-  if (!over) return 0;
+  if (!over_workpiece(u)) return 0;
   const Vec2 du = u - a;
   // Along x only: forwards into the material ahead, or back along the slot already cut.
   if (std::abs(du.y) > tol) return flag::path_not_representable;
@@ -186,6 +190,14 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
     if (k.ahead_by > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
   }
   return 0;
+}
+
+bool Simulator::over_workpiece(Vec2 u) const noexcept {
+  // The disc swept from u_prev_ to u meets the workpiece's extent.
+  const double r = tool_.radius;
+  const Vec2 a = u_prev_;
+  return std::max(a.x, u.x) + r > field_.x_begin() && std::min(a.x, u.x) - r < field_.x_end() &&
+         std::max(a.y, u.y) + r > field_.y_begin() && std::min(a.y, u.y) - r < field_.y_end();
 }
 
 std::uint32_t Simulator::check_standing(double depth) const noexcept {

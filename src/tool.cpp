@@ -8,8 +8,7 @@ Tool Tool::compile(const ToolParams& params) noexcept {
   Tool tool;
   tool.radius = params.radius;
   tool.teeth = params.teeth;
-  const bool uniform = std::all_of(params.pitch.begin(), params.pitch.begin() + params.teeth,
-                                   [](double p) { return p == 0.0; });
+  const bool uniform = params.uniform_pitch();
   double a = params.start_angle;
   tool.min_pitch = 2.0 * kPi;
   for (int j = 0; j < params.teeth; ++j) {

@@ -456,3 +456,27 @@ TEST(Simulator, RemovedAreaAndTorqueBalance) {
   const double balance = sc.model.cutting.kt * sc.depth * rate / omega;
   EXPECT_NEAR(torque_sum / n, balance, 0.005 * balance);
 }
+
+// One planar layer: a depth that steps up while the tool is over the workpiece would cut a deeper
+// layer the model counts as already cut (silently too small a force): halted. A ramp as in the
+// HIL's depth_ramp.ngc (1 um more per 1 ms cycle) and a step down are followed.
+TEST(Simulator, ADepthStepUpOverTheWorkpieceHalts) {
+  const auto drive = [](double depth_after) {
+    Simulator sim(table1_scenario().model);
+    Output out;
+    Result r = Result::ok;
+    for (int n = 0; n <= 1500 && r != Result::halted; ++n) {
+      r = sim.update({-0.01 + n * 1e-5, 0.0, 2000.0, n < 1000 ? 0.005 : depth_after}, out);
+    }
+    return r;
+  };
+  EXPECT_EQ(drive(0.010), Result::halted);  // 5 mm -> 10 mm in the cut
+  EXPECT_EQ(drive(0.004), Result::ok);      // shallower: inside what was cut
+  Simulator ramp(table1_scenario().model);
+  Output out;
+  Result r = Result::ok;
+  for (int n = 0; n <= 1500 && r != Result::halted; ++n) {
+    r = ramp.update({-0.01 + n * 1e-5, 0.0, 2000.0, 0.005 + n * 1e-6}, out);
+  }
+  EXPECT_EQ(r, Result::ok);
+}

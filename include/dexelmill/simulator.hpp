@@ -134,6 +134,7 @@ class Simulator {
   // and after it for a standing spindle. Return the halting flags found.
   std::uint32_t check_motion(Vec2 u, double depth, bool entering) const noexcept;
   std::uint32_t check_standing(double depth) const noexcept;
+  bool over_workpiece(Vec2 u) const noexcept;
   void write_output(Output& out) const noexcept;
   // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
   // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.

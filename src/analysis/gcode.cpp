@@ -117,6 +117,13 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     const auto fail = [&](const std::string& why) {
       return ConfigError(fmt::format("{}:{}: {}", source, line, why));
     };
+    const auto add = [&](const PathSegment& seg) {
+      try {
+        prog.path.add(seg);
+      } catch (const ConfigError& e) {
+        throw fail(e.what());
+      }
+    };
     const auto first = [&](const std::string& a) {
       const auto v = numbers(a);
       if (v.empty() || !std::isfinite(v[0])) throw fail(name + ": expected a number");
@@ -156,11 +163,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.speed = s.kind == PathSegment::Kind::rapid ? m.rapid_speed : feed * unit / 60.0;
       s.dz = (v[2] - z) * unit;
       if (s.kind == PathSegment::Kind::feed && !(feed > 0.0)) throw fail("a feed move without a feed rate (F)");
-      try {
-        prog.path.add(s);
-      } catch (const ConfigError& e) {
-        throw fail(e.what());
-      }
+      add(s);
       x = v[0], y = v[1], z = v[2];
     } else if (name == "ARC_FEED") {
       // ARC_FEED(first_end, second_end, first_axis, second_axis, rotation, axis_end_point, a, b, c)
@@ -180,11 +183,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.rpm = rpm;
       s.speed = feed * unit / 60.0;
       s.line = line;
-      try {
-        prog.path.add(s);
-      } catch (const ConfigError& e) {
-        throw fail(e.what());
-      }
+      add(s);
       x = v[0], y = v[1], z = v[5];
     } else if (name == "DWELL") {
       PathSegment s;
@@ -194,7 +193,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.dwell = first(args);
       s.rpm = rpm;
       s.line = line;
-      prog.path.add(s);
+      add(s);
     } else if (name == "STRAIGHT_PROBE" || name == "RIGID_TAP" || name == "NURBS_FEED" ||
                name.find("SPLINE") != std::string::npos) {
       throw fail(name + " cannot be run by the model (straight feeds, XY arcs, rapids and dwells can)");

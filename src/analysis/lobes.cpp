@@ -54,7 +54,7 @@ void require_speeds(const std::vector<double>& rpms) {
   }
 }
 
-bool uniform_pitch(const ToolParams& tool) { return tool.uniform_pitch(); }
+
 
 // Integrals of cos^2, sin^2 and sin cos over [a, b].
 struct TrigIntegrals {
@@ -178,7 +178,7 @@ std::vector<ZoaCurvePoint> zoa_curve(const Scenario& sc, int points) {
 std::vector<LobePoint> lobes_zoa(const Scenario& sc, const std::vector<double>& rpms) {
   require_flexible(sc);
   require_speeds(rpms);
-  if (!uniform_pitch(sc.model.tool)) {
+  if (!sc.model.tool.uniform_pitch()) {
     throw ConfigError(
         "tool.pitch_deg: the zeroth-order method (zoa) assumes uniform pitch, one delay for all teeth; "
         "for a variable-pitch cutter use --method sdm (one delay per tooth) or time-domain");
@@ -268,7 +268,7 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
     double weight = 0.0;      // ... with this weight on q_{i-back-1} (linear interpolation)
   };
   std::vector<DelayGroup> groups;
-  const bool uniform = uniform_pitch(sc.model.tool);
+  const bool uniform = sc.model.tool.uniform_pitch();
   const double tooth_period = 2.0 * kPi / (omega_spindle * teeth);
   const double period = uniform ? tooth_period : 2.0 * kPi / omega_spindle;
   const int intervals = uniform ? m : m * teeth;
@@ -453,10 +453,10 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
   sc.depth = depth;
   // Long enough for the criterion: 60 periods of the cut (tooth periods, or revolutions for
   // variable pitch), at least a second.
-  const double tooth_period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
+  const double period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
   const double feed_per_rev = sc.feed * 60.0 / rpm;
   const double immersion = std::max(0.0, (sc.model.workpiece.x_begin + feed_per_rev - sc.start.x) / sc.feed);
-  const double window = std::max(1.0, 60.0 * tooth_period);
+  const double window = std::max(1.0, 60.0 * period);
   sc.duration = immersion + window;
   return sc;
 }

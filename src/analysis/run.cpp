@@ -207,27 +207,31 @@ constexpr FlagText kFlags[] = {
      "simulation.max_angle_per_step_deg"},
     {flag::path_not_representable, "path_not_representable",
      "the tool moved over the workpiece in a way the material model cannot follow (not along x, "
-     "or it started to cut inside or past the material): cutting stopped there"},
+     "it started to cut inside or past the material, or the depth of cut stepped up over it): "
+     "cutting stopped there"},
     {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
      "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
      "cut and no cutting force computed from there on (a real tool would break)"},
 };
 }  // namespace
 
-std::vector<std::string> flag_names(std::uint32_t flags) {
-  std::vector<std::string> names;
+namespace {
+template <class Text>
+std::vector<std::string> describe(std::uint32_t flags, Text text) {
+  std::vector<std::string> out;
   for (const FlagText& f : kFlags) {
-    if (flags & f.bit) names.emplace_back(f.name);
+    if (flags & f.bit) out.push_back(text(f));
   }
-  return names;
+  return out;
+}
+}  // namespace
+
+std::vector<std::string> flag_names(std::uint32_t flags) {
+  return describe(flags, [](const FlagText& f) { return std::string(f.name); });
 }
 
 std::vector<std::string> flag_warnings(std::uint32_t flags) {
-  std::vector<std::string> lines;
-  for (const FlagText& f : kFlags) {
-    if (flags & f.bit) lines.push_back(fmt::format("{}: {}", f.name, f.meaning));
-  }
-  return lines;
+  return describe(flags, [](const FlagText& f) { return fmt::format("{}: {}", f.name, f.meaning); });
 }
 
 nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
