@@ -49,6 +49,9 @@ add_library(dexelmill
   src/structure.cpp
   src/model.cpp
   src/simulator.cpp
+  src/simulator_grid.cpp
+  src/dexel_grid.cpp
+  src/outline.cpp
   src/chatter_monitor.cpp
   src/path.cpp
 )

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "dexelmill/dexel_grid.hpp"
+
 namespace dexelmill {
 
 const char* to_string(Scheme scheme) noexcept {
@@ -95,6 +97,31 @@ void Model::validate() const {
   check("workpiece.capacity", static_cast<double>(workpiece.capacity), 1.0, 16777216.0, "dexels (152 B each: 2.5 GB at most)");
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,
         static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
+
+  if (workpiece.general) {
+    if (!workpiece.outline.empty()) check_outline(workpiece.outline, "workpiece.outline");
+    check("workpiece.spacing", workpiece.spacing, 1.0e-6, 0.1, "m");
+    check("workpiece.intervals", workpiece.intervals, 1.0, 64.0, "per line");
+    const double lines = std::ceil((workpiece.x_end - workpiece.x_begin) / workpiece.spacing) +
+                         std::ceil((workpiece.y_end - workpiece.y_begin) / workpiece.spacing);
+    const double bytes = 2.0 * lines * workpiece.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
+    if (bytes > kMaxGridBytes) {
+      throw ConfigError(fmt::format(
+          "workpiece.spacing = {:g} m gives {:.0f} lines of {} intervals over the {:g} x {:g} m "
+          "workpiece: {:.3g} GB, more than the {:.3g} GB allowed; use a coarser spacing (at least "
+          "{:.3g} m) or fewer workpiece.intervals",
+          workpiece.spacing, lines, workpiece.intervals, workpiece.x_end - workpiece.x_begin,
+          workpiece.y_end - workpiece.y_begin, bytes * 1e-9, kMaxGridBytes * 1e-9,
+          workpiece.spacing * bytes / kMaxGridBytes));
+    }
+    if (scheme != Scheme::arc) {
+      throw ConfigError(fmt::format(
+          "simulation.scheme = \"{}\" is a scheme of the single-interval field (workpiece.model = "
+          "\"single\", straight cuts along +x); the general workpiece cuts on the tooth's arc: "
+          "simulation.scheme = \"arc\"",
+          to_string(scheme)));
+    }
+  }
 
   check("simulation.dt", dt, 1.0e-7, 0.1, "s");
   validate_structure(structure, dt);

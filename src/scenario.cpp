@@ -14,6 +14,8 @@ namespace dexelmill {
 namespace {
 
 constexpr double kDeg = kPi / 180.0;
+// Default spacing of the general workpiece's lines: the tool radius over this.
+constexpr double kDefaultSpacingPerRadius = 100.0;
 
 std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -106,6 +108,40 @@ class TableReader {
     }
     return out;
   }
+
+  // An array of [x, y] points (m), at least `min_count`.
+  std::vector<Vec2> points(const toml::node* n, const std::string& key, std::size_t min_count) const {
+    const toml::array* a = n == nullptr ? nullptr : n->as_array();
+    if (a == nullptr) {
+      throw ConfigError(fmt::format("{} must be an array of [x, y] points (m)", key));
+    }
+    if (a->size() < min_count) {
+      throw ConfigError(fmt::format("{} has {} points: a polygon needs at least {}", key, a->size(), min_count));
+    }
+    std::vector<Vec2> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::array* p = a->get(i)->as_array();
+      const std::string pk = fmt::format("{}[{}]", key, i);
+      if (p == nullptr || p->size() != 2) throw ConfigError(fmt::format("{} must be a point [x, y] (m)", pk));
+      double c[2] = {0.0, 0.0};
+      for (std::size_t d = 0; d < 2; ++d) {
+        const toml::node& e = *p->get(d);
+        if (auto iv = e.value_exact<int64_t>()) {
+          c[d] = static_cast<double>(*iv);
+        } else if (auto fv = e.value_exact<double>()) {
+          c[d] = *fv;
+        } else {
+          throw ConfigError(fmt::format("{}[{}] must be a number (m), got {}", pk, d, type_name(e)));
+        }
+        if (!std::isfinite(c[d]) || std::abs(c[d]) > 100.0) {
+          throw ConfigError(fmt::format("{}[{}] = {} is out of range: allowed [-100, 100] m", pk, d, c[d]));
+        }
+      }
+      out.push_back({c[0], c[1]});
+    }
+    return out;
+  }
+  const toml::node* node(const char* key) const { return find(key); }
 
   void finish() const {
     if (table_ == nullptr) return;
@@ -240,7 +276,8 @@ namespace {
 // The refusals of flag::path_not_representable, decided before the run for the straight path of a
 // scenario (the simulator would halt on the same conditions).
 void check_path(const Scenario& sc) {
-  if (!sc.straight()) return;     // a programme: update() halts where the model cannot follow
+  // A programme, or the general workpiece: update() halts where the model cannot follow.
+  if (!sc.straight() || sc.model.workpiece.general) return;
   if (!(sc.depth > 0.0)) return;  // nothing is cut
   const WorkpieceParams& w = sc.model.workpiece;
   const double r = sc.model.tool.radius;
@@ -366,7 +403,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     }
     path.finish();
 
-    TableReader wp(table("workpiece"), "workpiece", {"x", "y", "dexels", "capacity"});
+    TableReader wp(table("workpiece"), "workpiece",
+                   {"x", "y", "dexels", "capacity", "model", "outline", "holes", "spacing", "intervals"});
     const auto x = wp.numbers("x", 2, 2, -100.0, 100.0, "m");
     if (!x.empty()) {
       m.workpiece.x_begin = x[0];
@@ -379,6 +417,43 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     }
     m.workpiece.initial_dexels = wp.integer("dexels", 200, 1, 1 << 24);
     m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 24));
+    if (const toml::node* o = wp.node("outline")) {
+      if (wp.node("x") != nullptr || wp.node("y") != nullptr) {
+        throw ConfigError("workpiece.outline and workpiece.x / workpiece.y exclude each other: the "
+                          "rectangle is the outline's shorthand");
+      }
+      Outline& out = m.workpiece.outline;
+      out.outer = wp.points(o, "workpiece.outline", 3);
+      if (const toml::node* h = wp.node("holes")) {
+        const toml::array* ha = h->as_array();
+        if (ha == nullptr) throw ConfigError("workpiece.holes must be an array of polygons [[[x, y], ...], ...]");
+        for (std::size_t i = 0; i < ha->size(); ++i) {
+          out.holes.push_back(wp.points(ha->get(i), fmt::format("workpiece.holes[{}]", i), 3));
+        }
+      }
+      check_outline(out, "workpiece.outline");
+      // The bounding box stands for the extent everywhere the rectangle did.
+      m.workpiece.x_begin = m.workpiece.x_end = out.outer[0].x;
+      m.workpiece.y_begin = m.workpiece.y_end = out.outer[0].y;
+      for (const Vec2& q : out.outer) {
+        m.workpiece.x_begin = std::min(m.workpiece.x_begin, q.x);
+        m.workpiece.x_end = std::max(m.workpiece.x_end, q.x);
+        m.workpiece.y_begin = std::min(m.workpiece.y_begin, q.y);
+        m.workpiece.y_end = std::max(m.workpiece.y_end, q.y);
+      }
+    } else if (wp.node("holes") != nullptr) {
+      throw ConfigError("workpiece.holes needs workpiece.outline (the polygon the holes lie in)");
+    }
+    const std::string material = wp.choice("model", "auto", {"auto", "single", "general"});
+    const bool programme = segments != nullptr || !gcode.empty();
+    const bool paper_geometry = m.workpiece.outline.empty() && !programme && sc.feed_direction == 0.0;
+    m.workpiece.general = material == "general" || (material == "auto" && !paper_geometry);
+    if (material == "single" && !m.workpiece.outline.empty()) {
+      throw ConfigError("workpiece.model = \"single\" takes the rectangle workpiece.x / workpiece.y only; "
+                        "an outline needs workpiece.model = \"general\" (or \"auto\")");
+    }
+    m.workpiece.spacing = wp.number("spacing", m.tool.radius / kDefaultSpacingPerRadius, 1.0e-6, 0.1, "m");
+    m.workpiece.intervals = wp.integer("intervals", 8, 1, 64);
     wp.finish();
 
     TableReader st(table("structure"), "structure",
@@ -440,7 +515,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.max_substeps = sim.integer("max_substeps", 64, 1, 1000);
     sim.finish();
 
-    TableReader mach(table("machine"), "machine", {"origin", "top_z", "units"});
+    TableReader mach(table("machine"), "machine", {"origin", "top_z", "units", "rapid_speed"});
     const auto origin = mach.numbers("origin", 2, 2, -100.0, 100.0, "m");
     if (!origin.empty()) sc.machine.origin = {origin[0], origin[1]};
     sc.machine.top_z = mach.number("top_z", 0.0, -100.0, 100.0, "m");

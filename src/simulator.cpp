@@ -65,6 +65,7 @@ Model Simulator::frame_of(const Model& model) {
     m.tool.start_angle = -model.tool.start_angle;
     m.workpiece.y_begin = -model.workpiece.y_end;
     m.workpiece.y_end = -model.workpiece.y_begin;
+    m.workpiece.outline = model.workpiece.outline.mirrored_y();
   }
   return m;
 }
@@ -73,12 +74,24 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   model_.validate();
   structure_.setup(frame_.structure, frame_.cycle_time(), frame_.steps_per_cycle_limit());
   tool_ = Tool::compile(frame_.tool);
-  field_.setup(frame_.workpiece, frame_.tool.radius);
+  general_ = frame_.workpiece.general;
+  if (general_) {
+    WorkpieceParams box = frame_.workpiece;  // the single field only answers questions on the box
+    box.initial_dexels = 1;
+    box.capacity = 1;
+    field_.setup(box, frame_.tool.radius);
+    const WorkpieceParams& w = frame_.workpiece;
+    grid_.setup(w.outline.empty() ? Outline::rectangle(w.x_begin, w.x_end, w.y_begin, w.y_end) : w.outline,
+                w.spacing, w.intervals, frame_.tool.radius);
+  } else {
+    field_.setup(frame_.workpiece, frame_.tool.radius);
+  }
   reset();
 }
 
 void Simulator::reset() noexcept {
   field_.reset();
+  grid_.reset();
   placed_ = false;
   spindle_.reset();
   steps_ = 0;
@@ -89,7 +102,7 @@ void Simulator::reset() noexcept {
   depth_prev_ = 0.0;
 }
 
-std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes(); }
+std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes() + grid_.bytes(); }
 
 void Simulator::place(Vec2 u) noexcept {
   structure_.reset(u);
@@ -180,6 +193,14 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   const double tol = model_.tolerance;
   const Vec2 a = u_prev_;  // place() has set it on the first cycle
   if (!over_workpiece(u)) return 0;
+  if (general()) {
+    // Any planar motion; the cut must start beside the material, not in it (a plunge is not a
+    // planar cut).
+    if (entering && grid_.overlap(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) {
+      return flag::path_not_representable;
+    }
+    return 0;
+  }
   const Vec2 du = u - a;
   // Along x only: forwards into the material ahead, or back along the slot already cut.
   if (std::abs(du.y) > tol) return flag::path_not_representable;
@@ -202,8 +223,9 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
 
 std::uint32_t Simulator::check_standing(double depth) const noexcept {
   if (!(depth > 0.0)) return 0;
-  const DexelField::DiscContact k = field_.contact(tcp_prev_.x, tcp_prev_.y, tool_.radius);
-  return k.overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
+  const double overlap = general() ? grid_.overlap(tcp_prev_, tool_.radius)
+                                   : field_.contact(tcp_prev_.x, tcp_prev_.y, tool_.radius).overlap;
+  return overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
 
 // Everything in an Output is the state after the last valid cycle, so a refused input can be
@@ -211,7 +233,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
 void Simulator::write_output(Output& out) const noexcept {
   if (!placed_) {  // nothing accepted since reset
     out = Output{};
-    out.dexels = static_cast<std::uint32_t>(field_.size());
+    out.dexels = static_cast<std::uint32_t>(general() ? grid_.lines() : field_.size());
     return;
   }
   // Back from the simulator's frame (mirrored for a clockwise spindle).
@@ -235,7 +257,7 @@ void Simulator::write_output(Output& out) const noexcept {
   double chip_max = 0.0;
   for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, chip_[j]);
   out.chip_max = chip_max;
-  out.dexels = static_cast<std::uint32_t>(field_.size());
+  out.dexels = static_cast<std::uint32_t>(general() ? grid_.lines() : field_.size());
   out.cutting_dexels = held_.last.cutting_dexels;
   out.flags = held_.flags;
   out.steps = steps_;
@@ -271,9 +293,13 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Vec2 e1 = tcp1 + radius * dir1;
-    const double chip = cutting ? cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
-                                            theta0 + tool_.angle[j], &sf.cutting_dexels)
-                                : 0.0;
+    double chip = 0.0;
+    if (cutting) {
+      chip = general_ ? cut_tooth_grid(ctx, j, edge_prev_[j], e1, dir1, theta0 + tool_.angle[j],
+                                       &sf.cutting_dexels)
+                      : cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
+                                  theta0 + tool_.angle[j], &sf.cutting_dexels);
+    }
     chip_[j] = chip;
     edge_prev_[j] = e1;
     dir_prev_[j] = dir1;

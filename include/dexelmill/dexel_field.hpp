@@ -17,6 +17,8 @@
 #include <limits>
 #include <vector>
 
+#include "dexelmill/outline.hpp"
+
 namespace dexelmill {
 
 struct WorkpieceParams {
@@ -26,6 +28,13 @@ struct WorkpieceParams {
   double y_end = 0.05;
   int initial_dexels = 200;     // spread evenly, at the centres of equal strips
   std::size_t capacity = 65536; // dexels, fixed at set-up
+  // The material model. false: this file's field, one interval per dexel cut from the -x side
+  // (the paper's model: straight cuts along x into the rectangle above). true: DexelGrid, two
+  // families of lines with several intervals each, for any path and any outline.
+  bool general = false;
+  Outline outline;              // general only; empty: the rectangle [x_begin, x_end] x [y_begin, y_end]
+  double spacing = 0.0;         // m between the grid's lines (general only)
+  int intervals = 8;            // material intervals per line (general only)
 };
 
 struct DexelRange {

@@ -27,6 +27,9 @@ enum class Scheme {
 
 const char* to_string(Scheme scheme) noexcept;
 
+// Most memory the general workpiece (DexelGrid) may take, bytes.
+inline constexpr double kMaxGridBytes = 2.0e9;
+
 // Thrown by validate() and by the scenario reader; the message names the key, the value and the
 // allowed range.
 class ConfigError : public std::runtime_error {

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "dexelmill/dexel_field.hpp"
+#include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/spindle.hpp"
 #include "dexelmill/structure.hpp"
@@ -66,8 +67,12 @@ inline constexpr std::uint32_t path_not_representable = 1u << 4;
 // The spindle stands (rpm = 0) while the tool, at a depth of cut, is in material: a real tool
 // would break; nothing is removed and no cutting force computed. Halts like the flag above.
 inline constexpr std::uint32_t spindle_stopped_in_material = 1u << 5;
+// The general workpiece (DexelGrid): a cut would split a line's material into more pieces than
+// workpiece.intervals holds. The material would be wrong from then on: halts like the flags above.
+inline constexpr std::uint32_t intervals_exhausted = 1u << 6;
 // Flags that halt the cutting.
-inline constexpr std::uint32_t halting = path_not_representable | spindle_stopped_in_material;
+inline constexpr std::uint32_t halting =
+    path_not_representable | spindle_stopped_in_material | intervals_exhausted;
 }  // namespace flag
 
 // One process step, for callers that want the force history inside a cycle (see set_step_log).
@@ -117,6 +122,9 @@ class Simulator {
   // The workpiece in the simulator's frame: for a clockwise spindle mirrored at y = 0 (see
   // Model::clockwise); mirror_y() maps between the frames.
   const DexelField& field() const noexcept { return field_; }
+  // The general workpiece (Model::workpiece.general), in the same frame.
+  const DexelGrid& grid() const noexcept { return grid_; }
+  bool general() const noexcept { return frame_.workpiece.general; }
   double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
   // Memory held by the state, fixed at construction.
@@ -156,6 +164,11 @@ class Simulator {
   [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
                           Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
+  // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
+  // crosses a line of either family, and meets the chip it returns.
+  double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir1, double phi0,
+                        std::uint32_t* cutting) noexcept;
+  std::uint32_t remove_crossings(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
   static Model frame_of(const Model& model);
@@ -163,6 +176,8 @@ class Simulator {
   Model frame_;   // in the simulator's frame
   Tool tool_;
   DexelField field_;
+  DexelGrid grid_;
+  bool general_ = false;  // frame_.workpiece.general, at hand for the step
   Structure structure_;
 
   // State (MuJoCo's mjData): everything that changes.

@@ -1,0 +1,130 @@
+// The general workpiece: two families of straight dexels on a uniform grid, lines along x (at
+// fixed y) and lines along y (at fixed x), each holding up to `intervals` material intervals.
+// Any planar outline with holes, a tool entering from any side, a dexel split by a slot, islands
+// and a second pass over cut material are all sets of intervals. Memory is fixed at set-up.
+//
+// In a family, u is the coordinate along a line and v the one across (family 0: u = x, v = y;
+// family 1: u = y, v = x); line k lies at v = v0 + (k + 1/2) dv.
+//
+// Every interval end records the surface that made it, so that the boundary can be evaluated
+// between the lines (docs/paper-notes.md item 4 for the single-interval field):
+//   u(v) = base + side sqrt(R^2 - (v - centre)^2) + slope v       (side = +1 or -1: an arc),
+//   u(v) = base + slope v                                          (side = 0: a straight edge),
+// an arc where a tooth's circle made it (slope carries the circle to the trochoid to first order),
+// a straight edge for the original outline (its slope) and for the end a cut leaves inside the
+// tool disc.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "dexelmill/dexel_field.hpp"
+#include "dexelmill/geometry.hpp"
+#include "dexelmill/outline.hpp"
+
+namespace dexelmill {
+
+struct GridBound {
+  double u = 0.0;  // on its line
+  double base = 0.0, slope = 0.0, side = 0.0, centre = 0.0;
+  // An arc's cut: the tool centre's along-coordinate then (its across-coordinate is `centre`)
+  // and the centre's motion per radian of spindle turn (m/rad), along and across.
+  double centre_u = 0.0, drift_u = 0.0, drift_v = 0.0;
+  // The recorded surface at lateral position v (where an arc does not reach v: the line's u).
+  double at(double v, double r2) const noexcept {
+    if (side == 0.0) return base + slope * v;
+    const double d = v - centre;
+    const double q = r2 - d * d;
+    return q >= 0.0 ? base + side * std::sqrt(q) + slope * v : u;
+  }
+  // d u / d v of the recorded surface at v.
+  double derivative(double v, double r2) const noexcept {
+    if (side == 0.0) return slope;
+    const double d = v - centre;
+    const double q = r2 - d * d;
+    return q > 0.0 ? slope - side * d / std::sqrt(q) : 0.0;
+  }
+  static GridBound straight(double u, double v, double slope) noexcept {
+    return {u, u - slope * v, slope, 0.0, 0.0, 0.0, 0.0, 0.0};
+  }
+};
+
+// Who made an interval end, for the tooth's own-pass rule (as in DexelField).
+struct GridOwner {
+  double angle = -1e300;
+  std::int32_t tooth = -1;
+};
+
+class DexelGrid {
+ public:
+  struct Interval {
+    GridBound lo, hi;            // lo.u < hi.u
+    GridBound lo_prev, hi_prev;  // each end before the pass that last moved it
+    GridOwner lo_owner, hi_owner;
+  };
+  struct Family {
+    double v0 = 0.0, dv = 1.0, inv_dv = 1.0;
+    int lines = 0;
+    double v(int k) const noexcept { return v0 + (k + 0.5) * dv; }
+  };
+
+  // Lines at `spacing` (m) over the outline's bounding box, `intervals` slots per line. Throws
+  // ConfigError when a line of the outline needs more intervals than that.
+  void setup(const Outline& outline, double spacing, int intervals, double tool_radius);
+  void reset() noexcept;
+
+  const Family& family(int f) const noexcept { return family_[f]; }
+  int intervals_per_line() const noexcept { return k_; }
+  int count(int f, int line) const noexcept { return count_[f][line]; }
+  const Interval& interval(int f, int line, int i) const noexcept { return slot_[f][line * k_ + i]; }
+  std::size_t lines() const noexcept { return static_cast<std::size_t>(family_[0].lines + family_[1].lines); }
+  std::size_t intervals_in_use() const noexcept;
+  std::size_t bytes() const noexcept;
+  static constexpr std::size_t bytes_per_interval() noexcept { return sizeof(Interval); }
+  double r2() const noexcept { return r2_; }
+
+  // Removes [a, b] (a < b) from line `line` of family f; the new ends take the records at_a and
+  // at_b. Returns whether material was removed; sets *overflow when a split found no free slot
+  // (the material is then left as it was).
+  bool remove(int f, int line, double a, double b, const GridBound& at_a, const GridBound& at_b,
+              Observer by, bool* overflow) noexcept;
+
+  // The material the tooth `who` meets at lateral position v of family f, on line `line`, around
+  // along-position u: the interval whose reconstructed ends at v enclose u. Returns false when u
+  // is in no interval; otherwise the reconstructed ends and their slopes d u / d v.
+  struct Span {
+    double lo = 0.0, hi = 0.0;
+    double lo_slope = 0.0, hi_slope = 0.0;
+    const GridBound* lo_bound = nullptr;
+    const GridBound* hi_bound = nullptr;
+  };
+  bool material_at(int f, int line, double u, double v, Observer who, bool as_before, Span* s) const noexcept;
+
+  // Area of the material (m^2): the intervals' lengths times the spacing, the mean of the two
+  // families (an edge along one family's lines is sampled by its lines but measured exactly by the
+  // other's).
+  double area() const noexcept;
+  double area(int f) const noexcept;
+  // The longest piece of material of a family-0 line inside the disc (centre c, radius r), m.
+  double overlap(Vec2 c, double r) const noexcept;
+
+ private:
+  static bool own_pass(const GridOwner& o, Observer who) noexcept {
+    return o.tooth == who.tooth && who.angle - o.angle < 3.14159265358979323846;
+  }
+  void set_lo(Interval& s, const GridBound& b, Observer by) noexcept;
+  void set_hi(Interval& s, const GridBound& b, Observer by) noexcept;
+
+  Family family_[2];
+  int k_ = 0;
+  double r2_ = 0.0;
+  std::vector<std::uint8_t> count_[2];
+  std::vector<Interval> slot_[2];
+  std::vector<std::uint8_t> count0_[2];  // the initial workpiece, for reset()
+  std::vector<Interval> slot0_[2];
+};
+
+}  // namespace dexelmill

@@ -1,0 +1,183 @@
+#include "dexelmill/dexel_grid.hpp"
+
+#include <algorithm>
+#include <fmt/format.h>
+
+#include "dexelmill/model.hpp"
+
+namespace dexelmill {
+
+void DexelGrid::setup(const Outline& outline, double spacing, int intervals, double tool_radius) {
+  r2_ = tool_radius * tool_radius;
+  k_ = intervals;
+  double x0 = outline.outer[0].x, x1 = x0, y0 = outline.outer[0].y, y1 = y0;
+  for (const Vec2& p : outline.outer) {
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  std::vector<LineCrossing> cross;
+  for (int f = 0; f < 2; ++f) {
+    const double lo = f == 0 ? y0 : x0, hi = f == 0 ? y1 : x1;
+    Family& fam = family_[f];
+    fam.lines = std::max(1, static_cast<int>(std::ceil((hi - lo) / spacing - 1e-9)));
+    fam.dv = (hi - lo) / fam.lines;  // the bounding box exactly, at most `spacing`
+    fam.inv_dv = 1.0 / fam.dv;
+    fam.v0 = lo;
+    count0_[f].assign(static_cast<std::size_t>(fam.lines), 0);
+    slot0_[f].assign(static_cast<std::size_t>(fam.lines) * k_, Interval{});
+    for (int k = 0; k < fam.lines; ++k) {
+      const double v = fam.v(k);
+      line_crossings(outline, f, v, &cross);
+      const std::size_t pairs = cross.size() / 2;
+      if (pairs > static_cast<std::size_t>(k_)) {
+        throw ConfigError(fmt::format(
+            "workpiece.outline: the line {} = {:g} m meets {} pieces of material, more than "
+            "workpiece.intervals = {} per dexel; raise workpiece.intervals (at most 64)",
+            f == 0 ? "y" : "x", v, pairs, k_));
+      }
+      for (std::size_t p = 0; p < pairs; ++p) {
+        Interval s;
+        s.lo = GridBound::straight(cross[2 * p].u, v, cross[2 * p].slope);
+        s.hi = GridBound::straight(cross[2 * p + 1].u, v, cross[2 * p + 1].slope);
+        s.lo_prev = s.lo;
+        s.hi_prev = s.hi;
+        slot0_[f][k * k_ + p] = s;
+      }
+      count0_[f][k] = static_cast<std::uint8_t>(pairs);
+    }
+  }
+  for (int f = 0; f < 2; ++f) {
+    count_[f] = count0_[f];
+    slot_[f] = slot0_[f];
+  }
+}
+
+void DexelGrid::reset() noexcept {
+  for (int f = 0; f < 2; ++f) {
+    std::copy(count0_[f].begin(), count0_[f].end(), count_[f].begin());
+    std::copy(slot0_[f].begin(), slot0_[f].end(), slot_[f].begin());
+  }
+}
+
+std::size_t DexelGrid::intervals_in_use() const noexcept {
+  std::size_t n = 0;
+  for (int f = 0; f < 2; ++f) {
+    for (std::uint8_t c : count_[f]) n += c;
+  }
+  return n;
+}
+
+std::size_t DexelGrid::bytes() const noexcept {
+  // The working copy and the initial one.
+  std::size_t b = 0;
+  for (int f = 0; f < 2; ++f) b += 2 * (count_[f].size() + slot_[f].size() * sizeof(Interval));
+  return b;
+}
+
+void DexelGrid::set_lo(Interval& s, const GridBound& b, Observer by) noexcept {
+  if (!own_pass(s.lo_owner, by)) s.lo_prev = s.lo;
+  s.lo = b;
+  s.lo_owner = {by.angle, by.tooth};
+}
+
+void DexelGrid::set_hi(Interval& s, const GridBound& b, Observer by) noexcept {
+  if (!own_pass(s.hi_owner, by)) s.hi_prev = s.hi;
+  s.hi = b;
+  s.hi_owner = {by.angle, by.tooth};
+}
+
+bool DexelGrid::remove(int f, int line, double a, double b, const GridBound& at_a, const GridBound& at_b,
+                       Observer by, bool* overflow) noexcept {
+  std::uint8_t& n = count_[f][line];
+  Interval* s = &slot_[f][static_cast<std::size_t>(line) * k_];
+  bool removed = false;
+  int i = 0;
+  while (i < n) {
+    Interval& iv = s[i];
+    if (iv.hi.u <= a || iv.lo.u >= b) {  // apart
+      ++i;
+      continue;
+    }
+    removed = true;
+    const bool keep_lo = iv.lo.u < a, keep_hi = iv.hi.u > b;
+    if (!keep_lo && !keep_hi) {  // all of it
+      for (int m = i; m + 1 < n; ++m) s[m] = s[m + 1];
+      --n;
+      continue;
+    }
+    if (keep_lo && keep_hi) {  // split in two
+      if (n >= k_) {
+        *overflow = true;
+        return removed;
+      }
+      for (int m = n; m > i + 1; --m) s[m] = s[m - 1];
+      ++n;
+      Interval upper = iv;
+      // The new ends are fresh surfaces: before this cut the material ran through.
+      upper.lo = upper.lo_prev = at_b;
+      upper.lo_owner = {by.angle, by.tooth};
+      iv.hi = iv.hi_prev = at_a;
+      iv.hi_owner = {by.angle, by.tooth};
+      s[i + 1] = upper;
+      i += 2;
+      continue;
+    }
+    if (keep_lo) {
+      set_hi(iv, at_a, by);
+    } else {
+      set_lo(iv, at_b, by);
+    }
+    ++i;
+  }
+  return removed;
+}
+
+bool DexelGrid::material_at(int f, int line, double u, double v, Observer who, bool as_before,
+                            Span* out) const noexcept {
+  const int n = count_[f][line];
+  const Interval* s = &slot_[f][static_cast<std::size_t>(line) * k_];
+  for (int i = 0; i < n; ++i) {
+    const Interval& iv = s[i];
+    const GridBound& lo = as_before && own_pass(iv.lo_owner, who) ? iv.lo_prev : iv.lo;
+    const GridBound& hi = as_before && own_pass(iv.hi_owner, who) ? iv.hi_prev : iv.hi;
+    const double l = lo.at(v, r2_), h = hi.at(v, r2_);
+    if (l < u && u < h) {
+      *out = {l, h, lo.derivative(v, r2_), hi.derivative(v, r2_), &lo, &hi};
+      return true;
+    }
+  }
+  return false;
+}
+
+double DexelGrid::area(int f) const noexcept {
+  double a = 0.0;
+  const Family& fam = family_[f];
+  for (int k = 0; k < fam.lines; ++k) {
+    const Interval* s = &slot_[f][static_cast<std::size_t>(k) * k_];
+    for (int i = 0; i < count_[f][k]; ++i) a += s[i].hi.u - s[i].lo.u;
+  }
+  return a * fam.dv;
+}
+
+double DexelGrid::area() const noexcept { return 0.5 * (area(0) + area(1)); }
+
+double DexelGrid::overlap(Vec2 c, double r) const noexcept {
+  const Family& fam = family_[0];
+  double best = 0.0;
+  const int k0 = std::max(0, static_cast<int>(std::floor((c.y - r - fam.v0) * fam.inv_dv - 0.5)));
+  const int k1 = std::min(fam.lines - 1, static_cast<int>(std::ceil((c.y + r - fam.v0) * fam.inv_dv - 0.5)));
+  for (int k = k0; k <= k1; ++k) {
+    const double dy = fam.v(k) - c.y;
+    if (std::abs(dy) >= r) continue;
+    const double w = std::sqrt(r * r - dy * dy);
+    const Interval* s = &slot_[0][static_cast<std::size_t>(k) * k_];
+    for (int i = 0; i < count_[0][k]; ++i) {
+      best = std::max(best, std::min(c.x + w, s[i].hi.u) - std::max(c.x - w, s[i].lo.u));
+    }
+  }
+  return best;
+}
+
+}  // namespace dexelmill

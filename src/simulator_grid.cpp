@@ -1,0 +1,155 @@
+// The cutting step on the general workpiece (DexelGrid), tooth by tooth:
+//  1. removal: where the tip crosses a line of either family, the material of that line between
+//     the crossing and the foot of the perpendicular from the tool centre is removed. The tooth
+//     is a blade from the centre to the tip; once its tip has crossed a line it sweeps the chord
+//     of the tool circle on that line from the crossing towards the foot, and before it leaves the
+//     line again it sweeps the other half from the foot to the second crossing. Each crossing
+//     therefore takes its half of the chord; in a steady cut the material in the disc is the thin
+//     layer at the tip, which this takes exactly when the tip passes it.
+//  2. chip: along the blade, from the tip to the surface the teeth before it left, measured in the
+//     family whose lines are closer to the blade's direction (|dir.x| >= |dir.y|: the lines along
+//     x), on the next line ahead of the tip (not yet crossed in this pass), whose recorded surface
+//     is evaluated at the tip's lateral position.
+#include <algorithm>
+#include <cmath>
+
+#include "dexelmill/force_law.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace dexelmill {
+
+namespace {
+constexpr double kTwoPi = 2.0 * kPi;
+// The linear chip is taken from a recorded arc whose cut's centre (at this tooth's angle) lies
+// within this fraction of the radius: one feed per tooth (or several, for a tooth after missing
+// ones) is far below it, an earlier pass elsewhere far above.
+constexpr double kLinearChipReach = 0.25;
+// Components in a family's coordinates: (along, across) = (x, y) for family 0, (y, x) for 1.
+inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; }
+inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
+}  // namespace
+
+std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
+  const DexelGrid::Family& fam = grid_.family(f);
+  const double radius = tool_.radius;
+  const double dphi = ctx.dphi;
+  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
+  const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
+  // The tip's across-coordinate turns where the direction's across component is +-1: at
+  // phi = pi/2 + k pi for family 0 (sin), at k pi for family 1 (cos). Pieces between such apexes
+  // cross each line at most once.
+  const double apex0 = f == 0 ? 0.5 * kPi : 0.0;
+  const double a1 = phi0 + dphi;
+  double split = apex0 + kPi * (std::floor((phi0 - apex0) / kPi) + 1.0);
+  std::uint32_t count = 0;
+  for (double pa = phi0; pa < a1; split += kPi) {
+    const double pb = std::min(split, a1);
+    const double sa = (pa - phi0) * ctx.inv_dphi, sb = (pb - phi0) * ctx.inv_dphi;
+    const Vec2 da{std::cos(pa), std::sin(pa)}, db{std::cos(pb), std::sin(pb)};
+    const double va = across(tcp0 + sa * dT, f) + radius * across(da, f);
+    const double vb = across(tcp0 + sb * dT, f) + radius * across(db, f);
+    const double mid = 0.5 * (pa + pb);
+    const double side = (f == 0 ? std::cos(mid) : std::sin(mid)) >= 0.0 ? 1.0 : -1.0;
+    const double lo = std::min(va, vb), hi = std::max(va, vb);
+    const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
+    const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
+    for (int k = k0; k <= k1; ++k) {
+      const double vk = fam.v(k);
+      double s = vb != va ? std::clamp(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
+      // The tip meets the line where across(T(s)) + R across(dir(phi(s))) = vk: solve for the
+      // angle on this piece's branch with T at s, then move s to that angle; twice.
+      bool reachable = true;
+      for (int it = 0; it < 2 && reachable; ++it) {
+        const double q = (vk - across(tcp0 + s * dT, f)) / radius;
+        if (std::abs(q) > 1.0 + 1e-12) {
+          reachable = false;
+          break;
+        }
+        const double qc = std::clamp(q, -1.0, 1.0);
+        const double cu = side * std::sqrt(1.0 - qc * qc);
+        double phi = f == 0 ? std::atan2(qc, cu) : std::atan2(cu, qc);
+        phi += kTwoPi * std::round((mid - phi) / kTwoPi);
+        phi = std::clamp(phi, pa, pb);
+        s = dphi > 0.0 ? (phi - phi0) * ctx.inv_dphi : sa;
+      }
+      if (!reachable) continue;
+      const Vec2 t = tcp0 + s * dT;
+      const double q = std::clamp((vk - across(t, f)) / radius, -1.0, 1.0);
+      const double cu = side * std::sqrt(1.0 - q * q);
+      const double tu = along(t, f), tv = across(t, f);
+      const double uc = tu + radius * cu;
+      // Slope of the trochoid against the circle at the crossing: the tip moves along
+      // drift + R (-sin phi, cos phi); the circle's tangent is the second term alone.
+      const Vec2 dir = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
+      const Vec2 tangent{-dir.y, dir.x};
+      const Vec2 moving = drift + radius * tangent;
+      const double cv_t = across(tangent, f), mv = across(moving, f);
+      const double slope = (std::abs(cv_t) > 0.05 && std::abs(mv) > 0.05 * radius)
+                               ? along(moving, f) / mv - along(tangent, f) / cv_t
+                               : 0.0;
+      const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
+      const GridBound foot = GridBound::straight(tu, vk, 0.0);
+      bool overflow = false;
+      const bool cut = uc > tu ? grid_.remove(f, k, tu, uc, foot, arc, me, &overflow)
+                               : grid_.remove(f, k, uc, tu, arc, foot, me, &overflow);
+      if (overflow) step_flags_ |= flag::intervals_exhausted;
+      count += cut ? 1u : 0u;
+    }
+    pa = pb;
+  }
+  return count;
+}
+
+double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir1, double phi0,
+                                 std::uint32_t* cutting) noexcept {
+  const Observer me{j, spindle_.total()};
+  *cutting += remove_crossings(ctx, 0, phi0, me) + remove_crossings(ctx, 1, phi0, me);
+
+  const int f = std::abs(dir1.x) >= std::abs(dir1.y) ? 0 : 1;
+  const DexelGrid::Family& fam = grid_.family(f);
+  const double u = along(e1, f), v = across(e1, f);
+  const double du = along(dir1, f), dv = across(dir1, f);
+  const double kf = (v - fam.v0) * fam.inv_dv - 0.5;  // fractional line index of the tip
+  const bool upwards = across(e1, f) >= across(e0, f);
+  const int ahead = upwards ? static_cast<int>(std::floor(kf)) + 1 : static_cast<int>(std::ceil(kf)) - 1;
+  int line = ahead;
+  bool as_before = false;
+  if (line < 0 || line >= fam.lines) {
+    // Beyond the last line: the one behind, as it was before this tooth's pass.
+    line = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
+    as_before = true;
+    if (line < 0 || line >= fam.lines) return 0.0;
+  }
+  DexelGrid::Span span;
+  if (!grid_.material_at(f, line, u, v, me, as_before, &span)) return 0.0;
+  const GridBound& b = du > 0.0 ? *span.lo_bound : *span.hi_bound;
+  if (b.side != 0.0) {
+    // The surface is an arc a tooth left: the chip is the advance of the tool centre since that
+    // tooth stood at this tooth's angle, along the blade: h = (T(t) - T(t - tau)) . dir, the
+    // chip of the linear theory the paper's references and the lobe solvers use (the exact
+    // distance between the two circles differs from it by f^2 sin^2 / (2 R)). That earlier centre
+    // is the recorded one, carried by the recorded drift from the angle of the recorded crossing
+    // to this tooth's angle.
+    const double lv = fam.v(line);
+    const Vec2 rec = f == 0 ? Vec2{b.u - b.centre_u, lv - b.centre} : Vec2{lv - b.centre, b.u - b.centre_u};
+    const double turn = std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
+    const Vec2 centre_rec = f == 0 ? Vec2{b.centre_u, b.centre} : Vec2{b.centre, b.centre_u};
+    const Vec2 drift_rec = f == 0 ? Vec2{b.drift_u, b.drift_v} : Vec2{b.drift_v, b.drift_u};
+    const Vec2 advance = ctx.tcp1 - (centre_rec + turn * drift_rec);
+    // An arc of a cut far from here (an earlier pass, another slot) is not the tooth before this
+    // one: its distance is measured as for any other surface, below.
+    if (norm(advance) < kLinearChipReach * tool_.radius) {
+      return std::clamp(dot(advance, dir1), 0.0, tool_.radius);
+    }
+  }
+  // Any other surface (the outline, an arc far away): from the tip inwards along the blade
+  // (-dir1) to the end of the material on the centre's side, with the surface there linearised:
+  // u - t du = U + U' (-t dv).
+  const double gap = du > 0.0 ? u - span.lo : span.hi - u;
+  const double slope = du > 0.0 ? span.lo_slope : span.hi_slope;
+  const double denom = std::abs(du) - (du > 0.0 ? 1.0 : -1.0) * slope * dv;
+  const double chip = denom > 0.1 ? gap / denom : gap * std::abs(du);  // grazing: the projection
+  return std::min(chip, tool_.radius);
+}
+
+}  // namespace dexelmill
