@@ -116,9 +116,11 @@ bool DexelGrid::remove(int f, int line, double a, double b, const GridBound& at_
       ++n;
       Interval upper = iv;
       // The new ends are fresh surfaces: before this cut the material ran through.
-      upper.lo = upper.lo_prev = at_b;
+      upper.lo = at_b;
+      upper.lo_prev = GridBound::unknown();
       upper.lo_owner = {by.angle, by.tooth};
-      iv.hi = iv.hi_prev = at_a;
+      iv.hi = at_a;
+      iv.hi_prev = GridBound::unknown();
       iv.hi_owner = {by.angle, by.tooth};
       s[i + 1] = upper;
       i += 2;
@@ -134,21 +136,26 @@ bool DexelGrid::remove(int f, int line, double a, double b, const GridBound& at_
   return removed;
 }
 
-bool DexelGrid::material_at(int f, int line, double u, double v, Observer who, bool as_before,
-                            Span* out) const noexcept {
+DexelGrid::Seen DexelGrid::material_at(int f, int line, double u, double v, Observer who, bool as_before,
+                                       Span* out) const noexcept {
   const int n = count_[f][line];
   const Interval* s = &slot_[f][static_cast<std::size_t>(line) * k_];
   for (int i = 0; i < n; ++i) {
     const Interval& iv = s[i];
     const GridBound& lo = as_before && own_pass(iv.lo_owner, who) ? iv.lo_prev : iv.lo;
     const GridBound& hi = as_before && own_pass(iv.hi_owner, who) ? iv.hi_prev : iv.hi;
+    if (lo.is_unknown() || hi.is_unknown()) {
+      // Split by this pass: only where the interval's other end rules u out is anything known.
+      if ((lo.is_unknown() || lo.at(v, r2_) < u) && (hi.is_unknown() || u < hi.at(v, r2_))) return Seen::unknown;
+      continue;
+    }
     const double l = lo.at(v, r2_), h = hi.at(v, r2_);
     if (l < u && u < h) {
       *out = {l, h, lo.derivative(v, r2_), hi.derivative(v, r2_), &lo, &hi};
-      return true;
+      return Seen::material;
     }
   }
-  return false;
+  return Seen::air;
 }
 
 double DexelGrid::area(int f) const noexcept {

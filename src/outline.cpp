@@ -87,9 +87,6 @@ void check_polygon(const std::vector<Vec2>& p, const std::string& key) {
                                     (i + 1) % n));
     }
   }
-  if (!(std::abs(polygon_area(p)) > 0.0)) {
-    throw ConfigError(fmt::format("{} encloses no area (degenerate polygon)", key));
-  }
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t j = i + 1; j < n; ++j) {
       const bool adjacent = j == i + 1 || (i == 0 && j == n - 1);
@@ -113,6 +110,9 @@ void check_polygon(const std::vector<Vec2>& p, const std::string& key) {
             p[(j + 1) % n].x, p[(j + 1) % n].y));
       }
     }
+  }
+  if (!(std::abs(polygon_area(p)) > 0.0)) {
+    throw ConfigError(fmt::format("{} encloses no area (degenerate polygon)", key));
   }
 }
 

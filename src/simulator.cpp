@@ -177,6 +177,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     u_prev_ = u;
     ++cycles_;
     if (halted_ == 0 && omega == 0.0) halted_ |= check_standing(in.depth);
+    halted_ |= step_flags_ & flag::intervals_exhausted;
   }
   depth_prev_ = in.depth;
 
@@ -289,7 +290,9 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   ctx.short_asin = dphi <= kShortAsinAngle;
   // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed;
   // a standing spindle removes nothing either (update() flags it when the tool is in material).
-  const bool cutting = depth > 0.0 && dphi > 0.0;
+  // After an interval overflow (flag::intervals_exhausted) the material is no longer right: the
+  // rest of the cycle cuts nothing, and update() halts.
+  const bool cutting = depth > 0.0 && dphi > 0.0 && (step_flags_ & flag::intervals_exhausted) == 0;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Vec2 e1 = tcp1 + radius * dir1;

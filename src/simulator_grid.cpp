@@ -112,16 +112,35 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
   const double kf = (v - fam.v0) * fam.inv_dv - 0.5;  // fractional line index of the tip
   const bool upwards = across(e1, f) >= across(e0, f);
   const int ahead = upwards ? static_cast<int>(std::floor(kf)) + 1 : static_cast<int>(std::ceil(kf)) - 1;
-  int line = ahead;
-  bool as_before = false;
-  if (line < 0 || line >= fam.lines) {
-    // Beyond the last line: the one behind, as it was before this tooth's pass.
-    line = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
-    as_before = true;
-    if (line < 0 || line >= fam.lines) return 0.0;
+  // The surface between two lines is where both records put it: the line ahead (not yet crossed
+  // in this pass) as it is, the line behind as it was before this tooth's pass; material at the
+  // tip only where both have it, bounded by the nearer end of the two (every recorded surface
+  // bounds a region the teeth have swept). A line missing (beyond the outermost) or split by this
+  // pass says nothing.
+  const int behind = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
+  using Seen = DexelGrid::Seen;
+  DexelGrid::Span sa, sb;
+  const Seen a = (ahead >= 0 && ahead < fam.lines) ? grid_.material_at(f, ahead, u, v, me, false, &sa) : Seen::unknown;
+  const Seen bh = (behind >= 0 && behind < fam.lines && behind != ahead)
+                      ? grid_.material_at(f, behind, u, v, me, true, &sb)
+                      : Seen::unknown;
+  if (a == Seen::air || bh == Seen::air || (a == Seen::unknown && bh == Seen::unknown)) return 0.0;
+  DexelGrid::Span span = a == Seen::material ? sa : sb;
+  int line = a == Seen::material ? ahead : behind;
+  if (a == Seen::material && bh == Seen::material) {
+    if (sb.lo > span.lo) {
+      span.lo = sb.lo;
+      span.lo_slope = sb.lo_slope;
+      span.lo_bound = sb.lo_bound;
+      if (du > 0.0) line = behind;
+    }
+    if (sb.hi < span.hi) {
+      span.hi = sb.hi;
+      span.hi_slope = sb.hi_slope;
+      span.hi_bound = sb.hi_bound;
+      if (du <= 0.0) line = behind;
+    }
   }
-  DexelGrid::Span span;
-  if (!grid_.material_at(f, line, u, v, me, as_before, &span)) return 0.0;
   const GridBound& b = du > 0.0 ? *span.lo_bound : *span.hi_bound;
   if (b.side != 0.0) {
     // The surface is an arc a tooth left: the chip is the advance of the tool centre since that

@@ -122,9 +122,13 @@ depth = 0.005
 }
 
 TEST(Path, AnArcThroughTheMaterialHaltsWithItsSegment) {
+  // The single-interval field cannot follow an arc through the material: it halts there, and
+  // says which segment. (The general workpiece follows it: tests/general_test.cpp.)
   const std::string text = R"(
 [tool]
 teeth = 4
+[workpiece]
+model = "single"
 [path]
 start = [-0.01, 0.0]
 [[path.segment]]
@@ -242,7 +246,7 @@ TEST(Gcode, CliRefusesWhatTheModelCannotFollowAndFlagsRapidsInMaterial) {
   const std::string hil = std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/hil.toml";
   const std::string arc = dexelmill::test::temp_dir("arc_in.ngc");
   std::ofstream(arc) << "G21 G90 G17\nS600 M4\nG0 X-15 Y0 Z5\nG1 Z-10 F600\nG1 X20 F1200\nG2 X40 Y20 I0 J20\nG0 Z5\nM2\n";
-  const auto a = run_cli("run " + hil + " --gcode " + arc + " --no-plot --out " + dexelmill::test::temp_dir("arc_out"));
+  const auto a = run_cli("run " + hil + " --set workpiece.model=single --gcode " + arc + " --no-plot --out " + dexelmill::test::temp_dir("arc_out"));
   EXPECT_EQ(a.status, 2) << a.output;
   EXPECT_NE(a.output.find(arc + " line 6"), std::string::npos) << a.output;
   const std::string rapid = dexelmill::test::temp_dir("rapid_in.ngc");

@@ -32,8 +32,10 @@ TEST(Reliability, PathsTheModelCannotRepresentAreRefused) {
       {"--set 'path.start=[0.21,0.0]' --set path.direction_deg=180", "path.start"},  // from the far end
       {"--set 'path.start=[0.21,0.0]' --set path.feed=-0.01", "path.start"},
   };
+  // The single-interval field (the paper's model) refuses them; the general workpiece (the
+  // default for them, tests/general_test.cpp) follows them.
   for (const Case& c : cases) {
-    const Command r = run_cli("run " + kTable1N4 + " " + c.sets + " --no-plot --out " + out);
+    const Command r = run_cli("run " + kTable1N4 + " --set workpiece.model=single " + c.sets + " --no-plot --out " + out);
     EXPECT_EQ(r.status, 2) << c.sets << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, c.key)) << c.sets << "\n" << r.output;
     EXPECT_FALSE(std::filesystem::exists(out + "/summary.json")) << c.sets;

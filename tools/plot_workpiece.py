@@ -2,27 +2,40 @@
 """Draws the workpiece a `dexelmill run` left, with the tool path over it.
 
 Usage: plot_workpiece.py DIR   (reads DIR/workpiece.csv and DIR/timeseries.csv, writes DIR/workpiece.png)
-Each dexel is drawn as its material interval; the commanded tool-centre path on top.
+The material is filled from the dexels along x (one row per dexel: its material intervals); the
+commanded tool-centre path is drawn on top.
 Needs Debian's python3-matplotlib and python3-numpy (run with /usr/bin/python3).
 """
+import csv
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
 
 def main(out_dir: str) -> None:
-    w = np.atleast_1d(np.genfromtxt(f"{out_dir}/workpiece.csv", delimiter=",", names=True))
+    rows = []
+    with open(f"{out_dir}/workpiece.csv") as f:
+        for r in csv.DictReader(f):
+            if r["axis"] == "x":
+                rows.append((float(r["at_m"]), float(r["start_m"]), float(r["end_m"])))
     d = np.genfromtxt(f"{out_dir}/timeseries.csv", delimiter=",", names=True)
     fig, ax = plt.subplots(figsize=(10, 6))
-    keep = w["x_start_m"] < w["x_end_m"]
-    segs = [[(a * 1e3, y * 1e3), (b * 1e3, y * 1e3)] for y, a, b in zip(w["y_m"][keep], w["x_start_m"][keep], w["x_end_m"][keep])]
-    ax.add_collection(LineCollection(segs, colors="0.55", linewidths=0.6, label="material (one line per dexel)"))
-    ax.plot(d["u_x_m"] * 1e3, d["u_y_m"] * 1e3, color="C3", lw=1.2, label="tool centre (commanded)")
+    ys = sorted({y for y, _, _ in rows})
+    # Each dexel stands for the strip half-way to its neighbours.
+    half = {}
+    for i, y in enumerate(ys):
+        lo = (y + ys[i - 1]) / 2 if i > 0 else y - ((ys[1] - y) / 2 if len(ys) > 1 else 5e-4)
+        hi = (y + ys[i + 1]) / 2 if i + 1 < len(ys) else y + ((y - ys[i - 1]) / 2 if len(ys) > 1 else 5e-4)
+        half[y] = (lo, hi)
+    polys = [[(a * 1e3, half[y][0] * 1e3), (b * 1e3, half[y][0] * 1e3), (b * 1e3, half[y][1] * 1e3),
+              (a * 1e3, half[y][1] * 1e3)] for y, a, b in rows if b > a]
+    ax.add_collection(PolyCollection(polys, facecolors="0.7", edgecolors="none", label="material"))
+    ax.plot(d["u_x_m"] * 1e3, d["u_y_m"] * 1e3, color="C3", lw=1.0, label="tool centre (commanded)")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_aspect("equal")

@@ -47,6 +47,13 @@ struct GridBound {
     const double q = r2 - d * d;
     return q > 0.0 ? slope - side * d / std::sqrt(q) : 0.0;
   }
+  // The state before a cut that split an interval: the material ran through; nothing recorded.
+  static GridBound unknown() noexcept {
+    GridBound b;
+    b.side = std::numeric_limits<double>::quiet_NaN();
+    return b;
+  }
+  bool is_unknown() const noexcept { return side != side; }
   static GridBound straight(double u, double v, double slope) noexcept {
     return {u, u - slope * v, slope, 0.0, 0.0, 0.0, 0.0, 0.0};
   }
@@ -92,16 +99,18 @@ class DexelGrid {
   bool remove(int f, int line, double a, double b, const GridBound& at_a, const GridBound& at_b,
               Observer by, bool* overflow) noexcept;
 
-  // The material the tooth `who` meets at lateral position v of family f, on line `line`, around
-  // along-position u: the interval whose reconstructed ends at v enclose u. Returns false when u
-  // is in no interval; otherwise the reconstructed ends and their slopes d u / d v.
+  // The material the tooth `who` meets at lateral position v of family f, as line `line` records
+  // it around along-position u: the interval whose reconstructed ends at v enclose u (material,
+  // with the ends and their slopes d u / d v), none (air), or, seen as before `who`'s pass, an
+  // interval this pass split (unknown: the line then says nothing).
   struct Span {
     double lo = 0.0, hi = 0.0;
     double lo_slope = 0.0, hi_slope = 0.0;
     const GridBound* lo_bound = nullptr;
     const GridBound* hi_bound = nullptr;
   };
-  bool material_at(int f, int line, double u, double v, Observer who, bool as_before, Span* s) const noexcept;
+  enum class Seen { air, material, unknown };
+  Seen material_at(int f, int line, double u, double v, Observer who, bool as_before, Span* s) const noexcept;
 
   // Area of the material (m^2): the intervals' lengths times the spacing, the mean of the two
   // families (an edge along one family's lines is sampled by its lines but measured exactly by the

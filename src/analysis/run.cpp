@@ -42,7 +42,11 @@ std::size_t memory_budget_bytes() {
 }
 
 std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options) {
-  const std::size_t state = sizeof(Simulator) + scenario.model.workpiece.capacity * DexelField::bytes_per_dexel();
+  const WorkpieceParams& w = scenario.model.workpiece;
+  const std::size_t state =
+      sizeof(Simulator) +
+      (w.general ? static_cast<std::size_t>(2.0 * grid_lines(w) * w.intervals) * DexelGrid::bytes_per_interval()
+                 : w.capacity * DexelField::bytes_per_dexel());
   return state + (options.record ? (scenario.cycles() + 1) * sizeof(Sample) : 0);
 }
 
@@ -73,8 +77,9 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   if (options.record) result.samples.reserve(cycles + 1);
   const double cycle = scenario.model.cycle_time();
   RunSummary& s = result.summary;
-  s.dexels_initial = static_cast<std::uint32_t>(sim.field().size());
-  s.workpiece_area_initial_m2 = sim.field().area();
+  const auto material_area = [&sim] { return sim.general() ? sim.grid().area() : sim.field().area(); };
+  s.dexels_initial = static_cast<std::uint32_t>(sim.general() ? sim.grid().lines() : sim.field().size());
+  s.workpiece_area_initial_m2 = material_area();
   s.state_bytes = sim.state_bytes();
   s.fx = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0.0};
   s.fy = s.fx;
@@ -114,16 +119,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.simulated_time_s = out.t;
   s.rtf = s.simulated_time_s > 0.0 ? s.cpu_time_s / s.simulated_time_s : 0.0;
   s.dexels_final = out.dexels;
-  s.workpiece_area_final_m2 = sim.field().area();
-  if (options.record) {
-    const DexelField& f = sim.field();
-    const double m = sim.mirror_y();  // back from the simulator's frame, ascending y
-    result.workpiece.resize(f.size());
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      const std::size_t k = m > 0.0 ? i : f.size() - 1 - i;
-      result.workpiece[i] = {m * f.y(k), std::min(f.x_start(k), f.x_end()), f.x_end()};
-    }
-  }
+  s.workpiece_area_final_m2 = material_area();
+  if (options.record) result.workpiece = material_intervals(sim);
   if (options.progress) options.progress(1.0);
 
   if (options.record) {
@@ -155,22 +152,103 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   return result;
 }
 
+std::vector<DexelInterval> material_intervals(const Simulator& sim) {
+  std::vector<DexelInterval> out;
+  const double m = sim.mirror_y();  // back from the simulator's frame
+  if (!sim.general()) {
+    const DexelField& f = sim.field();
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::size_t k = m > 0.0 ? i : f.size() - 1 - i;  // ascending y
+      out.push_back({0, m * f.y(k), std::min(f.x_start(k), f.x_end()), f.x_end()});
+    }
+    return out;
+  }
+  const DexelGrid& g = sim.grid();
+  for (int a = 0; a < 2; ++a) {
+    const DexelGrid::Family& fam = g.family(a);
+    for (int n = 0; n < fam.lines; ++n) {
+      const int k = (a == 0 && m < 0.0) ? fam.lines - 1 - n : n;  // ascending y on lines along x
+      for (int i = 0; i < g.count(a, k); ++i) {
+        const DexelGrid::Interval& iv = g.interval(a, k, i);
+        if (a == 0) {
+          out.push_back({0, m * fam.v(k), iv.lo.u, iv.hi.u});
+        } else {  // along y: mirrored, the interval's ends swap
+          out.push_back({1, fam.v(k), m > 0.0 ? iv.lo.u : -iv.hi.u, m > 0.0 ? iv.hi.u : -iv.lo.u});
+        }
+      }
+    }
+  }
+  return out;
+}
+
+double grid_lines(const WorkpieceParams& w) {
+  return std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing);
+}
+
+namespace {
+// Where the line p + s dir meets the workpiece's material first: [enter, exit] in s (m); false
+// when it meets none.
+bool first_material(const Outline& o, Vec2 p, Vec2 dir, double* enter, double* exit) {
+  std::vector<double> s;
+  const Vec2 n{-dir.y, dir.x};
+  const auto add = [&](const std::vector<Vec2>& poly) {
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2 a = poly[i] - p, b = poly[(i + 1) % poly.size()] - p;
+      const double da = dot(a, n), db = dot(b, n);
+      if ((da <= 0.0) == (db <= 0.0)) continue;  // half-open, as for the dexels
+      const double w = da / (da - db);
+      s.push_back(dot(a + w * (b - a), dir));
+    }
+  };
+  add(o.outer);
+  for (const auto& h : o.holes) add(h);
+  std::sort(s.begin(), s.end());
+  if (s.size() < 2) return false;
+  *enter = s[0];
+  *exit = s[1];
+  return true;
+}
+}  // namespace
+
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples) {
   Window w;
   const Model& m = scenario.model;
-  if (!scenario.straight() || scenario.rpm <= 0.0 || scenario.feed <= 0.0 || scenario.feed_direction != 0.0) return w;
+  if (!scenario.straight() || scenario.rpm <= 0.0 || scenario.feed <= 0.0) return w;
   const double feed_per_rev = scenario.feed * 60.0 / scenario.rpm;
-  const double x_in = m.workpiece.x_begin + feed_per_rev;
-  const double x_out = m.workpiece.x_end - m.tool.radius;
+  // The cut is steady while the front half of the tool disc meets the same material: from when
+  // the last point of it has entered (plus a feed per revolution: the teeth then cut the chip
+  // of a full cut) until its first point reaches the far side. For each lateral offset w of the
+  // band the disc sweeps, the line at w meets the material over [enter, exit]; the disc's front
+  // point on it lies sqrt(R^2 - w^2) ahead of the centre. Lines that meet no material (a tool
+  // overhanging the workpiece's edge) do not count.
+  const double r = m.tool.radius;
+  const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};
+  const Vec2 side{-dir.y, dir.x};
+  const WorkpieceParams& wp = m.workpiece;
+  const Outline outline = wp.outline.empty() ? Outline::rectangle(wp.x_begin, wp.x_end, wp.y_begin, wp.y_end) : wp.outline;
+  constexpr int kOffsets = 64;
+  double s_in = -std::numeric_limits<double>::infinity(), s_out = std::numeric_limits<double>::infinity();
+  bool any = false;
+  for (int k = 0; k <= kOffsets; ++k) {
+    const double off = r * (2.0 * k / kOffsets - 1.0);
+    double enter = 0.0, exit = 0.0;
+    if (!first_material(outline, scenario.start + off * side, dir, &enter, &exit)) continue;
+    const double ahead = std::sqrt(std::max(0.0, r * r - off * off));
+    s_in = std::max(s_in, enter - ahead);
+    s_out = std::min(s_out, exit - ahead);
+    any = true;
+  }
+  if (!any) return w;
+  const auto along = [&](const Sample& q) { return dot(Vec2{q.x, q.y} - scenario.start, dir); };
   std::size_t begin = samples.size();
   for (std::size_t i = 1; i < samples.size(); ++i) {
-    if (samples[i].x >= x_in) {
+    if (along(samples[i]) >= s_in + feed_per_rev) {
       begin = i;
       break;
     }
   }
   std::size_t last = begin;
-  while (last < samples.size() && samples[last].x <= x_out) ++last;
+  while (last < samples.size() && along(samples[last]) <= s_out) ++last;
   if (begin >= samples.size() || last <= begin) return w;
   const double cycle = m.cycle_time();
   const double rev_time = 60.0 / scenario.rpm;
@@ -206,12 +284,15 @@ constexpr FlagText kFlags[] = {
      "automatic substeps hit simulation.max_substeps: some steps turned by more than "
      "simulation.max_angle_per_step_deg"},
     {flag::path_not_representable, "path_not_representable",
-     "the tool moved over the workpiece in a way the material model cannot follow (not along x, "
-     "it started to cut inside or past the material, or the depth of cut stepped up over it): "
-     "cutting stopped there"},
+     "the tool moved over the workpiece in a way the material model cannot follow (with "
+     "workpiece.model = \"single\": not along x; with any model: it started to cut inside the "
+     "material, a plunge, or the depth of cut stepped up over it): cutting stopped there"},
     {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
      "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
      "cut and no cutting force computed from there on (a real tool would break)"},
+    {flag::intervals_exhausted, "intervals_exhausted",
+     "a cut would have split a dexel's material into more pieces than workpiece.intervals holds: "
+     "cutting stopped there (raise workpiece.intervals, at most 64)"},
 };
 }  // namespace
 
@@ -290,8 +371,10 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
 
 void write_workpiece_csv(const std::string& path, const std::vector<DexelInterval>& dexels) {
   OutputFile f(path);
-  f.write("y_m,x_start_m,x_end_m\n");
-  for (const DexelInterval& d : dexels) f.write(fmt::format("{:.12g},{:.12g},{:.12g}\n", d.y, d.x_start, d.x_end));
+  f.write("axis,at_m,start_m,end_m\n");
+  for (const DexelInterval& d : dexels) {
+    f.write(fmt::format("{},{:.12g},{:.12g},{:.12g}\n", d.axis == 0 ? 'x' : 'y', d.at, d.start, d.end));
+  }
   f.commit();
 }
 

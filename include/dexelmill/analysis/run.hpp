@@ -79,13 +79,16 @@ struct RunSummary {
   double workpiece_area_final_m2 = 0.0;
 };
 
-// One dexel at the end of a run: its y and its material interval (m), in the scenario's frame.
+// One material interval of a dexel at the end of a run (m, in the scenario's frame): on the line
+// along x at y = at (axis 0), or along y at x = at (axis 1, the general workpiece's second
+// family), from start to end.
 struct DexelInterval {
-  double y = 0.0, x_start = 0.0, x_end = 0.0;
+  int axis = 0;
+  double at = 0.0, start = 0.0, end = 0.0;
 };
 
 struct RunResult {
-  std::vector<DexelInterval> workpiece;  // the final field, ascending y (when recording)
+  std::vector<DexelInterval> workpiece;  // the final material, line by line (when recording)
   std::vector<Sample> samples;  // samples[0] is the placing call at t = 0
   RunSummary summary;
 };
@@ -99,6 +102,10 @@ struct RunOptions {
 RunResult run(const Scenario& scenario, const RunOptions& options = {});
 
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples);
+// The material a simulator holds, every interval of every line, in the scenario's frame.
+std::vector<DexelInterval> material_intervals(const Simulator& sim);
+// Lines of the general workpiece for these parameters (both families).
+double grid_lines(const WorkpieceParams& w);
 
 std::vector<std::string> flag_names(std::uint32_t flags);
 
@@ -112,7 +119,8 @@ std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples);
-// workpiece.csv: y_m,x_start_m,x_end_m, one dexel a row.
+// workpiece.csv: axis,at_m,start_m,end_m, one material interval a row (axis x: the line along x at
+// y = at; axis y: along y at x = at).
 void write_workpiece_csv(const std::string& path, const std::vector<DexelInterval>& dexels);
 
 // Thread CPU time in seconds.

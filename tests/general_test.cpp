@@ -1,0 +1,344 @@
+// The general workpiece (DexelGrid, workpiece.model = "general"): any direction, any outline,
+// several intervals per dexel. Each test against an analytic or independent reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "dexelmill/analysis/run.hpp"
+#include "dexelmill/dexel_grid.hpp"
+#include "dexelmill/outline.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+using namespace dexelmill;
+
+namespace {
+Vec2 rotate(Vec2 p, double a) { return {std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y}; }
+
+Outline rotated_rectangle(double x0, double x1, double y0, double y1, double a) {
+  Outline o = Outline::rectangle(x0, x1, y0, y1);
+  for (Vec2& p : o.outer) p = rotate(p, a);
+  return o;
+}
+
+Scenario general_table1(int teeth) {
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = teeth;
+  sc.model.workpiece.general = true;
+  sc.model.workpiece.spacing = sc.model.tool.radius / 100.0;
+  return sc;
+}
+
+void set_outline(Scenario* sc, const Outline& o) {
+  WorkpieceParams& w = sc->model.workpiece;
+  w.outline = o;
+  w.x_begin = w.x_end = o.outer[0].x;
+  w.y_begin = w.y_end = o.outer[0].y;
+  for (const Vec2& p : o.outer) {
+    w.x_begin = std::min(w.x_begin, p.x);
+    w.x_end = std::max(w.x_end, p.x);
+    w.y_begin = std::min(w.y_begin, p.y);
+    w.y_end = std::max(w.y_end, p.y);
+  }
+}
+}  // namespace
+
+// The paper's full slot (Table 1, N = 4: a constant (-45, -75) N) fed in 12 directions into a
+// square block, entering through the face the direction points at: the force is the same one
+// turned by the direction. 0.5 % of |F| (the issue's bound) on every cycle of the steady cut;
+// the linear chip makes it exact up to rounding.
+TEST(General, FullSlotInTwelveDirectionsIsTheTurnedSlotForce) {
+  const double a = 0.03, R = 0.01;
+  for (int deg = 0; deg < 360; deg += 30) {
+    Scenario sc = general_table1(4);
+    const double th = deg * kPi / 180.0;
+    const Vec2 dir{std::cos(th), std::sin(th)};
+    const double m = std::max(std::abs(dir.x), std::abs(dir.y));
+    set_outline(&sc, Outline::rectangle(-a, a, -a, a));
+    const double d0 = (a + 1.02 * R) / m, d_full = (a - 1.2 * R) / m;
+    sc.start = -d0 * dir;
+    sc.feed_direction = th;
+    sc.duration = d0 / sc.feed;
+    Simulator sim(sc.model);
+    Output out;
+    const Vec2 ref = rotate({-45.0, -75.0}, th);
+    double e_max = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i <= sc.cycles(); ++i) {
+      ASSERT_NE(sim.update(sc.input_at(i * sc.model.cycle_time()), out), Result::halted) << deg;
+      if (out.t < (d0 - d_full) / sc.feed) continue;
+      e_max = std::max(e_max, std::hypot(out.fx - ref.x, out.fy - ref.y));
+      ++n;
+    }
+    ASSERT_GT(n, 500) << deg;
+    EXPECT_LT(e_max, 0.005 * std::hypot(45.0, 75.0)) << deg << " deg";
+  }
+}
+
+// Partial radial immersion, up- and down-milling, N = 1 and 3, both spindle directions, in
+// four feed directions: the whole set-up (a strip of material beside the path) turned by the
+// direction, against the closed form written in the strip's own frame and turned back (as the
+// single-field test in simulator_test.cpp). 2 % of the peak force (the issue's bound).
+TEST(General, PartialImmersionInAnyDirectionMatchesTheClosedForm) {
+  const double R = 0.01, v = 0.002, rpm = 2000.0, dt = 1e-4;
+  const double omega = rpm * 2.0 * kPi / 60.0;
+  for (double deg : {0.0, 30.0, 135.0, 250.0}) {
+    const double th = deg * kPi / 180.0;
+    for (bool clockwise : {false, true}) {
+      for (int side : {1, -1}) {
+        for (double immersion : {0.10, 0.25, 0.50, 0.75}) {
+          for (int teeth : {1, 3}) {
+            Scenario sc = general_table1(teeth);
+            sc.model.dt = dt;
+            sc.model.clockwise = clockwise;
+            sc.feed = v;
+            sc.rpm = rpm;
+            const double edge = side * (R - 2.0 * R * immersion);
+            const double yb = side > 0 ? edge : -0.02, ye = side > 0 ? 0.02 : edge;
+            set_outline(&sc, rotated_rectangle(0.0, 0.03, yb, ye, th));
+            sc.start = rotate({-0.01, 0.0}, th);
+            sc.feed_direction = th;
+            Simulator sim(sc.model);
+            const double s = clockwise ? -1.0 : 1.0;
+            const double f_z = v * 60.0 / (rpm * teeth);
+            double e_max = 0.0, f_max = 0.0;
+            Output out;
+            for (int i = 0; i <= static_cast<int>(6.0 / dt); ++i) {
+              sim.update(sc.input_at(i * dt), out);
+              if (i * dt < 5.2) continue;
+              const Vec2 u = rotate({out.u_x, out.u_y}, -th);  // in the strip's frame
+              Vec2 f{};
+              bool near_edge = false;
+              for (int j = 0; j < teeth; ++j) {
+                const double psi = s * 2.0 * kPi * j / teeth + s * omega * out.t - th;
+                const double c = std::cos(psi), sn = std::sin(psi);
+                const double y_edge = u.y + R * sn;
+                near_edge = near_edge || std::abs(y_edge - edge) < R * omega * dt;
+                if (!(c > 0.0 && y_edge >= yb && y_edge <= ye)) continue;
+                const double h = f_z * c;
+                const double fr = sc.model.cutting.kr * sc.depth * h, ft = sc.model.cutting.kt * sc.depth * h;
+                f.x += -fr * c - ft * s * -sn;
+                f.y += -fr * sn - ft * s * c;
+              }
+              if (near_edge) continue;  // the chip jumps at the entry: a step off is off by the jump
+              f = rotate(f, th);
+              f_max = std::max(f_max, std::hypot(f.x, f.y));
+              e_max = std::max(e_max, std::hypot(out.fx - f.x, out.fy - f.y));
+            }
+            ASSERT_GT(f_max, 0.0);
+            EXPECT_LT(e_max / f_max, 0.02) << deg << " deg " << (clockwise ? "cw" : "ccw") << " side " << side
+                                           << " immersion " << immersion << " teeth " << teeth;
+          }
+        }
+      }
+    }
+  }
+}
+
+// An L-shaped outline with a hole: the lines' intervals integrate to the shoelace area of the
+// polygons (an independent computation). Bound: each family's midpoint sampling errs by at most
+// half a spacing times the length of the edges along its lines; the mean of both families by
+// half that: 0.25 mm x 0.1 mm... here (spacing 0.1 mm, 0.5 m of edges) at most 2.5e-5 m^2 of
+// 2.6e-3 m^2, 1 %; the exact crossings make it far smaller in practice: 0.1 % asserted.
+TEST(General, OutlineWithAHoleHasTheShoelaceArea) {
+  Outline o;
+  o.outer = {{0.0, 0.0}, {0.0613, 0.0}, {0.0613, 0.0217}, {0.0291, 0.0217}, {0.0291, 0.0533}, {0.0, 0.0533}};
+  o.holes = {{{0.0101, 0.0093}, {0.0203, 0.0071}, {0.0187, 0.0189}}};  // a triangle
+  check_outline(o, "workpiece.outline");
+  DexelGrid g;
+  g.setup(o, 1e-4, 4, 0.005);
+  const double exact = outline_area(o);
+  EXPECT_NEAR(g.area(), exact, 1e-3 * exact);
+  EXPECT_NEAR(exact, 0.0613 * 0.0217 + 0.0291 * (0.0533 - 0.0217) - 0.5 * std::abs(
+      (0.0203 - 0.0101) * (0.0189 - 0.0093) - (0.0187 - 0.0101) * (0.0071 - 0.0093)), 1e-12);
+}
+
+TEST(General, BadOutlinesAreRefusedNamingTheKey) {
+  const auto refused = [](const std::string& workpiece, const std::string& says) {
+    try {
+      parse_scenario("[workpiece]\n" + workpiece + "\n", "o.toml");
+      ADD_FAILURE() << workpiece << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused("outline = [[0.0, 0.0], [0.1, 0.1], [0.1, 0.0], [0.0, 0.1]]", "self-intersecting");  // a bow tie
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]", "fold back");  // collinear: no area
+  refused("outline = [[0.0, 0.0], [0.1, 0.0]]", "at least 3");
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.0], [0.0, 0.1]]", "repeats");
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1]]\nholes = [[[0.05, 0.02], [0.2, 0.02], [0.2, 0.04]]]",
+          "workpiece.holes[0] is not strictly inside");
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1]]\nx = [0.0, 0.1]", "exclude each other");
+  refused("holes = [[[0.05, 0.02], [0.2, 0.02], [0.2, 0.04]]]", "needs workpiece.outline");
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [0.1, 0.1]]\nmodel = \"single\"", "workpiece.model = \"single\"");
+  refused("outline = [[0.0, 0.0], [0.1, 0.0], [\"a\", 0.1]]", "workpiece.outline[2][0] must be a number");
+  refused("model = \"general\"\nspacing = 1e-7", "workpiece.spacing");
+  refused("model = \"general\"\nintervals = 65", "workpiece.intervals");
+}
+
+namespace {
+// Two full slots through a block, the second across the first (it leaves the block, comes back
+// into cut material, splits the first slot's dexels again): text of the scenario.
+std::string crossing_slots(int intervals) {
+  return fmt::format(R"(
+[tool]
+radius = 0.01
+teeth = 4
+[spindle]
+rpm = 2000.0
+[path]
+start = [-0.07, 0.00123]
+feed = 0.02
+[[path.segment]]
+to = [0.07, 0.00123]
+[[path.segment]]
+to = [0.07, -0.07]
+depth = 0.0
+[[path.segment]]
+to = [0.01377, -0.07]
+depth = 0.0
+[[path.segment]]
+to = [0.01377, 0.07]
+depth = 0.01
+[workpiece]
+outline = [[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]]
+intervals = {}
+[simulation]
+dt = 5.0e-4
+)", intervals);
+}
+}  // namespace
+
+// The slots' union, computed by hand: two bands of width 2 R across the block, less the square
+// where they cross. 0.5 % (the issue's bound for the area; the midpoint sampling of the edges along
+// each family's lines is the error, well below it). Mean torque of each slot in the block against
+// k_t a (2 R v) / omega (0.5 %).
+TEST(General, CrossingSlotsRemoveTheirUnion) {
+  const Scenario sc = parse_scenario(crossing_slots(8), "cross.toml");
+  ASSERT_TRUE(sc.model.workpiece.general);
+  const analysis::RunResult r = analysis::run(sc);
+  EXPECT_EQ(r.summary.flags & flag::halting, 0u);
+  const double R = 0.01, side = 0.1;
+  const double removed = 2.0 * (2.0 * R * side) - (2.0 * R) * (2.0 * R);
+  EXPECT_NEAR(r.summary.workpiece_area_initial_m2, side * side, 1e-4 * side * side);
+  EXPECT_NEAR(r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2, removed, 0.005 * removed);
+  const double omega = 2000.0 * 2.0 * kPi / 60.0;
+  const double balance = 1.0e8 * 0.01 * (2.0 * R * 0.02) / omega;
+  // Slot 1 fully engaged: its centre between x = -0.04 and 0.04 (t = 1.5 .. 5.5 s).
+  // Slot 2 fully engaged away from slot 1: y from -0.04 to -0.02 (t = 12.8 .. 13.8 s) and from
+  // 0.03 to 0.04 (t = 15.3 .. 15.8 s); crossing slot 1 (|y| < 0.02) it cuts less.
+  const auto mean_torque = [&](double t0, double t1) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& q : r.samples) {
+      if (q.t >= t0 && q.t < t1) {
+        sum += q.torque;
+        ++n;
+      }
+    }
+    return sum / n;
+  };
+  const double leg = 0.14 / 0.02, reposition = (0.07 + (0.07 - 0.01377)) / 0.02;
+  EXPECT_NEAR(mean_torque(1.5, 5.5), balance, 0.005 * balance);
+  const double t2 = leg + reposition;  // slot 2 starts at y = -0.07
+  EXPECT_NEAR(mean_torque(t2 + 1.5, t2 + 2.5), balance, 0.005 * balance);
+  EXPECT_NEAR(mean_torque(t2 + 5.0, t2 + 5.5), balance, 0.005 * balance);
+  // Inside slot 1 the tool cuts nothing: with its centre between slot 1's lower wall and the
+  // point where its front reaches the upper wall (y from -0.00877 to 0.00123, t2 + 3.06 .. 3.56 s)
+  // the front half of the disc is in slot 1. 2 % of the full-slot torque: the cusps the teeth
+  // left on slot 1's walls.
+  EXPECT_LT(mean_torque(t2 + 3.1, t2 + 3.5), 0.02 * balance);
+}
+
+// A workpiece whose lines would need more pieces than they hold: the cut halts with
+// intervals_exhausted (never a wrong force), at the first split.
+TEST(General, TooFewIntervalsHaltWithAFlag) {
+  const Scenario sc = parse_scenario(crossing_slots(1), "cross1.toml");
+  const analysis::RunResult r = analysis::run(sc);
+  EXPECT_TRUE(r.summary.flags & flag::intervals_exhausted);
+  ASSERT_GE(r.summary.halted.t, 0.0);
+  // The first slot splits the lines along y as soon as it enters the block.
+  EXPECT_LT(r.summary.halted.t, 1.2);
+  EXPECT_EQ(r.summary.halted.line, 1);
+  for (const auto& q : r.samples) {
+    if (q.t > r.summary.halted.t + 1e-9) ASSERT_EQ(q.torque, 0.0);
+  }
+}
+
+// G2 and G3 full slots on a 40 mm path radius: mean torque = r_T a v tau k_t / pi (for a full
+// slot the removed area per second is 2 R v on any path radius), 0.5 %; the constant torque while
+// the force turns with the path.
+TEST(General, ArcSlotsObeyTheTorqueBalance) {
+  for (const char* turn : {"ccw", "cw"}) {
+    const double sgn = std::string(turn) == "ccw" ? 1.0 : -1.0;
+    const std::string text = fmt::format(R"(
+[tool]
+radius = 0.01
+teeth = 4
+[spindle]
+rpm = 2000.0
+[path]
+start = [-0.02, {y0}]
+feed = 0.01
+[[path.segment]]
+to = [0.0, {y0}]
+[[path.segment]]
+to = [0.0, {y1}]
+arc_center = [0.0, 0.0]
+turn = "{turn}"
+[workpiece]
+outline = [[-0.003, -0.07], [0.07, -0.07], [0.07, 0.07], [-0.003, 0.07]]
+)", fmt::arg("y0", -sgn * 0.04), fmt::arg("y1", sgn * 0.04), fmt::arg("turn", turn));
+    const Scenario sc = parse_scenario(text, "arc.toml");
+    const analysis::RunResult r = analysis::run(sc);
+    const double t0 = 2.0 + 0.5, t1 = 2.0 + kPi * 0.04 / 0.01 - 1.5;  // on the arc, before the exit
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& q : r.samples) {
+      if (q.t >= t0 && q.t < t1) {
+        sum += q.torque;
+        ++n;
+      }
+    }
+    const double expected = 0.01 * 0.01 * 0.01 * (60.0 / 2000.0) * 1.0e8 / kPi;
+    EXPECT_NEAR(sum / n, expected, 0.005 * expected) << turn;
+  }
+}
+
+// The general workpiece on the paper's own cut agrees with the single-interval field: the +x
+// slot of Table 1 with N = 4 gives both the constant (-45, -75) N to 0.1 %.
+TEST(General, AgreesWithTheSingleFieldOnThePapersSlot) {
+  Scenario single = table1_scenario();
+  single.model.tool.teeth = 4;
+  single.duration = 1.5;
+  Scenario general = single;
+  general.model.workpiece.general = true;
+  general.model.workpiece.spacing = 1e-4;
+  const auto a = analysis::run(single), b = analysis::run(general);
+  ASSERT_TRUE(a.summary.window.found && b.summary.window.found);
+  EXPECT_EQ(a.summary.window.begin, b.summary.window.begin);
+  EXPECT_NEAR(b.summary.fx.mean, -45.0, 0.045);
+  EXPECT_NEAR(b.summary.fy.mean, -75.0, 0.075);
+  EXPECT_NEAR(a.summary.fx.mean, b.summary.fx.mean, 0.045);
+}
+
+// reset() restores the initial workpiece without allocating; the same run twice is bit-identical.
+TEST(General, ResetRepeatsTheRunBitForBit) {
+  Scenario sc = parse_scenario(crossing_slots(8), "cross.toml");
+  sc.duration = 9.0;
+  Simulator sim(sc.model);
+  const auto drive = [&] {
+    Output o;
+    for (std::size_t i = 0; i <= sc.cycles(); ++i) sim.update(sc.input_at(i * sc.model.cycle_time()), o);
+    return o;
+  };
+  const Output first = drive();
+  const double area = sim.grid().area();
+  sim.reset();
+  EXPECT_NEAR(sim.grid().area(), 0.01, 1e-6);
+  const Output again = drive();
+  EXPECT_EQ(first.fx, again.fx);
+  EXPECT_EQ(first.torque, again.torque);
+  EXPECT_EQ(area, sim.grid().area());
+}
