@@ -262,7 +262,9 @@ TEST(General, TooFewIntervalsHaltWithAFlag) {
   EXPECT_LT(r.summary.halted.t, 1.2);
   EXPECT_EQ(r.summary.halted.line, 1);
   for (const auto& q : r.samples) {
-    if (q.t > r.summary.halted.t + 1e-9) ASSERT_EQ(q.torque, 0.0);
+    if (q.t > r.summary.halted.t + 1e-9) {
+      ASSERT_EQ(q.torque, 0.0);
+    }
   }
 }
 
