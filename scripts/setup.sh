@@ -8,6 +8,8 @@ packages=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  # the independent geometry reference of `dexelmill validate paths` (GEOS)
+  python3-shapely
   # the fuzz targets (libFuzzer and the sanitizer runtimes come with clang's runtime package)
   clang libclang-rt-14-dev
   # the real CNC for the hardware-in-the-loop runs (about 2.5 minutes to install)

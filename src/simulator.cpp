@@ -100,6 +100,7 @@ void Simulator::reset() noexcept {
   held_ = {};
   halted_ = 0;
   depth_prev_ = 0.0;
+  cut_any_ = false;
 }
 
 std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes() + grid_.bytes(); }
@@ -142,9 +143,13 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     // One planar layer: a depth of cut that steps up over the workpiece would put the new, deeper
     // layer under material the model already counts as cut. A ramp (LinuxCNC's depth_ramp.ngc
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
+    // The general workpiece has its one layer only once something is cut: before that the tool
+    // may go down anywhere its disc meets no material (a pre-drilled hole, beside the block).
     if (halted_ == 0 && depth_prev_ > 0.0 && in.depth > 1.01 * depth_prev_ + model_.tolerance &&
         over_workpiece(u)) {
-      halted_ |= flag::path_not_representable;
+      const bool down_in_air = general_ && !cut_any_ && grid_.overlap(tcp_prev_, tool_.radius) <=
+                                                            kEntryMarginOfRadius * tool_.radius + model_.tolerance;
+      if (!down_in_air) halted_ |= flag::path_not_representable;
     }
     // Halted: the tool follows the command, but nothing is cut.
     const double depth = halted_ != 0 ? 0.0 : in.depth;
@@ -165,6 +170,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
       const double w = static_cast<double>(k) / n;
       const Vec2 uk = (k == n) ? u : u_prev_ + w * (u - u_prev_);
       last = step(uk, omega, depth, h, n);
+      cut_any_ = cut_any_ || last.cutting_dexels > 0;
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {

@@ -1,6 +1,9 @@
 // The command-line program end to end.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -73,6 +76,29 @@ TEST(Cli, ValidateStaticWritesReport) {
   }
   EXPECT_EQ(j["cases"].size(), 27u);  // 9 cases x 3 schemes
   EXPECT_NE(read(out + "/report.md").find("Fig. 9"), std::string::npos);
+}
+
+// dexelmill validate paths: every case below its bound (the bounds are the issue's: 0.5 % for the
+// turned slot force, the arcs' torque balance and the areas against shapely, 2 % for partial
+// immersion and the per-segment torque), the report and the programmes' runs written.
+TEST(Cli, ValidatePathsPasses) {
+  if (access("/usr/bin/rs274", X_OK) != 0) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string out = temp_dir("validate_paths");
+  const Command c = run_cli("validate paths --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(read(out + "/paths.json"));
+  ASSERT_TRUE(j["pass"].get<bool>());
+  std::map<std::string, int> groups;
+  for (const auto& k : j["cases"]) {
+    ++groups[k["group"].get<std::string>()];
+    EXPECT_LT(k["error_percent"].get<double>(), k["bound_percent"].get<double>()) << k["id"];
+  }
+  EXPECT_EQ(groups["directions"], 12);
+  EXPECT_EQ(groups["immersion"], 32);
+  EXPECT_EQ(groups["arcs"], 2);
+  EXPECT_EQ(groups["programmes"], 4);
+  EXPECT_TRUE(std::filesystem::exists(out + "/pocket/reference.json"));
+  EXPECT_NE(read(out + "/report.md").find("pocket_area"), std::string::npos);
 }
 
 TEST(Cli, LobesWritesTheCsv) {

@@ -6,6 +6,7 @@
 #include "dexelmill/analysis/dynamic_validation.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
+#include "dexelmill/analysis/path_validation.hpp"
 #include "dexelmill/analysis/realtime.hpp"
 #include "dexelmill/analysis/static_validation.hpp"
 
@@ -98,6 +99,51 @@ void add_validate(CLI::App& app, int& exit_code) {
     if (!sa->no_plot) plot("plot_substeps.py", {sa->out});
     fmt::print("wrote {}/substeps.json, {}/report.md\n", sa->out, sa->out);
     exit_code = 0;
+  });
+
+  auto* pv = cmd->add_subcommand("paths", "The general workpiece: 12 feed directions, partial immersion, G2/G3, programmes against shapely");
+  struct PathArgs {
+    std::string out = "out/validate-paths";
+    bool no_plot = false;
+  };
+  auto pa = std::make_shared<PathArgs>();
+  pv->add_option("--out", pa->out, "Output directory")->capture_default_str();
+  pv->add_flag("--no-plot", pa->no_plot, "Do not draw the PNG plots");
+  pv->callback([pa, &exit_code] {
+    const analysis::OutputDir out(pa->out);
+    Progress progress("validate paths");
+    analysis::PathOptions opt;
+    opt.out = pa->out;
+    opt.source_dir = DEXELMILL_SOURCE_DIR;
+    opt.progress = [&progress](double f) { progress(f); };
+    const auto rep = analysis::validate_paths(opt);
+    analysis::write_paths_report(rep, pa->out);
+    std::string group;
+    double worst = 0.0, bound = 0.0;
+    int n = 0, failed = 0;
+    const auto flush = [&] {
+      if (n > 0) fmt::print("{:<11} {:2} cases, worst error {:.3f} % (bound {:g} %){}\n", group, n, worst, bound,
+                            failed ? fmt::format(", {} FAILED", failed) : "");
+    };
+    for (const auto& c : rep.cases) {
+      if (c.group != group) {
+        flush();
+        group = c.group;
+        worst = 0.0;
+        n = failed = 0;
+      }
+      ++n;
+      failed += c.pass ? 0 : 1;
+      if (c.error_percent / c.bound_percent >= worst / std::max(bound, 1e-300) || n == 1) {
+        worst = c.error_percent;
+        bound = c.bound_percent;
+      }
+      if (!c.pass) fmt::print("FAIL {}: {} ({:.3f} % >= {:g} %): {}\n", c.id, c.what, c.error_percent, c.bound_percent, c.detail);
+    }
+    flush();
+    if (!pa->no_plot) plot("plot_paths.py", {pa->out});
+    fmt::print("wrote {}/paths.json, {}/report.md\n", pa->out, pa->out);
+    exit_code = rep.pass() ? 0 : 1;
   });
 
   auto* lb = cmd->add_subcommand("lobes", "Section 3.2.3: Fig. 15/16, lobes three ways and simulated points");

@@ -46,6 +46,11 @@ class Path {
   // Commanded tool centre, spindle speed and depth at time t (clamped to [0, duration]).
   Input at(double t) const noexcept;
   Vec2 start() const noexcept { return start_; }
+  // Where segment i starts, its depth of cut there, and its start and end times (s).
+  Vec2 from(std::size_t i) const noexcept { return geometry_[i].from; }
+  double depth_from(std::size_t i) const noexcept { return geometry_[i].depth0; }
+  double t_begin(std::size_t i) const noexcept { return i == 0 ? 0.0 : t_end_[i - 1]; }
+  double t_end(std::size_t i) const noexcept { return t_end_[i]; }
 
  private:
   struct Geometry {

@@ -194,6 +194,7 @@ class Simulator {
   std::uint32_t step_flags_ = 0;
   std::uint32_t halted_ = 0;  // the halting flags raised since reset (sticky)
   double depth_prev_ = 0.0;   // depth of the previous cycle
+  bool cut_any_ = false;      // material removed since reset
   struct Held {  // what an Output needs from the last valid cycle beyond the state
     StepForce last{};
     Vec2 force_mean{};

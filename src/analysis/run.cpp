@@ -98,7 +98,11 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     if (!scenario.straight() && s.rapid_in_material.t < 0.0 && (out.cutting_dexels > 0 || out.chip_max > 0.0) && n > 0) {
       // The move that ran during this cycle (the end of the previous one).
       const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(out.t - 0.5 * cycle));
-      if (seg.kind == PathSegment::Kind::rapid) s.rapid_in_material = {out.t, out.x, out.y, seg.line};
+      // A rapid that moves the tool sideways through material (a retract straight up from the
+      // wall it has just cut is what every programme does).
+      const std::size_t k = scenario.program.segment_at(out.t - 0.5 * cycle);
+      const bool sideways = norm(seg.to - scenario.program.from(k)) > scenario.model.tolerance;
+      if (seg.kind == PathSegment::Kind::rapid && sideways) s.rapid_in_material = {out.t, out.x, out.y, seg.line};
     }
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
