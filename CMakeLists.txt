@@ -50,6 +50,7 @@ add_library(dexelmill
   src/model.cpp
   src/simulator.cpp
   src/simulator_grid.cpp
+  src/machine_spindle.cpp
   src/dexel_grid.cpp
   src/outline.cpp
   src/chatter_monitor.cpp

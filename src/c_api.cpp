@@ -7,12 +7,13 @@
 #include <memory>
 
 #include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/machine_spindle.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 struct dexelmill_handle {
   dexelmill::Scenario scenario;
-  std::unique_ptr<dexelmill::Simulator> sim;
+  std::unique_ptr<dexelmill::MachineSpindle> sim;
   dexelmill::ChatterMonitor monitor;
   dexelmill::Output out;
   double angle_total = 0.0;
@@ -23,8 +24,8 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
   try {
     auto h = std::make_unique<dexelmill_handle>();
     h->scenario = dexelmill::load_scenario(path);
-    h->sim = std::make_unique<dexelmill::Simulator>(h->scenario.model);
-    h->monitor.reset(h->sim->tool().period_angle);
+    h->sim = std::make_unique<dexelmill::MachineSpindle>(h->scenario.model, h->scenario.direction_given);
+    h->monitor.reset(h->sim->active().tool().period_angle);
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
@@ -40,7 +41,9 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   Input sim_in;
   sim_in.u_x = in->x_cmd * m.units_to_m - m.origin.x;
   sim_in.u_y = in->y_cmd * m.units_to_m - m.origin.y;
-  sim_in.spindle_rpm = in->rpm < 0.0 ? -in->rpm : in->rpm;  // M4 turns too
+  // LinuxCNC's sign (spindle.N.speed-out > 0 for M3, clockwise) into dexelmill's (> 0
+  // counter-clockwise); MachineSpindle takes the direction from it.
+  sim_in.spindle_rpm = -in->rpm;
   const double depth = m.top_z - in->z_cmd * m.units_to_m;
   // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
@@ -51,7 +54,8 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   if (d < 0.0) d += 2.0 * kPi;
   h->angle_total += d;
   h->last_angle = out.spindle_angle;
-  const double tooth_period = sim_in.spindle_rpm > 0.0 ? 60.0 / (sim_in.spindle_rpm * h->sim->tool().teeth) : 0.0;
+  const double speed = std::abs(sim_in.spindle_rpm);
+  const double tooth_period = speed > 0.0 ? 60.0 / (speed * h->sim->active().tool().teeth) : 0.0;
   const double feed_per_tooth = std::hypot(out.vx, out.vy) * tooth_period;
   h->monitor.update(out.t, h->angle_total, {out.x - out.u_x, out.y - out.u_y}, feed_per_tooth,
                     out.cutting_dexels > 0 || out.chip_max > 0.0);

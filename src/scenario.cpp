@@ -379,6 +379,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     sc.rpm = spindle.number("rpm", 2000.0, 0.0, 1.0e5, "rev/min");
     const std::string direction = spindle.choice("direction", "", {"ccw", "cw"});
     m.clockwise = direction == "cw";
+    sc.direction_given = !direction.empty();
     spindle.finish();
 
     TableReader path(table("path"), "path", {"start", "feed", "direction_deg", "gcode", "segment"});
@@ -543,6 +544,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
                                         g.direction < 0 ? "M3" : "M4"));
         }
         m.clockwise = g.direction < 0;
+        sc.direction_given = true;
       }
     }
     if (!sc.program.empty()) {

@@ -29,13 +29,16 @@ def leftovers():
     return [l for l in out.splitlines() if l.split()[-1] in names and not l.strip().startswith("Z")]
 
 
-def hil(program, out, timeout=150):
-    return subprocess.run([HIL, program, "--out", out, "--module", MODULE, "--no-plot"],
+GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "general.toml")
+
+
+def hil(program, out, timeout=150, scenario=SCENARIO):
+    return subprocess.run([HIL, program, "--out", out, "--module", MODULE, "--no-plot", "--scenario", scenario],
                           capture_output=True, text=True, timeout=timeout)
 
 
-def replay(out):
-    r = subprocess.run([CLI, "replay", os.path.join(out, "servo.csv"), SCENARIO], capture_output=True, text=True)
+def replay(out, scenario=SCENARIO):
+    r = subprocess.run([CLI, "replay", os.path.join(out, "servo.csv"), scenario], capture_output=True, text=True)
     with open(os.path.join(out, "replay.json")) as f:
         return r, json.load(f)
 
@@ -44,13 +47,13 @@ class Hil(unittest.TestCase):
     def tearDown(self):
         self.assertEqual(leftovers(), [], "LinuxCNC processes left behind")
 
-    def cut_and_replay(self, program, prefix):
+    def cut_and_replay(self, program, prefix, scenario=SCENARIO):
         """Runs a G-code programme through LinuxCNC with dexelmill in the servo loop, replays the
         recording offline and checks that the replayed forces are bit-identical."""
         out = tempfile.mkdtemp(prefix=prefix)
-        r = hil(os.path.join(GCODE, program), out)
+        r = hil(os.path.join(GCODE, program), out, scenario=scenario)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        rr, rep = replay(out)
+        rr, rep = replay(out, scenario)
         self.assertEqual(rr.returncode, 0, rr.stdout + rr.stderr)
         self.assertTrue(rep["identical"], "replayed forces differ from the HIL run")
         return out, rep
@@ -86,6 +89,28 @@ class Hil(unittest.TestCase):
             critical = float(f.read().splitlines()[1].split(",")[1])
         # The issue's acceptance: within 10 % (measured: 16.1 mm against 16.7 mm).
         self.assertAlmostEqual(onset, critical, delta=0.10 * critical)
+
+    def test_pocket_and_contour_remove_what_the_offline_run_removes(self):
+        """Programmes in any direction with G2/G3 on the general workpiece, in the loop: the
+        replay is bit-identical, the spindle turns clockwise as M3 says (from LinuxCNC's signed
+        spindle.0.speed-out), and the material the loop removed is the material the offline run
+        of the same programme (rs274, dexelmill run --gcode) removes: the controller's exact-stop
+        path (G61) sweeps the same region. 0.5 %: the corners, where LinuxCNC's path and the
+        programmed one differ by the following error."""
+        for program in ("pocket.ngc", "contour.ngc"):
+            _, rep = self.cut_and_replay(program, "hil-" + program.split(".")[0] + "-", scenario=GENERAL)
+            self.assertEqual(rep["spindle_direction"], "cw", program)
+            self.assertEqual(rep.get("flags", []), [], program)
+            off = tempfile.mkdtemp(prefix="hil-offline-")
+            o = subprocess.run([CLI, "run", GENERAL, "--gcode", os.path.join(GCODE, program), "--no-plot", "--out", off],
+                               capture_output=True, text=True)
+            self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+            with open(os.path.join(off, "summary.json")) as f:
+                offline = json.load(f)
+            removed_hil = rep["workpiece_area_initial_m2"] - rep["workpiece_area_final_m2"]
+            removed_off = offline["workpiece_area_initial_m2"] - offline["workpiece_area_final_m2"]
+            self.assertGreater(removed_off, 5e-4, program)
+            self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off, msg=program)
 
     def test_feed_and_speed_changes_in_the_cut(self):
         out, rep = self.cut_and_replay("feed_speed_change.ngc", "hil-feed-")

@@ -12,7 +12,7 @@ to the workpiece (origin, top_z, units). The depth of cut is top_z - Z; above th
 pin in float pos_cmd_x "commanded X (machine units), e.g. joint.0.motor-pos-cmd";
 pin in float pos_cmd_y "commanded Y (machine units)";
 pin in float pos_cmd_z "commanded Z (machine units); depth of cut = workpiece top - Z";
-pin in float spindle_rpm "spindle speed (rev/min), e.g. spindle.0.speed-out; the sign is ignored";
+pin in float spindle_rpm "spindle speed (rev/min), e.g. spindle.0.speed-out: > 0 clockwise (M3), < 0 counter-clockwise (M4); the run keeps the direction the spindle first turns in, or the scenario's spindle.direction; a reversal stops the cut (flag spindle_reversed)";
 pin in bit enable "0: nothing is cut (the tool still follows the command), e.g. motion.motion-enabled";
 pin out float pos_fb_x "tool-centre X including the simulated deflection (machine units)";
 pin out float pos_fb_y "tool-centre Y including the simulated deflection (machine units)";

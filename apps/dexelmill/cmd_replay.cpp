@@ -35,6 +35,9 @@ void add_replay(CLI::App& app, int& exit_code) {
     j["cycle_s"] = sc.model.cycle_time();
     j["mismatches"] = r.mismatches;
     j["identical"] = r.mismatches == 0;
+    j["spindle_direction"] = r.direction > 0 ? "ccw" : r.direction < 0 ? "cw" : "none";
+    j["workpiece_area_initial_m2"] = r.workpiece_area_initial_m2;
+    j["workpiece_area_final_m2"] = r.workpiece_area_final_m2;
     j["max_abs_difference_n"] = r.max_abs_difference_n;
     j["flags"] = analysis::flag_names(r.flags);
     for (const auto& p : r.passes) {

@@ -18,7 +18,9 @@ typedef struct dexelmill_handle dexelmill_handle;
  * macro. */
 typedef struct {
   double x_cmd, y_cmd, z_cmd; /* commanded position, machine units */
-  double rpm;                 /* spindle speed, rev/min (the sign of the direction is ignored) */
+  double rpm;                 /* spindle speed, rev/min, signed as LinuxCNC's spindle.N.speed-out:
+                                 > 0 clockwise (M3), < 0 counter-clockwise (M4); the run takes the
+                                 direction it first turns in, unless the scenario fixes it */
   int on;                     /* 0: no cutting (depth 0); the tool still follows the command */
 } dexelmill_input;
 
@@ -36,7 +38,7 @@ typedef struct {
   int capacity_hit;           /* dexel capacity reached this cycle */
   int result;                 /* dexelmill::Result */
   /* The exact inputs given to Simulator::update (metres, rev/min), for bit-exact replay. */
-  double sim_u_x, sim_u_y, sim_rpm, sim_depth;
+  double sim_u_x, sim_u_y, sim_rpm, sim_depth;  /* sim_rpm signed: > 0 counter-clockwise */
 } dexelmill_output;
 
 /* Reads the scenario file and builds the simulator; NULL on error, with the message in error. */

@@ -41,6 +41,9 @@ struct Scenario {
   std::string program_source;     // the G-code file, or "[[path.segment]]"
   std::vector<std::string> program_warnings;
   bool straight() const noexcept { return program.empty(); }
+  // The spindle's direction is known before the run: spindle.direction, or the programme's
+  // M3 / M4. Otherwise a CNC adapter takes it from the machine (MachineSpindle).
+  bool direction_given = false;
 
   // Number of update() cycles after the placing call: duration / cycle time, rounded.
   std::size_t cycles() const noexcept;

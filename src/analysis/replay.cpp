@@ -1,5 +1,7 @@
 #include "dexelmill/analysis/replay.hpp"
 
+#include "dexelmill/machine_spindle.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -63,7 +65,7 @@ ServoRecord parse_servo_csv(const std::string& text, const std::string& path) {
     };
     r.inputs.push_back({num(ux, -kMaxInputCoordinate, kMaxInputCoordinate, "m"),
                         num(uy, -kMaxInputCoordinate, kMaxInputCoordinate, "m"),
-                        num(rpm, 0.0, kMaxInputRpm, "rev/min"), num(depth, 0.0, kMaxInputDepth, "m")});
+                        num(rpm, -kMaxInputRpm, kMaxInputRpm, "rev/min (> 0 counter-clockwise)"), num(depth, 0.0, kMaxInputDepth, "m")});
     r.fx.push_back(num(fx, -1e12, 1e12, "N"));
     r.fy.push_back(num(fy, -1e12, 1e12, "N"));
     r.chatter.push_back(num(chatter, 0.0, 1.0, "(0 or 1)") > 0.5 ? 1 : 0);
@@ -130,7 +132,11 @@ double onset_depth(const std::vector<Sample>& s, const std::vector<Input>& in, s
 
 ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   ReplayResult r;
-  Simulator sim(sc.model);
+  // As the HAL component: the recorded speed is signed (> 0 counter-clockwise), the direction
+  // decided exactly as in the loop.
+  MachineSpindle sim(sc.model, sc.direction_given);
+  const auto area = [&sim] { return sim.active().general() ? sim.active().grid().area() : sim.active().field().area(); };
+  r.workpiece_area_initial_m2 = area();
   Output out;
   r.samples.reserve(rec.inputs.size());
   for (std::size_t i = 0; i < rec.inputs.size(); ++i) {
@@ -144,16 +150,18 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
                          out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels, out.flags});
   }
   r.periods = rec.inputs.size();
+  r.direction = sim.direction();
+  r.workpiece_area_final_m2 = area();
   // Passes: runs of periods with a depth of cut and a turning spindle, at least one second long.
   const double cycle = sc.model.cycle_time();
   std::size_t i = 0;
   while (i < rec.inputs.size()) {
-    if (!(rec.inputs[i].depth > 0.0 && rec.inputs[i].spindle_rpm > 0.0)) {
+    if (!(rec.inputs[i].depth > 0.0 && rec.inputs[i].spindle_rpm != 0.0)) {
       ++i;
       continue;
     }
     std::size_t j = i;
-    while (j < rec.inputs.size() && rec.inputs[j].depth > 0.0 && rec.inputs[j].spindle_rpm > 0.0) ++j;
+    while (j < rec.inputs.size() && rec.inputs[j].depth > 0.0 && rec.inputs[j].spindle_rpm != 0.0) ++j;
     // Keep the longest run at the cruise feed (within 5 % of the median non-zero speed): not the
     // plunge, not the acceleration into the cut, not the stop at its end.
     std::vector<double> speed(j - i, 0.0), moving;
@@ -189,7 +197,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       std::vector<double> depths, speeds;
       for (std::size_t k = a; k < j; ++k) {
         depths.push_back(rec.inputs[k].depth);
-        speeds.push_back(rec.inputs[k].spindle_rpm);
+        speeds.push_back(std::abs(rec.inputs[k].spindle_rpm));
       }
       std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
       std::nth_element(speeds.begin(), speeds.begin() + speeds.size() / 2, speeds.end());

@@ -294,6 +294,9 @@ constexpr FlagText kFlags[] = {
     {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
      "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
      "cut and no cutting force computed from there on (a real tool would break)"},
+    {flag::spindle_reversed, "spindle_reversed",
+     "the machine's spindle turned the other way than the run's direction (its first one, or "
+     "spindle.direction): nothing is cut from then on (the material model holds one direction per run)"},
     {flag::intervals_exhausted, "intervals_exhausted",
      "a cut would have split a dexel's material into more pieces than workpiece.intervals holds: "
      "cutting stopped there (raise workpiece.intervals, at most 64)"},

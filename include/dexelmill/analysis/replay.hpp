@@ -38,6 +38,8 @@ struct ReplayResult {
   std::vector<Sample> samples;     // the replayed run, one sample per servo period
   std::vector<Pass> passes;
   std::uint32_t flags = 0;         // union of the simulator's flags over the record
+  int direction = 0;               // the spindle's: +1 counter-clockwise, -1 clockwise, 0 never turned
+  double workpiece_area_initial_m2 = 0.0, workpiece_area_final_m2 = 0.0;  // the material's
 };
 
 ReplayResult replay(const ServoRecord& record, const Scenario& scenario);
