@@ -3,6 +3,9 @@
 //   dexelmill_bench --benchmark_filter=Table3
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include "dexelmill/analysis/run.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -42,6 +45,63 @@ void run_update(benchmark::State& state, Scheme scheme) {
 }
 
 void Table3Arc(benchmark::State& s) { run_update(s, Scheme::arc); }
+
+// The same cells on the general workpiece (two families of lines at R / 100, several intervals
+// each), side by side with Table3Arc in one run. Its block is 0.5 m long (the lines along y
+// cover it): the run is reset, outside the timing, before the tool reaches its end.
+void Table3General(benchmark::State& state) {
+  const int teeth = static_cast<int>(state.range(0));
+  const double dt = static_cast<double>(state.range(1)) * 1e-6;
+  const double rpm = static_cast<double>(state.range(2));
+  Scenario sc = table3(teeth, dt, rpm, Scheme::arc);
+  sc.model.workpiece.x_end = 0.5;
+  sc.model.workpiece.general = true;
+  sc.model.workpiece.spacing = sc.model.tool.radius / 100.0;
+  Simulator sim(sc.model);
+  Output out;
+  std::size_t n = 0;
+  const std::size_t settle = static_cast<std::size_t>(2.0 / dt);
+  const std::size_t last = static_cast<std::size_t>(20.0 / dt);  // x = 0.39 m
+  const auto start = [&] {
+    sim.reset();
+    for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
+  };
+  start();
+  for (auto _ : state) {
+    if (n >= last) {
+      state.PauseTiming();
+      start();
+      state.ResumeTiming();
+    }
+    sim.update(sc.input_at(static_cast<double>(n++) * dt), out);
+    benchmark::DoNotOptimize(out.fx);
+  }
+  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * dt,
+                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// The 60 x 40 mm pocket (adapters/linuxcnc/gcode/pocket.ngc through rs274, on
+// general.toml: N = 10, 600 rpm, dt = 0.2 ms, SDOF structure), the whole programme per
+// iteration: rtf = CPU seconds per simulated second.
+void Pocket(benchmark::State& state) {
+  if (access("/usr/bin/rs274", X_OK) != 0) {
+    state.SkipWithError("rs274 (linuxcnc-uspace) not installed");
+    return;
+  }
+  const std::string dir = std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/";
+  const Scenario sc = load_scenario(dir + "general.toml", {"path.gcode=\"" + dir + "gcode/pocket.ngc\""});
+  Simulator sim(sc.model);
+  Output out;
+  const std::size_t cycles = sc.cycles();
+  for (auto _ : state) {
+    sim.reset();
+    for (std::size_t n = 0; n <= cycles; ++n) sim.update(sc.input_at(static_cast<double>(n) * sc.model.cycle_time()), out);
+    benchmark::DoNotOptimize(out.fx);
+  }
+  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(cycles) *
+                                                 sc.model.cycle_time(),
+                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
 void Table3Paper(benchmark::State& s) { run_update(s, Scheme::paper); }
 
 void table3_args(benchmark::internal::Benchmark* b) {
@@ -84,6 +144,8 @@ void Teeth(benchmark::State& state) {
 
 BENCHMARK(Table3Arc)->Apply(table3_args);
 BENCHMARK(Table3Paper)->Apply(table3_args);
+BENCHMARK(Table3General)->Apply(table3_args);
+BENCHMARK(Pocket)->Unit(benchmark::kMillisecond);
 BENCHMARK(DexelCount)->RangeMultiplier(4)->Range(200, 51200);
 BENCHMARK(Teeth)->DenseRange(1, 16, 3);
 

@@ -15,6 +15,7 @@
 
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/simulator.hpp"
+#include "fast_math.hpp"
 
 namespace dexelmill {
 
@@ -29,7 +30,8 @@ inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; 
 inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
 }  // namespace
 
-std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
+// Steps of a quarter turn or more (several apexes): the angles of the piece ends from sin/cos.
+std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
   const DexelGrid::Family& fam = grid_.family(f);
   const double radius = tool_.radius;
   const double dphi = ctx.dphi;
@@ -100,10 +102,89 @@ std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, double 
   return count;
 }
 
-double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir1, double phi0,
-                                 std::uint32_t* cutting) noexcept {
+std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, Vec2 dir0, Vec2 dir1, double phi0,
+                                          Observer me) noexcept {
+  const double dphi = ctx.dphi;
+  if (!(dphi < 0.5 * kPi)) return remove_crossings_wide(ctx, f, phi0, me);
+  // The tip's across-coordinate turns where the direction's across component is +-1 (its along
+  // component changes sign): at most once in a step of less than a quarter turn. The pieces
+  // on either side cross each line at most once.
+  const double a0 = along(dir0, f), a1 = along(dir1, f);
+  if ((a0 >= 0.0) == (a1 >= 0.0)) return remove_piece(ctx, f, 0.0, 1.0, dir0, dir1, a0 + a1 >= 0.0 ? 1.0 : -1.0, me);
+  const double turn_side = across(dir0, f) + across(dir1, f) >= 0.0 ? 1.0 : -1.0;
+  const Vec2 apex = f == 0 ? Vec2{0.0, turn_side} : Vec2{turn_side, 0.0};
+  // The angle from dir0 to the apex has the sine |along(dir0)|.
+  const double s_apex = std::min(step_asin(std::min(std::abs(a0), 1.0), ctx.short_asin) * ctx.inv_dphi, 1.0);
+  return remove_piece(ctx, f, 0.0, s_apex, dir0, apex, a0 >= 0.0 ? 1.0 : -1.0, me) +
+         remove_piece(ctx, f, s_apex, 1.0, apex, dir1, a1 >= 0.0 ? 1.0 : -1.0, me);
+}
+
+std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
+                                      double side, Observer me) noexcept {
+  const DexelGrid::Family& fam = grid_.family(f);
+  const double radius = tool_.radius, inv_radius = 1.0 / radius;
+  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
+  const double va = across(tcp0, f) + sa * across(dT, f) + radius * across(da, f);
+  const double vb = across(tcp0, f) + sb * across(dT, f) + radius * across(db, f);
+  const double lo = std::min(va, vb), hi = std::max(va, vb);
+  const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
+  const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
+  if (k1 < k0) return 0;
+  const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
+  const bool moving = across(dT, f) != 0.0;
+  std::uint32_t count = 0;
+  for (int k = k0; k <= k1; ++k) {
+    const double vk = fam.v(k);
+    double s = vb != va ? clamp_to(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
+    // The tip meets the line where across(T(s)) + R across(dir) = vk, on this piece's branch
+    // (along(dir) of sign `side`); s follows from the angle turned since da (its sine is
+    // cross(da, dir)). With the centre fixed across the line one pass is exact; moving, twice.
+    double q = 0.0, cu = 0.0;
+    bool reachable = true;
+    for (int it = 0; it < (moving ? 2 : 1); ++it) {
+      const double qq = (vk - across(tcp0 + s * dT, f)) * inv_radius;
+      if (std::abs(qq) > 1.0 + 1e-12) {
+        reachable = false;
+        break;
+      }
+      q = clamp_to(qq, -1.0, 1.0);
+      cu = side * std::sqrt(1.0 - q * q);
+      const Vec2 d = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
+      const double sin_turn = clamp_to(cross(da, d), -1.0, 1.0);
+      s = clamp_to(sa + step_asin(sin_turn, ctx.short_asin) * ctx.inv_dphi, sa, sb);
+    }
+    if (!reachable) continue;
+    const Vec2 t = tcp0 + s * dT;
+    if (moving) {  // the crossing for the centre at the final s
+      q = clamp_to((vk - across(t, f)) * inv_radius, -1.0, 1.0);
+      cu = side * std::sqrt(1.0 - q * q);
+    }
+    const double tu = along(t, f), tv = across(t, f);
+    const double uc = tu + radius * cu;
+    // Slope of the trochoid against the circle at the crossing: the tip moves along
+    // drift + R (-sin phi, cos phi); the circle's tangent is the second term alone.
+    const Vec2 dir = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
+    const Vec2 tangent{-dir.y, dir.x};
+    const Vec2 motion = drift + radius * tangent;
+    const double cv_t = across(tangent, f), mv = across(motion, f);
+    const double slope = (std::abs(cv_t) > 0.05 && std::abs(mv) > 0.05 * radius)
+                             ? along(motion, f) / mv - along(tangent, f) / cv_t
+                             : 0.0;
+    const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
+    const GridBound foot = GridBound::straight(tu, vk, 0.0);
+    bool overflow = false;
+    const bool cut = uc > tu ? grid_.remove(f, k, tu, uc, foot, arc, me, &overflow)
+                             : grid_.remove(f, k, uc, tu, arc, foot, me, &overflow);
+    if (overflow) step_flags_ |= flag::intervals_exhausted;
+    count += cut ? 1u : 0u;
+  }
+  return count;
+}
+
+double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
+                                 double phi0, std::uint32_t* cutting) noexcept {
   const Observer me{j, spindle_.total()};
-  *cutting += remove_crossings(ctx, 0, phi0, me) + remove_crossings(ctx, 1, phi0, me);
+  *cutting += remove_crossings(ctx, 0, dir0, dir1, phi0, me) + remove_crossings(ctx, 1, dir0, dir1, phi0, me);
 
   const int f = std::abs(dir1.x) >= std::abs(dir1.y) ? 0 : 1;
   const DexelGrid::Family& fam = grid_.family(f);
@@ -151,7 +232,12 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
     // to this tooth's angle.
     const double lv = fam.v(line);
     const Vec2 rec = f == 0 ? Vec2{b.u - b.centre_u, lv - b.centre} : Vec2{lv - b.centre, b.u - b.centre_u};
-    const double turn = std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
+    // The recorded crossing lies on its circle: rec / R is a unit vector. Near the tip (the usual
+    // case) the angle is small and its sine is the cross product.
+    const Vec2 rec_dir = (1.0 / tool_.radius) * rec;
+    const double turn = dot(rec_dir, dir1) > 0.7
+                            ? asin_fast(clamp_to(cross(rec_dir, dir1), -1.0, 1.0))
+                            : std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
     const Vec2 centre_rec = f == 0 ? Vec2{b.centre_u, b.centre} : Vec2{b.centre, b.centre_u};
     const Vec2 drift_rec = f == 0 ? Vec2{b.drift_u, b.drift_v} : Vec2{b.drift_v, b.drift_u};
     const Vec2 advance = ctx.tcp1 - (centre_rec + turn * drift_rec);

@@ -60,6 +60,14 @@ void add_run(CLI::App& app, int& exit_code) {
     fmt::print("{}: {} steps, {:.4g} s simulated, RTF {:.3g}, dexels {} -> {}\n", sc.source,
                r.summary.steps, r.summary.simulated_time_s, r.summary.rtf, r.summary.dexels_initial,
                r.summary.dexels_final);
+    const WorkpieceParams& wp = sc.model.workpiece;
+    if (wp.general) {
+      fmt::print("state {:.1f} MB, fixed at set-up: general workpiece, {} dexel lines of {} intervals, {} B per interval\n",
+                 r.summary.state_bytes * 1e-6, r.summary.dexels_initial, wp.intervals, DexelGrid::bytes_per_interval());
+    } else {
+      fmt::print("state {:.1f} MB, fixed at set-up: single-interval field, capacity {} dexels, {} B per dexel\n",
+                 r.summary.state_bytes * 1e-6, wp.capacity, DexelField::bytes_per_dexel());
+    }
     if (r.summary.window.found) {
       fmt::print("mean over {} revolutions after full immersion: Fx {:.4g} N, Fy {:.4g} N, torque {:.4g} N m\n",
                  r.summary.window.revolutions, r.summary.fx.mean, r.summary.fy.mean,

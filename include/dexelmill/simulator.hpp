@@ -170,9 +170,15 @@ class Simulator {
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
   // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
   // crosses a line of either family, and meets the chip it returns.
-  double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir1, double phi0,
+  double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
                         std::uint32_t* cutting) noexcept;
-  std::uint32_t remove_crossings(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
+  std::uint32_t remove_crossings(const StepContext& ctx, int family, Vec2 dir0, Vec2 dir1, double phi0,
+                                 Observer me) noexcept;
+  // One piece of the tip's path, between sa and sb (fractions of the step), on which its
+  // across-coordinate is monotone; side: the sign of the direction's along component there.
+  std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
+                             double side, Observer me) noexcept;
+  std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
   static Model frame_of(const Model& model);

@@ -333,6 +333,14 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   j["dexels_initial"] = s.dexels_initial;
   j["dexels_final"] = s.dexels_final;
   j["state_bytes"] = s.state_bytes;
+  const WorkpieceParams& wp = sc.model.workpiece;
+  j["material_model"] = wp.general ? "general" : "single";
+  if (wp.general) {
+    j["state_bytes_per_interval"] = DexelGrid::bytes_per_interval();
+    j["intervals_per_dexel"] = wp.intervals;
+  } else {
+    j["state_bytes_per_dexel"] = DexelField::bytes_per_dexel();
+  }
   j["workpiece_area_initial_m2"] = s.workpiece_area_initial_m2;
   j["workpiece_area_final_m2"] = s.workpiece_area_final_m2;
   auto put = [&](const char* name, const Stats& st, const char* unit) {
