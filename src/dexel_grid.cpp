@@ -7,9 +7,11 @@
 
 namespace dexelmill {
 
-void DexelGrid::setup(const Outline& outline, double spacing, int intervals, double tool_radius) {
+void DexelGrid::setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth) {
   r2_ = tool_radius * tool_radius;
   k_ = intervals;
+  teeth_ = teeth;
+  min_piece_ = kMinPieceOfSpacing * spacing;
   double x0 = outline.outer[0].x, x1 = x0, y0 = outline.outer[0].y, y1 = y0;
   for (const Vec2& p : outline.outer) {
     x0 = std::min(x0, p.x);
@@ -51,6 +53,7 @@ void DexelGrid::setup(const Outline& outline, double spacing, int intervals, dou
   for (int f = 0; f < 2; ++f) {
     count_[f] = count0_[f];
     slot_[f] = slot0_[f];
+    crossing_[f].assign(static_cast<std::size_t>(family_[f].lines) * teeth_, Crossing{});
   }
 }
 
@@ -58,6 +61,7 @@ void DexelGrid::reset() noexcept {
   for (int f = 0; f < 2; ++f) {
     std::copy(count0_[f].begin(), count0_[f].end(), count_[f].begin());
     std::copy(slot0_[f].begin(), slot0_[f].end(), slot_[f].begin());
+    std::fill(crossing_[f].begin(), crossing_[f].end(), Crossing{});
   }
 }
 
@@ -72,7 +76,9 @@ std::size_t DexelGrid::intervals_in_use() const noexcept {
 std::size_t DexelGrid::bytes() const noexcept {
   // The working copy and the initial one.
   std::size_t b = 0;
-  for (int f = 0; f < 2; ++f) b += 2 * (count_[f].size() + slot_[f].size() * sizeof(Interval));
+  for (int f = 0; f < 2; ++f) {
+    b += 2 * (count_[f].size() + slot_[f].size() * sizeof(Interval)) + crossing_[f].size() * sizeof(Crossing);
+  }
   return b;
 }
 
@@ -101,7 +107,10 @@ bool DexelGrid::remove(int f, int line, double a, double b, const GridBound& at_
       continue;
     }
     removed = true;
-    const bool keep_lo = iv.lo.u < a, keep_hi = iv.hi.u > b;
+    // A piece shorter than min_piece_ is dropped with the cut: the cusps a feed per tooth leaves
+    // on a wall that runs along a line (it happens to lie within the scallop height of it) would
+    // otherwise fill the line's pool with slivers of no consequence.
+    const bool keep_lo = iv.lo.u < a - min_piece_, keep_hi = iv.hi.u > b + min_piece_;
     if (!keep_lo && !keep_hi) {  // all of it
       for (int m = i; m + 1 < n; ++m) s[m] = s[m + 1];
       --n;

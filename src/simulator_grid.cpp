@@ -30,6 +30,35 @@ inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; 
 inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
 }  // namespace
 
+bool Simulator::cut_at_crossing(int f, int k, double uc, double tu, const GridBound& arc, Observer me) noexcept {
+  const double vk = grid_.family(f).v(k);
+  const GridBound foot = GridBound::straight(tu, vk, 0.0);
+  // The crossing that ends a sweep of the chord (this tooth crossed the line less than half a
+  // turn ago, entering it) takes everything between the two crossings: the blade has passed
+  // over all of it while the centre moved. The half-chords alone would leave a sliver as wide
+  // as the centre's advance between them.
+  DexelGrid::Crossing& last = grid_.last_crossing(f, k, me.tooth);
+  const bool ends_sweep = me.angle - last.angle < kPi;
+  double a = std::min(uc, tu), b = std::max(uc, tu);
+  GridBound at_a = uc > tu ? foot : arc, at_b = uc > tu ? arc : foot;
+  if (ends_sweep) {
+    if (last.bound.u < a) {
+      a = last.bound.u;
+      at_a = last.bound;
+    }
+    if (last.bound.u > b) {
+      b = last.bound.u;
+      at_b = last.bound;
+    }
+  }
+  last.bound = arc;
+  last.angle = me.angle;
+  bool overflow = false;
+  const bool cut = grid_.remove(f, k, a, b, at_a, at_b, me, &overflow);
+  if (overflow) step_flags_ |= flag::intervals_exhausted;
+  return cut;
+}
+
 // Steps of a quarter turn or more (several apexes): the angles of the piece ends from sin/cos.
 std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
   const DexelGrid::Family& fam = grid_.family(f);
@@ -90,12 +119,7 @@ std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, do
                                ? along(moving, f) / mv - along(tangent, f) / cv_t
                                : 0.0;
       const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
-      const GridBound foot = GridBound::straight(tu, vk, 0.0);
-      bool overflow = false;
-      const bool cut = uc > tu ? grid_.remove(f, k, tu, uc, foot, arc, me, &overflow)
-                               : grid_.remove(f, k, uc, tu, arc, foot, me, &overflow);
-      if (overflow) step_flags_ |= flag::intervals_exhausted;
-      count += cut ? 1u : 0u;
+      count += cut_at_crossing(f, k, uc, tu, arc, me) ? 1u : 0u;
     }
     pa = pb;
   }
@@ -122,7 +146,7 @@ std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, Vec2 di
 std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
                                       double side, Observer me) noexcept {
   const DexelGrid::Family& fam = grid_.family(f);
-  const double radius = tool_.radius, inv_radius = 1.0 / radius;
+  const double radius = tool_.radius, inv_radius = 1.0 / radius, r2 = radius * radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const double va = across(tcp0, f) + sa * across(dT, f) + radius * across(da, f);
   const double vb = across(tcp0, f) + sb * across(dT, f) + radius * across(db, f);
@@ -133,9 +157,27 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
   const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
   const bool moving = across(dT, f) != 0.0;
   std::uint32_t count = 0;
+  const double slack = norm(dT) + model_.tolerance;  // the centre's motion in the step bounds the estimate's error
   for (int k = k0; k <= k1; ++k) {
     const double vk = fam.v(k);
     double s = vb != va ? clamp_to(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
+    {
+      // What the crossing can take, from the estimate s: its half-chord (and, ending a sweep,
+      // back to the crossing that began it). Nothing to do on a line without material there (in a
+      // steady cut, most lines the back of the tool crosses): the crossing is then not recorded
+      // either, and the next one cannot end a sweep over material.
+      const Vec2 t = tcp0 + s * dT;
+      const double d = vk - across(t, f);
+      const double w = std::sqrt(std::max(0.0, r2 - d * d));
+      double lo_u = along(t, f) + std::min(0.0, side * w) - slack;
+      double hi_u = along(t, f) + std::max(0.0, side * w) + slack;
+      const DexelGrid::Crossing& last = grid_.last_crossing(f, k, me.tooth);
+      if (me.angle - last.angle < kPi) {
+        lo_u = std::min(lo_u, last.bound.u - slack);
+        hi_u = std::max(hi_u, last.bound.u + slack);
+      }
+      if (!grid_.material_between(f, k, lo_u, hi_u)) continue;
+    }
     // The tip meets the line where across(T(s)) + R across(dir) = vk, on this piece's branch
     // (along(dir) of sign `side`); s follows from the angle turned since da (its sine is
     // cross(da, dir)). With the centre fixed across the line one pass is exact; moving, twice.
@@ -171,12 +213,7 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
                              ? along(motion, f) / mv - along(tangent, f) / cv_t
                              : 0.0;
     const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
-    const GridBound foot = GridBound::straight(tu, vk, 0.0);
-    bool overflow = false;
-    const bool cut = uc > tu ? grid_.remove(f, k, tu, uc, foot, arc, me, &overflow)
-                             : grid_.remove(f, k, uc, tu, arc, foot, me, &overflow);
-    if (overflow) step_flags_ |= flag::intervals_exhausted;
-    count += cut ? 1u : 0u;
+    count += cut_at_crossing(f, k, uc, tu, arc, me) ? 1u : 0u;
   }
   return count;
 }

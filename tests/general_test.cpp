@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fmt/format.h>
+#include <sys/wait.h>
 
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/dexel_grid.hpp"
@@ -343,4 +346,50 @@ TEST(General, ResetRepeatsTheRunBitForBit) {
   EXPECT_EQ(first.fx, again.fx);
   EXPECT_EQ(first.torque, again.torque);
   EXPECT_EQ(area, sim.grid().area());
+}
+
+// Large feeds per tooth: the torque balance k_t a (2 R v) / omega holds up to the validated 0.2 R
+// (N = 2, v = 0.02 m/s: 1000, 500 and 300 rpm are f_z = 0.06, 0.12 and 0.2 R), 0.5 %. At 0.12 R
+// the half-chords alone left slivers behind the foot that split the lines until the pool ran out;
+// the crossing that ends a sweep now takes everything back to the one that began it. Beyond
+// 0.2 R the cut halts with feed_per_tooth_too_large (at 0.3 R the removal was 25 % off).
+TEST(General, LargeFeedsPerToothKeepTheTorqueBalanceOrHalt) {
+  for (double rpm : {1000.0, 500.0, 300.0, 200.0}) {
+    Scenario sc = table1_scenario();
+    sc.model.tool.teeth = 2;
+    sc.model.workpiece.general = true;
+    sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;
+    sc.model.workpiece.intervals = 64;  // the cusps a 2 mm feed per tooth leaves on the walls
+    sc.model.workpiece.x_end = 0.5;
+    sc.rpm = rpm;
+    sc.feed = 0.02;
+    sc.duration = 4.0;
+    const analysis::RunResult r = analysis::run(sc);
+    const double fz = sc.feed * 60.0 / (rpm * 2);
+    if (fz > kMaxFeedPerToothOfRadius * sc.model.tool.radius * (1.0 + 1e-6)) {
+      EXPECT_TRUE(r.summary.flags & flag::feed_per_tooth_too_large) << rpm;
+      EXPECT_GE(r.summary.halted.t, 0.0) << rpm;
+      continue;
+    }
+    EXPECT_EQ(r.summary.flags & flag::halting, 0u) << rpm;
+    ASSERT_TRUE(r.summary.window.found) << rpm;
+    const double balance = sc.model.cutting.kt * sc.depth * (2.0 * sc.model.tool.radius * sc.feed) / (rpm * 2.0 * kPi / 60.0);
+    EXPECT_NEAR(r.summary.torque.mean, balance, 0.005 * balance) << rpm << " rpm, f_z " << fz << " m";
+  }
+}
+
+// The CLI says why a general run stopped and exits 2.
+TEST(General, CliNamesTheHaltAndExitsTwo) {
+  const std::string out = std::filesystem::temp_directory_path() / "dexelmill_general_halt";
+  const std::string cmd = std::string(DEXELMILL_CLI) + " run " + DEXELMILL_EXAMPLES +
+                          "/table1.toml --set workpiece.model=general --set tool.teeth=2 --set spindle.rpm=200"
+                          " --set path.feed=0.02 --no-plot --out " + out + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) text += buf;
+  const int st = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(st), 2) << text;
+  EXPECT_NE(text.find("feed per tooth exceeds 20 % of the tool radius"), std::string::npos) << text;
+  EXPECT_NE(text.find("WARNING: feed_per_tooth_too_large"), std::string::npos) << text;
 }

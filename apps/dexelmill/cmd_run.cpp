@@ -102,14 +102,27 @@ void add_run(CLI::App& app, int& exit_code) {
                (r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2) * 1e6);
     fmt::print("wrote {}/timeseries.csv, {}/summary.json, {}/workpiece.csv\n", args->out, args->out, args->out);
     exit_code = 0;
-    if (r.summary.halted.t >= 0.0 && (r.summary.flags & flag::path_not_representable)) {
-      // The results up to the halt are written; the run as a whole is refused.
-      fmt::print(stderr, "error: the model cannot follow this path from {}: the tool leaves what one "
-                 "material interval per dexel, cut from -x, can represent (it moves over the workpiece "
-                 "other than along x, or starts to cut inside the material)\n", at(r.summary.halted));
-      exit_code = 2;
-    } else if (r.summary.halted.t >= 0.0) {
-      fmt::print("the spindle stood in material from {}\n", at(r.summary.halted));
+    if (r.summary.halted.t >= 0.0) {
+      const std::uint32_t why = r.summary.flags & flag::halting;
+      if (why == flag::spindle_stopped_in_material) {
+        fmt::print("the spindle stood in material from {}\n", at(r.summary.halted));
+      } else {
+        // The results up to the halt are written; the run as a whole is refused.
+        const char* what = (why & flag::path_not_representable)
+                               ? (sc.model.workpiece.general
+                                      ? "the cut starts inside the material (a plunge), or the depth of cut steps up "
+                                        "over material already cut (one planar layer)"
+                                      : "the single-interval field (workpiece.model = \"single\") follows cuts along "
+                                        "x from the -x face only: the tool moves over the workpiece otherwise, or "
+                                        "starts to cut inside the material")
+                           : (why & flag::intervals_exhausted)
+                               ? "a cut needs more material intervals on a dexel than workpiece.intervals holds"
+                               : (why & flag::feed_per_tooth_too_large)
+                                     ? "the feed per tooth exceeds 20 % of the tool radius"
+                                     : "the cut stopped";
+        fmt::print(stderr, "error: the model cannot follow this programme from {}: {}\n", at(r.summary.halted), what);
+        exit_code = 2;
+      }
     }
   });
 }

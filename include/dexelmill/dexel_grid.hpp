@@ -67,6 +67,9 @@ struct GridOwner {
 
 class DexelGrid {
  public:
+  // A cut drops what it would leave of an interval shorter than this fraction of the spacing
+  // (5 um at 0.1 mm): a sliver's area is below 5e-3 of a line's strip per unit length.
+  static constexpr double kMinPieceOfSpacing = 0.05;
   struct Interval {
     GridBound lo, hi;            // lo.u < hi.u
     GridBound lo_prev, hi_prev;  // each end before the pass that last moved it
@@ -80,7 +83,7 @@ class DexelGrid {
 
   // Lines at `spacing` (m) over the outline's bounding box, `intervals` slots per line. Throws
   // ConfigError when a line of the outline needs more intervals than that.
-  void setup(const Outline& outline, double spacing, int intervals, double tool_radius);
+  void setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth = 1);
   void reset() noexcept;
 
   const Family& family(int f) const noexcept { return family_[f]; }
@@ -93,6 +96,14 @@ class DexelGrid {
   static constexpr std::size_t bytes_per_interval() noexcept { return sizeof(Interval); }
   double r2() const noexcept { return r2_; }
 
+  // Whether line `line` of family f holds material somewhere in (a, b).
+  bool material_between(int f, int line, double a, double b) const noexcept {
+    const Interval* s = &slot_[f][static_cast<std::size_t>(line) * k_];
+    for (int i = 0, n = count_[f][line]; i < n; ++i) {
+      if (s[i].hi.u > a && s[i].lo.u < b) return true;
+    }
+    return false;
+  }
   // Removes [a, b] (a < b) from line `line` of family f; the new ends take the records at_a and
   // at_b. Returns whether material was removed; sets *overflow when a split found no free slot
   // (the material is then left as it was).
@@ -111,6 +122,16 @@ class DexelGrid {
   };
   enum class Seen { air, material, unknown };
   Seen material_at(int f, int line, double u, double v, Observer who, bool as_before, Span* s) const noexcept;
+
+  // The last crossing of line `line` by tooth `tooth`: its record and the spindle angle then
+  // (-infinity: none since reset).
+  struct Crossing {
+    GridBound bound;
+    double angle = -std::numeric_limits<double>::infinity();
+  };
+  Crossing& last_crossing(int f, int line, int tooth) noexcept {
+    return crossing_[f][static_cast<std::size_t>(line) * teeth_ + tooth];
+  }
 
   // Area of the material (m^2): the intervals' lengths times the spacing, the mean of the two
   // families (an edge along one family's lines is sampled by its lines but measured exactly by the
@@ -132,6 +153,9 @@ class DexelGrid {
   double r2_ = 0.0;
   std::vector<std::uint8_t> count_[2];
   std::vector<Interval> slot_[2];
+  int teeth_ = 1;
+  double min_piece_ = 0.0;  // m, kMinPieceOfSpacing * spacing
+  std::vector<Crossing> crossing_[2];
   std::vector<std::uint8_t> count0_[2];  // the initial workpiece, for reset()
   std::vector<Interval> slot0_[2];
 };

@@ -40,6 +40,8 @@ inline constexpr double kMaxInputCoordinate = 1.0e3;   // m
 // one feed per tooth ahead of the tool's front, which this allows for feeds per tooth up to 1 %
 // of the radius.
 inline constexpr double kEntryMarginOfRadius = 0.01;
+// Largest feed per tooth the general workpiece follows, as a fraction of the tool radius.
+inline constexpr double kMaxFeedPerToothOfRadius = 0.2;
 
 enum class Result {
   ok = 0,
@@ -74,9 +76,14 @@ inline constexpr std::uint32_t intervals_exhausted = 1u << 6;
 // other way than the run's direction (the first one it turned in, or the scenario's
 // spindle.direction). From then on nothing is cut.
 inline constexpr std::uint32_t spindle_reversed = 1u << 7;
+// The general workpiece: the commanded feed per tooth (the smallest pitch) exceeds
+// kMaxFeedPerToothOfRadius of the tool radius over the workpiece at a depth of cut. Its removal
+// (the blade sweeping each chord between the tip's crossings) is validated to 0.2 R (the torque
+// balance within 0.1 %); at 0.3 R it is 25 % off. Halts.
+inline constexpr std::uint32_t feed_per_tooth_too_large = 1u << 8;
 // Flags that halt the cutting.
-inline constexpr std::uint32_t halting =
-    path_not_representable | spindle_stopped_in_material | intervals_exhausted;
+inline constexpr std::uint32_t halting = path_not_representable | spindle_stopped_in_material |
+                                         intervals_exhausted | feed_per_tooth_too_large;
 }  // namespace flag
 
 // One process step, for callers that want the force history inside a cycle (see set_step_log).
@@ -178,6 +185,9 @@ class Simulator {
   // across-coordinate is monotone; side: the sign of the direction's along component there.
   std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
                              double side, Observer me) noexcept;
+  // Removes what the tip's crossing of line k at uc (tool centre at tu along the line) takes;
+  // whether material went.
+  bool cut_at_crossing(int family, int k, double uc, double tu, const GridBound& arc, Observer me) noexcept;
   std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.

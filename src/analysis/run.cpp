@@ -297,6 +297,9 @@ constexpr FlagText kFlags[] = {
     {flag::spindle_reversed, "spindle_reversed",
      "the machine's spindle turned the other way than the run's direction (its first one, or "
      "spindle.direction): nothing is cut from then on (the material model holds one direction per run)"},
+    {flag::feed_per_tooth_too_large, "feed_per_tooth_too_large",
+     "the feed per tooth exceeded 20 % of the tool radius over the workpiece: the general "
+     "workpiece follows cuts up to that (its removal is validated there); cutting stopped"},
     {flag::intervals_exhausted, "intervals_exhausted",
      "a cut would have split a dexel's material into more pieces than workpiece.intervals holds: "
      "cutting stopped there (raise workpiece.intervals, at most 64)"},
