@@ -393,3 +393,26 @@ TEST(General, CliNamesTheHaltAndExitsTwo) {
   EXPECT_NE(text.find("feed per tooth exceeds 20 % of the tool radius"), std::string::npos) << text;
   EXPECT_NE(text.find("WARNING: feed_per_tooth_too_large"), std::string::npos) << text;
 }
+
+// Table 2 turned by 90 deg: fed along +y into the block, the structure flexible in y (one mode of
+// the same 500 rad/s, 10 % damping, 1e7 N/m). a = 10 mm is stable, a = 30 mm chatters near the
+// paper's 530 rad/s (5 %), and the frequency is found in y (it used to be taken from x only).
+TEST(General, TurnedTable2ChattersInYAtThePapersFrequency) {
+  for (double depth : {0.01, 0.03}) {
+    const Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table2.toml",
+                                      {fmt::format("cutting.depth={}", depth), "path.start=[0.0,-0.06]",
+                                       "path.direction_deg=90", "workpiece.x=[-0.05,0.05]", "workpiece.y=[-0.05,0.15]",
+                                       "structure.model=\"modal\"",
+                                       "structure.modes=[{direction=\"y\", frequency_hz=79.57747154594767, "
+                                       "damping=0.1, stiffness=1e7}]"});
+    ASSERT_TRUE(sc.model.workpiece.general);
+    const analysis::RunResult r = analysis::run(sc);
+    ASSERT_TRUE(r.summary.chatter.decided) << depth << ": " << r.summary.chatter.reason;
+    if (depth < 0.02) {
+      EXPECT_TRUE(r.summary.chatter.stable) << r.summary.chatter.reason;
+    } else {
+      EXPECT_FALSE(r.summary.chatter.stable) << r.summary.chatter.reason;
+      EXPECT_NEAR(r.summary.chatter.chatter_frequency_rad_s, 530.0, 0.05 * 530.0);
+    }
+  }
+}

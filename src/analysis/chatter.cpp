@@ -148,12 +148,24 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
     r.reason = "small steady non-synchronous vibration";
   }
 
-  // Spectrum of the x deflection over the last half of the window.
-  std::vector<double> dx;
+  // Spectrum of the deflection over the last half of the window, in the direction (x or y) that
+  // vibrates more: a structure flexible in y only, or a cut fed along y, chatters in y.
+  std::vector<double> dx, dy;
   const std::size_t half = begin + (end - begin) / 2;
-  for (std::size_t k = half; k < end; ++k) dx.push_back(s[k].x - s[k].u_x);
+  for (std::size_t k = half; k < end; ++k) {
+    dx.push_back(s[k].x - s[k].u_x);
+    dy.push_back(s[k].y - s[k].u_y);
+  }
+  const auto variance = [](const std::vector<double>& v) {
+    double m = 0.0, q = 0.0;
+    for (double e : v) m += e;
+    m /= static_cast<double>(v.size());
+    for (double e : v) q += (e - m) * (e - m);
+    return q;
+  };
   const double dt = (s[end - 1].t - s[half].t) / static_cast<double>(end - 1 - half);
-  r.chatter_frequency_rad_s = dominant_frequency(dx, dt, 2.0 * kPi / tooth_period);
+  r.chatter_frequency_rad_s =
+      dominant_frequency(variance(dy) > variance(dx) ? dy : dx, dt, 2.0 * kPi / tooth_period);
   return r;
 }
 
