@@ -46,7 +46,7 @@ void run_update(benchmark::State& state, Scheme scheme) {
 
 void Table3Arc(benchmark::State& s) { run_update(s, Scheme::arc); }
 
-// The same cells on the general workpiece (two families of lines at R / 100, several intervals
+// The same cells on the general workpiece (two families of lines at R / 50, several intervals
 // each), side by side with Table3Arc in one run. Its block is 0.5 m long (the lines along y
 // cover it): the run is reset, outside the timing, before the tool reaches its end.
 void Table3General(benchmark::State& state) {
@@ -56,7 +56,7 @@ void Table3General(benchmark::State& state) {
   Scenario sc = table3(teeth, dt, rpm, Scheme::arc);
   sc.model.workpiece.x_end = 0.5;
   sc.model.workpiece.general = true;
-  sc.model.workpiece.spacing = sc.model.tool.radius / 100.0;
+  sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;  // the default
   Simulator sim(sc.model);
   Output out;
   std::size_t n = 0;

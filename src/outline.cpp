@@ -164,4 +164,22 @@ void line_crossings(const Outline& o, int axis, double v, std::vector<LineCrossi
   std::sort(out->begin(), out->end(), [](const LineCrossing& l, const LineCrossing& r) { return l.u < r.u; });
 }
 
+std::vector<double> crossings_along(const Outline& o, Vec2 p, Vec2 dir) {
+  std::vector<double> s;
+  const Vec2 n{-dir.y, dir.x};
+  const auto add = [&](const std::vector<Vec2>& poly) {
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Vec2 a = poly[i] - p, b = poly[(i + 1) % poly.size()] - p;
+      const double da = dot(a, n), db = dot(b, n);
+      if ((da <= 0.0) == (db <= 0.0)) continue;
+      const double w = da / (da - db);
+      s.push_back(dot(a + w * (b - a), dir));
+    }
+  };
+  add(o.outer);
+  for (const auto& h : o.holes) add(h);
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
 }  // namespace dexelmill

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/outline.hpp"
@@ -414,5 +415,42 @@ TEST(General, TurnedTable2ChattersInYAtThePapersFrequency) {
       EXPECT_FALSE(r.summary.chatter.stable) << r.summary.chatter.reason;
       EXPECT_NEAR(r.summary.chatter.chatter_frequency_rad_s, 530.0, 0.05 * 530.0);
     }
+  }
+}
+
+// Stability lobes for a cut in any direction: Table 2 with the same mode in x and in y (a
+// structure that looks the same from every angle), turned by 30, 90 and 200 deg (workpiece,
+// start and feed): zoa and sdm give the original lobes to 1e-6 (the directional matrix of the
+// feed's frame is turned into x and y), and the time-domain limit on the general workpiece lies
+// within 2 % of sdm's at 600 rpm.
+TEST(General, LobesOfATurnedCutAreTheOriginalOnes) {
+  const std::string modes = "structure.modes=[{direction=\"x\", frequency_hz=79.57747154594767, damping=0.1, "
+                            "stiffness=1e7}, {direction=\"y\", frequency_hz=79.57747154594767, damping=0.1, "
+                            "stiffness=1e7}]";
+  const Scenario base = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table2.toml", {"structure.model=\"modal\"", modes});
+  const std::vector<double> rpms = {450.0, 600.0, 700.0};
+  analysis::LobeOptions opt;
+  opt.rpms = rpms;
+  const auto zoa0 = analysis::lobes_zoa(base, rpms);
+  const auto sdm0 = analysis::lobes_sdm(base, opt);
+  for (double deg : {30.0, 90.0, 200.0}) {
+    const double th = deg * kPi / 180.0;
+    Scenario turned = base;
+    set_outline(&turned, rotated_rectangle(base.model.workpiece.x_begin, base.model.workpiece.x_end,
+                                           base.model.workpiece.y_begin, base.model.workpiece.y_end, th));
+    turned.model.workpiece.general = true;
+    turned.model.workpiece.spacing = turned.model.tool.radius / 50.0;
+    turned.start = rotate(base.start, th);
+    turned.feed_direction = th;
+    const auto zoa = analysis::lobes_zoa(turned, rpms);
+    const auto sdm = analysis::lobes_sdm(turned, opt);
+    for (std::size_t i = 0; i < rpms.size(); ++i) {
+      EXPECT_NEAR(zoa[i].critical_depth_m, zoa0[i].critical_depth_m, 1e-6 * zoa0[i].critical_depth_m) << deg << " deg";
+      EXPECT_NEAR(sdm[i].critical_depth_m, sdm0[i].critical_depth_m, 1e-6 * sdm0[i].critical_depth_m) << deg << " deg";
+    }
+    analysis::LobeOptions td;
+    td.rpms = {600.0};
+    const auto t = analysis::lobes_time_domain(turned, td);
+    EXPECT_NEAR(t[0].critical_depth_m, sdm0[1].critical_depth_m, 0.02 * sdm0[1].critical_depth_m) << deg << " deg";
   }
 }

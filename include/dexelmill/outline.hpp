@@ -37,4 +37,8 @@ struct LineCrossing {
 };
 void line_crossings(const Outline& o, int axis, double v, std::vector<LineCrossing>* out);
 
+// Where the line p + s dir (dir a unit vector) crosses the boundary: the values of s, sorted; they
+// pair up into the material intervals along the line (half-open rule, as above).
+std::vector<double> crossings_along(const Outline& o, Vec2 p, Vec2 dir);
+
 }  // namespace dexelmill

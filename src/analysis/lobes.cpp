@@ -77,6 +77,15 @@ Eigen::Matrix2d directional(const ForceLaw& law, const TrigIntegrals& t) {
   return h;
 }
 
+// A directional matrix of the feed's frame (force and displacement along and across the feed) in
+// x and y: R H R^T with R the turn by the feed angle.
+Eigen::Matrix2d to_xy(const Eigen::Matrix2d& h, double feed_angle) {
+  if (feed_angle == 0.0) return h;
+  Eigen::Matrix2d rot;
+  rot << std::cos(feed_angle), -std::sin(feed_angle), std::sin(feed_angle), std::cos(feed_angle);
+  return rot * h * rot.transpose();
+}
+
 // Integral of g over [p0, p1] (a span shorter than 2 pi) against the engagement [entry, exit].
 TrigIntegrals engaged(double p0, double p1, Engagement e) {
   const double shift = 2.0 * kPi * std::floor((p0 + kPi) / (2.0 * kPi));
@@ -100,21 +109,54 @@ Engagement engagement_of(const Scenario& sc) {
   if (!sc.straight()) {
     throw ConfigError("stability lobes need the straight cut of a scenario (path.start, path.feed), not a programme");
   }
-  if (sc.feed_direction != 0.0 || sc.feed <= 0.0) {
-    throw ConfigError("stability lobes need a straight cut along +x: path.direction_deg = 0 and path.feed > 0");
-  }
+  if (sc.feed <= 0.0) throw ConfigError("stability lobes need a cut that moves: path.feed > 0");
   const double r = sc.model.tool.radius;
   // In the simulator's frame: mirrored at y = 0 for a clockwise spindle (Model::clockwise), where
   // the same cut turns counter-clockwise; stability is the same in both frames.
   const double m = sc.model.clockwise ? -1.0 : 1.0;
-  const double ty = m * sc.start.y;
-  const double lo = (std::min(m * sc.model.workpiece.y_begin, m * sc.model.workpiece.y_end) - ty) / r;
-  const double hi = (std::max(m * sc.model.workpiece.y_begin, m * sc.model.workpiece.y_end) - ty) / r;
-  if (lo >= 1.0 || hi <= -1.0) {
-    throw ConfigError(fmt::format("the path at y = {} m misses the workpiece y = [{}, {}] m with tool radius {} m",
-                                  ty, sc.model.workpiece.y_begin, sc.model.workpiece.y_end, r));
+  const WorkpieceParams& w = sc.model.workpiece;
+  Outline o = w.outline.empty() ? Outline::rectangle(w.x_begin, w.x_end, w.y_begin, w.y_end) : w.outline;
+  if (m < 0.0) o = o.mirrored_y();
+  const double angle = m * sc.feed_direction;
+  const Vec2 dir{std::cos(angle), std::sin(angle)};
+  const Vec2 side{-dir.y, dir.x};
+  const Vec2 start{sc.start.x, m * sc.start.y};
+  const auto misses = [&] {
+    return ConfigError(fmt::format("the path from [{}, {}] m at {} deg misses the workpiece with tool radius {} m",
+                                   sc.start.x, sc.start.y, sc.feed_direction * 180.0 / kPi, r));
+  };
+  // Half-way along the chord of the widest line of the band through the material.
+  double s_mid = 0.0, widest = -1.0;
+  for (int k = 0; k <= 64; ++k) {
+    const double off = r * (2.0 * k / 64.0 - 1.0);
+    const std::vector<double> c = crossings_along(o, start + off * side, dir);
+    for (std::size_t i = 0; i + 1 < c.size(); i += 2) {
+      if (c[i + 1] - c[i] > widest) {
+        widest = c[i + 1] - c[i];
+        s_mid = 0.5 * (c[i] + c[i + 1]);
+      }
+    }
   }
-  return {std::asin(std::clamp(lo, -1.0, 1.0)), std::asin(std::clamp(hi, -1.0, 1.0))};
+  if (widest <= 0.0) throw misses();
+  // Across the path there: the material's pieces, in units of the radius.
+  const std::vector<double> c = crossings_along(o, start + s_mid * dir, side);
+  double lo = 2.0, hi = -2.0;
+  int bands = 0;
+  for (std::size_t i = 0; i + 1 < c.size(); i += 2) {
+    const double a = std::max(c[i] / r, -1.0), b = std::min(c[i + 1] / r, 1.0);
+    if (b <= a) continue;
+    ++bands;
+    lo = a;
+    hi = b;
+  }
+  if (bands == 0) throw misses();
+  if (bands > 1) {
+    throw ConfigError(fmt::format(
+        "stability lobes need one band of material across the tool's path; the path at {} deg meets {} "
+        "(a wall, a hole) half-way through the workpiece",
+        sc.feed_direction * 180.0 / kPi, bands));
+  }
+  return {std::asin(std::clamp(lo, -1.0, 1.0)), std::asin(std::clamp(hi, -1.0, 1.0)), angle};
 }
 
 Frf frf(const StructureParams& s, double omega) {
@@ -129,7 +171,7 @@ Frf frf(const StructureParams& s, double omega) {
 
 std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
                                                              Engagement e) {
-  const Eigen::Matrix2d h = directional(law, integrate(e.entry, e.exit)) * (teeth / (2.0 * kPi));
+  const Eigen::Matrix2d h = to_xy(directional(law, integrate(e.entry, e.exit)), e.feed_angle) * (teeth / (2.0 * kPi));
   return {{{h(0, 0), h(0, 1)}, {h(1, 0), h(1, 1)}}};
 }
 
@@ -317,8 +359,9 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
     for (std::size_t g = 0; g < groups.size(); ++g) {
       Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
       for (int j : groups[g].teeth) {
-        const double p0 = omega_spindle * t0 + tool.angle[j];
-        h += directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e));
+        // The tooth's angle from the feed direction.
+        const double p0 = omega_spindle * t0 + tool.angle[j] - e.feed_angle;
+        h += to_xy(directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e)), e.feed_angle);
       }
       h /= omega_spindle * dt;  // time average
       R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
@@ -455,7 +498,7 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
   // variable pitch), at least a second.
   const double period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
   const double feed_per_rev = sc.feed * 60.0 / rpm;
-  const double immersion = std::max(0.0, (sc.model.workpiece.x_begin + feed_per_rev - sc.start.x) / sc.feed);
+  const double immersion = std::max(0.0, (entry_distance(sc) + feed_per_rev) / sc.feed);
   const double window = std::max(1.0, 60.0 * period);
   sc.duration = immersion + window;
   return sc;

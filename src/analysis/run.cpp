@@ -193,26 +193,31 @@ namespace {
 // Where the line p + s dir meets the workpiece's material first: [enter, exit] in s (m); false
 // when it meets none.
 bool first_material(const Outline& o, Vec2 p, Vec2 dir, double* enter, double* exit) {
-  std::vector<double> s;
-  const Vec2 n{-dir.y, dir.x};
-  const auto add = [&](const std::vector<Vec2>& poly) {
-    for (std::size_t i = 0; i < poly.size(); ++i) {
-      const Vec2 a = poly[i] - p, b = poly[(i + 1) % poly.size()] - p;
-      const double da = dot(a, n), db = dot(b, n);
-      if ((da <= 0.0) == (db <= 0.0)) continue;  // half-open, as for the dexels
-      const double w = da / (da - db);
-      s.push_back(dot(a + w * (b - a), dir));
-    }
-  };
-  add(o.outer);
-  for (const auto& h : o.holes) add(h);
-  std::sort(s.begin(), s.end());
+  const std::vector<double> s = crossings_along(o, p, dir);
   if (s.size() < 2) return false;
   *enter = s[0];
   *exit = s[1];
   return true;
 }
+Outline outline_of(const WorkpieceParams& wp) {
+  return wp.outline.empty() ? Outline::rectangle(wp.x_begin, wp.x_end, wp.y_begin, wp.y_end) : wp.outline;
+}
+constexpr int kBandOffsets = 64;  // lines across the disc's band, for the entry of a straight cut
 }  // namespace
+
+double entry_distance(const Scenario& scenario) {
+  const double r = scenario.model.tool.radius;
+  const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};
+  const Vec2 side{-dir.y, dir.x};
+  const Outline outline = outline_of(scenario.model.workpiece);
+  double s = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= kBandOffsets; ++k) {
+    const double off = r * (2.0 * k / kBandOffsets - 1.0);
+    double enter = 0.0, exit = 0.0;
+    if (first_material(outline, scenario.start + off * side, dir, &enter, &exit)) s = std::max(s, enter);
+  }
+  return s;
+}
 
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples) {
   Window w;
@@ -228,9 +233,8 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
   const double r = m.tool.radius;
   const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};
   const Vec2 side{-dir.y, dir.x};
-  const WorkpieceParams& wp = m.workpiece;
-  const Outline outline = wp.outline.empty() ? Outline::rectangle(wp.x_begin, wp.x_end, wp.y_begin, wp.y_end) : wp.outline;
-  constexpr int kOffsets = 64;
+  const Outline outline = outline_of(m.workpiece);
+  constexpr int kOffsets = kBandOffsets;
   double s_in = -std::numeric_limits<double>::infinity(), s_out = std::numeric_limits<double>::infinity();
   bool any = false;
   for (int k = 0; k <= kOffsets; ++k) {

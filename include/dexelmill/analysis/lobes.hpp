@@ -21,12 +21,16 @@
 namespace dexelmill::analysis {
 
 struct Engagement {
-  double entry = -1.5707963267948966;  // rad
+  double entry = -1.5707963267948966;  // rad, from the feed direction
   double exit = 1.5707963267948966;    // rad
+  double feed_angle = 0.0;  // rad, the feed direction from +x in the simulator's frame
 };
 
-// Entry and exit angles of the scenario's straight cut along +x (from the workpiece's y extent and
-// the path's y). Throws ConfigError for a path that is not along +x or misses the workpiece.
+// Entry and exit angles of the scenario's straight cut, in any direction, measured from the feed
+// direction: the band of material the tool meets across its path, half-way along the path's chord
+// through the workpiece (for the paper's +x cut: the workpiece's y extent against the path's y).
+// Throws ConfigError for a programme, a path that misses the workpiece, or one that meets more
+// than one band of material across the tool there (no constant engagement).
 Engagement engagement_of(const Scenario& scenario);
 
 // Frequency response G(iw) (m/N) of the scenario's structure in x and y (no cross terms).
@@ -36,7 +40,8 @@ struct Frf {
 Frf frf(const StructureParams& structure, double omega);
 
 // The tooth-period average A0 of the directional matrix (N/m^2 times N/(2 pi)), row = force
-// component, column = displacement component.
+// component, column = displacement component, in x and y (turned from the feed's frame by
+// e.feed_angle).
 std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
                                                              Engagement e);
 

@@ -102,6 +102,10 @@ struct RunOptions {
 RunResult run(const Scenario& scenario, const RunOptions& options = {});
 
 Window steady_window(const Scenario& scenario, const std::vector<Sample>& samples);
+// The distance along a straight path from its start at which every line of the band the tool
+// disc sweeps (lateral offsets -R..R) has met the material (m; -infinity when none does): the
+// tool centre has passed the face there. For the paper's +x cut: x_begin - start.x.
+double entry_distance(const Scenario& scenario);
 // The material a simulator holds, every interval of every line, in the scenario's frame.
 std::vector<DexelInterval> material_intervals(const Simulator& sim);
 // Lines of the general workpiece for these parameters (both families).
