@@ -101,7 +101,22 @@ TEST(Lobes, EngagementFromTheWorkpiece) {
   e = engagement_of(sc);
   EXPECT_NEAR(e.entry, std::asin(0.5), 1e-12);
   EXPECT_NEAR(e.exit, M_PI / 2, 1e-12);
-  sc.feed_direction = 0.3;
+  // Any direction: the band across the path, angles from the feed direction (counter-clockwise).
+  // Fed along +y from below into the same workpiece (x in [0, 0.2]) with the centre at
+  // x = 0.005: the material lies to the right of the feed (at -90 deg) and reaches 5 mm to its
+  // left, to +30 deg: 75 % radial immersion.
+  sc.feed_direction = M_PI / 2;
+  sc.start = {0.005, -0.07};
+  sc.model.workpiece.y_begin = -0.05;
+  e = engagement_of(sc);
+  EXPECT_NEAR(e.feed_angle, M_PI / 2, 1e-15);
+  EXPECT_NEAR(e.entry, -M_PI / 2, 1e-12);
+  EXPECT_NEAR(e.exit, std::asin(0.5), 1e-12);
+  // Two bands of material across the tool (a slot along the path) have no constant engagement.
+  sc.feed_direction = 0.0;
+  sc.start = {-0.01, 0.0};
+  sc.model.workpiece.outline = Outline::rectangle(0.0, 0.2, -0.05, 0.05);
+  sc.model.workpiece.outline.holes = {{{0.02, -0.002}, {0.18, -0.002}, {0.18, 0.002}, {0.02, 0.002}}};
   EXPECT_THROW(engagement_of(sc), ConfigError);
 }
 
