@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "dexelmill/machine_spindle.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -100,6 +101,55 @@ TEST(NoAllocation, UpdateNeverAllocatesAfterConstruction) {
         EXPECT_EQ(drive(sim), 0) << to_string(scheme) << " " << to_string(kind) << " substeps " << substeps;
         EXPECT_GT(sim.field().size(), 250u);  // adaptive insertion happened
       }
+    }
+  }
+}
+
+// The general workpiece and the CNC adapters' MachineSpindle: slots in x and y, an arc, a slot
+// along -x beside the first, a reversal of the spindle (which halts), an interval overflow with two
+// intervals per line (the hole takes both); no allocation after construction.
+TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
+  for (StructureKind kind : {StructureKind::rigid, StructureKind::sdof_x, StructureKind::modal}) {
+    for (int intervals : {8, 2}) {
+      Model m = model_for(Scheme::arc, kind, 1024, 5);
+      m.workpiece.general = true;
+      m.workpiece.spacing = 2e-4;
+      m.workpiece.intervals = intervals;
+      m.workpiece.outline = Outline::rectangle(0.0, 0.2, -0.05, 0.05);
+      m.workpiece.outline.holes = {{{0.15, 0.0}, {0.16, 0.0}, {0.155, 0.01}}};
+      MachineSpindle sim(m, false);
+      Output out;
+      const long before = g_allocations.load();
+      std::uint32_t flags = 0;
+      double x = -0.012, y = 0.0;
+      for (int n = 0; n < 40000; ++n) {
+        const double v = 1e-5;  // per 1 ms cycle: 10 mm/s
+        if (n < 10000) {
+          x += v;  // along +x to x = 0.088
+        } else if (n < 15000) {
+          y += v;  // along +y across the block's middle
+        } else if (n < 25000) {
+          const double a = (n - 15000) * 1e-4;  // an arc of radius 20 mm about (x - 0.02, y)
+          x = 0.068 + 0.02 * std::cos(a);
+          y = 0.05 + 0.02 * std::sin(a);
+        } else if (y > 0.03) {
+          y = std::max(0.03, y - v);  // down into the block
+        } else {
+          x -= v;  // along -x at y = 0.03: the lines along y now hold three pieces
+        }
+        const double rpm = n < 35000 ? 2000.0 : -2000.0;  // reversed: halts
+        Input in{x, y, rpm, 0.002};
+        if (n % 9973 == 0) in.u_x = std::nan("");
+        sim.update(in, out);
+        flags |= out.flags;
+      }
+      EXPECT_EQ(g_allocations.load() - before, 0) << to_string(kind) << " intervals " << intervals;
+      EXPECT_TRUE(flags & flag::spindle_reversed);
+      EXPECT_TRUE(flags & flag::invalid_input);
+      if (intervals == 2) {
+        EXPECT_TRUE(flags & flag::intervals_exhausted);
+      }
+      EXPECT_LT(sim.active().grid().area(), 0.02);  // it cut
     }
   }
 }
