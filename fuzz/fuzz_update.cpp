@@ -1,6 +1,6 @@
 // Simulator::update with arbitrary inputs: the bytes choose the model (structure, scheme, teeth,
-// substeps) and then give the inputs of each cycle as four raw doubles (any bits: NaN, inf,
-// huge, negative). update() must never crash, and every output it does not flag as refused must
+// substeps, the single field or the general workpiece) and then give the inputs of each cycle as
+// four raw doubles (any bits: NaN, inf, huge, negative). update() must never crash, and every output it does not flag as refused must
 // be finite.
 #include <cmath>
 #include <cstdint>
@@ -34,6 +34,14 @@ dexelmill::Model model_from(std::uint8_t a, std::uint8_t b) {
       m.structure.modes[1] = {1, 700.0, 0.03, 3e7};
       break;
     default: break;
+  }
+  if (b & 0x40) {  // the general workpiece, with a hole, coarse lines (set-up per input stays cheap)
+    m.scheme = Scheme::arc;
+    m.workpiece.general = true;
+    m.workpiece.spacing = 1e-3;
+    m.workpiece.intervals = 1 + (a >> 6);
+    m.workpiece.outline = Outline::rectangle(0.0, 0.2, -0.05, 0.05);
+    if (m.workpiece.intervals >= 2) m.workpiece.outline.holes = {{{0.1, -0.01}, {0.12, -0.01}, {0.11, 0.01}}};
   }
   return m;
 }
