@@ -1,7 +1,7 @@
 // Simulator::update with arbitrary inputs: the bytes choose the model (structure, scheme, teeth,
 // substeps, the single field or the general workpiece) and then give the inputs of each cycle as
-// four raw doubles (any bits: NaN, inf, huge, negative). update() must never crash, and every output it does not flag as refused must
-// be finite.
+// four raw doubles (any bits: NaN, inf, huge, negative). update() must never crash, and every
+// output it does not flag as refused must be finite.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
