@@ -259,6 +259,17 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
       if (du <= 0.0) line = behind;
     }
   }
+  // The centre a recorded arc's cut had, and the angle of its crossing seen from there (as the
+  // turn from the tip's direction dir1 to it: small near the tip, its sine the cross product).
+  const auto record = [&](const GridBound& b, int on_line, Vec2* centre, double* turn) {
+    const double lv = fam.v(on_line);
+    const Vec2 rec = f == 0 ? Vec2{b.u - b.centre_u, lv - b.centre} : Vec2{lv - b.centre, b.u - b.centre_u};
+    // The recorded crossing lies on its circle: rec / R is a unit vector.
+    const Vec2 rec_dir = (1.0 / tool_.radius) * rec;
+    *turn = dot(rec_dir, dir1) > 0.7 ? asin_fast(clamp_to(cross(rec_dir, dir1), -1.0, 1.0))
+                                     : std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
+    *centre = f == 0 ? Vec2{b.centre_u, b.centre} : Vec2{b.centre, b.centre_u};
+  };
   const GridBound& b = du > 0.0 ? *span.lo_bound : *span.hi_bound;
   if (b.side != 0.0) {
     // The surface is an arc a tooth left: the chip is the advance of the tool centre since that
@@ -267,17 +278,34 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
     // distance between the two circles differs from it by f^2 sin^2 / (2 R)). That earlier centre
     // is the recorded one, carried by the recorded drift from the angle of the recorded crossing
     // to this tooth's angle.
-    const double lv = fam.v(line);
-    const Vec2 rec = f == 0 ? Vec2{b.u - b.centre_u, lv - b.centre} : Vec2{lv - b.centre, b.u - b.centre_u};
-    // The recorded crossing lies on its circle: rec / R is a unit vector. Near the tip (the usual
-    // case) the angle is small and its sine is the cross product.
-    const Vec2 rec_dir = (1.0 / tool_.radius) * rec;
-    const double turn = dot(rec_dir, dir1) > 0.7
-                            ? asin_fast(clamp_to(cross(rec_dir, dir1), -1.0, 1.0))
-                            : std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
-    const Vec2 centre_rec = f == 0 ? Vec2{b.centre_u, b.centre} : Vec2{b.centre, b.centre_u};
+    Vec2 centre_rec{};
+    double turn = 0.0;
+    record(b, line, &centre_rec, &turn);
     const Vec2 drift_rec = f == 0 ? Vec2{b.drift_u, b.drift_v} : Vec2{b.drift_v, b.drift_u};
-    const Vec2 advance = ctx.tcp1 - (centre_rec + turn * drift_rec);
+    Vec2 earlier = centre_rec + turn * drift_rec;
+    // Between two records of the same earlier pass (the line ahead and the line behind, the tip's
+    // angle between their crossings), the centre is interpolated between the two recorded ones
+    // instead: carried from one side it errs by T'' turn^2 / 2, with the chatter's vibration in T
+    // that is the numerical noise the dynamics would see (docs/paper-notes.md item 12).
+    if (a == Seen::material && bh == Seen::material) {
+      const GridBound& other_b = (line == ahead) ? (du > 0.0 ? *sb.lo_bound : *sb.hi_bound)
+                                                 : (du > 0.0 ? *sa.lo_bound : *sa.hi_bound);
+      const int other_line = line == ahead ? behind : ahead;
+      if (other_b.side != 0.0 && &other_b != &b) {
+        Vec2 centre_other{};
+        double turn_other = 0.0;
+        record(other_b, other_line, &centre_other, &turn_other);
+        // The tip between the two crossings: the turns to them have opposite signs.
+        // Of the same pass: the centres apart by what the centre moved between the two crossings
+        // (another pass is a feed per tooth away).
+        const double between = std::abs(turn - turn_other);
+        if (turn * turn_other < 0.0 && norm(centre_other - centre_rec) <= 2.0 * norm(drift_rec) * between + 1e-9) {
+          const double w = turn / (turn - turn_other);  // 0 at this record, 1 at the other
+          earlier = centre_rec + w * (centre_other - centre_rec);
+        }
+      }
+    }
+    const Vec2 advance = ctx.tcp1 - earlier;
     // An arc of a cut far from here (an earlier pass, another slot) is not the tooth before this
     // one: its distance is measured as for any other surface, below.
     if (norm(advance) < kLinearChipReach * tool_.radius) {
