@@ -81,7 +81,7 @@ void Table3General(benchmark::State& state) {
 }
 
 // The 60 x 40 mm pocket (adapters/linuxcnc/gcode/pocket.ngc through rs274, on
-// general.toml: N = 10, 600 rpm, dt = 0.2 ms, SDOF structure), the whole programme per
+// hil.toml: N = 10, 600 rpm, dt = 0.2 ms, SDOF structure), the whole programme per
 // iteration: rtf = CPU seconds per simulated second.
 void Pocket(benchmark::State& state) {
   if (access("/usr/bin/rs274", X_OK) != 0) {
@@ -89,7 +89,7 @@ void Pocket(benchmark::State& state) {
     return;
   }
   const std::string dir = std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/";
-  const Scenario sc = load_scenario(dir + "general.toml", {"path.gcode=\"" + dir + "gcode/pocket.ngc\""});
+  const Scenario sc = load_scenario(dir + "hil.toml", {"path.gcode=\"" + dir + "gcode/pocket.ngc\""});
   Simulator sim(sc.model);
   Output out;
   const std::size_t cycles = sc.cycles();

@@ -29,7 +29,7 @@ def leftovers():
     return [l for l in out.splitlines() if l.split()[-1] in names and not l.strip().startswith("Z")]
 
 
-GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "general.toml")
+GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "hil.toml")
 
 
 def hil(program, out, timeout=150, scenario=SCENARIO):

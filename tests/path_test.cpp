@@ -246,7 +246,8 @@ TEST(Gcode, CliRefusesWhatTheModelCannotFollowAndFlagsRapidsInMaterial) {
   const std::string hil = std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/hil.toml";
   const std::string arc = dexelmill::test::temp_dir("arc_in.ngc");
   std::ofstream(arc) << "G21 G90 G17\nS600 M4\nG0 X-15 Y0 Z5\nG1 Z-10 F600\nG1 X20 F1200\nG2 X40 Y20 I0 J20\nG0 Z5\nM2\n";
-  const auto a = run_cli("run " + hil + " --set workpiece.model=single --gcode " + arc + " --no-plot --out " + dexelmill::test::temp_dir("arc_out"));
+  const std::string single = std::string(DEXELMILL_SOURCE_DIR) + "/examples/table1_n4.toml";
+  const auto a = run_cli("run " + single + " --set workpiece.model=single --set simulation.duration=100 --gcode " + arc + " --no-plot --out " + dexelmill::test::temp_dir("arc_out"));
   EXPECT_EQ(a.status, 2) << a.output;
   EXPECT_NE(a.output.find(arc + " line 6"), std::string::npos) << a.output;
   const std::string rapid = dexelmill::test::temp_dir("rapid_in.ngc");

@@ -64,7 +64,7 @@ def main(out):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "errors.png"), dpi=110)
     runs = [(c, t) for c, t in (("crossing_slots", "three crossing slots ([[path.segment]])"),
-                                 ("pocket", "pocket.ngc through rs274 (general.toml, pre-drilled hole at X300 Y0)"))
+                                 ("pocket", "pocket.ngc through rs274 (hil.toml, pre-drilled hole at X300 Y0)"))
             if os.path.isdir(os.path.join(out, c))]
     fig, axes = plt.subplots(1, len(runs), figsize=(6 * len(runs), 5))
     for ax, (c, t) in zip(np.atleast_1d(axes), runs):

@@ -352,10 +352,10 @@ PathReport validate_paths(const PathOptions& opt) {
     tick();
   }
   {
-    const std::string hil = opt.source_dir + "/adapters/linuxcnc/general.toml";
+    const std::string hil = opt.source_dir + "/adapters/linuxcnc/hil.toml";
     const std::string prog = opt.source_dir + "/adapters/linuxcnc/gcode/pocket.ngc";
     const Scenario sc = load_scenario(hil, {"structure.model=\"rigid\"", "path.gcode=\"" + prog + "\""});
-    for (auto& c : programme_cases("pocket", "adapters/linuxcnc/gcode/pocket.ngc through rs274 on general.toml (rigid)", sc,
+    for (auto& c : programme_cases("pocket", "adapters/linuxcnc/gcode/pocket.ngc through rs274 on hil.toml (rigid)", sc,
                                    opt.out, opt.source_dir)) {
       rep.cases.push_back(std::move(c));
     }
