@@ -423,7 +423,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
         throw ConfigError("workpiece.outline and workpiece.x / workpiece.y exclude each other: the "
                           "rectangle is the outline's shorthand");
       }
-      Outline& out = m.workpiece.outline;
+      Outline out;
       out.outer = wp.points(o, "workpiece.outline", 3);
       if (const toml::node* h = wp.node("holes")) {
         const toml::array* ha = h->as_array();
@@ -434,14 +434,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       }
       check_outline(out, "workpiece.outline");
       // The bounding box stands for the extent everywhere the rectangle did.
-      m.workpiece.x_begin = m.workpiece.x_end = out.outer[0].x;
-      m.workpiece.y_begin = m.workpiece.y_end = out.outer[0].y;
-      for (const Vec2& q : out.outer) {
-        m.workpiece.x_begin = std::min(m.workpiece.x_begin, q.x);
-        m.workpiece.x_end = std::max(m.workpiece.x_end, q.x);
-        m.workpiece.y_begin = std::min(m.workpiece.y_begin, q.y);
-        m.workpiece.y_end = std::max(m.workpiece.y_end, q.y);
-      }
+      m.workpiece.set_outline(out);
     } else if (wp.node("holes") != nullptr) {
       throw ConfigError("workpiece.holes needs workpiece.outline (the polygon the holes lie in)");
     }

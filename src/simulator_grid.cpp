@@ -30,8 +30,22 @@ inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; 
 inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
 }  // namespace
 
-bool Simulator::cut_at_crossing(int f, int k, double uc, double tu, const GridBound& arc, Observer me) noexcept {
+bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
+                                Observer me) noexcept {
   const double vk = grid_.family(f).v(k);
+  const double radius = tool_.radius;
+  const double tu = along(t, f), tv = across(t, f);
+  const double uc = tu + radius * cu;
+  // Slope of the trochoid against the circle at the crossing: the tip moves along
+  // drift + R (-sin phi, cos phi); the circle's tangent is the second term alone.
+  const Vec2 dir = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
+  const Vec2 tangent{-dir.y, dir.x};
+  const Vec2 motion = drift + radius * tangent;
+  const double cv_t = across(tangent, f), mv = across(motion, f);
+  const double slope = (std::abs(cv_t) > 0.05 && std::abs(mv) > 0.05 * radius)
+                           ? along(motion, f) / mv - along(tangent, f) / cv_t
+                           : 0.0;
+  const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
   const GridBound foot = GridBound::straight(tu, vk, 0.0);
   // The crossing that ends a sweep of the chord (this tooth crossed the line less than half a
   // turn ago, entering it) takes everything between the two crossings: the blade has passed
@@ -106,20 +120,7 @@ std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, do
       if (!reachable) continue;
       const Vec2 t = tcp0 + s * dT;
       const double q = std::clamp((vk - across(t, f)) / radius, -1.0, 1.0);
-      const double cu = side * std::sqrt(1.0 - q * q);
-      const double tu = along(t, f), tv = across(t, f);
-      const double uc = tu + radius * cu;
-      // Slope of the trochoid against the circle at the crossing: the tip moves along
-      // drift + R (-sin phi, cos phi); the circle's tangent is the second term alone.
-      const Vec2 dir = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
-      const Vec2 tangent{-dir.y, dir.x};
-      const Vec2 moving = drift + radius * tangent;
-      const double cv_t = across(tangent, f), mv = across(moving, f);
-      const double slope = (std::abs(cv_t) > 0.05 && std::abs(mv) > 0.05 * radius)
-                               ? along(moving, f) / mv - along(tangent, f) / cv_t
-                               : 0.0;
-      const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
-      count += cut_at_crossing(f, k, uc, tu, arc, me) ? 1u : 0u;
+      count += cut_at_crossing(f, k, t, q, side * std::sqrt(1.0 - q * q), side, drift, me) ? 1u : 0u;
     }
     pa = pb;
   }
@@ -201,19 +202,7 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
       q = clamp_to((vk - across(t, f)) * inv_radius, -1.0, 1.0);
       cu = side * std::sqrt(1.0 - q * q);
     }
-    const double tu = along(t, f), tv = across(t, f);
-    const double uc = tu + radius * cu;
-    // Slope of the trochoid against the circle at the crossing: the tip moves along
-    // drift + R (-sin phi, cos phi); the circle's tangent is the second term alone.
-    const Vec2 dir = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
-    const Vec2 tangent{-dir.y, dir.x};
-    const Vec2 motion = drift + radius * tangent;
-    const double cv_t = across(tangent, f), mv = across(motion, f);
-    const double slope = (std::abs(cv_t) > 0.05 && std::abs(mv) > 0.05 * radius)
-                             ? along(motion, f) / mv - along(tangent, f) / cv_t
-                             : 0.0;
-    const GridBound arc{uc, tu - slope * vk, slope, side, tv, tu, along(drift, f), across(drift, f)};
-    count += cut_at_crossing(f, k, uc, tu, arc, me) ? 1u : 0u;
+    count += cut_at_crossing(f, k, t, q, cu, side, drift, me) ? 1u : 0u;
   }
   return count;
 }

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/path_validation.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/outline.hpp"
@@ -18,7 +19,7 @@
 using namespace dexelmill;
 
 namespace {
-Vec2 rotate(Vec2 p, double a) { return {std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y}; }
+Vec2 rotate(Vec2 p, double a) { return rotated(p, a); }
 
 Outline rotated_rectangle(double x0, double x1, double y0, double y1, double a) {
   Outline o = Outline::rectangle(x0, x1, y0, y1);
@@ -26,26 +27,7 @@ Outline rotated_rectangle(double x0, double x1, double y0, double y1, double a) 
   return o;
 }
 
-Scenario general_table1(int teeth) {
-  Scenario sc = table1_scenario();
-  sc.model.tool.teeth = teeth;
-  sc.model.workpiece.general = true;
-  sc.model.workpiece.spacing = sc.model.tool.radius / 100.0;
-  return sc;
-}
-
-void set_outline(Scenario* sc, const Outline& o) {
-  WorkpieceParams& w = sc->model.workpiece;
-  w.outline = o;
-  w.x_begin = w.x_end = o.outer[0].x;
-  w.y_begin = w.y_end = o.outer[0].y;
-  for (const Vec2& p : o.outer) {
-    w.x_begin = std::min(w.x_begin, p.x);
-    w.x_end = std::max(w.x_end, p.x);
-    w.y_begin = std::min(w.y_begin, p.y);
-    w.y_end = std::max(w.y_end, p.y);
-  }
-}
+void set_outline(Scenario* sc, const Outline& o) { sc->model.workpiece.set_outline(o); }
 }  // namespace
 
 // The paper's full slot (Table 1, N = 4: a constant (-45, -75) N) fed in 12 directions into a
@@ -53,86 +35,25 @@ void set_outline(Scenario* sc, const Outline& o) {
 // turned by the direction. 0.5 % of |F| (the issue's bound) on every cycle of the steady cut;
 // the linear chip makes it exact up to rounding.
 TEST(General, FullSlotInTwelveDirectionsIsTheTurnedSlotForce) {
-  const double a = 0.03, R = 0.01;
   for (int deg = 0; deg < 360; deg += 30) {
-    Scenario sc = general_table1(4);
-    const double th = deg * kPi / 180.0;
-    const Vec2 dir{std::cos(th), std::sin(th)};
-    const double m = std::max(std::abs(dir.x), std::abs(dir.y));
-    set_outline(&sc, Outline::rectangle(-a, a, -a, a));
-    const double d0 = (a + 1.02 * R) / m, d_full = (a - 1.2 * R) / m;
-    sc.start = -d0 * dir;
-    sc.feed_direction = th;
-    sc.duration = d0 / sc.feed;
-    Simulator sim(sc.model);
-    Output out;
-    const Vec2 ref = rotate({-45.0, -75.0}, th);
-    double e_max = 0.0;
-    int n = 0;
-    for (std::size_t i = 0; i <= sc.cycles(); ++i) {
-      ASSERT_NE(sim.update(sc.input_at(i * sc.model.cycle_time()), out), Result::halted) << deg;
-      if (out.t < (d0 - d_full) / sc.feed) continue;
-      e_max = std::max(e_max, std::hypot(out.fx - ref.x, out.fy - ref.y));
-      ++n;
-    }
-    ASSERT_GT(n, 500) << deg;
-    EXPECT_LT(e_max, 0.005 * std::hypot(45.0, 75.0)) << deg << " deg";
+    const analysis::PathCase c = analysis::direction_case(deg);  // the case of validate paths
+    EXPECT_LT(c.error_percent, 0.5) << c.id << ": " << c.detail;
   }
 }
 
 // Partial radial immersion, up- and down-milling, N = 1 and 3, both spindle directions, in
-// four feed directions: the whole set-up (a strip of material beside the path) turned by the
-// direction, against the closed form written in the strip's own frame and turned back (as the
-// single-field test in simulator_test.cpp). 2 % of the peak force (the issue's bound).
+// four feed directions (validate paths runs the counter-clockwise ones at 0 and 30 deg): the
+// whole set-up (a strip of material beside the path) turned by the direction, against the closed
+// form written in the strip's own frame and turned back (as the single-field test in
+// simulator_test.cpp). 2 % of the peak force (the issue's bound).
 TEST(General, PartialImmersionInAnyDirectionMatchesTheClosedForm) {
-  const double R = 0.01, v = 0.002, rpm = 2000.0, dt = 1e-4;
-  const double omega = rpm * 2.0 * kPi / 60.0;
   for (double deg : {0.0, 30.0, 135.0, 250.0}) {
-    const double th = deg * kPi / 180.0;
     for (bool clockwise : {false, true}) {
-      for (int side : {1, -1}) {
+      for (bool up : {true, false}) {
         for (double immersion : {0.10, 0.25, 0.50, 0.75}) {
           for (int teeth : {1, 3}) {
-            Scenario sc = general_table1(teeth);
-            sc.model.dt = dt;
-            sc.model.clockwise = clockwise;
-            sc.feed = v;
-            sc.rpm = rpm;
-            const double edge = side * (R - 2.0 * R * immersion);
-            const double yb = side > 0 ? edge : -0.02, ye = side > 0 ? 0.02 : edge;
-            set_outline(&sc, rotated_rectangle(0.0, 0.03, yb, ye, th));
-            sc.start = rotate({-0.01, 0.0}, th);
-            sc.feed_direction = th;
-            Simulator sim(sc.model);
-            const double s = clockwise ? -1.0 : 1.0;
-            const double f_z = v * 60.0 / (rpm * teeth);
-            double e_max = 0.0, f_max = 0.0;
-            Output out;
-            for (int i = 0; i <= static_cast<int>(6.0 / dt); ++i) {
-              sim.update(sc.input_at(i * dt), out);
-              if (i * dt < 5.2) continue;
-              const Vec2 u = rotate({out.u_x, out.u_y}, -th);  // in the strip's frame
-              Vec2 f{};
-              bool near_edge = false;
-              for (int j = 0; j < teeth; ++j) {
-                const double psi = s * 2.0 * kPi * j / teeth + s * omega * out.t - th;
-                const double c = std::cos(psi), sn = std::sin(psi);
-                const double y_edge = u.y + R * sn;
-                near_edge = near_edge || std::abs(y_edge - edge) < R * omega * dt;
-                if (!(c > 0.0 && y_edge >= yb && y_edge <= ye)) continue;
-                const double h = f_z * c;
-                const double fr = sc.model.cutting.kr * sc.depth * h, ft = sc.model.cutting.kt * sc.depth * h;
-                f.x += -fr * c - ft * s * -sn;
-                f.y += -fr * sn - ft * s * c;
-              }
-              if (near_edge) continue;  // the chip jumps at the entry: a step off is off by the jump
-              f = rotate(f, th);
-              f_max = std::max(f_max, std::hypot(f.x, f.y));
-              e_max = std::max(e_max, std::hypot(out.fx - f.x, out.fy - f.y));
-            }
-            ASSERT_GT(f_max, 0.0);
-            EXPECT_LT(e_max / f_max, 0.02) << deg << " deg " << (clockwise ? "cw" : "ccw") << " side " << side
-                                           << " immersion " << immersion << " teeth " << teeth;
+            const analysis::PathCase c = analysis::immersion_case(deg, up, immersion, teeth, clockwise);
+            EXPECT_LT(c.error_percent, 2.0) << c.id << ": " << c.detail;
           }
         }
       }
@@ -183,35 +104,8 @@ TEST(General, BadOutlinesAreRefusedNamingTheKey) {
 
 namespace {
 // Two full slots through a block, the second across the first (it leaves the block, comes back
-// into cut material, splits the first slot's dexels again): text of the scenario.
-std::string crossing_slots(int intervals) {
-  return fmt::format(R"(
-[tool]
-radius = 0.01
-teeth = 4
-[spindle]
-rpm = 2000.0
-[path]
-start = [-0.07, 0.00123]
-feed = 0.02
-[[path.segment]]
-to = [0.07, 0.00123]
-[[path.segment]]
-to = [0.07, -0.07]
-depth = 0.0
-[[path.segment]]
-to = [0.01377, -0.07]
-depth = 0.0
-[[path.segment]]
-to = [0.01377, 0.07]
-depth = 0.01
-[workpiece]
-outline = [[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]]
-intervals = {}
-[simulation]
-dt = 5.0e-4
-)", intervals);
-}
+// into cut material, splits the first slot's dexels again).
+std::string crossing_slots(int intervals) { return analysis::crossing_slots_scenario(2, intervals); }
 }  // namespace
 
 // The slots' union, computed by hand: two bands of width 2 R across the block, less the square
@@ -232,17 +126,7 @@ TEST(General, CrossingSlotsRemoveTheirUnion) {
   // Slot 1 fully engaged: its centre between x = -0.04 and 0.04 (t = 1.5 .. 5.5 s).
   // Slot 2 fully engaged away from slot 1: y from -0.04 to -0.02 (t = 12.8 .. 13.8 s) and from
   // 0.03 to 0.04 (t = 15.3 .. 15.8 s); crossing slot 1 (|y| < 0.02) it cuts less.
-  const auto mean_torque = [&](double t0, double t1) {
-    double sum = 0.0;
-    int n = 0;
-    for (const auto& q : r.samples) {
-      if (q.t >= t0 && q.t < t1) {
-        sum += q.torque;
-        ++n;
-      }
-    }
-    return sum / n;
-  };
+  const auto mean_torque = [&](double t0, double t1) { return analysis::mean_torque(r.samples, t0, t1); };
   const double leg = 0.14 / 0.02, reposition = (0.07 + (0.07 - 0.01377)) / 0.02;
   EXPECT_NEAR(mean_torque(1.5, 5.5), balance, 0.005 * balance);
   const double t2 = leg + reposition;  // slot 2 starts at y = -0.07
@@ -277,38 +161,13 @@ TEST(General, TooFewIntervalsHaltWithAFlag) {
 // the force turns with the path.
 TEST(General, ArcSlotsObeyTheTorqueBalance) {
   for (const char* turn : {"ccw", "cw"}) {
-    const double sgn = std::string(turn) == "ccw" ? 1.0 : -1.0;
-    const std::string text = fmt::format(R"(
-[tool]
-radius = 0.01
-teeth = 4
-[spindle]
-rpm = 2000.0
-[path]
-start = [-0.02, {y0}]
-feed = 0.01
-[[path.segment]]
-to = [0.0, {y0}]
-[[path.segment]]
-to = [0.0, {y1}]
-arc_center = [0.0, 0.0]
-turn = "{turn}"
-[workpiece]
-outline = [[-0.003, -0.07], [0.07, -0.07], [0.07, 0.07], [-0.003, 0.07]]
-)", fmt::arg("y0", -sgn * 0.04), fmt::arg("y1", sgn * 0.04), fmt::arg("turn", turn));
+    const std::string text = analysis::arc_slot_scenario(std::string(turn) == "ccw");
     const Scenario sc = parse_scenario(text, "arc.toml");
     const analysis::RunResult r = analysis::run(sc);
-    const double t0 = 2.0 + 0.5, t1 = 2.0 + kPi * 0.04 / 0.01 - 1.5;  // on the arc, before the exit
-    double sum = 0.0;
-    int n = 0;
-    for (const auto& q : r.samples) {
-      if (q.t >= t0 && q.t < t1) {
-        sum += q.torque;
-        ++n;
-      }
-    }
+    // On the arc after one revolution, until the front comes near the block's face again.
+    const double mean = analysis::mean_torque(r.samples, 2.0 + 0.5, 2.0 + kPi * 0.04 / 0.01 - 1.5);
     const double expected = 0.01 * 0.01 * 0.01 * (60.0 / 2000.0) * 1.0e8 / kPi;
-    EXPECT_NEAR(sum / n, expected, 0.005 * expected) << turn;
+    EXPECT_NEAR(mean, expected, 0.005 * expected) << turn;
   }
 }
 

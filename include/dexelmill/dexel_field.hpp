@@ -35,6 +35,19 @@ struct WorkpieceParams {
   Outline outline;              // general only; empty: the rectangle [x_begin, x_end] x [y_begin, y_end]
   double spacing = 0.0;         // m between the grid's lines (general only)
   int intervals = 8;            // material intervals per line (general only)
+
+  // Takes the outline, and its bounding box as the extent (x_begin .. y_end).
+  void set_outline(const Outline& o) {
+    outline = o;
+    x_begin = x_end = o.outer.at(0).x;
+    y_begin = y_end = o.outer.at(0).y;
+    for (const Vec2& p : o.outer) {
+      x_begin = std::min(x_begin, p.x);
+      x_end = std::max(x_end, p.x);
+      y_begin = std::min(y_begin, p.y);
+      y_end = std::max(y_end, p.y);
+    }
+  }
 };
 
 struct DexelRange {

@@ -18,6 +18,11 @@ constexpr double dot(Vec2 a, Vec2 b) noexcept { return a.x * b.x + a.y * b.y; }
 // z-component of the cross product a x b.
 constexpr double cross(Vec2 a, Vec2 b) noexcept { return a.x * b.y - a.y * b.x; }
 inline double norm(Vec2 a) noexcept { return std::hypot(a.x, a.y); }
+// a turned counter-clockwise by angle (rad) about the origin.
+inline Vec2 rotated(Vec2 a, double angle) noexcept {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * a.x - s * a.y, s * a.x + c * a.y};
+}
 
 // Solution of Eq. (4): the dexel line r_b + lambda (r_e - r_b) against the edge path line
 // e_0 + mu (e_1 - e_0).

@@ -185,9 +185,11 @@ class Simulator {
   // across-coordinate is monotone; side: the sign of the direction's along component there.
   std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
                              double side, Observer me) noexcept;
-  // Removes what the tip's crossing of line k at uc (tool centre at tu along the line) takes;
+  // Removes what the tip's crossing of line k takes, the tool centre at t, the tip's direction
+  // (along, across) = (cu, q) there, `side` the sign of cu, drift the centre's motion per radian;
   // whether material went.
-  bool cut_at_crossing(int family, int k, double uc, double tu, const GridBound& arc, Observer me) noexcept;
+  bool cut_at_crossing(int family, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
+                       Observer me) noexcept;
   std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.

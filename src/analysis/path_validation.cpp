@@ -24,159 +24,25 @@ bool PathReport::pass() const noexcept {
 
 namespace {
 
-Vec2 rotate(Vec2 p, double a) {
-  return {std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y};
-}
+Vec2 rotate(Vec2 p, double a) { return rotated(p, a); }
 
 void set_outline(Scenario* sc, const Outline& o) {
-  WorkpieceParams& w = sc->model.workpiece;
-  w.general = true;
-  w.outline = o;
-  w.x_begin = w.x_end = o.outer[0].x;
-  w.y_begin = w.y_end = o.outer[0].y;
-  for (const Vec2& p : o.outer) {
-    w.x_begin = std::min(w.x_begin, p.x);
-    w.x_end = std::max(w.x_end, p.x);
-    w.y_begin = std::min(w.y_begin, p.y);
-    w.y_end = std::max(w.y_end, p.y);
-  }
+  sc->model.workpiece.general = true;
+  sc->model.workpiece.set_outline(o);
 }
 
 PathCase make(std::string group, std::string id, std::string what, double error, double bound, std::string detail) {
   return {std::move(group), std::move(id), std::move(what), error, bound, error < bound, std::move(detail)};
 }
 
-// Table 1 (N = 4) full slot in a square block, fed at `deg` from outside the face it points at.
-PathCase direction_case(int deg) {
-  Scenario sc = table1_scenario();
-  sc.model.tool.teeth = 4;
-  const double a = 0.03, R = sc.model.tool.radius;
-  const double th = deg * kPi / 180.0;
-  const Vec2 dir{std::cos(th), std::sin(th)};
-  const double m = std::max(std::abs(dir.x), std::abs(dir.y));
-  set_outline(&sc, Outline::rectangle(-a, a, -a, a));
-  sc.model.workpiece.spacing = R / 100.0;
-  const double d0 = (a + 1.02 * R) / m, d_full = (a - 1.2 * R) / m;
-  sc.start = -d0 * dir;
-  sc.feed_direction = th;
-  sc.duration = d0 / sc.feed;
-  Simulator sim(sc.model);
-  Output out;
-  const Vec2 ref = rotate({-45.0, -75.0}, th);
-  double e_max = 0.0, fx = 0.0, fy = 0.0;
-  int n = 0;
-  for (std::size_t i = 0; i <= sc.cycles(); ++i) {
-    sim.update(sc.input_at(static_cast<double>(i) * sc.model.cycle_time()), out);
-    if (out.t < (d0 - d_full) / sc.feed) continue;
-    e_max = std::max(e_max, std::hypot(out.fx - ref.x, out.fy - ref.y));
-    fx += out.fx;
-    fy += out.fy;
-    ++n;
-  }
-  const double scale = std::hypot(45.0, 75.0);
-  const double err = n > 0 && (out.flags & flag::halting) == 0 ? 100.0 * e_max / scale : 100.0;
-  return make("directions", fmt::format("slot_{:03d}deg", deg),
-              fmt::format("Table 1 full slot, N = 4, fed at {} deg: constant force (-45, -75) N turned by {} deg", deg, deg),
-              err, 0.5,
-              fmt::format("mean ({:.3f}, {:.3f}) N, exact ({:.3f}, {:.3f}) N over {} cycles; E_max = max |F - F_exact| / |F_exact|",
-                          n ? fx / n : 0.0, n ? fy / n : 0.0, ref.x, ref.y, n));
-}
-
-// Partial radial immersion beside a strip of material, the set-up turned by `deg`; up milling
-// (material on the side the teeth enter, +y for a counter-clockwise spindle fed along +x) or
-// down milling; against the closed form h = f_z cos(psi) in the strip's frame.
-PathCase immersion_case(double deg, bool up, double immersion, int teeth) {
-  const double R = 0.01, v = 0.002, rpm = 2000.0, dt = 1e-4;
-  const double omega = rpm * 2.0 * kPi / 60.0;
-  const double th = deg * kPi / 180.0;
-  Scenario sc = table1_scenario();
-  sc.model.tool.teeth = teeth;
-  sc.model.dt = dt;
-  sc.feed = v;
-  sc.rpm = rpm;
-  // Counter-clockwise, fed along +x, a tooth turns from psi = -90 deg (chip f_z cos psi = 0) to
-  // +90 deg: material below the path is entered with a chip of zero (up milling), material above
-  // is entered with a chip and left with none (down milling).
-  const int side = up ? -1 : 1;
-  const double edge = side * (R - 2.0 * R * immersion);
-  const double yb = side > 0 ? edge : -0.02, ye = side > 0 ? 0.02 : edge;
-  Outline o = Outline::rectangle(0.0, 0.03, yb, ye);
-  for (Vec2& p : o.outer) p = rotate(p, th);
-  set_outline(&sc, o);
-  sc.model.workpiece.spacing = R / 100.0;
-  sc.start = rotate({-0.01, 0.0}, th);
-  sc.feed_direction = th;
-  Simulator sim(sc.model);
-  const double f_z = v * 60.0 / (rpm * teeth);
-  double e_max = 0.0, f_max = 0.0;
-  Output out;
-  for (int i = 0; i <= static_cast<int>(6.0 / dt); ++i) {
-    sim.update(sc.input_at(i * dt), out);
-    if (i * dt < 5.2) continue;  // the front half of the disc is in the strip from t = 5 s on
-    const Vec2 u = rotate({out.u_x, out.u_y}, -th);
-    Vec2 f{};
-    bool near_edge = false;
-    for (int j = 0; j < teeth; ++j) {
-      const double psi = 2.0 * kPi * j / teeth + omega * out.t - th;
-      const double c = std::cos(psi), sn = std::sin(psi);
-      const double y_edge = u.y + R * sn;
-      near_edge = near_edge || std::abs(y_edge - edge) < R * omega * dt;
-      if (!(c > 0.0 && y_edge >= yb && y_edge <= ye)) continue;
-      const double h = f_z * c;
-      const double fr = sc.model.cutting.kr * sc.depth * h, ft = sc.model.cutting.kt * sc.depth * h;
-      f.x += -fr * c + ft * sn;
-      f.y += -fr * sn - ft * c;
-    }
-    // The chip jumps where a tooth enters or leaves the strip: a sample within a step of it is
-    // off by the jump, whatever the model.
-    if (near_edge) continue;
-    f = rotate(f, th);
-    f_max = std::max(f_max, std::hypot(f.x, f.y));
-    e_max = std::max(e_max, std::hypot(out.fx - f.x, out.fy - f.y));
-  }
-  const double err = f_max > 0.0 ? 100.0 * e_max / f_max : 100.0;
-  return make("immersion",
-              fmt::format("{}_{:02.0f}pct_n{}_{:03.0f}deg", up ? "up" : "down", 100.0 * immersion, teeth, deg),
-              fmt::format("{} milling, {:.0f} % radial immersion, N = {}, fed at {:.0f} deg: closed form h = f_z sin",
-                          up ? "up" : "down", 100.0 * immersion, teeth, deg),
-              err, 2.0, fmt::format("peak {:.1f} N; E_max = max |F - F_closed| / peak", f_max));
-}
-
 // G2 / G3 full slot on a 40 mm path radius (Table 1, N = 4, 2000 rpm, 10 mm/s).
 PathCase arc_case(bool ccw) {
-  const double sgn = ccw ? 1.0 : -1.0;
-  const std::string text = fmt::format(R"(
-[tool]
-radius = 0.01
-teeth = 4
-[spindle]
-rpm = 2000.0
-[path]
-start = [-0.02, {y0}]
-feed = 0.01
-[[path.segment]]
-to = [0.0, {y0}]
-[[path.segment]]
-to = [0.0, {y1}]
-arc_center = [0.0, 0.0]
-turn = "{turn}"
-[workpiece]
-outline = [[-0.003, -0.07], [0.07, -0.07], [0.07, 0.07], [-0.003, 0.07]]
-)", fmt::arg("y0", -sgn * 0.04), fmt::arg("y1", sgn * 0.04), fmt::arg("turn", ccw ? "ccw" : "cw"));
+  const std::string text = arc_slot_scenario(ccw);
   const Scenario sc = parse_scenario(text, ccw ? "g3.toml" : "g2.toml");
   const RunResult r = run(sc);
   // On the arc after one revolution, until the front comes near the block's face again.
-  const double t0 = 2.0 + 0.5, t1 = 2.0 + kPi * 0.04 / 0.01 - 1.5;
-  double sum = 0.0;
-  int n = 0;
-  for (const auto& q : r.samples) {
-    if (q.t >= t0 && q.t < t1) {
-      sum += q.torque;
-      ++n;
-    }
-  }
+  const double mean = mean_torque(r.samples, 2.0 + 0.5, 2.0 + kPi * 0.04 / 0.01 - 1.5);
   const double expected = 0.01 * 0.01 * 0.01 * (60.0 / 2000.0) * 1.0e8 / kPi;
-  const double mean = n > 0 ? sum / n : 0.0;
   return make("arcs", ccw ? "g3_r40mm" : "g2_r40mm",
               fmt::format("{} full slot on a 40 mm path radius: mean torque = r_T a v tau k_t / pi", ccw ? "G3" : "G2"),
               100.0 * std::abs(mean / expected - 1.0), 0.5,
@@ -254,23 +120,16 @@ std::vector<PathCase> programme_cases(const std::string& id, const std::string& 
     const double rate = removed / (t1 - t0);
     const double slot_rate = 2.0 * sc.model.tool.radius * s.speed;
     if (rate < 0.2 * slot_rate) continue;
-    double sum = 0.0;
-    int n = 0;
-    for (const auto& q : r.samples) {
-      if (q.t > t0 && q.t <= t1) {
-        sum += q.torque;
-        ++n;
-      }
-    }
-    if (n == 0) continue;
+    const double mean = mean_torque(r.samples, t0, t1);
+    if (!std::isfinite(mean)) continue;
     const double omega = rpm * 2.0 * kPi / 60.0;
     const double expected = kt * depth * rate / omega;
-    const double e = 100.0 * std::abs(sum / n / expected - 1.0);
+    const double e = 100.0 * std::abs(mean / expected - 1.0);
     ++counted;
     if (e >= worst) {
       worst = e;
       worst_detail = fmt::format("worst: segment {} (line {}): mean torque {:.4f} N m, area rate {:.1f} mm^2/s -> {:.4f} N m",
-                                 i + 1, s.line, sum / n, rate * 1e6, expected);
+                                 i + 1, s.line, mean, rate * 1e6, expected);
     }
   }
   out.push_back(make("programmes", id + "_torque", what + ": mean torque of each segment = k_t a (area rate) / omega",
@@ -278,7 +137,113 @@ std::vector<PathCase> programme_cases(const std::string& id, const std::string& 
   return out;
 }
 
-const char* kCrossingSlots = R"(
+
+}  // namespace
+
+// Table 1 (N = 4) full slot in a square block, fed at `deg` from outside the face it points at.
+PathCase direction_case(int deg) {
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = 4;
+  const double a = 0.03, R = sc.model.tool.radius;
+  const double th = deg * kPi / 180.0;
+  const Vec2 dir{std::cos(th), std::sin(th)};
+  const double m = std::max(std::abs(dir.x), std::abs(dir.y));
+  set_outline(&sc, Outline::rectangle(-a, a, -a, a));
+  sc.model.workpiece.spacing = R / 100.0;
+  const double d0 = (a + 1.02 * R) / m, d_full = (a - 1.2 * R) / m;
+  sc.start = -d0 * dir;
+  sc.feed_direction = th;
+  sc.duration = d0 / sc.feed;
+  Simulator sim(sc.model);
+  Output out;
+  const Vec2 ref = rotate({-45.0, -75.0}, th);
+  double e_max = 0.0, fx = 0.0, fy = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i <= sc.cycles(); ++i) {
+    sim.update(sc.input_at(static_cast<double>(i) * sc.model.cycle_time()), out);
+    if (out.t < (d0 - d_full) / sc.feed) continue;
+    e_max = std::max(e_max, std::hypot(out.fx - ref.x, out.fy - ref.y));
+    fx += out.fx;
+    fy += out.fy;
+    ++n;
+  }
+  const double scale = std::hypot(45.0, 75.0);
+  const double err = n > 0 && (out.flags & flag::halting) == 0 ? 100.0 * e_max / scale : 100.0;
+  return make("directions", fmt::format("slot_{:03d}deg", deg),
+              fmt::format("Table 1 full slot, N = 4, fed at {} deg: constant force (-45, -75) N turned by {} deg", deg, deg),
+              err, 0.5,
+              fmt::format("mean ({:.3f}, {:.3f}) N, exact ({:.3f}, {:.3f}) N over {} cycles; E_max = max |F - F_exact| / |F_exact|",
+                          n ? fx / n : 0.0, n ? fy / n : 0.0, ref.x, ref.y, n));
+}
+
+// Partial radial immersion beside a strip of material, the set-up turned by `deg`; up milling
+// (material on the side the teeth enter, +y for a counter-clockwise spindle fed along +x) or
+// down milling; against the closed form h = f_z cos(psi) in the strip's frame.
+PathCase immersion_case(double deg, bool up, double immersion, int teeth, bool clockwise) {
+  const double R = 0.01, v = 0.002, rpm = 2000.0, dt = 1e-4;
+  const double omega = rpm * 2.0 * kPi / 60.0;
+  const double th = deg * kPi / 180.0;
+  Scenario sc = table1_scenario();
+  sc.model.tool.teeth = teeth;
+  sc.model.dt = dt;
+  sc.feed = v;
+  sc.rpm = rpm;
+  sc.model.clockwise = clockwise;
+  const double turn = clockwise ? -1.0 : 1.0;
+  // Counter-clockwise, fed along +x, a tooth turns from psi = -90 deg (chip f_z cos psi = 0) to
+  // +90 deg: material below the path is entered with a chip of zero (up milling), material above
+  // is entered with a chip and left with none (down milling); clockwise the other way round.
+  const int side = (up ? -1 : 1) * (clockwise ? -1 : 1);
+  const double edge = side * (R - 2.0 * R * immersion);
+  const double yb = side > 0 ? edge : -0.02, ye = side > 0 ? 0.02 : edge;
+  Outline o = Outline::rectangle(0.0, 0.03, yb, ye);
+  for (Vec2& p : o.outer) p = rotate(p, th);
+  set_outline(&sc, o);
+  sc.model.workpiece.spacing = R / 100.0;
+  sc.start = rotate({-0.01, 0.0}, th);
+  sc.feed_direction = th;
+  Simulator sim(sc.model);
+  const double f_z = v * 60.0 / (rpm * teeth);
+  double e_max = 0.0, f_max = 0.0;
+  Output out;
+  for (int i = 0; i <= static_cast<int>(6.0 / dt); ++i) {
+    sim.update(sc.input_at(i * dt), out);
+    if (i * dt < 5.2) continue;  // the front half of the disc is in the strip from t = 5 s on
+    const Vec2 u = rotate({out.u_x, out.u_y}, -th);
+    Vec2 f{};
+    bool near_edge = false;
+    for (int j = 0; j < teeth; ++j) {
+      const double psi = turn * (2.0 * kPi * j / teeth + omega * out.t) - th;
+      const double c = std::cos(psi), sn = std::sin(psi);
+      const double y_edge = u.y + R * sn;
+      near_edge = near_edge || std::abs(y_edge - edge) < R * omega * dt;
+      if (!(c > 0.0 && y_edge >= yb && y_edge <= ye)) continue;
+      const double h = f_z * c;
+      const double fr = sc.model.cutting.kr * sc.depth * h, ft = sc.model.cutting.kt * sc.depth * h;
+      // Radial force towards the centre, tangential against the edge's motion turn (-sin, cos).
+      f.x += -fr * c + turn * ft * sn;
+      f.y += -fr * sn - turn * ft * c;
+    }
+    // The chip jumps where a tooth enters or leaves the strip: a sample within a step of it is
+    // off by the jump, whatever the model.
+    if (near_edge) continue;
+    f = rotate(f, th);
+    f_max = std::max(f_max, std::hypot(f.x, f.y));
+    e_max = std::max(e_max, std::hypot(out.fx - f.x, out.fy - f.y));
+  }
+  const double err = f_max > 0.0 ? 100.0 * e_max / f_max : 100.0;
+  return make("immersion",
+              fmt::format("{}_{:02.0f}pct_n{}_{:03.0f}deg{}", up ? "up" : "down", 100.0 * immersion, teeth, deg,
+                          clockwise ? "_cw" : ""),
+              fmt::format("{} milling, {:.0f} % radial immersion, N = {}, fed at {:.0f} deg{}: closed form h = f_z sin",
+                          up ? "up" : "down", 100.0 * immersion, teeth, deg, clockwise ? ", clockwise" : ""),
+              err, 2.0, fmt::format("peak {:.1f} N; E_max = max |F - F_closed| / peak", f_max));
+}
+
+std::string crossing_slots_scenario(int slots, int intervals) {
+  // Slot 1 along +x, slot 2 along +y across it, slot 3 diagonally across both (from -x), the tool
+  // lifted (depth 0) to go round the block between them.
+  std::string s = R"(
 [tool]
 radius = 0.01
 teeth = 4
@@ -298,7 +263,9 @@ depth = 0.0
 [[path.segment]]
 to = [0.01377, 0.07]
 depth = 0.01
-[[path.segment]]
+)";
+  if (slots >= 3) {
+    s += R"([[path.segment]]
 to = [-0.07, 0.02]
 depth = 0.0
 [[path.segment]]
@@ -307,13 +274,38 @@ depth = 0.0
 [[path.segment]]
 to = [0.07, 0.035]
 depth = 0.01
-[workpiece]
+)";
+  }
+  s += fmt::format(R"([workpiece]
 outline = [[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]]
+intervals = {}
 [simulation]
 dt = 5.0e-4
-)";
+)", intervals);
+  return s;
+}
 
-}  // namespace
+std::string arc_slot_scenario(bool ccw) {
+  const double sgn = ccw ? 1.0 : -1.0;
+  return fmt::format(R"(
+[tool]
+radius = 0.01
+teeth = 4
+[spindle]
+rpm = 2000.0
+[path]
+start = [-0.02, {y0}]
+feed = 0.01
+[[path.segment]]
+to = [0.0, {y0}]
+[[path.segment]]
+to = [0.0, {y1}]
+arc_center = [0.0, 0.0]
+turn = "{turn}"
+[workpiece]
+outline = [[-0.003, -0.07], [0.07, -0.07], [0.07, 0.07], [-0.003, 0.07]]
+)", fmt::arg("y0", -sgn * 0.04), fmt::arg("y1", sgn * 0.04), fmt::arg("turn", ccw ? "ccw" : "cw"));
+}
 
 PathReport validate_paths(const PathOptions& opt) {
   PathReport rep;
@@ -331,7 +323,7 @@ PathReport validate_paths(const PathOptions& opt) {
     for (bool up : {true, false}) {
       for (double imm : {0.10, 0.25, 0.50, 0.75}) {
         for (int teeth : {1, 3}) {
-          rep.cases.push_back(immersion_case(deg, up, imm, teeth));
+          rep.cases.push_back(immersion_case(deg, up, imm, teeth, false));
           tick();
         }
       }
@@ -343,7 +335,7 @@ PathReport validate_paths(const PathOptions& opt) {
   }
   make_directories(opt.out);
   {
-    const Scenario sc = parse_scenario(kCrossingSlots, "crossing_slots.toml");
+    const Scenario sc = parse_scenario(crossing_slots_scenario(3), "crossing_slots.toml");
     for (auto& c : programme_cases("crossing_slots",
                                    "three slots through a 100 mm block, the second and third across the earlier ones ([[path.segment]])",
                                    sc, opt.out, opt.source_dir)) {

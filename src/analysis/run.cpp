@@ -205,6 +205,18 @@ Outline outline_of(const WorkpieceParams& wp) {
 constexpr int kBandOffsets = 64;  // lines across the disc's band, for the entry of a straight cut
 }  // namespace
 
+double mean_torque(const std::vector<Sample>& samples, double t0, double t1) {
+  double sum = 0.0;
+  int n = 0;
+  for (const Sample& q : samples) {
+    if (q.t >= t0 && q.t < t1) {
+      sum += q.torque;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+}
+
 double entry_distance(const Scenario& scenario) {
   const double r = scenario.model.tool.radius;
   const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};

@@ -106,6 +106,8 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
 // disc sweeps (lateral offsets -R..R) has met the material (m; -infinity when none does): the
 // tool centre has passed the face there. For the paper's +x cut: x_begin - start.x.
 double entry_distance(const Scenario& scenario);
+// Mean torque (N m) of the samples with t0 <= t < t1 (NaN when there are none).
+double mean_torque(const std::vector<Sample>& samples, double t0, double t1);
 // The material a simulator holds, every interval of every line, in the scenario's frame.
 std::vector<DexelInterval> material_intervals(const Simulator& sim);
 // Lines of the general workpiece for these parameters (both families).
