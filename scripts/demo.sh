@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The built-in default job of `make demo`: the paper's Table 2 chatter case and the stability lobe
-# diagram with simulated points, plus the static and transient validations, all with plots.
+# diagram with simulated points, the static and transient validations, a pocket programme and
+# the path validations (when LinuxCNC's rs274 is installed), all with plots.
 # Usage: demo.sh DEXELMILL_BINARY OUT_DIR
 set -euo pipefail
 bin=${1:-build/bin/dexelmill}
@@ -18,6 +19,15 @@ echo
 echo "== Static forces against the paper's section 3.1 (Eq. 14, Fig. 7-11)"
 "$bin" validate static --out "$out/validate-static"
 echo
+if [ -x /usr/bin/rs274 ]; then
+  echo
+  echo "== A 60 x 40 mm pocket read by LinuxCNC's interpreter, on the general workpiece"
+  "$bin" run adapters/linuxcnc/hil.toml --gcode adapters/linuxcnc/gcode/pocket.ngc --out "$out/pocket"
+  echo
+  echo "== Any direction, arcs, programmes against exact and independent references"
+  "$bin" validate paths --out "$out/validate-paths"
+  echo "Pocket:        $out/pocket/workpiece.png   Paths: $out/validate-paths/report.md"
+fi
 echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobes/report.md)"
 echo "Chatter run:   $out/table2_chatter/forces.png"
 echo "Transients:    $out/validate-transient/fig13_14.png"
