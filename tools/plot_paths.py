@@ -4,7 +4,6 @@
 Usage: plot_paths.py DIR   (reads DIR/paths.json and DIR/<programme>/*.csv; writes DIR/errors.png,
 DIR/programmes.png). Needs Debian's python3-matplotlib and python3-numpy.
 """
-import csv
 import json
 import os
 import sys
@@ -13,38 +12,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import PolyCollection  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def material(ax, run_dir, title):
-    rows = []
-    with open(os.path.join(run_dir, "workpiece.csv")) as f:
-        for r in csv.DictReader(f):
-            if r["axis"] == "x":
-                rows.append((float(r["at_m"]), float(r["start_m"]), float(r["end_m"])))
-    ys = sorted({y for y, _, _ in rows})
-    h = (ys[1] - ys[0]) / 2 if len(ys) > 1 else 5e-4
-    polys = [[(a * 1e3, (y - h) * 1e3), (b * 1e3, (y - h) * 1e3), (b * 1e3, (y + h) * 1e3), (a * 1e3, (y + h) * 1e3)]
-             for y, a, b in rows if b > a]
-    ax.add_collection(PolyCollection(polys, facecolors="0.72", edgecolors="none", label="material left"))
-    d = np.genfromtxt(os.path.join(run_dir, "timeseries.csv"), delimiter=",", names=True)
-    cut = d["cutting_dexels"] > 0
-    ax.plot(d["u_x_m"] * 1e3, d["u_y_m"] * 1e3, color="C0", lw=0.6, ls=":", label="tool centre")
-    ax.plot(np.where(cut, d["u_x_m"], np.nan) * 1e3, np.where(cut, d["u_y_m"], np.nan) * 1e3, color="C3", lw=1.2,
-            label="tool centre, cutting")
-    if cut.any():
-        r = 25.0
-        x, y = d["u_x_m"][cut] * 1e3, d["u_y_m"][cut] * 1e3
-        ax.set_xlim(x.min() - r, x.max() + r)
-        ax.set_ylim(y.min() - r, y.max() + r)
-    else:
-        ax.autoscale()
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.set_title(title, fontsize=9)
-    ax.legend(loc="upper right", fontsize=7)
+from plot_workpiece import draw  # noqa: E402  (tools/, the script's own directory)
 
 
 def main(out):
@@ -68,7 +38,7 @@ def main(out):
             if os.path.isdir(os.path.join(out, c))]
     fig, axes = plt.subplots(1, len(runs), figsize=(6 * len(runs), 5))
     for ax, (c, t) in zip(np.atleast_1d(axes), runs):
-        material(ax, os.path.join(out, c), t)
+        draw(ax, os.path.join(out, c), t)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "programmes.png"), dpi=110)
 
