@@ -65,14 +65,6 @@ void DexelGrid::reset() noexcept {
   }
 }
 
-std::size_t DexelGrid::intervals_in_use() const noexcept {
-  std::size_t n = 0;
-  for (int f = 0; f < 2; ++f) {
-    for (std::uint8_t c : count_[f]) n += c;
-  }
-  return n;
-}
-
 std::size_t DexelGrid::bytes() const noexcept {
   // The working copy and the initial one.
   std::size_t b = 0;

@@ -48,8 +48,7 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
     box.capacity = 1;
     field_.setup(box, frame_.tool.radius);
     const WorkpieceParams& w = frame_.workpiece;
-    grid_.setup(w.outline.empty() ? Outline::rectangle(w.x_begin, w.x_end, w.y_begin, w.y_end) : w.outline,
-                w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth);
+    grid_.setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth);
   } else {
     field_.setup(frame_.workpiece, frame_.tool.radius);
   }
@@ -118,17 +117,17 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
                                                             kEntryMarginOfRadius * tool_.radius + model_.tolerance;
       if (!down_in_air) halted_ |= flag::path_not_representable;
     }
-    if (halted_ == 0 && general_ && in.depth > 0.0 && in.spindle_rpm > 0.0 && over_workpiece(u)) {
-      const double turn = in.spindle_rpm * kTwoPi / 60.0 * model_.cycle_time();
-      const double pitch = tool_.teeth > 1 ? tool_.min_pitch : kTwoPi;
-      if (norm(u - u_prev_) * pitch / turn > (1.0 + 1e-6) * kMaxFeedPerToothOfRadius * tool_.radius) {
-        halted_ |= flag::feed_per_tooth_too_large;
-      }
+    const double omega = in.spindle_rpm * kTwoPi / 60.0;
+    const double cycle = model_.cycle_time();
+    // The general workpiece's removal holds up to kMaxFeedPerToothOfRadius: the commanded advance
+    // over the smallest pitch (a whole turn for one tooth).
+    if (halted_ == 0 && general_ && in.depth > 0.0 && omega > 0.0 && over_workpiece(u) &&
+        norm(u - u_prev_) * tool_.min_pitch / (omega * cycle) >
+            (1.0 + 1e-6) * kMaxFeedPerToothOfRadius * tool_.radius) {
+      halted_ |= flag::feed_per_tooth_too_large;
     }
     // Halted: the tool follows the command, but nothing is cut.
     const double depth = halted_ != 0 ? 0.0 : in.depth;
-    const double omega = in.spindle_rpm * kTwoPi / 60.0;
-    const double cycle = model_.cycle_time();
     n = model_.substeps;
     if (model_.max_angle_per_step > 0.0) {
       const double wanted = std::ceil(omega * cycle / model_.max_angle_per_step);

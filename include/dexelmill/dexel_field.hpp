@@ -36,6 +36,8 @@ struct WorkpieceParams {
   double spacing = 0.0;         // m between the grid's lines (general only)
   int intervals = 8;            // material intervals per line (general only)
 
+  // The material's outline: the one given, or the rectangle x_begin .. y_end.
+  Outline shape() const { return outline.empty() ? Outline::rectangle(x_begin, x_end, y_begin, y_end) : outline; }
   // Takes the outline, and its bounding box as the extent (x_begin .. y_end).
   void set_outline(const Outline& o) {
     outline = o;

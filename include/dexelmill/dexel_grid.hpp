@@ -87,14 +87,11 @@ class DexelGrid {
   void reset() noexcept;
 
   const Family& family(int f) const noexcept { return family_[f]; }
-  int intervals_per_line() const noexcept { return k_; }
   int count(int f, int line) const noexcept { return count_[f][line]; }
   const Interval& interval(int f, int line, int i) const noexcept { return slot_[f][line * k_ + i]; }
   std::size_t lines() const noexcept { return static_cast<std::size_t>(family_[0].lines + family_[1].lines); }
-  std::size_t intervals_in_use() const noexcept;
   std::size_t bytes() const noexcept;
   static constexpr std::size_t bytes_per_interval() noexcept { return sizeof(Interval); }
-  double r2() const noexcept { return r2_; }
 
   // Whether line `line` of family f holds material somewhere in (a, b).
   bool material_between(int f, int line, double a, double b) const noexcept {

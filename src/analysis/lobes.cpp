@@ -115,7 +115,7 @@ Engagement engagement_of(const Scenario& sc) {
   // the same cut turns counter-clockwise; stability is the same in both frames.
   const double m = sc.model.clockwise ? -1.0 : 1.0;
   const WorkpieceParams& w = sc.model.workpiece;
-  Outline o = w.outline.empty() ? Outline::rectangle(w.x_begin, w.x_end, w.y_begin, w.y_end) : w.outline;
+  Outline o = w.shape();
   if (m < 0.0) o = o.mirrored_y();
   const double angle = m * sc.feed_direction;
   const Vec2 dir{std::cos(angle), std::sin(angle)};

@@ -66,7 +66,7 @@ std::vector<PathCase> programme_cases(const std::string& id, const std::string& 
   write_timeseries_csv(d + "/timeseries.csv", r.samples);
   write_workpiece_csv(d + "/workpiece.csv", r.workpiece);
   const WorkpieceParams& w = sc.model.workpiece;
-  const Outline o = w.outline.empty() ? Outline::rectangle(w.x_begin, w.x_end, w.y_begin, w.y_end) : w.outline;
+  const Outline o = w.shape();
   nlohmann::json prog;
   prog["outline"] = nlohmann::json::parse(points_json(o.outer));
   prog["holes"] = nlohmann::json::array();

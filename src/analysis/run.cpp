@@ -199,9 +199,6 @@ bool first_material(const Outline& o, Vec2 p, Vec2 dir, double* enter, double* e
   *exit = s[1];
   return true;
 }
-Outline outline_of(const WorkpieceParams& wp) {
-  return wp.outline.empty() ? Outline::rectangle(wp.x_begin, wp.x_end, wp.y_begin, wp.y_end) : wp.outline;
-}
 constexpr int kBandOffsets = 64;  // lines across the disc's band, for the entry of a straight cut
 }  // namespace
 
@@ -221,7 +218,7 @@ double entry_distance(const Scenario& scenario) {
   const double r = scenario.model.tool.radius;
   const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};
   const Vec2 side{-dir.y, dir.x};
-  const Outline outline = outline_of(scenario.model.workpiece);
+  const Outline outline = scenario.model.workpiece.shape();
   double s = -std::numeric_limits<double>::infinity();
   for (int k = 0; k <= kBandOffsets; ++k) {
     const double off = r * (2.0 * k / kBandOffsets - 1.0);
@@ -245,7 +242,7 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
   const double r = m.tool.radius;
   const Vec2 dir{std::cos(scenario.feed_direction), std::sin(scenario.feed_direction)};
   const Vec2 side{-dir.y, dir.x};
-  const Outline outline = outline_of(m.workpiece);
+  const Outline outline = m.workpiece.shape();
   constexpr int kOffsets = kBandOffsets;
   double s_in = -std::numeric_limits<double>::infinity(), s_out = std::numeric_limits<double>::infinity();
   bool any = false;
