@@ -188,4 +188,22 @@ double DexelGrid::overlap(Vec2 c, double r) const noexcept {
   return best;
 }
 
+void DexelGrid::clear_disc(Vec2 c, double r, Observer by, bool* overflow) noexcept {
+  for (int f = 0; f < 2; ++f) {
+    const Family& fam = family_[f];
+    const double cu = f == 0 ? c.x : c.y, cv = f == 0 ? c.y : c.x;
+    const int k0 = std::max(0, static_cast<int>(std::floor((cv - r - fam.v0) * fam.inv_dv - 0.5)));
+    const int k1 = std::min(fam.lines - 1, static_cast<int>(std::ceil((cv + r - fam.v0) * fam.inv_dv - 0.5)));
+    for (int k = k0; k <= k1; ++k) {
+      const double d = fam.v(k) - cv;
+      if (std::abs(d) >= r) continue;
+      const double w = std::sqrt(r * r - d * d);
+      // The chord's ends on the circle: u = cu -+ sqrt(r^2 - (v - cv)^2), no drift.
+      const GridBound lo{cu - w, cu, 0.0, -1.0, cv, cu, 0.0, 0.0};
+      const GridBound hi{cu + w, cu, 0.0, 1.0, cv, cu, 0.0, 0.0};
+      remove(f, k, cu - w, cu + w, lo, hi, by, overflow);
+    }
+  }
+}
+
 }  // namespace dexelmill

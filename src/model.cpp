@@ -85,6 +85,23 @@ void Model::validate() const {
           tool.teeth - 1, sum * 180.0 / kPi));
     }
   }
+  if (!(tool.helix >= 0.0 && tool.helix < kMaxHelix)) {
+    throw ConfigError(fmt::format("tool.helix_deg = {} is out of range: allowed [0, {:g}) deg", tool.helix * 180.0 / kPi,
+                                  kMaxHelix * 180.0 / kPi));
+  }
+  check("tool.slices", tool.slices, 1, kMaxSlices, "");
+  for (int j = 0; j < tool.teeth; ++j) {
+    check(fmt::format("tool.runout[{}]", j).c_str(), tool.runout[j], -0.1 * tool.radius, 0.1 * tool.radius,
+          "m (a tenth of tool.radius)");
+  }
+  check("tool.runout_offset", tool.runout_offset, 0.0, 0.1 * tool.radius, "m (a tenth of tool.radius)");
+  check("tool.runout_angle_deg", tool.runout_angle * 180.0 / kPi, -360.0, 360.0, "deg");
+  for (auto [key, value] : {std::pair{"cutting.mt", cutting.mt}, std::pair{"cutting.mr", cutting.mr}}) {
+    if (!(value >= 0.0 && value < 1.0)) {
+      throw ConfigError(fmt::format("{} = {} is out of range: allowed [0, 1) (Kienzle's exponent)", key, value));
+    }
+  }
+  check("cutting.ka", cutting.ka, -1.0e11, 1.0e11, "N/m^2");
   check("cutting.kt", cutting.kt, 0.0, 1.0e11, "N/m^2");
   check("cutting.kr", cutting.kr, 0.0, 1.0e11, "N/m^2");
   check("cutting.kte", cutting.kte, 0.0, 1.0e7, "N/m");
@@ -98,6 +115,31 @@ void Model::validate() const {
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,
         static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
 
+  if (!workpiece.general) {
+    if (workpiece.layered) {
+      throw ConfigError("workpiece.z (a 2.5D workpiece in layers) needs the general workpiece (workpiece.model = \"general\" or \"auto\")");
+    }
+    const double bytes = static_cast<double>(workpiece.capacity) * DexelField::bytes_per_dexel() * tool.slices;
+    if (bytes > kMaxGridBytes) {
+      throw ConfigError(fmt::format(
+          "tool.slices = {} slices of workpiece.capacity = {} dexels take {:.3g} GB, more than the {:.3g} GB allowed; "
+          "use fewer slices or a smaller workpiece.capacity",
+          tool.slices, workpiece.capacity, bytes * 1e-9, kMaxGridBytes * 1e-9));
+    }
+  }
+  if (workpiece.layered) {
+    check("workpiece.z[0]", workpiece.z_bottom, -100.0, 100.0, "m");
+    check("workpiece.z[1]", workpiece.z_top, workpiece.z_bottom, 100.0, "m (above z[0])", true);
+    const std::size_t n = workpiece.layers.size();
+    if (n < 2 || n - 1 > static_cast<std::size_t>(kMaxSlices) || workpiece.layers.front() != workpiece.z_bottom ||
+        workpiece.layers.back() != workpiece.z_top) {
+      throw ConfigError(fmt::format("workpiece layers: {} boundaries; allowed 2 to {} from workpiece.z[0] to workpiece.z[1]",
+                                    n, kMaxSlices + 1));
+    }
+    for (std::size_t i = 1; i < n; ++i) {
+      if (!(workpiece.layers[i] > workpiece.layers[i - 1])) throw ConfigError("workpiece layers must ascend");
+    }
+  }
   if (workpiece.general) {
     if (!workpiece.outline.empty()) check_outline(workpiece.outline, "workpiece.outline");
     check("workpiece.spacing", workpiece.spacing, 1.0e-6, 0.1, "m");
@@ -113,6 +155,13 @@ void Model::validate() const {
           workpiece.spacing, lines, workpiece.intervals, workpiece.x_end - workpiece.x_begin,
           workpiece.y_end - workpiece.y_begin, bytes * 1e-9, kMaxGridBytes * 1e-9,
           workpiece.spacing * bytes / kMaxGridBytes));
+    }
+    const double layers = workpiece.layered ? static_cast<double>(workpiece.layers.size()) - 1.0 : tool.slices;
+    if (bytes * layers > kMaxGridBytes) {
+      throw ConfigError(fmt::format(
+          "{} {} of the general workpiece at workpiece.spacing = {:g} m take {:.3g} GB, more than the {:.3g} GB "
+          "allowed; use fewer tool.slices, a coarser workpiece.spacing or fewer workpiece.intervals",
+          layers, workpiece.layered ? "layers" : "slices", workpiece.spacing, bytes * layers * 1e-9, kMaxGridBytes * 1e-9));
     }
     if (scheme != Scheme::arc) {
       throw ConfigError(fmt::format(

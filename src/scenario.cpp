@@ -1,5 +1,6 @@
 #include "dexelmill/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
@@ -16,6 +17,10 @@ namespace {
 constexpr double kDeg = kPi / 180.0;
 // Default spacing of the general workpiece's lines: the tool radius over this.
 constexpr double kDefaultSpacingPerRadius = 50.0;
+// Largest runout a tooth or the spindle may have (m).
+constexpr double kMaxRunout = 1.0e-3;
+// Most slices the automatic choice (tool.slices = 0) takes.
+constexpr int kAutoSlicesMax = 64;
 
 std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -273,6 +278,71 @@ Input Scenario::input_at(double t) const noexcept {
 
 namespace {
 
+// The largest depth of cut of the run (m): the straight path's, or the programme's deepest point.
+double largest_depth(const Scenario& sc) {
+  if (sc.program.empty()) return sc.depth;
+  double d = 0.0;
+  for (std::size_t i = 0; i < sc.program.size(); ++i) {
+    d = std::max({d, sc.program.segment(i).depth_end, sc.program.depth_from(i)});
+  }
+  return d;
+}
+
+// tool.slices (0: automatic) into Model::tool.slices, and the layers of a 2.5D workpiece.
+// Automatic: as many slices as make a slice's lag (its height times tan(helix) / radius) no more
+// than the spindle's turn in one process step, so that the helical edge enters the cut step by
+// step rather than slice by slice; one for a straight tool.
+void resolve_slices(Scenario& sc, int given) {
+  Model& m = sc.model;
+  const double depth = m.workpiece.layered ? std::min(largest_depth(sc), m.workpiece.z_top - m.workpiece.z_bottom)
+                                           : largest_depth(sc);
+  int n = given;
+  if (n == 0) {
+    n = 1;
+    double rpm = sc.rpm;
+    for (std::size_t i = 0; i < sc.program.size(); ++i) rpm = std::max(rpm, sc.program.segment(i).rpm);
+    double turn = rpm * 2.0 * kPi / 60.0 * m.dt;
+    if (m.max_angle_per_step > 0.0) turn = std::min(turn, m.max_angle_per_step);
+    const double lag = depth * std::tan(m.tool.helix) / m.tool.radius;
+    if (lag > 0.0 && turn > 0.0) {
+      n = static_cast<int>(std::clamp(std::ceil(lag / turn - 1e-9), 1.0, static_cast<double>(kAutoSlicesMax)));
+    }
+  }
+  m.tool.slices = n;
+  if (!m.workpiece.layered) return;
+  // Layers: boundaries at the bottom, the top and every depth the programme cuts at (so that
+  // passes at different depths meet at a boundary), each gap cut into layers no thicker than
+  // the deepest cut over the slices.
+  const double bottom = m.workpiece.z_bottom, top = m.workpiece.z_top;
+  std::vector<double> levels = {bottom, top};
+  const auto level = [&](double d) {
+    const double zz = top - d;
+    if (zz > bottom + 1e-9 && zz < top - 1e-9) levels.push_back(zz);
+  };
+  level(sc.depth);
+  for (std::size_t i = 0; i < sc.program.size(); ++i) {
+    level(sc.program.segment(i).depth_end);
+    level(sc.program.depth_from(i));
+  }
+  std::sort(levels.begin(), levels.end());
+  const double thickest = (depth > 0.0 ? depth : top - bottom) / n;
+  std::vector<double> layers = {levels[0]};
+  for (std::size_t i = 1; i < levels.size(); ++i) {
+    const double gap = levels[i] - layers.back();
+    if (gap <= 1e-9) continue;
+    const int parts = static_cast<int>(std::ceil(gap / thickest - 1e-9));
+    if (static_cast<int>(layers.size()) - 1 + parts > kMaxSlices) {
+      throw ConfigError(fmt::format(
+          "workpiece.z = [{:g}, {:g}] m with tool.slices = {} and the programme's depths needs more than {} "
+          "layers; use fewer tool.slices or a thinner workpiece",
+          bottom, top, n, kMaxSlices));
+    }
+    const double z0 = layers.back();
+    for (int p = 1; p <= parts; ++p) layers.push_back(p == parts ? levels[i] : z0 + gap * p / parts);
+  }
+  m.workpiece.layers = std::move(layers);
+}
+
 // The refusals of flag::path_not_representable, decided before the run for the straight path of a
 // scenario (the simulator would halt on the same conditions).
 void check_path(const Scenario& sc) {
@@ -313,6 +383,26 @@ void check_path(const Scenario& sc) {
 void Scenario::validate() const {
   model.validate();
   check_path(*this);
+  if (model.workpiece.layered) {
+    // A 2.5D workpiece: the tip (z_top - depth) stays within it.
+    const double thickness = model.workpiece.z_top - model.workpiece.z_bottom;
+    const auto below = [&](double d, const std::string& where) {
+      if (d > thickness + 1e-9) {
+        throw ConfigError(fmt::format(
+            "{}: the tool tip at z = {:g} m (depth {:g} m below the top) is below the workpiece's bottom "
+            "workpiece.z[0] = {:g} m; the model holds the material between workpiece.z[0] and workpiece.z[1]",
+            where, model.workpiece.z_top - d, d, model.workpiece.z_bottom));
+      }
+    };
+    if (program.empty()) below(depth, "cutting.depth");
+    for (std::size_t i = 0; i < program.size(); ++i) {
+      const PathSegment& sg = program.segment(i);
+      const std::string where = program_source == "[[path.segment]]"
+                                    ? fmt::format("path.segment[{}]", sg.line - 1)
+                                    : fmt::format("{} line {}", program_source, sg.line);
+      below(sg.depth_end, where);
+    }
+  }
   if (cycles() < 1) {
     throw ConfigError(fmt::format(
         "simulation.duration = {} s is shorter than one cycle (dt * substeps = {} s)", duration,
@@ -350,7 +440,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     Model& m = sc.model;
     sc.source = source;
 
-    TableReader tool(table("tool"), "tool", {"radius", "teeth", "start_angle_deg", "pitch_deg"});
+    TableReader tool(table("tool"), "tool", {"radius", "teeth", "start_angle_deg", "pitch_deg", "helix_deg",
+                                             "slices", "runout", "runout_offset", "runout_angle_deg"});
     m.tool.radius = tool.number("radius", 0.01, 1e-6, 1.0, "m");
     m.tool.teeth = tool.integer("teeth", 1, 1, kMaxTeeth);
     m.tool.start_angle = tool.number("start_angle_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
@@ -365,14 +456,32 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       }
       for (int j = 1; j < m.tool.teeth; ++j) m.tool.pitch[j] = pitch[j - 1] * kDeg;
     }
+    const double helix_deg = tool.number("helix_deg", 0.0, 0.0, kMaxHelix / kDeg, "deg");
+    if (helix_deg >= kMaxHelix / kDeg) {
+      throw ConfigError(fmt::format("tool.helix_deg = {} is out of range: allowed [0, {:g}) deg", helix_deg, kMaxHelix / kDeg));
+    }
+    m.tool.helix = helix_deg * kDeg;
+    const int slices_given = tool.integer("slices", 0, 0, kMaxSlices);
+    const auto runout = tool.numbers("runout", static_cast<std::size_t>(m.tool.teeth),
+                                     static_cast<std::size_t>(m.tool.teeth), -kMaxRunout, kMaxRunout, "m");
+    for (std::size_t j = 0; j < runout.size(); ++j) m.tool.runout[j] = runout[j];
+    m.tool.runout_offset = tool.number("runout_offset", 0.0, 0.0, kMaxRunout, "m");
+    m.tool.runout_angle = tool.number("runout_angle_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
     tool.finish();
 
-    TableReader cutting(table("cutting"), "cutting", {"kt", "kr", "kte", "kre", "depth"});
+    TableReader cutting(table("cutting"), "cutting", {"kt", "kr", "kte", "kre", "depth", "mt", "mr", "ka"});
     m.cutting.kt = cutting.number("kt", 1.0e8, 0.0, 1.0e11, "N/m^2");
     m.cutting.kr = cutting.number("kr", 0.6e8, 0.0, 1.0e11, "N/m^2");
     m.cutting.kte = cutting.number("kte", 0.0, 0.0, 1.0e7, "N/m");
     m.cutting.kre = cutting.number("kre", 0.0, 0.0, 1.0e7, "N/m");
     sc.depth = cutting.number("depth", 0.01, 0.0, 1.0, "m");
+    for (auto [key, member] : {std::pair{"mt", &m.cutting.mt}, std::pair{"mr", &m.cutting.mr}}) {
+      *member = cutting.number(key, 0.0, 0.0, 1.0, "");
+      if (*member >= 1.0) {
+        throw ConfigError(fmt::format("cutting.{} = {} is out of range: allowed [0, 1) (Kienzle's exponent; 0 is the linear law)", key, *member));
+      }
+    }
+    m.cutting.ka = cutting.number("ka", 0.0, -1.0e11, 1.0e11, "N/m^2");
     cutting.finish();
 
     TableReader spindle(table("spindle"), "spindle", {"rpm", "direction"});
@@ -405,7 +514,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     path.finish();
 
     TableReader wp(table("workpiece"), "workpiece",
-                   {"x", "y", "dexels", "capacity", "model", "outline", "holes", "spacing", "intervals"});
+                   {"x", "y", "dexels", "capacity", "model", "outline", "holes", "spacing", "intervals", "z"});
     const auto x = wp.numbers("x", 2, 2, -100.0, 100.0, "m");
     if (!x.empty()) {
       m.workpiece.x_begin = x[0];
@@ -438,9 +547,23 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     } else if (wp.node("holes") != nullptr) {
       throw ConfigError("workpiece.holes needs workpiece.outline (the polygon the holes lie in)");
     }
+    const auto z = wp.numbers("z", 2, 2, -100.0, 100.0, "m");
+    if (!z.empty()) {
+      if (!(z[1] > z[0])) {
+        throw ConfigError(fmt::format("workpiece.z = [{:g}, {:g}] m: the top (z[1]) must lie above the bottom (z[0])", z[0], z[1]));
+      }
+      m.workpiece.layered = true;
+      m.workpiece.z_bottom = z[0];
+      m.workpiece.z_top = z[1];
+    }
     const std::string material = wp.choice("model", "auto", {"auto", "single", "general"});
     const bool programme = segments != nullptr || !gcode.empty();
-    const bool paper_geometry = m.workpiece.outline.empty() && !programme && sc.feed_direction == 0.0;
+    const bool paper_geometry = m.workpiece.outline.empty() && !programme && sc.feed_direction == 0.0 &&
+                                !m.workpiece.layered;
+    if (material == "single" && m.workpiece.layered) {
+      throw ConfigError("workpiece.model = \"single\" has one layer of the depth of cut; workpiece.z (a 2.5D "
+                        "workpiece in layers) needs workpiece.model = \"general\" (or \"auto\")");
+    }
     m.workpiece.general = material == "general" || (material == "auto" && !paper_geometry);
     if (material == "single" && !m.workpiece.outline.empty()) {
       throw ConfigError("workpiece.model = \"single\" takes the rectangle workpiece.x / workpiece.y only; "
@@ -546,6 +669,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       sc.duration = explicit_duration ? std::min(sc.duration, sc.program.duration()) : sc.program.duration();
     }
 
+    resolve_slices(sc, slices_given);
     sc.validate();
     return sc;
   } catch (const ConfigError& e) {

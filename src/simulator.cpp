@@ -33,6 +33,7 @@ Model Simulator::frame_of(const Model& model) {
     m.workpiece.y_begin = -model.workpiece.y_end;
     m.workpiece.y_end = -model.workpiece.y_begin;
     m.workpiece.outline = model.workpiece.outline.mirrored_y();
+    m.tool.runout_angle = -model.tool.runout_angle;
   }
   return m;
 }
@@ -42,22 +43,45 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   structure_.setup(frame_.structure, frame_.cycle_time(), frame_.steps_per_cycle_limit());
   tool_ = Tool::compile(frame_.tool);
   general_ = frame_.workpiece.general;
-  if (general_) {
-    WorkpieceParams box = frame_.workpiece;  // the single field only answers questions on the box
-    box.initial_dexels = 1;
-    box.capacity = 1;
-    field_.setup(box, frame_.tool.radius);
-    const WorkpieceParams& w = frame_.workpiece;
-    grid_.setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth);
-  } else {
-    field_.setup(frame_.workpiece, frame_.tool.radius);
+  layered_ = frame_.workpiece.layered;
+  linear_law_ = frame_.cutting.linear();
+  plain_ = linear_law_ && !layered_ && frame_.tool.slices == 1 && frame_.tool.helix == 0.0 && !tool_.runout &&
+           frame_.cutting.ka == 0.0;
+  const WorkpieceParams& w = frame_.workpiece;
+  const int n = layered_ ? static_cast<int>(w.layers.size()) - 1 : frame_.tool.slices;
+  slices_.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    Slice& sl = slices_[static_cast<std::size_t>(k)];
+    if (general_) {
+      WorkpieceParams box = w;  // the single field only answers questions on the box
+      box.initial_dexels = 1;
+      box.capacity = 1;
+      sl.field.setup(box, frame_.tool.radius);
+      if (k == 0) {
+        sl.grid.setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth);
+      } else {
+        sl.grid = slices_[0].grid;  // the same initial material, copied (set-up only)
+      }
+    } else {
+      sl.field.setup(w, frame_.tool.radius);
+    }
+    if (layered_) {
+      sl.z_lo = w.layers[static_cast<std::size_t>(k)];
+      sl.z_hi = w.layers[static_cast<std::size_t>(k) + 1];
+    }
   }
+  s_ = &slices_[0];
   reset();
 }
 
 void Simulator::reset() noexcept {
-  field_.reset();
-  grid_.reset();
+  for (Slice& sl : slices_) {
+    sl.field.reset();
+    sl.grid.reset();
+    sl.chip.fill(0.0);
+    sl.width = 0.0;
+    sl.lag = 0.0;
+  }
   placed_ = false;
   spindle_.reset();
   steps_ = 0;
@@ -69,17 +93,53 @@ void Simulator::reset() noexcept {
   cut_any_ = false;
 }
 
-std::size_t Simulator::state_bytes() const noexcept { return sizeof(*this) + field_.bytes() + grid_.bytes(); }
+std::size_t Simulator::state_bytes() const noexcept {
+  std::size_t bytes = sizeof(*this) + slices_.size() * sizeof(Slice);
+  for (const Slice& sl : slices_) bytes += sl.field.bytes() + sl.grid.bytes();
+  return bytes;
+}
 
-void Simulator::place(Vec2 u) noexcept {
+double Simulator::volume() const noexcept {
+  double v = 0.0;
+  for (const Slice& sl : slices_) v += sl.grid.area() * (sl.z_hi - sl.z_lo);
+  return v;
+}
+
+void Simulator::slice_geometry(int k, double depth, double* width, double* lag) const noexcept {
+  if (layered_) {
+    const Slice& sl = slices_[static_cast<std::size_t>(k)];
+    const double tip = frame_.workpiece.z_top - depth;
+    const double lo = std::max(sl.z_lo, tip);
+    *width = std::max(0.0, sl.z_hi - lo);
+    // The middle of the part in cut (or of the layer, not in cut) above the tip.
+    const double mid = *width > 0.0 ? 0.5 * (lo + sl.z_hi) : 0.5 * (sl.z_lo + sl.z_hi);
+    *lag = std::max(0.0, mid - tip) * tool_.tan_helix_over_radius;
+    return;
+  }
+  const double w = depth / static_cast<double>(slices_.size());
+  *width = w;
+  *lag = (k + 0.5) * w * tool_.tan_helix_over_radius;
+}
+
+void Simulator::place(Vec2 u, double depth) noexcept {
   structure_.reset(u);
   const Vec2 tcp = structure_.position(u);
   tcp_prev_ = tcp;
   u_prev_ = u;
-  for (int j = 0; j < tool_.teeth; ++j) {
-    dir_prev_[j] = tool_.direction(j, 1.0, 0.0);
-    edge_prev_[j] = tcp + tool_.radius * dir_prev_[j];
-    hint_[j] = 0;
+  for (int k = 0; k < slices(); ++k) {
+    Slice& sl = slices_[static_cast<std::size_t>(k)];
+    double width = 0.0, lag = 0.0;
+    slice_geometry(k, depth, &width, &lag);
+    const double c = std::cos(lag), sn = -std::sin(lag);  // turned back by the lag
+    for (int j = 0; j < tool_.teeth; ++j) {
+      sl.dir_prev[j] = tool_.direction(j, c, sn);
+      const Vec2 o = tool_.runout ? tool_.offset(j, sl.dir_prev[j], 1.0, 0.0) : Vec2{};
+      sl.edge_prev[j] = tcp + o + tool_.radius * sl.dir_prev[j];
+      sl.hint[j] = 0;
+    }
+    sl.chip.fill(0.0);
+    sl.lag = lag;
+    sl.width = layered_ ? width : 0.0;
   }
   chip_.fill(0.0);
   placed_ = true;
@@ -98,22 +158,24 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   const Vec2 u{in.u_x, mirror_y() * in.u_y};  // into the simulator's frame
   step_flags_ = 0;
   Vec2 force_sum{};
-  double torque_sum = 0.0;
+  double torque_sum = 0.0, fz_sum = 0.0;
   StepForce last{};
   int n = 0;
   if (!placed_) {
-    place(u);
+    place(u, in.depth);
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, true);
   } else {
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, depth_prev_ <= 0.0);
+    // Layers of a 2.5D workpiece: a depth that rises brings the tip into the layers below.
+    if (layered_ && halted_ == 0) halted_ |= enter_layers(u, in.depth);
     // One planar layer: a depth of cut that steps up over the workpiece would put the new, deeper
     // layer under material the model already counts as cut. A ramp (LinuxCNC's depth_ramp.ngc
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
     // The general workpiece has its one layer only once something is cut: before that the tool
     // may go down anywhere its disc meets no material (a pre-drilled hole, beside the block).
-    if (halted_ == 0 && depth_prev_ > 0.0 && in.depth > 1.01 * depth_prev_ + model_.tolerance &&
+    if (!layered_ && halted_ == 0 && depth_prev_ > 0.0 && in.depth > 1.01 * depth_prev_ + model_.tolerance &&
         over_workpiece(u)) {
-      const bool down_in_air = general_ && !cut_any_ && grid_.overlap(tcp_prev_, tool_.radius) <=
+      const bool down_in_air = general_ && !cut_any_ && grid().overlap(tcp_prev_, tool_.radius) <=
                                                             kEntryMarginOfRadius * tool_.radius + model_.tolerance;
       if (!down_in_air) halted_ |= flag::path_not_representable;
     }
@@ -146,6 +208,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
       cut_any_ = cut_any_ || last.cutting_dexels > 0;
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
+      fz_sum += last.fz;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
         step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x,
                             mirror_y() * last.force.y, last.torque, spindle_.angle()};
@@ -153,6 +216,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     }
     force_sum = (1.0 / n) * force_sum;
     torque_sum /= n;
+    fz_sum /= n;
     u_prev_ = u;
     ++cycles_;
     if (halted_ == 0 && omega == 0.0) halted_ |= check_standing(in.depth);
@@ -161,7 +225,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   depth_prev_ = in.depth;
 
   step_flags_ |= halted_;
-  held_ = {last, force_sum, torque_sum, step_flags_, static_cast<std::uint32_t>(n)};
+  held_ = {last, force_sum, torque_sum, fz_sum, step_flags_, static_cast<std::uint32_t>(n)};
   write_output(out);
   if (halted_ != 0) return Result::halted;
   return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
@@ -174,9 +238,11 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   const Vec2 a = u_prev_;  // place() has set it on the first cycle
   if (!over_workpiece(u)) return 0;
   if (general()) {
+    // Layered: each layer's entry is checked by enter_layers().
+    if (layered_) return 0;
     // Any planar motion; the cut must start beside the material, not in it (a plunge is not a
     // planar cut).
-    if (entering && grid_.overlap(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) {
+    if (entering && grid().overlap(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) {
       return flag::path_not_representable;
     }
     return 0;
@@ -187,7 +253,7 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   if (entering) {
     // The cut starts here (first cycle, or the depth rose from zero): the disc must stand in
     // front of the material it covers, not in it or past it.
-    const DexelField::DiscContact k = field_.contact(tcp_prev_.x, tcp_prev_.y, r);
+    const DexelField::DiscContact k = field().contact(tcp_prev_.x, tcp_prev_.y, r);
     if (k.ahead_by > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
   }
   return 0;
@@ -197,14 +263,43 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
   // The disc swept from u_prev_ to u meets the workpiece's extent.
   const double r = tool_.radius;
   const Vec2 a = u_prev_;
-  return std::max(a.x, u.x) + r > field_.x_begin() && std::min(a.x, u.x) - r < field_.x_end() &&
-         std::max(a.y, u.y) + r > field_.y_begin() && std::min(a.y, u.y) - r < field_.y_end();
+  const DexelField& box = field();
+  return std::max(a.x, u.x) + r > box.x_begin() && std::min(a.x, u.x) - r < box.x_end() &&
+         std::max(a.y, u.y) + r > box.y_begin() && std::min(a.y, u.y) - r < box.y_end();
+}
+
+std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
+  const double r = tool_.radius;
+  const double tol = model_.tolerance;
+  // The steepest ramp whose end face the model clears without a force (rise over run per cycle).
+  const double descent = depth - depth_prev_;
+  const double run = norm(u - u_prev_);
+  for (int k = 0; k < slices(); ++k) {
+    Slice& sl = slices_[static_cast<std::size_t>(k)];
+    double width = 0.0, lag = 0.0;
+    slice_geometry(k, depth, &width, &lag);
+    const bool entering = width > 0.0 && sl.width <= 0.0;
+    sl.width = width;
+    if (!entering || !over_workpiece(u)) continue;
+    if (sl.grid.overlap(tcp_prev_, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
+    if (descent > kMaxRampSlope * run + tol) return flag::path_not_representable;  // a plunge
+    bool overflow = false;
+    sl.grid.clear_disc(tcp_prev_, r, Observer{-1, spindle_.total()}, &overflow);
+    if (overflow) return flag::intervals_exhausted;
+  }
+  return 0;
 }
 
 std::uint32_t Simulator::check_standing(double depth) const noexcept {
   if (!(depth > 0.0)) return 0;
-  const double overlap = general() ? grid_.overlap(tcp_prev_, tool_.radius)
-                                   : field_.contact(tcp_prev_.x, tcp_prev_.y, tool_.radius).overlap;
+  double overlap = 0.0;
+  for (int k = 0; k < slices(); ++k) {
+    double width = 0.0, lag = 0.0;
+    slice_geometry(k, depth, &width, &lag);
+    if (width <= 0.0) continue;
+    overlap = std::max(overlap, general() ? grid(k).overlap(tcp_prev_, tool_.radius)
+                                          : field(k).contact(tcp_prev_.x, tcp_prev_.y, tool_.radius).overlap);
+  }
   return overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
 
@@ -213,7 +308,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
 void Simulator::write_output(Output& out) const noexcept {
   if (!placed_) {  // nothing accepted since reset
     out = Output{};
-    out.dexels = static_cast<std::uint32_t>(general() ? grid_.lines() : field_.size());
+    out.dexels = dexel_count();
     return;
   }
   // Back from the simulator's frame (mirrored for a clockwise spindle).
@@ -229,6 +324,7 @@ void Simulator::write_output(Output& out) const noexcept {
   out.fx = held_.last.force.x;
   out.fy = m * held_.last.force.y;
   out.torque = held_.last.torque;
+  out.fz = held_.last.fz;
   out.fx_mean = held_.force_mean.x;
   out.fy_mean = m * held_.force_mean.y;
   out.torque_mean = held_.torque_mean;
@@ -237,7 +333,7 @@ void Simulator::write_output(Output& out) const noexcept {
   double chip_max = 0.0;
   for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, chip_[j]);
   out.chip_max = chip_max;
-  out.dexels = static_cast<std::uint32_t>(general() ? grid_.lines() : field_.size());
+  out.dexels = dexel_count();
   out.cutting_dexels = held_.last.cutting_dexels;
   out.flags = held_.flags;
   out.steps = steps_;
@@ -246,6 +342,15 @@ void Simulator::write_output(Output& out) const noexcept {
 
 Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
                                      int steps_in_cycle) noexcept {
+  return plain_ ? step_pipeline<false>(u, omega, depth, h, steps_in_cycle)
+                : step_pipeline<true>(u, omega, depth, h, steps_in_cycle);
+}
+
+// kTool: the tool of a real end mill (slices, helix, runout, layers, Kienzle's law); false is the
+// paper's straight-fluted disc, one layer and the linear law, compiled without any of it.
+template <bool kTool>
+Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth, double h,
+                                              int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
@@ -272,22 +377,91 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   // After an interval overflow (flag::intervals_exhausted) the material is no longer right: the
   // rest of the cycle cuts nothing, and update() halts.
   const bool cutting = depth > 0.0 && dphi > 0.0 && (step_flags_ & flag::intervals_exhausted) == 0;
-  for (int j = 0; j < tool_.teeth; ++j) {
-    const Vec2 dir1 = tool_.direction(j, c1, s1);
-    const Vec2 e1 = tcp1 + radius * dir1;
-    double chip = 0.0;
-    if (cutting) {
-      chip = general_ ? cut_tooth_grid(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1, theta0 + tool_.angle[j],
-                                       &sf.cutting_dexels)
-                      : cut_tooth(ctx, j, edge_prev_[j], e1, dir_prev_[j], dir1,
-                                  theta0 + tool_.angle[j], &sf.cutting_dexels);
+  if constexpr (!kTool) {
+    Slice& sl = slices_[0];
+    s_ = &sl;
+    for (int j = 0; j < tool_.teeth; ++j) {
+      const Vec2 dir1 = tool_.direction(j, c1, s1);
+      const Vec2 e1 = tcp1 + radius * dir1;
+      double chip = 0.0;
+      if (cutting) {
+        chip = general_ ? cut_tooth_grid(ctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j],
+                                         &sf.cutting_dexels)
+                        : cut_tooth(ctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j],
+                                    &sf.cutting_dexels);
+      }
+      sl.chip[j] = chip;
+      chip_[j] = chip;
+      sl.edge_prev[j] = e1;
+      sl.dir_prev[j] = dir1;
+      const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
+      sf.force = sf.force + to_xy(dir1, f);                          // Eq. (8)
+      sf.torque += radius * f.tangential;                             // Eq. (9)
     }
-    chip_[j] = chip;
-    edge_prev_[j] = e1;
-    dir_prev_[j] = dir1;
-    const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
-    sf.force = sf.force + to_xy(dir1, f);                          // Eq. (8)
-    sf.torque += radius * f.tangential;                             // Eq. (9)
+  } else {
+    const ForceLaw& law = model_.cutting;
+    double c0 = 1.0, s0 = 0.0;  // the spindle angle at the step's start, for runout
+    if (tool_.runout) {
+      c0 = std::cos(theta0);
+      s0 = std::sin(theta0);
+    }
+    for (int j = 0; j < tool_.teeth; ++j) chip_[j] = 0.0;
+    for (int k = 0, nk = slices(); k < nk; ++k) {
+      Slice& sl = slices_[static_cast<std::size_t>(k)];
+      s_ = &sl;
+      double width = 0.0, lag = 0.0;
+      slice_geometry(k, depth, &width, &lag);
+      // The slice's teeth lag the tip's by `lag`: its spindle angle is theta - lag. Where the lag
+      // changed since the last step (the depth moved), its teeth turned by that much less.
+      double cs = c1, sn = s1;
+      if (lag != 0.0) {
+        const double cl = std::cos(lag), sl_ = std::sin(lag);
+        cs = c1 * cl + s1 * sl_;
+        sn = s1 * cl - c1 * sl_;
+      }
+      StepContext lctx = ctx;
+      bool slice_cuts = cutting && width > 0.0;
+      if (lag != sl.lag) {
+        lctx.dphi = dphi - (lag - sl.lag);
+        slice_cuts = slice_cuts && lctx.dphi > 0.0;
+        lctx.inv_dphi = lctx.dphi > kMinArcAngle ? 1.0 / lctx.dphi : 0.0;
+        lctx.drift = lctx.dT.x * lctx.inv_dphi;
+        lctx.arc = model_.scheme == Scheme::arc && lctx.dphi > kMinArcAngle;
+        lctx.short_asin = lctx.dphi <= kShortAsinAngle;
+        sl.lag = lag;
+      }
+      for (int j = 0; j < tool_.teeth; ++j) {
+        const Vec2 dir1 = tool_.direction(j, cs, sn);
+        Vec2 e1 = tcp1 + radius * dir1;
+        // Runout: each tooth turns about its own centre (Tool::offset): the tooth's centre moves
+        // from where it was at the step's start to where it is now. The eccentric part turns with
+        // the spindle itself, not with the slice.
+        StepContext tctx = lctx;
+        if (tool_.runout) {
+          const Vec2 o1 = tool_.offset(j, dir1, c1, s1);
+          e1 = e1 + o1;
+          tctx.tcp0 = ctx.tcp0 + tool_.offset(j, sl.dir_prev[j], c0, s0);
+          tctx.tcp1 = ctx.tcp1 + o1;
+          tctx.dT = tctx.tcp1 - tctx.tcp0;
+          tctx.drift = tctx.dT.x * tctx.inv_dphi;
+        }
+        double chip = 0.0;
+        if (slice_cuts) {
+          const double phi0 = theta0 - lag + tool_.angle[j];
+          chip = general_ ? cut_tooth_grid(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels)
+                          : cut_tooth_wide(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels);
+        }
+        sl.chip[j] = chip;
+        chip_[j] = std::max(chip_[j], chip);
+        sl.edge_prev[j] = e1;
+        sl.dir_prev[j] = dir1;
+        // Eq. (7), or Kienzle's law
+        const ToothForce f = linear_law_ ? tooth_force(law, width, chip) : tooth_force_kienzle(law, width, chip);
+        sf.force = sf.force + to_xy(dir1, f);  // Eq. (8)
+        sf.torque += radius * f.tangential;     // Eq. (9)
+        sf.fz += law.ka * width * chip;
+      }
+    }
   }
   tcp_prev_ = tcp1;
 
@@ -298,12 +472,19 @@ Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double 
   return sf;
 }
 
+// The single field's tooth for the end-mill pipeline: cut_tooth, called rather than inlined once
+// more.
+double Simulator::cut_tooth_wide(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
+                                 std::uint32_t* cutting) noexcept {
+  return cut_tooth(ctx, j, e0, e1, dir0, dir1, phi0, cutting);
+}
+
 double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                             double phi0, std::uint32_t* cutting) noexcept {
   const double tol = model_.tolerance;
-  const double x_end = field_.x_end();
+  const double x_end = s_->field.x_end();
   const Observer me{j, spindle_.total()};
-  std::size_t& hint = hint_[j];  // lower_bound of the previous edge position, e0
+  std::size_t& hint = s_->hint[j];  // lower_bound of the previous edge position, e0
   double chip_sum = 0.0;
   std::uint32_t cut = 0;
   SurfacePoint before;
@@ -314,8 +495,8 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
     // are then this tooth's own current pass, seen as they were before.
     if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
       // One piece, on which the edge moves monotonically in y.
-      const DexelRange r = field_.sweep(e0.y, e1.y, tol, &hint);
-      before = field_.boundary_from(hint, e1.y, me);
+      const DexelRange r = s_->field.sweep(e0.y, e1.y, tol, &hint);
+      before = s_->field.boundary_from(hint, e1.y, me);
       cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
     } else {
       // The edge passes phi = +-pi/2 (dir.x changes sign), where it turns in y: two pieces, split
@@ -326,14 +507,14 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
       const double s_apex = std::min(to_apex * ctx.inv_dphi, 1.0);
       const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
       const Vec2 apex{0.0, side};
-      const DexelRange r0 = field_.sweep(e0.y, y_apex, tol, &hint);
-      const DexelRange r1 = field_.sweep(y_apex, e1.y, tol, &hint);
-      before = field_.boundary_from(hint, e1.y, me);
+      const DexelRange r0 = s_->field.sweep(e0.y, y_apex, tol, &hint);
+      const DexelRange r1 = s_->field.sweep(y_apex, e1.y, tol, &hint);
+      before = s_->field.boundary_from(hint, e1.y, me);
       cut = arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, r0) +
             arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, r1);
     }
   } else {
-    before = field_.boundary_at(e1.y, me, &hint);
+    before = s_->field.boundary_at(e1.y, me, &hint);
     if (ctx.arc) {
       cut = remove_along_arc_general(ctx, phi0, me);
     } else {
@@ -349,11 +530,11 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
   // two dexels. Insert one at the edge, unless one is already there (docs/paper-notes.md item 2).
   if (cut == 0 && in_material) {
-    const std::size_t n = field_.size();
-    const bool near_lower = hint > 0 && hint - 1 < n && e1.y - field_.y(hint - 1) <= tol;
-    const bool near_upper = hint < n && field_.y(hint) - e1.y <= tol;
+    const std::size_t n = s_->field.size();
+    const bool near_lower = hint > 0 && hint - 1 < n && e1.y - s_->field.y(hint - 1) <= tol;
+    const bool near_upper = hint < n && s_->field.y(hint) - e1.y <= tol;
     if (!near_lower && !near_upper) {
-      if (!field_.insert(e1.y, {e1.x, ctx.tcp1.y, ctx.drift}, before, me)) {
+      if (!s_->field.insert(e1.y, {e1.x, ctx.tcp1.y, ctx.drift}, before, me)) {
         step_flags_ |= flag::capacity_reached;
       }
     }
@@ -363,7 +544,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
     // Eq. (6) as a mean over the cutting dexels; a step that cut none holds the previous chip
     // while the edge is in material (docs/paper-notes.md items 1 and 3).
     if (cut > 0) return chip_sum / cut;
-    return in_material ? chip_[j] : 0.0;
+    return in_material ? s_->chip[j] : 0.0;
   }
   // Chip at the edge's current position: the truncated length of a dexel there, projected on
   // the direction from the tool centre to the edge (Eq. 6 evaluated at e_{j,n}).
@@ -374,15 +555,15 @@ std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec
                                             std::size_t hint, double* chip_sum) noexcept {
   const Vec2 tcp0 = ctx.tcp0, tcp1 = ctx.tcp1;
   const double tol = model_.tolerance;
-  const double x_end = field_.x_end();
-  const DexelRange r = field_.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol, &hint);
+  const double x_end = s_->field.x_end();
+  const DexelRange r = s_->field.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol, &hint);
   const double path_length = norm(e1 - e0);
   const double tol_mu = path_length > 0.0 ? tol / path_length : 0.0;
   std::uint32_t count = 0;
   for (std::size_t i = r.begin; i < r.end; ++i) {
-    if (field_.empty(i)) continue;
-    const double yi = field_.y(i);
-    const double xb = field_.x_start(i);
+    if (s_->field.empty(i)) continue;
+    const double yi = s_->field.y(i);
+    const double xb = s_->field.x_start(i);
     const LineIntersection hit = intersect_lines({xb, yi}, {x_end, yi}, e0, e1, tol);  // Eq. (4)
     if (hit.kind == LineIntersection::Kind::parallel) continue;
     if (hit.mu < -tol_mu || hit.mu > 1.0 + tol_mu) continue;  // Eq. (5), path side
@@ -394,7 +575,7 @@ std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec
     const Vec2 radial = c - tcp1;
     const double rn = norm(radial);
     if (rn > 0.0) *chip_sum += std::abs(radial.x * (std::min(cx, x_end) - xb)) / rn;  // Eq. (6)
-    field_.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), ctx.drift, me);
+    s_->field.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), ctx.drift, me);
     ++count;
   }
   return count;
@@ -413,22 +594,22 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
   const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
   const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
                          radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
-  const double x_limit = std::min(x_reach, field_.x_end());
+  const double x_limit = std::min(x_reach, s_->field.x_end());
   const double sign = 2.0 * static_cast<double>(front) - 1.0;  // front branch: cos(phi) >= 0
   const double inv_radius = 1.0 / radius;
 
   // The crossing of dexel i: sin(phi) = (y_i - T_y(s)) / R on this branch, and s from the angle
   // turned since dir_a. When the centre moves in y, T_y depends on s: start from the linear
   // estimate and iterate once more.
-  const auto crossings = [&](auto moving_y) {
+  const auto crossings = [&](auto moving_y) __attribute__((always_inline)) {
     constexpr bool kMovingY = decltype(moving_y)::value;
     const double dy_piece = yb - ya;
     const double s_per_y = (kMovingY && dy_piece != 0.0) ? (sb - sa) / dy_piece : 0.0;
     std::uint32_t count = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
-      const double xs = field_.x_start(i);
+      const double xs = s_->field.x_start(i);
       if (xs >= x_limit) continue;
-      const double yi = field_.y(i);
+      const double yi = s_->field.y(i);
       double s = kMovingY ? clamp_to(sa + (yi - ya) * s_per_y, sa, sb) : sa;
       double c = 0.0;
       bool reachable = true;
@@ -448,10 +629,10 @@ std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb,
       if (cx <= xs + tol) continue;
       if constexpr (kMovingY) {
         // The last iteration moved s: the recorded arc's offset is recomputed for the centre at s.
-        field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+        s_->field.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
       } else {
         // With the centre fixed in y, R |c| is exactly the recorded arc's offset R cos(psi_i).
-        field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
+        s_->field.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
       }
       ++count;
     }
@@ -481,10 +662,10 @@ std::uint32_t Simulator::remove_along_arc_general(const StepContext& ctx, double
     const double mid = 0.5 * (pa + pb);
     const bool front = std::cos(mid) >= 0.0;
     const double dy_piece = yb - ya;
-    const DexelRange r = field_.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol);
+    const DexelRange r = s_->field.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol);
     for (std::size_t i = r.begin; i < r.end; ++i) {
-      if (field_.empty(i)) continue;
-      const double yi = field_.y(i);
+      if (s_->field.empty(i)) continue;
+      const double yi = s_->field.y(i);
       double s = std::abs(dy_piece) > 0.0 ? sa + (yi - ya) / dy_piece * (sb - sa) : sa;
       s = std::clamp(s, sa, sb);
       double phi = pa;
@@ -503,8 +684,8 @@ std::uint32_t Simulator::remove_along_arc_general(const StepContext& ctx, double
       }
       if (!reachable) continue;
       const double cx = tcp0.x + s * dT.x + radius * std::cos(phi);
-      if (cx <= field_.x_start(i) + tol) continue;
-      field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+      if (cx <= s_->field.x_start(i) + tol) continue;
+      s_->field.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
       ++count;
     }
     pa = pb;

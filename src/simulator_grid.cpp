@@ -32,7 +32,7 @@ inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x;
 
 bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
                                 Observer me) noexcept {
-  const double vk = grid_.family(f).v(k);
+  const double vk = s_->grid.family(f).v(k);
   const double radius = tool_.radius;
   const double tu = along(t, f), tv = across(t, f);
   const double uc = tu + radius * cu;
@@ -51,7 +51,7 @@ bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, doubl
   // turn ago, entering it) takes everything between the two crossings: the blade has passed
   // over all of it while the centre moved. The half-chords alone would leave a sliver as wide
   // as the centre's advance between them.
-  DexelGrid::Crossing& last = grid_.last_crossing(f, k, me.tooth);
+  DexelGrid::Crossing& last = s_->grid.last_crossing(f, k, me.tooth);
   const bool ends_sweep = me.angle - last.angle < kPi;
   double a = std::min(uc, tu), b = std::max(uc, tu);
   GridBound at_a = uc > tu ? foot : arc, at_b = uc > tu ? arc : foot;
@@ -68,14 +68,14 @@ bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, doubl
   last.bound = arc;
   last.angle = me.angle;
   bool overflow = false;
-  const bool cut = grid_.remove(f, k, a, b, at_a, at_b, me, &overflow);
+  const bool cut = s_->grid.remove(f, k, a, b, at_a, at_b, me, &overflow);
   if (overflow) step_flags_ |= flag::intervals_exhausted;
   return cut;
 }
 
 // Steps of a quarter turn or more (several apexes): the angles of the piece ends from sin/cos.
 std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
-  const DexelGrid::Family& fam = grid_.family(f);
+  const DexelGrid::Family& fam = s_->grid.family(f);
   const double radius = tool_.radius;
   const double dphi = ctx.dphi;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
@@ -146,7 +146,7 @@ std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, Vec2 di
 
 std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
                                       double side, Observer me) noexcept {
-  const DexelGrid::Family& fam = grid_.family(f);
+  const DexelGrid::Family& fam = s_->grid.family(f);
   const double radius = tool_.radius, inv_radius = 1.0 / radius, r2 = radius * radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const double va = across(tcp0, f) + sa * across(dT, f) + radius * across(da, f);
@@ -172,12 +172,12 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
       const double w = std::sqrt(std::max(0.0, r2 - d * d));
       double lo_u = along(t, f) + std::min(0.0, side * w) - slack;
       double hi_u = along(t, f) + std::max(0.0, side * w) + slack;
-      const DexelGrid::Crossing& last = grid_.last_crossing(f, k, me.tooth);
+      const DexelGrid::Crossing& last = s_->grid.last_crossing(f, k, me.tooth);
       if (me.angle - last.angle < kPi) {
         lo_u = std::min(lo_u, last.bound.u - slack);
         hi_u = std::max(hi_u, last.bound.u + slack);
       }
-      if (!grid_.material_between(f, k, lo_u, hi_u)) continue;
+      if (!s_->grid.material_between(f, k, lo_u, hi_u)) continue;
     }
     // The tip meets the line where across(T(s)) + R across(dir) = vk, on this piece's branch
     // (along(dir) of sign `side`); s follows from the angle turned since da (its sine is
@@ -213,7 +213,7 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
   *cutting += remove_crossings(ctx, 0, dir0, dir1, phi0, me) + remove_crossings(ctx, 1, dir0, dir1, phi0, me);
 
   const int f = std::abs(dir1.x) >= std::abs(dir1.y) ? 0 : 1;
-  const DexelGrid::Family& fam = grid_.family(f);
+  const DexelGrid::Family& fam = s_->grid.family(f);
   const double u = along(e1, f), v = across(e1, f);
   const double du = along(dir1, f), dv = across(dir1, f);
   const double kf = (v - fam.v0) * fam.inv_dv - 0.5;  // fractional line index of the tip
@@ -227,9 +227,9 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
   const int behind = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
   using Seen = DexelGrid::Seen;
   DexelGrid::Span sa, sb;
-  const Seen a = (ahead >= 0 && ahead < fam.lines) ? grid_.material_at(f, ahead, u, v, me, false, &sa) : Seen::unknown;
+  const Seen a = (ahead >= 0 && ahead < fam.lines) ? s_->grid.material_at(f, ahead, u, v, me, false, &sa) : Seen::unknown;
   const Seen bh = (behind >= 0 && behind < fam.lines && behind != ahead)
-                      ? grid_.material_at(f, behind, u, v, me, true, &sb)
+                      ? s_->grid.material_at(f, behind, u, v, me, true, &sb)
                       : Seen::unknown;
   if (a == Seen::air || bh == Seen::air || (a == Seen::unknown && bh == Seen::unknown)) return 0.0;
   DexelGrid::Span span = a == Seen::material ? sa : sb;

@@ -1,6 +1,7 @@
 #include "dexelmill/tool.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace dexelmill {
 
@@ -21,7 +22,12 @@ Tool Tool::compile(const ToolParams& params) noexcept {
     tool.cos_angle[j] = std::cos(a);
     tool.sin_angle[j] = std::sin(a);
   }
-  tool.period_angle = uniform ? 2.0 * kPi / params.teeth : 2.0 * kPi;
+  tool.runout = params.has_runout();
+  tool.period_angle = uniform && !tool.runout ? 2.0 * kPi / params.teeth : 2.0 * kPi;
+  tool.tan_helix_over_radius = std::tan(params.helix) / params.radius;
+  for (int j = 0; j < params.teeth; ++j) tool.runout_radial[j] = params.runout[j];
+  const double ea = params.start_angle + params.runout_angle;
+  tool.eccentric = {params.runout_offset * std::cos(ea), params.runout_offset * std::sin(ea)};
   if (params.teeth > 1) {
     // The pitch from the last tooth back to tooth 0 closes the circle.
     tool.min_pitch = std::min(tool.min_pitch, 2.0 * kPi - (a - params.start_angle));

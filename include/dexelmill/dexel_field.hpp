@@ -35,6 +35,13 @@ struct WorkpieceParams {
   Outline outline;              // general only; empty: the rectangle [x_begin, x_end] x [y_begin, y_end]
   double spacing = 0.0;         // m between the grid's lines (general only)
   int intervals = 8;            // material intervals per line (general only)
+  // 2.5D: the workpiece spans z_bottom .. z_top (m) and is held as a stack of layers (general
+  // only), each with its own planar material; `layers` are their boundaries, ascending from
+  // z_bottom to z_top. The tool's tip is at z_top - depth (Input::depth). Not layered: one layer
+  // of the depth of cut that moves with the tool (the paper's model), cut into tool.slices slices.
+  bool layered = false;
+  double z_bottom = 0.0, z_top = 0.0;
+  std::vector<double> layers;
 
   // The material's outline: the one given, or the rectangle x_begin .. y_end.
   Outline shape() const { return outline.empty() ? Outline::rectangle(x_begin, x_end, y_begin, y_end) : outline; }

@@ -93,6 +93,10 @@ class DexelGrid {
   std::size_t bytes() const noexcept;
   static constexpr std::size_t bytes_per_interval() noexcept { return sizeof(Interval); }
 
+  // Removes the disc (centre c, radius r) from every line of both families, its chords' ends
+  // recorded as arcs of that circle (the tool's end face clearing a layer on a ramp). Sets
+  // *overflow as remove() does.
+  void clear_disc(Vec2 c, double r, Observer by, bool* overflow) noexcept;
   // Whether line `line` of family f holds material somewhere in (a, b).
   bool material_between(int f, int line, double a, double b) const noexcept {
     const Interval* s = &slot_[f][static_cast<std::size_t>(line) * k_];

@@ -7,11 +7,22 @@
 
 namespace dexelmill {
 
+#include <cmath>
+
+// Kienzle's reference chip thickness: with it, k_t and k_r are k_c1.1-type values (N/m^2 =
+// N/mm^2 * 1e6) for a chip of 1 mm.
+inline constexpr double kKienzleChip = 1.0e-3;  // m
+
 struct ForceLaw {
   double kt = 1.0e8;   // N/m^2, tangential cutting coefficient
   double kr = 0.6e8;   // N/m^2, radial cutting coefficient
   double kte = 0.0;    // N/m, tangential edge coefficient
   double kre = 0.0;    // N/m, radial edge coefficient
+  // Kienzle exponents: F = k a h_ref (h / h_ref)^(1 - m), h_ref = kKienzleChip; 0 is the linear law.
+  double mt = 0.0;     // [0, 1)
+  double mr = 0.0;     // [0, 1)
+  double ka = 0.0;     // N/m^2, axial coefficient: F_z = k_a a h (linear), + along the tool axis
+  bool linear() const noexcept { return mt == 0.0 && mr == 0.0; }
 };
 
 struct ToothForce {
@@ -23,6 +34,16 @@ struct ToothForce {
 constexpr ToothForce tooth_force(const ForceLaw& law, double depth, double chip) noexcept {
   if (chip <= 0.0) return {};
   return {(law.kr * chip + law.kre) * depth, (law.kt * chip + law.kte) * depth};
+}
+
+// Kienzle's law: F_t = k_t a h_ref (h / h_ref)^(1 - m_t), F_r likewise (+ edge terms), for the
+// chip thickness h; equal to tooth_force() for m_t = m_r = 0.
+inline ToothForce tooth_force_kienzle(const ForceLaw& law, double depth, double chip) noexcept {
+  if (chip <= 0.0) return {};
+  const double lnh = std::log(chip * (1.0 / kKienzleChip));
+  const double ht = kKienzleChip * std::exp((1.0 - law.mt) * lnh);
+  const double hr = kKienzleChip * std::exp((1.0 - law.mr) * lnh);
+  return {(law.kr * hr + law.kre) * depth, (law.kt * ht + law.kte) * depth};
 }
 
 // Eq. (8) for one tooth: Phi(phi) = [[-cos, +sin], [-sin, -cos]] applied to (F_r, F_t); the

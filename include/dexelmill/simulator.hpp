@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "dexelmill/dexel_field.hpp"
 #include "dexelmill/dexel_grid.hpp"
@@ -42,6 +43,10 @@ inline constexpr double kMaxInputCoordinate = 1.0e3;   // m
 inline constexpr double kEntryMarginOfRadius = 0.01;
 // Largest feed per tooth the general workpiece follows, as a fraction of the tool radius.
 inline constexpr double kMaxFeedPerToothOfRadius = 0.2;
+// Layered (2.5D) workpiece: the steepest descent into a layer's material per horizontal travel
+// (a ramp of 5.7 deg) whose end-face cut the model takes as clearing the disc without a force.
+// A steeper entry is a plunge (flag::path_not_representable).
+inline constexpr double kMaxRampSlope = 0.1;
 
 enum class Result {
   ok = 0,
@@ -100,12 +105,14 @@ struct Output {
   double x = 0.0, y = 0.0;   // m, tool centre (deflected when the structure is not rigid)
   double vx = 0.0, vy = 0.0; // m/s, tool-centre velocity
   double fx = 0.0, fy = 0.0; // N, force on the tool in the last step (Eq. 8)
+  double fz = 0.0;           // N, axial force on the tool in the last step (cutting.ka), + along +z
   double torque = 0.0;       // N m, cutting torque in the last step (Eq. 9)
   double fx_mean = 0.0, fy_mean = 0.0, torque_mean = 0.0;  // over the cycle's steps
   double spindle_angle = 0.0;  // rad, in [0, 2 pi): angle of tooth 0 minus its start angle
   std::array<double, kMaxTeeth> chip{};  // m, chip thickness of each tooth in the last step
+                                         // (its largest over the slices)
   double chip_max = 0.0;     // m
-  std::uint32_t dexels = 0;          // dexels in the field
+  std::uint32_t dexels = 0;          // dexels in the field (all slices)
   std::uint32_t cutting_dexels = 0;  // dexels that lost material in the last step
   std::uint32_t flags = 0;
   std::uint64_t steps = 0;   // process steps since reset
@@ -132,9 +139,19 @@ class Simulator {
   const Model& model() const noexcept { return model_; }
   // The workpiece in the simulator's frame: for a clockwise spindle mirrored at y = 0 (see
   // Model::clockwise); mirror_y() maps between the frames.
-  const DexelField& field() const noexcept { return field_; }
+  // With slices or layers: the lowest one's (slice(k) for the others).
+  const DexelField& field() const noexcept { return slices_[0].field; }
   // The general workpiece (Model::workpiece.general), in the same frame.
-  const DexelGrid& grid() const noexcept { return grid_; }
+  const DexelGrid& grid() const noexcept { return slices_[0].grid; }
+  // Axial slices (a helical tool) or workpiece layers (2.5D): each with its own material.
+  int slices() const noexcept { return static_cast<int>(slices_.size()); }
+  const DexelField& field(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].field; }
+  const DexelGrid& grid(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].grid; }
+  // Layered (2.5D) workpiece: layer k spans [layer_bottom(k), layer_top(k)] (m).
+  double layer_bottom(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_lo; }
+  double layer_top(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_hi; }
+  // Material volume of a layered workpiece (m^3): the layers' areas times their thickness.
+  double volume() const noexcept;
   bool general() const noexcept { return frame_.workpiece.general; }
   double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
@@ -145,21 +162,40 @@ class Simulator {
   struct StepForce {
     Vec2 force{};
     double torque = 0.0;
+    double fz = 0.0;
     std::uint32_t cutting_dexels = 0;
   };
 
-  void place(Vec2 u) noexcept;
+  void place(Vec2 u, double depth) noexcept;
+  // Slice k's engaged thickness (m) and its lag behind the tip (rad) at a depth of cut.
+  void slice_geometry(int k, double depth, double* width, double* lag) const noexcept;
+  // Layered workpiece: layers that the tip enters this cycle, with material under the disc, are
+  // cleared there (the tool's end face cuts it on a ramp); a steeper entry halts. Halting flags.
+  std::uint32_t enter_layers(Vec2 u, double depth) noexcept;
   // The checks of flag::halting for one cycle from the commanded u_prev_ to u (before stepping),
   // and after it for a standing spindle. Return the halting flags found.
   std::uint32_t check_motion(Vec2 u, double depth, bool entering) const noexcept;
   std::uint32_t check_standing(double depth) const noexcept;
   bool over_workpiece(Vec2 u) const noexcept;
   void write_output(Output& out) const noexcept;
+
+ public:
+  // Dexel lines (general) or dexels (single) over all slices.
+  std::uint32_t dexel_count() const noexcept {
+    std::size_t n = 0;
+    for (const Slice& sl : slices_) n += general_ ? sl.grid.lines() : sl.field.size();
+    return static_cast<std::uint32_t>(n);
+  }
+
+ private:
   // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
   // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
   // On x86-64 it is also compiled for x86-64-v3 (AVX2, FMA), chosen at load time where the CPU
   // has it: ~10 % faster; fused multiply-adds round differently in the last bit.
   DEXELMILL_HOT_CLONES StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
+  template <bool kTool>
+  [[gnu::always_inline]] inline StepForce step_pipeline(Vec2 u, double omega, double depth, double h,
+                                                        int steps_in_cycle) noexcept;
   // What every tooth of one step shares.
   struct StepContext {
     Vec2 tcp0{}, tcp1{}, dT{};  // tool centre at the start and end of the step
@@ -170,6 +206,8 @@ class Simulator {
   };
   [[gnu::always_inline]] inline double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                    double phi0, std::uint32_t* cutting) noexcept;
+  double cut_tooth_wide(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
+                        std::uint32_t* cutting) noexcept;
   std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
                                    std::size_t hint, double* chip_sum) noexcept;
   [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
@@ -197,9 +235,25 @@ class Simulator {
   Model model_;   // as given
   Model frame_;   // in the simulator's frame
   Tool tool_;
-  DexelField field_;
-  DexelGrid grid_;
+  // One material per axial slice of the tool (or per workpiece layer), with the edges' state.
+  struct Slice {
+    DexelField field;
+    DexelGrid grid;
+    std::array<Vec2, kMaxTeeth> edge_prev{};
+    std::array<Vec2, kMaxTeeth> dir_prev{};     // unit vector to each edge at the previous step
+    std::array<std::size_t, kMaxTeeth> hint{};  // dexel index near each edge, for O(1) searches
+    std::array<double, kMaxTeeth> chip{};
+    double lag = 0.0;    // rad, the lag behind the tip at the previous step
+    double width = 0.0;  // m, the thickness cut at the previous cycle
+    double z_lo = 0.0, z_hi = 0.0;  // layered: the layer's extent (m)
+  };
+  std::vector<Slice> slices_;
+  Slice* s_ = nullptr;    // the slice being cut
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
+  bool layered_ = false;
+  bool linear_law_ = true;
+  // The paper's tool: one slice, no helix, no runout, the linear law, no layers (step_pipeline).
+  bool plain_ = true;
   Structure structure_;
 
   // State (MuJoCo's mjData): everything that changes.
@@ -207,10 +261,7 @@ class Simulator {
   Spindle spindle_;
   Vec2 u_prev_{};       // commanded position at the end of the previous cycle
   Vec2 tcp_prev_{};     // tool centre at the previous step
-  std::array<Vec2, kMaxTeeth> edge_prev_{};
-  std::array<Vec2, kMaxTeeth> dir_prev_{};       // unit vector to each edge at the previous step
-  std::array<std::size_t, kMaxTeeth> hint_{};    // dexel index near each edge, for O(1) searches
-  std::array<double, kMaxTeeth> chip_{};
+  std::array<double, kMaxTeeth> chip_{};  // each tooth's largest over the slices
   std::uint64_t steps_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint32_t step_flags_ = 0;
@@ -221,6 +272,7 @@ class Simulator {
     StepForce last{};
     Vec2 force_mean{};
     double torque_mean = 0.0;
+    double fz_mean = 0.0;
     std::uint32_t flags = 0;
     std::uint32_t steps_in_cycle = 0;
   };

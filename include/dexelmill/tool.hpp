@@ -12,6 +12,11 @@ namespace dexelmill {
 
 inline constexpr int kMaxTeeth = 32;
 inline constexpr double kPi = 3.14159265358979323846;
+// Axial slices (helical tools) or workpiece layers (2.5D) a model may have; each holds its own
+// planar material, so memory grows linearly with them.
+inline constexpr int kMaxSlices = 256;
+// Largest helix angle, rad (80 deg): beyond it a slice's lag grows without bound.
+inline constexpr double kMaxHelix = 80.0 * kPi / 180.0;
 
 struct ToolParams {
   bool uniform_pitch() const noexcept {
@@ -26,6 +31,24 @@ struct ToolParams {
   double start_angle = 0.0;  // rad, angle of tooth 0 at t = 0
   // Angle from tooth j-1 to tooth j, rad; all zero means uniform pitch 2 pi / teeth.
   std::array<double, kMaxTeeth> pitch{};
+  // Helical flutes: a point of a tooth at height z above the tip lags the tip by
+  // z tan(helix) / radius (rad). 0: straight flutes (the paper's tool).
+  double helix = 0.0;  // rad, [0, kMaxHelix)
+  // Axial slices over the depth of cut (fixed depth) or the workpiece layers' count guide (2.5D),
+  // resolved (>= 1) by the scenario reader from tool.slices (0: automatic).
+  int slices = 1;
+  // Runout: the radial offset of each tooth (m, + outwards), and an eccentric spindle: the axis of
+  // rotation offset by runout_offset (m) at angle runout_angle (rad, from tooth 0).
+  std::array<double, kMaxTeeth> runout{};
+  double runout_offset = 0.0;
+  double runout_angle = 0.0;
+  bool has_runout() const noexcept {
+    if (runout_offset != 0.0) return true;
+    for (int j = 0; j < teeth; ++j) {
+      if (runout[j] != 0.0) return true;
+    }
+    return false;
+  }
 };
 
 // Compiled form: the angle of every tooth relative to the spindle angle, and its cosine and sine,
@@ -38,10 +61,24 @@ struct Tool {
   std::array<double, kMaxTeeth> sin_angle{};
   double min_pitch = 0.0;  // rad
   // The spindle turn after which the cut repeats itself (rad): one pitch for a uniform pitch, a
-  // whole revolution for a variable-pitch cutter. Once-per-period samples of a stable cut agree.
+  // whole revolution for a variable-pitch cutter or one with runout. Once-per-period samples of a
+  // stable cut agree.
   double period_angle = 0.0;
+  double tan_helix_over_radius = 0.0;  // 1/m: a slice's lag per height above the tip
+  // Runout as the offset of each tooth's centre of rotation in the tool's frame (at spindle angle
+  // 0, slice lag 0): tooth j's tip is centre + offset_j + radius dir_j; see offset().
+  bool runout = false;
+  std::array<double, kMaxTeeth> runout_radial{};  // m, each tooth's own radial offset
+  Vec2 eccentric{};                                // m, the spindle axis' offset at angle 0
 
   static Tool compile(const ToolParams& params) noexcept;
+
+  // Offset of tooth j's centre from the tool centre: its radial runout along its own direction
+  // dir (the lagged one of its slice) and the eccentric axis turned by the spindle (cos, sin).
+  Vec2 offset(int j, Vec2 dir, double cos_theta, double sin_theta) const noexcept {
+    return Vec2{runout_radial[j] * dir.x + cos_theta * eccentric.x - sin_theta * eccentric.y,
+                runout_radial[j] * dir.y + sin_theta * eccentric.x + cos_theta * eccentric.y};
+  }
 
   // Unit vector from the tool centre to edge j at spindle angle theta, given cos and sin of theta.
   Vec2 direction(int j, double cos_theta, double sin_theta) const noexcept {

@@ -147,7 +147,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       r.max_abs_difference_n = std::max({r.max_abs_difference_n, std::abs(out.fx - rec.fx[i]), std::abs(out.fy - rec.fy[i])});
     }
     r.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
-                         out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels, out.flags});
+                         out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels, out.flags});
   }
   r.periods = rec.inputs.size();
   r.direction = sim.direction();

@@ -78,8 +78,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   const double cycle = scenario.model.cycle_time();
   RunSummary& s = result.summary;
   const auto material_area = [&sim] { return sim.general() ? sim.grid().area() : sim.field().area(); };
-  s.dexels_initial = static_cast<std::uint32_t>(sim.general() ? sim.grid().lines() : sim.field().size());
+  s.dexels_initial = sim.dexel_count();
   s.workpiece_area_initial_m2 = material_area();
+  s.workpiece_volume_initial_m3 = sim.volume();
+  s.slices = sim.slices();
   s.state_bytes = sim.state_bytes();
   s.fx = {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0.0};
   s.fy = s.fx;
@@ -106,7 +108,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     }
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
-                                out.spindle_angle, out.chip_max, out.dexels, out.cutting_dexels,
+                                out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels,
                                 out.flags});
     }
     auto acc = [](Stats& st, double v) {
@@ -124,6 +126,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.rtf = s.simulated_time_s > 0.0 ? s.cpu_time_s / s.simulated_time_s : 0.0;
   s.dexels_final = out.dexels;
   s.workpiece_area_final_m2 = material_area();
+  s.workpiece_volume_final_m3 = sim.volume();
   if (options.record) result.workpiece = material_intervals(sim);
   if (options.progress) options.progress(1.0);
 
@@ -359,6 +362,12 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   }
   j["workpiece_area_initial_m2"] = s.workpiece_area_initial_m2;
   j["workpiece_area_final_m2"] = s.workpiece_area_final_m2;
+  j["slices"] = s.slices;
+  if (wp.layered) {
+    j["workpiece_volume_initial_m3"] = s.workpiece_volume_initial_m3;
+    j["workpiece_volume_final_m3"] = s.workpiece_volume_final_m3;
+    j["layers_z_m"] = wp.layers;
+  }
   auto put = [&](const char* name, const Stats& st, const char* unit) {
     j[fmt::format("{}_min_{}", name, unit)] = st.min;
     j[fmt::format("{}_max_{}", name, unit)] = st.max;
@@ -411,13 +420,13 @@ void write_workpiece_csv(const std::string& path, const std::vector<DexelInterva
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples) {
   OutputFile f(path);
-  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m\n");
+  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n\n");
   fmt::memory_buffer line;
   for (const Sample& s : samples) {
     line.clear();
     fmt::format_to(std::back_inserter(line),
-                   "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g}\n", s.t,
-                   s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max);
+                   "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g}\n", s.t,
+                   s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz);
     f.write({line.data(), line.size()});
   }
   f.commit();

@@ -20,6 +20,7 @@ struct Sample {
   double x = 0.0, y = 0.0;
   double fx = 0.0, fy = 0.0, torque = 0.0;
   double spindle_angle = 0.0;  // rad, [0, 2 pi)
+  double fz = 0.0;             // N, axial force
   double chip_max = 0.0;
   std::uint32_t dexels = 0;
   std::uint32_t cutting_dexels = 0;
@@ -77,6 +78,9 @@ struct RunSummary {
   Event halted, rapid_in_material;
   double workpiece_area_initial_m2 = 0.0;  // of the material, from the dexel field
   double workpiece_area_final_m2 = 0.0;
+  // Layered (2.5D) workpiece: the material's volume (m^3), else 0.
+  double workpiece_volume_initial_m3 = 0.0, workpiece_volume_final_m3 = 0.0;
+  int slices = 1;  // axial slices or workpiece layers
 };
 
 // One material interval of a dexel at the end of a run (m, in the scenario's frame): on the line
