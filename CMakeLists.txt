@@ -79,6 +79,7 @@ add_library(dexelmill_analysis
   src/analysis/output.cpp
   src/analysis/gcode.cpp
   src/analysis/path_validation.cpp
+  src/analysis/tool_validation.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})

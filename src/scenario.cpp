@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "dexelmill/analysis/gcode.hpp"
+#include "dexelmill/dexel_grid.hpp"
 
 namespace dexelmill {
 
@@ -19,8 +20,7 @@ constexpr double kDeg = kPi / 180.0;
 constexpr double kDefaultSpacingPerRadius = 50.0;
 // Largest runout a tooth or the spindle may have (m).
 constexpr double kMaxRunout = 1.0e-3;
-// Most slices the automatic choice (tool.slices = 0) takes.
-constexpr int kAutoSlicesMax = 64;
+
 
 std::string join(const std::vector<std::string>& items) {
   std::string out;
@@ -183,7 +183,8 @@ class TableReader {
 };
 
 // [[path.segment]]: to = [x, y] (m), optional arc_center = [x, y] with turn = "ccw" | "cw", and
-// feed (m/s), rpm and depth (m) that default to path.feed, spindle.rpm and cutting.depth.
+// feed (m/s), rpm and depth (m) that default to path.feed, spindle.rpm and cutting.depth; with
+// depth_to (m) the segment ramps from its depth (default: where the one before ended) to it.
 void read_segments(const toml::array& segments, Scenario& sc) {
   sc.program.set_start(sc.start, sc.depth, sc.rpm);
   double depth = sc.depth;
@@ -191,7 +192,7 @@ void read_segments(const toml::array& segments, Scenario& sc) {
     const toml::table* t = segments.get(i)->as_table();
     const std::string name = fmt::format("path.segment[{}]", i);
     if (t == nullptr) throw ConfigError(fmt::format("{} must be a table {{to = [x, y], ...}}", name));
-    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth"});
+    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth", "depth_to"});
     const auto to = r.numbers("to", 2, 2, -1.0e3, 1.0e3, "m");
     if (to.empty()) throw ConfigError(fmt::format("{}.to is missing: the end point [x, y] in m", name));
     const auto centre = r.numbers("arc_center", 2, 2, -1.0e3, 1.0e3, "m");
@@ -202,7 +203,11 @@ void read_segments(const toml::array& segments, Scenario& sc) {
     s.line = static_cast<int>(i) + 1;
     s.speed = r.number("feed", sc.feed, 1e-6, 10.0, "m/s");
     s.rpm = r.number("rpm", sc.rpm, 0.0, 1.0e5, "rev/min");
-    const double d = r.number("depth", sc.depth, 0.0, 1.0, "m");
+    const bool ramp = r.node("depth_to") != nullptr;
+    const double d = r.number("depth", ramp ? depth : sc.depth, 0.0, 1.0, "m");
+    // A ramp: the depth runs from the segment's start (its `depth`, else the previous segment's
+    // end) to depth_to along it.
+    const double d_end = r.number("depth_to", d, 0.0, 1.0, "m");
     r.finish();
     if (d != depth) {  // the depth steps at the segment's start
       PathSegment step;
@@ -214,7 +219,8 @@ void read_segments(const toml::array& segments, Scenario& sc) {
       sc.program.add(step);
       depth = d;
     }
-    s.depth_end = d;
+    s.depth_end = d_end;
+    depth = d_end;
     s.to = {to[0], to[1]};
     if (!centre.empty()) {
       s.kind = PathSegment::Kind::arc;
@@ -292,7 +298,10 @@ double largest_depth(const Scenario& sc) {
 // Automatic: as many slices as make a slice's lag (its height times tan(helix) / radius) no more
 // than the spindle's turn in one process step, so that the helical edge enters the cut step by
 // step rather than slice by slice; one for a straight tool.
-void resolve_slices(Scenario& sc, int given) {
+}  // namespace
+
+void resolve_slices(Scenario& sc) {
+  const int given = sc.slices_given;
   Model& m = sc.model;
   const double depth = m.workpiece.layered ? std::min(largest_depth(sc), m.workpiece.z_top - m.workpiece.z_bottom)
                                            : largest_depth(sc);
@@ -305,14 +314,21 @@ void resolve_slices(Scenario& sc, int given) {
     if (m.max_angle_per_step > 0.0) turn = std::min(turn, m.max_angle_per_step);
     const double lag = depth * std::tan(m.tool.helix) / m.tool.radius;
     if (lag > 0.0 && turn > 0.0) {
-      n = static_cast<int>(std::clamp(std::ceil(lag / turn - 1e-9), 1.0, static_cast<double>(kAutoSlicesMax)));
+      n = static_cast<int>(std::clamp(std::ceil(lag / turn - 1e-9), 1.0, static_cast<double>(kAutoSlices)));
+      // Within the memory allowed: a slice holds a whole workpiece.
+      const WorkpieceParams& w = m.workpiece;
+      const double per_slice =
+          w.general ? 2.0 * (std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing)) *
+                          w.intervals * static_cast<double>(DexelGrid::bytes_per_interval())
+                    : static_cast<double>(w.capacity) * DexelField::bytes_per_dexel();
+      n = std::max(1, std::min(n, static_cast<int>(0.5 * kMaxGridBytes / per_slice)));
     }
   }
   m.tool.slices = n;
   if (!m.workpiece.layered) return;
   // Layers: boundaries at the bottom, the top and every depth the programme cuts at (so that
-  // passes at different depths meet at a boundary), each gap cut into layers no thicker than
-  // the deepest cut over the slices.
+  // passes at different depths meet at a boundary), each gap above the deepest cut divided into
+  // layers no thicker than the deepest cut over the slices.
   const double bottom = m.workpiece.z_bottom, top = m.workpiece.z_top;
   std::vector<double> levels = {bottom, top};
   const auto level = [&](double d) {
@@ -330,7 +346,9 @@ void resolve_slices(Scenario& sc, int given) {
   for (std::size_t i = 1; i < levels.size(); ++i) {
     const double gap = levels[i] - layers.back();
     if (gap <= 1e-9) continue;
-    const int parts = static_cast<int>(std::ceil(gap / thickest - 1e-9));
+    // Below the deepest cut the material is never reached: one layer.
+    const bool reached = levels[i] > top - depth - 1e-9;
+    const int parts = reached ? static_cast<int>(std::ceil(gap / thickest - 1e-9)) : 1;
     if (static_cast<int>(layers.size()) - 1 + parts > kMaxSlices) {
       throw ConfigError(fmt::format(
           "workpiece.z = [{:g}, {:g}] m with tool.slices = {} and the programme's depths needs more than {} "
@@ -342,6 +360,8 @@ void resolve_slices(Scenario& sc, int given) {
   }
   m.workpiece.layers = std::move(layers);
 }
+
+namespace {
 
 // The refusals of flag::path_not_representable, decided before the run for the straight path of a
 // scenario (the simulator would halt on the same conditions).
@@ -669,7 +689,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       sc.duration = explicit_duration ? std::min(sc.duration, sc.program.duration()) : sc.program.duration();
     }
 
-    resolve_slices(sc, slices_given);
+    sc.slices_given = slices_given;
+    resolve_slices(sc);
     sc.validate();
     return sc;
   } catch (const ConfigError& e) {

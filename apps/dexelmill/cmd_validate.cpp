@@ -9,6 +9,7 @@
 #include "dexelmill/analysis/path_validation.hpp"
 #include "dexelmill/analysis/realtime.hpp"
 #include "dexelmill/analysis/static_validation.hpp"
+#include "dexelmill/analysis/tool_validation.hpp"
 
 namespace dexelmill::cli {
 
@@ -143,6 +144,35 @@ void add_validate(CLI::App& app, int& exit_code) {
     flush();
     if (!pa->no_plot) plot("plot_paths.py", {pa->out});
     fmt::print("wrote {}/paths.json, {}/report.md\n", pa->out, pa->out);
+    exit_code = rep.pass() ? 0 : 1;
+  });
+
+  auto* tv = cmd->add_subcommand("tool", "Real end mills: helix and slices, runout, Kienzle's law, 2.5D depth, stability with a helix");
+  struct ToolArgs {
+    std::string out = "out/validate-tool";
+    unsigned jobs = analysis::default_jobs();
+    bool no_plot = false;
+  };
+  auto ta = std::make_shared<ToolArgs>();
+  tv->add_option("--out", ta->out, "Output directory")->capture_default_str();
+  tv->add_option("--jobs", ta->jobs, "Threads (the stability case)")->check(CLI::Range(1u, 256u))->capture_default_str();
+  tv->add_flag("--no-plot", ta->no_plot, "Do not draw the PNG plots");
+  tv->callback([ta, &exit_code] {
+    const analysis::OutputDir out(ta->out);
+    Progress progress("validate tool");
+    analysis::ToolOptions opt;
+    opt.out = ta->out;
+    opt.jobs = ta->jobs;
+    opt.progress = [&progress](double f) { progress(f); };
+    const auto rep = analysis::validate_tool(opt);
+    analysis::write_tool_report(rep, ta->out);
+    for (const auto& c : rep.cases) {
+      fmt::print("{:<4} {:<9} {:<28} {:8.3f} % (bound {:.3g} %)\n", c.pass ? "ok" : "FAIL", c.group, c.id,
+                 c.error_percent, c.bound_percent);
+      if (!c.pass) fmt::print("     {}: {}\n", c.what, c.detail);
+    }
+    if (!ta->no_plot) plot("plot_tool.py", {ta->out});
+    fmt::print("wrote {}/tool.json, {}/report.md\n", ta->out, ta->out);
     exit_code = rep.pass() ? 0 : 1;
   });
 

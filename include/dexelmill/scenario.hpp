@@ -44,6 +44,8 @@ struct Scenario {
   // The spindle's direction is known before the run: spindle.direction, or the programme's
   // M3 / M4. Otherwise a CNC adapter takes it from the machine (MachineSpindle).
   bool direction_given = false;
+  // tool.slices as given (0: automatic, see resolve_slices).
+  int slices_given = 0;
 
   // Number of update() cycles after the placing call: duration / cycle time, rounded.
   std::size_t cycles() const noexcept;
@@ -52,6 +54,15 @@ struct Scenario {
   // Throws ConfigError for a run that cannot be simulated (the model is checked too).
   void validate() const;
 };
+
+// Sets Model::tool.slices from slices_given (0: automatic: as many slices as keep a slice's helix
+// lag at or below the spindle's turn in one process step at the run's deepest cut and fastest
+// speed, one for a straight tool, at most kAutoSlices), and the layers of a 2.5D workpiece
+// (boundaries at every depth the programme cuts at). Called by the reader; again by whoever
+// changes the depth or the speed of a scenario (the time-domain lobes).
+void resolve_slices(Scenario& sc);
+// Most slices the automatic choice takes.
+inline constexpr int kAutoSlices = 128;
 
 // Reads a scenario file; overrides are "table.key=value" with a TOML value (bare words are taken
 // as strings), applied before checking. Throws ConfigError.

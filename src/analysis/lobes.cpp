@@ -42,6 +42,16 @@ void require_flexible(const Scenario& sc) {
   }
 }
 
+// zoa and sdm linearise the chip-force relation; Kienzle's law is not linear in the chip.
+void require_linear_law(const Scenario& sc, const char* method) {
+  if (!sc.model.cutting.linear()) {
+    throw ConfigError(fmt::format(
+        "cutting.mt = {:g}, cutting.mr = {:g}: Kienzle's law is not linear in the chip thickness; {} "
+        "linearises it (the critical depth would depend on the feed); use --method time-domain",
+        sc.model.cutting.mt, sc.model.cutting.mr, method));
+  }
+}
+
 void require_speeds(const std::vector<double>& rpms) {
   if (rpms.size() > kMaxLobeSpeeds) {
     throw ConfigError(fmt::format("{} spindle speeds: allowed at most {}", rpms.size(), kMaxLobeSpeeds));
@@ -219,6 +229,7 @@ std::vector<ZoaCurvePoint> zoa_curve(const Scenario& sc, int points) {
 
 std::vector<LobePoint> lobes_zoa(const Scenario& sc, const std::vector<double>& rpms) {
   require_flexible(sc);
+  require_linear_law(sc, "zoa");
   require_speeds(rpms);
   if (!sc.model.tool.uniform_pitch()) {
     throw ConfigError(
@@ -279,6 +290,14 @@ double zoa_minimum_depth(const Scenario& sc) {
   return best > 0.0 ? 1.0 / (2.0 * best) : kInf;
 }
 
+int sdm_axial_slices(const Scenario& sc, double rpm, double depth, int intervals) {
+  if (sc.model.tool.helix == 0.0) return 1;
+  const double lag = depth * std::tan(sc.model.tool.helix) / sc.model.tool.radius;
+  const double per_interval = 2.0 * kPi / (sc.model.tool.teeth * intervals);
+  (void)rpm;
+  return std::clamp(static_cast<int>(std::ceil(10.0 * lag / per_interval)), 8, 2000);
+}
+
 int sdm_default_intervals(const Scenario& sc, double rpm) {
   double fmax = 0.0;
   for (const auto& o : oscillators(sc.model.structure)) fmax = std::max(fmax, o.omega / (2.0 * kPi));
@@ -325,6 +344,11 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
       groups.push_back({(ahead - tool.angle[j]) / omega_spindle, {j}, 0, 0.0});
     }
   }
+  // A helical tool (axial discretisation): the directional matrix is the mean over axial slices,
+  // slice k's teeth lagging by (k + 1/2) a tan(helix) / (K r); K so that a slice lags by no more
+  // than a tenth of an interval's turn, at least 8 (sdm_axial_slices).
+  const int slices = sdm_axial_slices(sc, rpm, depth, m);
+  const double lag_per_slice = depth * tool.tan_helix_over_radius / slices;
   int history = 1;  // samples q_{i-1} .. q_{i-history} kept in the state
   for (DelayGroup& g : groups) {
     // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).
@@ -359,11 +383,13 @@ double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
     for (std::size_t g = 0; g < groups.size(); ++g) {
       Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
       for (int j : groups[g].teeth) {
-        // The tooth's angle from the feed direction.
-        const double p0 = omega_spindle * t0 + tool.angle[j] - e.feed_angle;
-        h += to_xy(directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e)), e.feed_angle);
+        // The tooth's angle from the feed direction; a helical tooth's axial slice k lags it.
+        for (int k = 0; k < slices; ++k) {
+          const double p0 = omega_spindle * t0 + tool.angle[j] - e.feed_angle - (k + 0.5) * lag_per_slice;
+          h += to_xy(directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e)), e.feed_angle);
+        }
       }
-      h /= omega_spindle * dt;  // time average
+      h /= omega_spindle * dt * slices;  // time average, and the mean over the slices
       R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
       R_sum += R[g];
     }
@@ -469,6 +495,7 @@ std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
 
 std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
   require_flexible(sc);
+  require_linear_law(sc, "sdm");
   require_speeds(opt.rpms);
   if (opt.sdm_intervals < 0 || opt.sdm_intervals > kMaxSdmIntervals) {
     throw ConfigError(fmt::format("--sdm-intervals = {} is out of range: allowed 0 (automatic) to {}",
@@ -494,6 +521,7 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
   Scenario sc = base;
   sc.rpm = rpm;
   sc.depth = depth;
+  resolve_slices(sc);  // automatic slices follow the depth and the speed
   // Long enough for the criterion: 60 periods of the cut (tooth periods, or revolutions for
   // variable pitch), at least a second.
   const double period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
@@ -511,6 +539,7 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& 
   // Where to start the bisection: the zeroth-order limit of the same tool with uniform pitch.
   Scenario uniform = sc;
   uniform.model.tool.pitch = {};
+  uniform.model.cutting.mt = uniform.model.cutting.mr = 0.0;  // a guess only
   const auto guess = lobes_zoa(uniform, opt.rpms);
   const double a_min = zoa_minimum_depth(uniform);
   std::vector<double> start(opt.rpms.size());

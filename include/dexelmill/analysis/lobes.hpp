@@ -78,6 +78,8 @@ double zoa_minimum_depth(const Scenario& scenario);
 double sdm_spectral_radius(const Scenario& scenario, double rpm, double depth, int intervals,
                            double* chatter_frequency_rad_s = nullptr);
 int sdm_default_intervals(const Scenario& scenario, double rpm);
+// Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
+int sdm_axial_slices(const Scenario& scenario, double rpm, double depth, int intervals);
 
 // One time-domain verdict: the scenario at this speed and depth, long enough to settle.
 Scenario time_domain_scenario(const Scenario& scenario, double rpm, double depth);
