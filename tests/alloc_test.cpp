@@ -154,6 +154,74 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
   }
 }
 
+// The end mill: helical slices with runout, Kienzle's law and an axial force, on the single field
+// (drive()'s programme) and on a layered 2.5D block (a ramp down through the layers, a step up and
+// a second pass deeper, the layers entered on the ramp cleared by the end face).
+TEST(NoAllocation, TheEndMillNeverAllocates) {
+  for (StructureKind kind : {StructureKind::rigid, StructureKind::sdof_x}) {
+    Model m = model_for(Scheme::arc, kind, 4096, 3);
+    m.tool.helix = 30.0 * kPi / 180.0;
+    m.tool.slices = 6;
+    m.tool.runout[0] = 10e-6;
+    m.tool.runout_offset = 5e-6;
+    m.cutting.mt = 0.25;
+    m.cutting.mr = 0.3;
+    m.cutting.ka = 2e7;
+    Simulator sim(m);
+    EXPECT_EQ(drive(sim), 0) << to_string(kind);
+    EXPECT_GT(sim.field(3).size(), 250u);  // every slice cut and inserted
+  }
+  const Scenario sc = parse_scenario(R"(
+[tool]
+radius = 0.01
+teeth = 3
+helix_deg = 30
+slices = 4
+runout = [10.0e-6, 0.0, 0.0]
+[cutting]
+mt = 0.2
+ka = 1.0e7
+[workpiece]
+outline = [[0.0, -0.05], [0.2, -0.05], [0.2, 0.05], [0.0, 0.05]]
+z = [-0.02, 0.0]
+spacing = 2.0e-4
+[spindle]
+rpm = 3000.0
+[path]
+start = [-0.012, 0.0]
+feed = 0.01
+[[path.segment]]
+to = [0.1, 0.0]
+depth = 0.0
+depth_to = 0.004
+[[path.segment]]
+to = [0.1, 0.02]
+depth = 0.0
+[[path.segment]]
+to = [-0.012, 0.02]
+depth = 0.0
+[[path.segment]]
+to = [0.1, 0.02]
+depth = 0.008
+)",
+                                     "layered.toml");
+  Simulator sim(sc.model);
+  Output out;
+  const double v0 = sim.volume();
+  const long before = g_allocations.load();
+  std::uint32_t flags = 0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    if (n % 9973 == 0) in.u_x = std::nan("");
+    sim.update(in, out);
+    flags |= out.flags;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_TRUE(flags & flag::invalid_input);
+  EXPECT_FALSE(flags & flag::halting);
+  EXPECT_LT(sim.volume(), v0 - 1e-6);  // it cut (more than 1 cm^3)
+}
+
 TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {
   Simulator sim(model_for(Scheme::arc, StructureKind::rigid, 210, 1));
   Output out;

@@ -1,0 +1,280 @@
+// The real end mill: helix and axial slices, runout, Kienzle's law, the 2.5D layered workpiece
+// and the stability solvers with a helix. Each test against an analytic value, an independent
+// computation or an invariant; `dexelmill validate tool` (Cli.ValidateToolPasses) has the rest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_util.hpp"
+#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/tool_validation.hpp"
+#include "dexelmill/force_law.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+using namespace dexelmill;
+
+namespace {
+
+// Runs a scenario's model on `model` and returns the largest force difference against `reference`
+// over every cycle, relative to the reference's largest force.
+double largest_difference(const Scenario& sc, const Model& reference, const Model& model) {
+  Simulator a(reference), b(model);
+  Output oa, ob;
+  double diff = 0.0, peak = 0.0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    a.update(in, oa);
+    b.update(in, ob);
+    diff = std::max(diff, std::hypot(oa.fx - ob.fx, oa.fy - ob.fy));
+    peak = std::max(peak, std::hypot(oa.fx, oa.fy));
+  }
+  return diff / peak;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "bad.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// The paper's tool (helix 0, one slice, the linear law) runs on its own compiled step; the end
+// mill's step must give the same forces for it. A vanishing axial coefficient (k_a = 1e-300, no
+// force) sends the same cut through the end mill's step: Table 2 at 10 mm (stable) and 30 mm
+// (chatter, which amplifies any difference) agree to rounding (1e-9 of the peak; the two steps
+// are compiled apart and may contract multiply-adds differently).
+TEST(EndMill, ThePaperToolGivesTheSameForcesThroughTheEndMillStep) {
+  for (double depth : {0.01, 0.03}) {
+    Scenario sc = analysis::table2_scenario();
+    sc.depth = depth;
+    sc.duration = 1.0;
+    Model m = sc.model;
+    m.cutting.ka = 1e-300;
+    EXPECT_LT(largest_difference(sc, sc.model, m), 1e-9) << depth;
+  }
+}
+
+// Kienzle's law against its definition; m = 0 is the linear law.
+TEST(EndMill, KienzleLawIsThePowerLaw) {
+  ForceLaw law;
+  law.kt = 1.8e9;
+  law.kr = 0.7e9;
+  law.kte = 2e4;
+  law.mt = 0.25;
+  law.mr = 0.35;
+  for (double h : {1e-6, 3e-5, 1e-4, 1e-3, 2e-3}) {
+    const ToothForce f = tooth_force_kienzle(law, 0.002, h);
+    EXPECT_NEAR(f.tangential, (1.8e9 * 1e-3 * std::pow(h / 1e-3, 0.75) + 2e4) * 0.002, 1e-12 * f.tangential);
+    EXPECT_NEAR(f.radial, 0.7e9 * 1e-3 * std::pow(h / 1e-3, 0.65) * 0.002, 1e-12 * f.radial);
+  }
+  EXPECT_EQ(tooth_force_kienzle(law, 0.002, 0.0).tangential, 0.0);
+  law.mt = law.mr = 0.0;
+  const ToothForce lin = tooth_force(law, 0.002, 1e-4), kz = tooth_force_kienzle(law, 0.002, 1e-4);
+  EXPECT_NEAR(kz.tangential, lin.tangential, 1e-12 * lin.tangential);
+  EXPECT_NEAR(kz.radial, lin.radial, 1e-12 * lin.radial);
+}
+
+// Runout breaks the tooth-to-tooth symmetry: the cut repeats once a revolution (the chatter
+// criterion samples once per period and would see runout as vibration otherwise).
+TEST(EndMill, RunoutMakesTheCutRepeatOncePerRevolution) {
+  ToolParams p;
+  p.teeth = 4;
+  EXPECT_NEAR(Tool::compile(p).period_angle, 2.0 * kPi / 4.0, 1e-15);
+  p.runout[2] = 5e-6;
+  EXPECT_NEAR(Tool::compile(p).period_angle, 2.0 * kPi, 1e-15);
+  p.runout[2] = 0.0;
+  p.runout_offset = 5e-6;
+  EXPECT_NEAR(Tool::compile(p).period_angle, 2.0 * kPi, 1e-15);
+  // The eccentric axis: a tooth at the offset's angle stands out by the offset (to first order).
+  p.runout_angle = 0.5 * kPi;  // at tooth 1 (pitch 90 deg)
+  const Tool t = Tool::compile(p);
+  const Vec2 dir1 = t.direction(1, 1.0, 0.0);
+  EXPECT_NEAR(dot(t.offset(1, dir1, 1.0, 0.0), dir1), 5e-6, 1e-18);
+  EXPECT_NEAR(dot(t.offset(3, t.direction(3, 1.0, 0.0), 1.0, 0.0), t.direction(3, 1.0, 0.0)), -5e-6, 1e-18);
+}
+
+// Memory: every slice holds its own material, fixed at construction: the state grows by the same
+// amount per slice (an invariant, exact to the byte).
+TEST(EndMill, StateGrowsLinearlyWithTheSlices) {
+  for (bool general : {false, true}) {
+    Model m = table1_scenario().model;
+    m.tool.helix = 0.5;
+    m.workpiece.capacity = 4096;
+    if (general) {
+      m.workpiece.general = true;
+      m.workpiece.spacing = 1e-3;
+    }
+    std::vector<double> bytes;
+    for (int n : {1, 2, 5, 17}) {
+      m.tool.slices = n;
+      Simulator sim(m);
+      EXPECT_EQ(sim.slices(), n);
+      bytes.push_back(static_cast<double>(sim.state_bytes()));
+    }
+    const double per = bytes[1] - bytes[0];
+    EXPECT_GT(per, 0.0);
+    EXPECT_EQ(bytes[2] - bytes[0], 4.0 * per) << general;
+    EXPECT_EQ(bytes[3] - bytes[0], 16.0 * per) << general;
+  }
+}
+
+// The automatic slice count keeps a slice's lag at or below the spindle's turn per step.
+TEST(EndMill, AutomaticSlicesFollowHelixDepthAndStep) {
+  const std::string text = analysis::helix_scenario(30.0, 0.01, 0);
+  const Scenario sc = parse_scenario(text, "helix.toml");
+  const double lag = 0.01 * std::tan(30.0 * kPi / 180.0) / 0.01;
+  const double turn = 2000.0 * 2.0 * kPi / 60.0 * 1e-4;
+  EXPECT_EQ(sc.model.tool.slices, static_cast<int>(std::ceil(lag / turn)));
+  EXPECT_EQ(parse_scenario(analysis::helix_scenario(0.0, 0.01, 0), "straight.toml").model.tool.slices, 1);
+  EXPECT_EQ(parse_scenario(analysis::helix_scenario(30.0, 0.01, 7), "given.toml").model.tool.slices, 7);
+}
+
+// With the depth at which the helix spreads each tooth over exactly one pitch, the directional
+// matrix of the helical tool is constant in time: the delay equation is autonomous, and the
+// zeroth-order solution is exact. sdm with the helix must then find the zeroth-order critical
+// depth (brackets of 2 %, sdm's own resolution being 0.3 %).
+TEST(EndMill, SdmWithTheHelixAtOneAxialPitchIsTheZerothOrderSolution) {
+  Scenario sc = analysis::table2_scenario();
+  sc.model.tool.teeth = 3;
+  sc.model.workpiece.y_begin = 0.0;  // 50 % immersion, down milling: strongly time-varying
+  const double rpm = 2400.0;
+  const double a = analysis::lobes_zoa(sc, {rpm})[0].critical_depth_m;
+  ASSERT_TRUE(std::isfinite(a));
+  const double r = sc.model.tool.radius;
+  // Straight: sdm differs from zoa here (the test would not show anything otherwise).
+  const double straight_lo = analysis::sdm_spectral_radius(sc, rpm, 0.98 * a, 120);
+  const double straight_hi = analysis::sdm_spectral_radius(sc, rpm, 1.02 * a, 120);
+  EXPECT_FALSE(straight_lo < 1.0 && straight_hi > 1.0) << straight_lo << " " << straight_hi;
+  for (double f : {0.98, 1.02}) {
+    Scenario h = sc;
+    h.model.tool.helix = std::atan(2.0 * kPi / 3.0 * r / (f * a));  // one pitch at f a
+    const double rho = analysis::sdm_spectral_radius(h, rpm, f * a, 120);
+    if (f < 1.0) {
+      EXPECT_LT(rho, 1.0) << f;
+    } else {
+      EXPECT_GT(rho, 1.0) << f;
+    }
+  }
+}
+
+// zoa and sdm linearise the force law: Kienzle's is refused with the key named.
+TEST(EndMill, FrequencyDomainLobesRefuseKienzlesLaw) {
+  Scenario sc = analysis::table2_scenario();
+  sc.model.cutting.mt = 0.2;
+  try {
+    analysis::lobes_zoa(sc, {600.0});
+    FAIL() << "zoa accepted Kienzle's law";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cutting.mt"), std::string::npos) << e.what();
+  }
+  analysis::LobeOptions opt;
+  opt.rpms = {600.0};
+  EXPECT_THROW(analysis::lobes_sdm(sc, opt), ConfigError);
+}
+
+// Bad input names the key and the allowed range.
+TEST(EndMill, BadToolKeysAreRefusedWithTheKeyNamed) {
+  const std::string base = "[tool]\nteeth = 2\n";
+  EXPECT_NE(error_of(base + "helix_deg = 80\n").find("tool.helix_deg = 80 is out of range: allowed [0, 80)"), std::string::npos)
+      << error_of(base + "helix_deg = 80\n");
+  EXPECT_NE(error_of(base + "slices = 257\n").find("tool.slices = 257 is out of range"), std::string::npos);
+  EXPECT_NE(error_of(base + "runout = [1.0e-5]\n").find("tool.runout has 1 elements: allowed 2"), std::string::npos)
+      << error_of(base + "runout = [1.0e-5]\n");
+  EXPECT_NE(error_of(base + "runout = [0.002, 0.0]\n").find("tool.runout[0]"), std::string::npos);
+  EXPECT_NE(error_of("[cutting]\nmt = 1.0\n").find("cutting.mt = 1 is out of range: allowed [0, 1)"), std::string::npos)
+      << error_of("[cutting]\nmt = 1.0\n");
+  EXPECT_NE(error_of("[cutting]\nmr = -0.1\n").find("cutting.mr"), std::string::npos);
+  EXPECT_NE(error_of("[workpiece]\nz = [0.0, -0.01]\n").find("workpiece.z"), std::string::npos);
+  const std::string below = error_of("[workpiece]\nz = [-0.005, 0.0]\n[cutting]\ndepth = 0.01\n");
+  EXPECT_NE(below.find("below the workpiece's bottom workpiece.z[0] = -0.005 m"), std::string::npos) << below;
+  const std::string seg = error_of(
+      "[workpiece]\nz = [-0.005, 0.0]\n[cutting]\ndepth = 0.0\n[[path.segment]]\nto = [0.1, 0.0]\ndepth = 0.002\n"
+      "[[path.segment]]\nto = [0.2, 0.0]\ndepth_to = 0.006\n");
+  EXPECT_NE(seg.find("path.segment[1]"), std::string::npos) << seg;
+  EXPECT_NE(error_of("[workpiece]\nz = [-0.02, 0.0]\nmodel = \"single\"\n").find("workpiece.model = \"single\""),
+            std::string::npos);
+  // The command line: exit code 2 and the message.
+  const std::string dir = test::temp_dir("bad_tool");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/bad.toml") << base << "helix_deg = 85\n";
+  const test::Command c = test::run_cli("run " + dir + "/bad.toml --out " + dir);
+  EXPECT_EQ(c.status, 2);
+  EXPECT_NE(c.output.find("tool.helix_deg = 85"), std::string::npos) << c.output;
+}
+
+// 2.5D: a tool that goes down into a layer's material steeper than kMaxRampSlope is a plunge
+// (the end face would cut; the model halts); at a gentle ramp it clears the layer under the disc
+// and goes on.
+TEST(EndMill, LayeredWorkpieceHaltsAPlungeAndFollowsARamp) {
+  const auto scenario = [](double run_mm) {
+    return parse_scenario(fmt::format(R"(
+[tool]
+radius = 0.01
+teeth = 2
+slices = 10
+[cutting]
+depth = 0.0
+[spindle]
+rpm = 2000.0
+[path]
+start = [-0.015, 0.0]
+feed = 0.01
+[[path.segment]]
+to = [0.01, 0.0]
+depth = 0.001
+[[path.segment]]
+to = [{}, 0.0]
+depth_to = 0.003
+[workpiece]
+outline = [[0.0, -0.03], [0.06, -0.03], [0.06, 0.03], [0.0, 0.03]]
+z = [-0.01, 0.0]
+[simulation]
+dt = 5.0e-4
+)",
+                                      0.01 + run_mm * 1e-3),
+                          "ramp.toml");
+  };
+  for (double run_mm : {1.0, 40.0}) {  // 2 mm down over 1 mm (63 deg) and over 40 mm (2.9 deg)
+    const Scenario sc = scenario(run_mm);
+    Simulator sim(sc.model);
+    Output out;
+    std::uint32_t flags = 0;
+    for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+      sim.update(sc.input_at(static_cast<double>(n) * sc.model.cycle_time()), out);
+      flags |= out.flags;
+    }
+    EXPECT_EQ((flags & flag::path_not_representable) != 0, run_mm < 10.0) << run_mm;
+  }
+}
+
+// The end mill's validation (report, curves, plots): every case within its bound.
+TEST(Cli, ValidateToolPasses) {
+  const std::string out = test::temp_dir("validate_tool");
+  const test::Command c = test::run_cli("validate tool --no-plot --out " + out);
+  ASSERT_EQ(c.status, 0) << c.output;
+  const auto j = nlohmann::json::parse(test::read(out + "/tool.json"));
+  ASSERT_TRUE(j["pass"].get<bool>());
+  std::map<std::string, int> groups;
+  for (const auto& k : j["cases"]) {
+    ++groups[k["group"].get<std::string>()];
+    EXPECT_LT(k["error_percent"].get<double>(), k["bound_percent"].get<double>()) << k["id"];
+  }
+  EXPECT_EQ(groups["helix"], 2);
+  EXPECT_EQ(groups["slices"], 1);
+  EXPECT_EQ(groups["runout"], 6);
+  EXPECT_EQ(groups["kienzle"], 1);
+  EXPECT_EQ(groups["depth"], 3);
+  EXPECT_EQ(groups["stability"], 1);
+}
