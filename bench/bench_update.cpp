@@ -140,9 +140,66 @@ void Teeth(benchmark::State& state) {
   }
 }
 
+// The end mill (the cell: N = 4, 2000 rpm, dt = 0.2 ms, full slot, a = 10 mm): helix
+// 30 deg in range(0) slices, range(1): 0 linear law, 1 Kienzle's law with runout; range(2): 1 the
+// general workpiece. Counters: rtf, and the cost of one slice's step (s) = time / slices.
+void Slices(benchmark::State& state) {
+  const int slices = static_cast<int>(state.range(0));
+  const bool kienzle = state.range(1) != 0;
+  const bool general = state.range(2) != 0;
+  const double dt = 2e-4;
+  Scenario sc = table3(4, dt, 2000, Scheme::arc);
+  sc.model.tool.helix = 30.0 * kPi / 180.0;
+  sc.model.tool.slices = slices;
+  sc.model.workpiece.capacity = 2048;
+  if (kienzle) {
+    sc.model.cutting.mt = 0.25;
+    sc.model.cutting.mr = 0.3;
+    sc.model.tool.runout[0] = 10e-6;
+  }
+  if (general) {
+    sc.model.workpiece.x_end = 0.5;
+    sc.model.workpiece.general = true;
+    sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;
+  }
+  Simulator sim(sc.model);
+  Output out;
+  std::size_t n = 0;
+  const std::size_t settle = static_cast<std::size_t>(2.0 / dt);
+  const std::size_t last = static_cast<std::size_t>(20.0 / dt);
+  const auto start = [&] {
+    sim.reset();
+    for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
+  };
+  start();
+  for (auto _ : state) {
+    if (general && n >= last) {
+      state.PauseTiming();
+      start();
+      state.ResumeTiming();
+    }
+    sim.update(sc.input_at(static_cast<double>(n++) * dt), out);
+    benchmark::DoNotOptimize(out.fx);
+  }
+  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * dt,
+                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["s_per_slice"] = benchmark::Counter(static_cast<double>(state.iterations()) * slices,
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["state_MB"] = static_cast<double>(sim.state_bytes()) * 1e-6;
+}
+
+void slices_args(benchmark::internal::Benchmark* b) {
+  for (int n : {1, 2, 5, 10, 20, 40}) b->Args({n, 0, 0});
+  b->Args({10, 1, 0});
+  b->Args({1, 0, 1});
+  b->Args({10, 0, 1});
+  b->ArgNames({"slices", "kienzle_runout", "general"});
+}
+
 }  // namespace
 
 BENCHMARK(Table3Arc)->Apply(table3_args);
+BENCHMARK(Slices)->Apply(slices_args);
 BENCHMARK(Table3Paper)->Apply(table3_args);
 BENCHMARK(Table3General)->Apply(table3_args);
 BENCHMARK(Pocket)->Unit(benchmark::kMillisecond);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The built-in default job of `make demo`: the paper's Table 2 chatter case and the stability lobe
-# diagram with simulated points, the static and transient validations, a pocket programme and
-# the path validations (when LinuxCNC's rs274 is installed), all with plots.
+# diagram with simulated points, the static, transient and end-mill validations, a pocket
+# programme and the path validations (when LinuxCNC's rs274 is installed), all with plots.
 # Usage: demo.sh DEXELMILL_BINARY OUT_DIR
 set -euo pipefail
 bin=${1:-build/bin/dexelmill}
@@ -19,6 +19,9 @@ echo
 echo "== Static forces against the paper's section 3.1 (Eq. 14, Fig. 7-11)"
 "$bin" validate static --out "$out/validate-static"
 echo
+echo "== Real end mills: helix and slices, runout, Kienzle's law, 2.5D depth, lobes with a helix"
+"$bin" validate tool --out "$out/validate-tool"
+echo
 if [ -x /usr/bin/rs274 ]; then
   echo
   echo "== A 60 x 40 mm pocket read by LinuxCNC's interpreter, on the general workpiece"
@@ -32,3 +35,4 @@ echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobe
 echo "Chatter run:   $out/table2_chatter/forces.png"
 echo "Transients:    $out/validate-transient/fig13_14.png"
 echo "Static:        $out/validate-static/fig{7,8,9,10,11}.png"
+echo "End mill:      $out/validate-tool/helix.png, tool.png   (report: $out/validate-tool/report.md)"
