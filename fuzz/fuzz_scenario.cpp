@@ -35,6 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // Keep a run affordable: the field's memory and the number of steps.
   if (sc.model.workpiece.capacity > 100000) return 0;
+  if (sc.model.material_bytes() > 64e6) return 0;  // slices and layers: a whole workpiece each
   if (sc.model.steps_per_cycle_limit() > 64) return 0;
   dexelmill::Simulator sim(sc.model);
   dexelmill::Output out;

@@ -1,5 +1,5 @@
 // Simulator::update with arbitrary inputs: the bytes choose the model (structure, scheme, teeth,
-// substeps, the single field or the general workpiece) and then give the inputs of each cycle as
+// substeps, the single field or the general workpiece, a straight disc or an end mill) and then give the inputs of each cycle as
 // four raw doubles (any bits: NaN, inf, huge, negative). update() must never crash, and every
 // output it does not flag as refused must be finite.
 #include <cmath>
@@ -42,6 +42,15 @@ dexelmill::Model model_from(std::uint8_t a, std::uint8_t b) {
     m.workpiece.intervals = 1 + (a >> 6);
     m.workpiece.outline = Outline::rectangle(0.0, 0.2, -0.05, 0.05);
     if (m.workpiece.intervals >= 2) m.workpiece.outline.holes = {{{0.1, -0.01}, {0.12, -0.01}, {0.11, 0.01}}};
+  }
+  if (b & 0x80) {  // the end mill: helical slices, runout, Kienzle's law, an axial force
+    m.tool.helix = 0.5;
+    m.tool.slices = 3;
+    m.tool.runout[0] = 1e-5;
+    m.tool.runout_offset = 5e-6;
+    m.cutting.mt = 0.25;
+    m.cutting.mr = 0.3;
+    m.cutting.ka = 1e7;
   }
   return m;
 }

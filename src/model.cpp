@@ -1,5 +1,6 @@
 #include "dexelmill/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -68,6 +69,18 @@ void validate_structure(const StructureParams& s, double dt) {
 
 }  // namespace
 
+double Model::material_bytes() const noexcept {
+  const WorkpieceParams& w = workpiece;
+  double per = 0.0;
+  if (w.general && w.spacing > 0.0) {
+    const double lines = std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing);
+    per = 2.0 * lines * w.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
+  } else {
+    per = static_cast<double>(w.capacity) * static_cast<double>(DexelField::bytes_per_dexel());
+  }
+  return per * std::max(1, material_layers());
+}
+
 void Model::validate() const {
   check("tool.radius", tool.radius, 0.0, 1.0, "m", true);
   check("tool.teeth", tool.teeth, 1, kMaxTeeth, "");
@@ -119,12 +132,11 @@ void Model::validate() const {
     if (workpiece.layered) {
       throw ConfigError("workpiece.z (a 2.5D workpiece in layers) needs the general workpiece (workpiece.model = \"general\" or \"auto\")");
     }
-    const double bytes = static_cast<double>(workpiece.capacity) * DexelField::bytes_per_dexel() * tool.slices;
-    if (bytes > kMaxGridBytes) {
+    if (tool.slices > 1 && material_bytes() > kMaxGridBytes) {
       throw ConfigError(fmt::format(
           "tool.slices = {} slices of workpiece.capacity = {} dexels take {:.3g} GB, more than the {:.3g} GB allowed; "
           "use fewer slices or a smaller workpiece.capacity",
-          tool.slices, workpiece.capacity, bytes * 1e-9, kMaxGridBytes * 1e-9));
+          tool.slices, workpiece.capacity, material_bytes() * 1e-9, kMaxGridBytes * 1e-9));
     }
   }
   if (workpiece.layered) {
@@ -156,12 +168,12 @@ void Model::validate() const {
           workpiece.y_end - workpiece.y_begin, bytes * 1e-9, kMaxGridBytes * 1e-9,
           workpiece.spacing * bytes / kMaxGridBytes));
     }
-    const double layers = workpiece.layered ? static_cast<double>(workpiece.layers.size()) - 1.0 : tool.slices;
-    if (bytes * layers > kMaxGridBytes) {
+    if (material_bytes() > kMaxGridBytes) {
       throw ConfigError(fmt::format(
           "{} {} of the general workpiece at workpiece.spacing = {:g} m take {:.3g} GB, more than the {:.3g} GB "
           "allowed; use fewer tool.slices, a coarser workpiece.spacing or fewer workpiece.intervals",
-          layers, workpiece.layered ? "layers" : "slices", workpiece.spacing, bytes * layers * 1e-9, kMaxGridBytes * 1e-9));
+          material_layers(), workpiece.layered ? "layers" : "slices", workpiece.spacing, material_bytes() * 1e-9,
+          kMaxGridBytes * 1e-9));
     }
     if (scheme != Scheme::arc) {
       throw ConfigError(fmt::format(

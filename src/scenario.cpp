@@ -184,7 +184,8 @@ class TableReader {
 
 // [[path.segment]]: to = [x, y] (m), optional arc_center = [x, y] with turn = "ccw" | "cw", and
 // feed (m/s), rpm and depth (m) that default to path.feed, spindle.rpm and cutting.depth; with
-// depth_to (m) the segment ramps from its depth (default: where the one before ended) to it.
+// depth_to (m) the segment ramps from its depth (default: where the one before ended) to it; z and
+// z_to give the tool tip's height instead (depth = workpiece.z[1] - z).
 void read_segments(const toml::array& segments, Scenario& sc) {
   sc.program.set_start(sc.start, sc.depth, sc.rpm);
   double depth = sc.depth;
@@ -192,7 +193,7 @@ void read_segments(const toml::array& segments, Scenario& sc) {
     const toml::table* t = segments.get(i)->as_table();
     const std::string name = fmt::format("path.segment[{}]", i);
     if (t == nullptr) throw ConfigError(fmt::format("{} must be a table {{to = [x, y], ...}}", name));
-    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth", "depth_to"});
+    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth", "depth_to", "z", "z_to"});
     const auto to = r.numbers("to", 2, 2, -1.0e3, 1.0e3, "m");
     if (to.empty()) throw ConfigError(fmt::format("{}.to is missing: the end point [x, y] in m", name));
     const auto centre = r.numbers("arc_center", 2, 2, -1.0e3, 1.0e3, "m");
@@ -203,11 +204,24 @@ void read_segments(const toml::array& segments, Scenario& sc) {
     s.line = static_cast<int>(i) + 1;
     s.speed = r.number("feed", sc.feed, 1e-6, 10.0, "m/s");
     s.rpm = r.number("rpm", sc.rpm, 0.0, 1.0e5, "rev/min");
-    const bool ramp = r.node("depth_to") != nullptr;
-    const double d = r.number("depth", ramp ? depth : sc.depth, 0.0, 1.0, "m");
+    // The tool tip's height z instead of the depth: depth = top - z, the top being workpiece.z[1]
+    // (0 without workpiece.z); the tip above the top cuts nothing.
+    const double top = sc.model.workpiece.layered ? sc.model.workpiece.z_top : 0.0;
+    for (const auto& [zk, dk] : {std::pair{"z", "depth"}, std::pair{"z_to", "depth_to"}}) {
+      if (r.node(zk) != nullptr && r.node(dk) != nullptr) {
+        throw ConfigError(fmt::format("{}.{} and {}.{} exclude each other: the depth is workpiece.z[1] - z", name, zk, name, dk));
+      }
+    }
+    const auto depth_of = [&](const char* zk, const char* dk, double fallback) {
+      if (r.node(zk) != nullptr) return std::max(0.0, top - r.number(zk, 0.0, -100.0, 100.0, "m"));
+      return r.number(dk, fallback, 0.0, 1.0, "m");
+    };
+    const bool ramp = r.node("depth_to") != nullptr || r.node("z_to") != nullptr;
+    const double d = depth_of("z", "depth", ramp ? depth : sc.depth);
     // A ramp: the depth runs from the segment's start (its `depth`, else the previous segment's
     // end) to depth_to along it.
-    const double d_end = r.number("depth_to", d, 0.0, 1.0, "m");
+    const double d_end = depth_of("z_to", "depth_to", d);
+    if (d > 1.0 || d_end > 1.0) throw ConfigError(fmt::format("{}: a depth of cut beyond 1 m (z = top - depth)", name));
     r.finish();
     if (d != depth) {  // the depth steps at the segment's start
       PathSegment step;
@@ -315,12 +329,11 @@ void resolve_slices(Scenario& sc) {
     const double lag = depth * std::tan(m.tool.helix) / m.tool.radius;
     if (lag > 0.0 && turn > 0.0) {
       n = static_cast<int>(std::clamp(std::ceil(lag / turn - 1e-9), 1.0, static_cast<double>(kAutoSlices)));
-      // Within the memory allowed: a slice holds a whole workpiece.
-      const WorkpieceParams& w = m.workpiece;
-      const double per_slice =
-          w.general ? 2.0 * (std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing)) *
-                          w.intervals * static_cast<double>(DexelGrid::bytes_per_interval())
-                    : static_cast<double>(w.capacity) * DexelField::bytes_per_dexel();
+      // Within half the memory allowed: a slice holds a whole workpiece.
+      Model one = m;
+      one.tool.slices = 1;
+      one.workpiece.layered = false;
+      const double per_slice = one.material_bytes();
       n = std::max(1, std::min(n, static_cast<int>(0.5 * kMaxGridBytes / per_slice)));
     }
   }

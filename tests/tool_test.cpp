@@ -259,11 +259,12 @@ dt = 5.0e-4
   }
 }
 
-// The end mill's validation (report, curves, plots): every case within its bound.
+// The end mill's validation (report, curves, the two PNGs): every case within its bound.
 TEST(Cli, ValidateToolPasses) {
   const std::string out = test::temp_dir("validate_tool");
-  const test::Command c = test::run_cli("validate tool --no-plot --out " + out);
+  const test::Command c = test::run_cli("validate tool --out " + out);
   ASSERT_EQ(c.status, 0) << c.output;
+  for (const char* png : {"/helix.png", "/tool.png"}) EXPECT_TRUE(std::filesystem::exists(out + png)) << png;
   const auto j = nlohmann::json::parse(test::read(out + "/tool.json"));
   ASSERT_TRUE(j["pass"].get<bool>());
   std::map<std::string, int> groups;
@@ -277,4 +278,38 @@ TEST(Cli, ValidateToolPasses) {
   EXPECT_EQ(groups["kienzle"], 1);
   EXPECT_EQ(groups["depth"], 3);
   EXPECT_EQ(groups["stability"], 1);
+}
+
+// [[path.segment]] z / z_to: the tip's height, depth = workpiece.z[1] - z; depth_to ramps.
+TEST(EndMill, SegmentHeightsAreDepthsBelowTheTop) {
+  const Scenario sc = parse_scenario(R"(
+[cutting]
+depth = 0.0
+[path]
+start = [-0.015, 0.0]
+[[path.segment]]
+to = [0.02, 0.0]
+z = 0.003
+[[path.segment]]
+to = [0.04, 0.0]
+z_to = -0.002
+[[path.segment]]
+to = [0.05, 0.0]
+depth_to = 0.001
+[workpiece]
+outline = [[0.0, -0.03], [0.06, -0.03], [0.06, 0.03], [0.0, 0.03]]
+z = [-0.01, 0.005]
+)",
+                                     "z.toml");
+  // The first segment steps to 2 mm (a dwell at its start), then feeds; the ramps follow.
+  const Path& p = sc.program;
+  ASSERT_EQ(p.size(), 4u);
+  EXPECT_NEAR(p.segment(0).depth_end, 0.002, 1e-15);
+  EXPECT_NEAR(p.segment(1).depth_end, 0.002, 1e-15);
+  EXPECT_NEAR(p.segment(2).depth_end, 0.007, 1e-15);
+  EXPECT_NEAR(p.depth_from(2), 0.002, 1e-15);
+  EXPECT_NEAR(p.segment(3).depth_end, 0.001, 1e-15);
+  EXPECT_NEAR(p.at(0.5 * (p.t_begin(2) + p.t_end(2))).depth, 0.0045, 1e-12);  // half-way down the ramp
+  EXPECT_NE(error_of("[[path.segment]]\nto = [0.1, 0.0]\nz = -0.001\ndepth = 0.001\n").find("exclude each other"),
+            std::string::npos);
 }

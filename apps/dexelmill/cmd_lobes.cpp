@@ -77,7 +77,14 @@ void add_lobes(CLI::App& app, int& exit_code) {
       plot("plot_lobes.py", {args->out + "/lobes.png", args->out + "/lobes.csv", "--title",
                              fmt::format("{} ({})", sc.source, args->method)});
     }
-    fmt::print("wrote {}/lobes.csv\n", args->out);
+    const auto notes = analysis::lobe_model_notes(sc, args->method);
+    std::string md;
+    for (const auto& n : notes) {
+      fmt::print("note: {}\n", n);
+      md += "- " + n + "\n";
+    }
+    if (!notes.empty()) analysis::write_file(out / "notes.md", md);
+    fmt::print("wrote {}/lobes.csv{}\n", args->out, notes.empty() ? "" : ", notes.md");
     exit_code = 0;
   });
 }

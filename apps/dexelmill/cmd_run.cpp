@@ -62,11 +62,14 @@ void add_run(CLI::App& app, int& exit_code) {
                r.summary.dexels_final);
     const WorkpieceParams& wp = sc.model.workpiece;
     if (wp.general) {
-      fmt::print("state {:.1f} MB, fixed at set-up: general workpiece, {} dexel lines of {} intervals, {} B per interval\n",
-                 r.summary.state_bytes * 1e-6, r.summary.dexels_initial, wp.intervals, DexelGrid::bytes_per_interval());
+      fmt::print("state {:.1f} MB, fixed at set-up: general workpiece, {} dexel lines of {} intervals, {} B per interval{}\n",
+                 r.summary.state_bytes * 1e-6, r.summary.dexels_initial, wp.intervals, DexelGrid::bytes_per_interval(),
+                 wp.layered ? fmt::format(", in {} layers", r.summary.slices)
+                 : r.summary.slices > 1 ? fmt::format(", in {} slices", r.summary.slices) : std::string());
     } else {
-      fmt::print("state {:.1f} MB, fixed at set-up: single-interval field, capacity {} dexels, {} B per dexel\n",
-                 r.summary.state_bytes * 1e-6, wp.capacity, DexelField::bytes_per_dexel());
+      fmt::print("state {:.1f} MB, fixed at set-up: single-interval field, capacity {} dexels, {} B per dexel{}\n",
+                 r.summary.state_bytes * 1e-6, wp.capacity, DexelField::bytes_per_dexel(),
+                 r.summary.slices > 1 ? fmt::format(", in {} slices", r.summary.slices) : std::string());
     }
     if (r.summary.window.found) {
       fmt::print("mean over {} revolutions after full immersion: Fx {:.4g} N, Fy {:.4g} N, torque {:.4g} N m\n",
@@ -97,9 +100,15 @@ void add_run(CLI::App& app, int& exit_code) {
       plot("plot_run.py", {args->out});
       plot("plot_workpiece.py", {args->out});
     }
-    fmt::print("material {:.6g} -> {:.6g} mm^2 (removed {:.6g} mm^2)\n", r.summary.workpiece_area_initial_m2 * 1e6,
-               r.summary.workpiece_area_final_m2 * 1e6,
-               (r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2) * 1e6);
+    if (wp.layered) {
+      fmt::print("material {:.6g} -> {:.6g} mm^3 (removed {:.6g} mm^3)\n", r.summary.workpiece_volume_initial_m3 * 1e9,
+                 r.summary.workpiece_volume_final_m3 * 1e9,
+                 (r.summary.workpiece_volume_initial_m3 - r.summary.workpiece_volume_final_m3) * 1e9);
+    } else {
+      fmt::print("material {:.6g} -> {:.6g} mm^2 (removed {:.6g} mm^2)\n", r.summary.workpiece_area_initial_m2 * 1e6,
+                 r.summary.workpiece_area_final_m2 * 1e6,
+                 (r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2) * 1e6);
+    }
     fmt::print("wrote {}/timeseries.csv, {}/summary.json, {}/workpiece.csv\n", args->out, args->out, args->out);
     exit_code = 0;
     if (r.summary.halted.t >= 0.0) {

@@ -58,6 +58,12 @@ struct Model {
   // Throws ConfigError naming the first offending key (scenario-file names, e.g. "tool.radius").
   void validate() const;
   double cycle_time() const noexcept { return dt * substeps; }
+  // Slices (tool.slices) or layers of a layered workpiece: each holds a whole workpiece.
+  int material_layers() const noexcept {
+    return workpiece.layered ? static_cast<int>(workpiece.layers.size()) - 1 : tool.slices;
+  }
+  // Memory of the workpiece's material over all slices (bytes), as the simulator will hold it.
+  double material_bytes() const noexcept;
   // Most process steps a cycle can have.
   int steps_per_cycle_limit() const noexcept { return max_angle_per_step > 0.0 ? max_substeps : substeps; }
 };

@@ -153,6 +153,7 @@ class Simulator {
   // Material volume of a layered workpiece (m^3): the layers' areas times their thickness.
   double volume() const noexcept;
   bool general() const noexcept { return frame_.workpiece.general; }
+  bool layered() const noexcept { return layered_; }
   double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
   // Memory held by the state, fixed at construction.

@@ -583,7 +583,7 @@ double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const
     for (double rpm : opt.rpms) {
       const Scenario run_sc = time_domain_scenario(sc, rpm, 0.01);
       const double steps = static_cast<double>(run_sc.cycles()) * run_sc.model.substeps;
-      total += kEvaluations * steps * (40e-9 * sc.model.tool.teeth + 100e-9);
+      total += kEvaluations * steps * (40e-9 * sc.model.tool.teeth * sc.model.material_layers() + 100e-9);
     }
   }
   return total / std::max(1u, opt.jobs);
@@ -607,6 +607,33 @@ std::vector<double> parse_rpm_range(const std::string& spec) {
   std::vector<double> out;
   for (int i = 0; i < static_cast<int>(count); ++i) out.push_back(from + step * i);
   return out;
+}
+
+std::vector<std::string> lobe_model_notes(const Scenario& sc, const std::string& method) {
+  std::vector<std::string> notes;
+  const ToolParams& t = sc.model.tool;
+  const double helix_deg = t.helix * 180.0 / kPi;
+  if (t.helix > 0.0) {
+    if (method == "sdm") {
+      notes.push_back(fmt::format(
+          "helix {:g} deg: the directional matrix is averaged over axial slices (axial discretisation; at the "
+          "scenario's speed and the zeroth-order minimum depth: {} slices)",
+          helix_deg, sdm_axial_slices(sc, sc.rpm, zoa_minimum_depth(sc), sdm_default_intervals(sc, sc.rpm))));
+    } else if (method == "zoa") {
+      notes.push_back(fmt::format(
+          "helix {:g} deg: zoa is helix-free (the tooth period's mean directional matrix does not depend on it); "
+          "at partial immersion or with few teeth the helix changes the lobes: use --method sdm or time-domain",
+          helix_deg));
+    } else {
+      notes.push_back(fmt::format("helix {:g} deg: the full model, in {} axial slices at the scenario's depth "
+                                  "(automatic slices follow each run's depth and speed)",
+                                  helix_deg, t.slices));
+    }
+  }
+  if (t.has_runout() && method != "time-domain") {
+    notes.push_back(fmt::format("runout: not in {}'s linear model (the time domain has it)", method));
+  }
+  return notes;
 }
 
 }  // namespace dexelmill::analysis

@@ -42,11 +42,7 @@ std::size_t memory_budget_bytes() {
 }
 
 std::size_t run_memory_bytes(const Scenario& scenario, const RunOptions& options) {
-  const WorkpieceParams& w = scenario.model.workpiece;
-  const std::size_t state =
-      sizeof(Simulator) +
-      (w.general ? static_cast<std::size_t>(2.0 * grid_lines(w) * w.intervals) * DexelGrid::bytes_per_interval()
-                 : w.capacity * DexelField::bytes_per_dexel());
+  const std::size_t state = sizeof(Simulator) + static_cast<std::size_t>(scenario.model.material_bytes());
   return state + (options.record ? (scenario.cycles() + 1) * sizeof(Sample) : 0);
 }
 
@@ -64,12 +60,12 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   if (const std::size_t budget = memory_budget_bytes(); need > budget) {
     throw ConfigError(fmt::format(
         "{}: the run would hold about {} in memory: {} cycles (simulation.duration = {:g} s over "
-        "cycles of {:g} s) recorded at {} B each, and the dexel field at {} B per dexel of "
-        "workpiece.capacity = {}; allowed: {} (a quarter of this machine's memory, at most 4 GiB). Shorten "
+        "cycles of {:g} s) recorded at {} B each, and the material ({} B per dexel of "
+        "workpiece.capacity = {} in the single field) over {} slices; allowed: {} (a quarter of this machine's memory, at most 4 GiB). Shorten "
         "simulation.duration, raise simulation.dt or lower workpiece.capacity",
         scenario.source, bytes_text(static_cast<double>(need)), scenario.cycles(), scenario.duration,
         scenario.model.cycle_time(), sizeof(Sample), DexelField::bytes_per_dexel(),
-        scenario.model.workpiece.capacity, bytes_text(static_cast<double>(budget))));
+        scenario.model.workpiece.capacity, scenario.model.material_layers(), bytes_text(static_cast<double>(budget))));
   }
   Simulator sim(scenario.model);
   RunResult result;
@@ -170,7 +166,8 @@ std::vector<DexelInterval> material_intervals(const Simulator& sim) {
     }
     return out;
   }
-  const DexelGrid& g = sim.grid();
+  // A layered workpiece: its top layer (the first a programme cuts).
+  const DexelGrid& g = sim.layered() ? sim.grid(sim.slices() - 1) : sim.grid();
   for (int a = 0; a < 2; ++a) {
     const DexelGrid::Family& fam = g.family(a);
     for (int n = 0; n < fam.lines; ++n) {

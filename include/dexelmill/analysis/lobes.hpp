@@ -86,6 +86,9 @@ Scenario time_domain_scenario(const Scenario& scenario, double rpm, double depth
 
 std::vector<double> parse_rpm_range(const std::string& spec);  // "FROM:TO:STEP"
 
+// What a method makes of the scenario's tool (helix, runout), one sentence each, for the report.
+std::vector<std::string> lobe_model_notes(const Scenario& scenario, const std::string& method);
+
 // A rough estimate of the wall time (s) a lobe computation will take on options.jobs threads, from
 // its size: for sdm the matrix work of ~20 evaluations per speed, for the time domain ~20 runs per
 // speed at about 40 ns per tooth and step. Within a factor of a few; for refusing runs of hours.
