@@ -80,6 +80,7 @@ add_library(dexelmill_analysis
   src/analysis/gcode.cpp
   src/analysis/path_validation.cpp
   src/analysis/tool_validation.cpp
+  src/analysis/validation_cases.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})

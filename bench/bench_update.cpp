@@ -46,6 +46,30 @@ void run_update(benchmark::State& state, Scheme scheme) {
 
 void Table3Arc(benchmark::State& s) { run_update(s, Scheme::arc); }
 
+// One update per iteration after 2 s simulated; before cycle `last` (0: never) the run goes back to
+// its start, outside the timing (a workpiece that would run out). Sets the rtf counter.
+void timed_updates(benchmark::State& state, Simulator& sim, const Scenario& sc, double dt, std::size_t last) {
+  Output out;
+  std::size_t n = 0;
+  const std::size_t settle = static_cast<std::size_t>(2.0 / dt);
+  const auto start = [&] {
+    sim.reset();
+    for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
+  };
+  start();
+  for (auto _ : state) {
+    if (last > 0 && n >= last) {
+      state.PauseTiming();
+      start();
+      state.ResumeTiming();
+    }
+    sim.update(sc.input_at(static_cast<double>(n++) * dt), out);
+    benchmark::DoNotOptimize(out.fx);
+  }
+  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * dt,
+                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 // The same cells on the general workpiece (two families of lines at R / 50, several intervals
 // each), side by side with Table3Arc in one run. Its block is 0.5 m long (the lines along y
 // cover it): the run is reset, outside the timing, before the tool reaches its end.
@@ -58,26 +82,7 @@ void Table3General(benchmark::State& state) {
   sc.model.workpiece.general = true;
   sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;  // the default
   Simulator sim(sc.model);
-  Output out;
-  std::size_t n = 0;
-  const std::size_t settle = static_cast<std::size_t>(2.0 / dt);
-  const std::size_t last = static_cast<std::size_t>(20.0 / dt);  // x = 0.39 m
-  const auto start = [&] {
-    sim.reset();
-    for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
-  };
-  start();
-  for (auto _ : state) {
-    if (n >= last) {
-      state.PauseTiming();
-      start();
-      state.ResumeTiming();
-    }
-    sim.update(sc.input_at(static_cast<double>(n++) * dt), out);
-    benchmark::DoNotOptimize(out.fx);
-  }
-  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * dt,
-                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  timed_updates(state, sim, sc, dt, static_cast<std::size_t>(20.0 / dt));  // x = 0.39 m
 }
 
 // The 60 x 40 mm pocket (adapters/linuxcnc/gcode/pocket.ngc through rs274, on
@@ -163,26 +168,7 @@ void Slices(benchmark::State& state) {
     sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;
   }
   Simulator sim(sc.model);
-  Output out;
-  std::size_t n = 0;
-  const std::size_t settle = static_cast<std::size_t>(2.0 / dt);
-  const std::size_t last = static_cast<std::size_t>(20.0 / dt);
-  const auto start = [&] {
-    sim.reset();
-    for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
-  };
-  start();
-  for (auto _ : state) {
-    if (general && n >= last) {
-      state.PauseTiming();
-      start();
-      state.ResumeTiming();
-    }
-    sim.update(sc.input_at(static_cast<double>(n++) * dt), out);
-    benchmark::DoNotOptimize(out.fx);
-  }
-  state.counters["rtf"] = benchmark::Counter(static_cast<double>(state.iterations()) * dt,
-                                             benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  timed_updates(state, sim, sc, dt, general ? static_cast<std::size_t>(20.0 / dt) : 0);
   state.counters["s_per_slice"] = benchmark::Counter(static_cast<double>(state.iterations()) * slices,
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["state_MB"] = static_cast<double>(sim.state_bytes()) * 1e-6;

@@ -139,7 +139,7 @@ void Simulator::place(Vec2 u, double depth) noexcept {
     }
     sl.chip.fill(0.0);
     sl.lag = lag;
-    sl.width = layered_ ? width : 0.0;
+    sl.width = 0.0;  // layered: enter_layers() checks where the tip starts
   }
   chip_.fill(0.0);
   placed_ = true;
@@ -164,6 +164,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   if (!placed_) {
     place(u, in.depth);
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, true);
+    if (layered_ && halted_ == 0) halted_ |= enter_layers(u, in.depth);  // placed at a depth
   } else {
     if (halted_ == 0) halted_ |= check_motion(u, in.depth, depth_prev_ <= 0.0);
     // Layers of a 2.5D workpiece: a depth that rises brings the tip into the layers below.

@@ -257,6 +257,14 @@ dt = 5.0e-4
     }
     EXPECT_EQ((flags & flag::path_not_representable) != 0, run_mm < 10.0) << run_mm;
   }
+  // Placed inside the block at a depth: a plunge from the first cycle on; beside it: cuts.
+  for (double x0 : {0.02, -0.015}) {
+    Scenario sc = scenario(40.0);
+    Simulator sim(sc.model);
+    Output out;
+    const Result r = sim.update({x0, 0.0, 2000.0, 0.002}, out);
+    EXPECT_EQ(r == Result::halted, x0 > 0.0) << x0;
+  }
 }
 
 // The end mill's validation (report, curves, the two PNGs): every case within its bound.

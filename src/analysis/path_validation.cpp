@@ -15,13 +15,6 @@
 
 namespace dexelmill::analysis {
 
-bool PathReport::pass() const noexcept {
-  for (const auto& c : cases) {
-    if (!c.pass) return false;
-  }
-  return !cases.empty();
-}
-
 namespace {
 
 Vec2 rotate(Vec2 p, double a) { return rotated(p, a); }
@@ -32,7 +25,7 @@ void set_outline(Scenario* sc, const Outline& o) {
 }
 
 PathCase make(std::string group, std::string id, std::string what, double error, double bound, std::string detail) {
-  return {std::move(group), std::move(id), std::move(what), error, bound, error < bound, std::move(detail)};
+  return make_case(std::move(group), std::move(id), std::move(what), error, bound, std::move(detail));
 }
 
 // G2 / G3 full slot on a 40 mm path radius (Table 1, N = 4, 2000 rpm, 10 mm/s).
@@ -357,31 +350,10 @@ PathReport validate_paths(const PathOptions& opt) {
 }
 
 void write_paths_report(const PathReport& rep, const std::string& dir) {
-  make_directories(dir);
-  nlohmann::json j;
-  for (const auto& c : rep.cases) {
-    j["cases"].push_back({{"group", c.group},
-                          {"id", c.id},
-                          {"what", c.what},
-                          {"error_percent", c.error_percent},
-                          {"bound_percent", c.bound_percent},
-                          {"pass", c.pass},
-                          {"detail", c.detail}});
-  }
-  j["pass"] = rep.pass();
-  write_file(dir + "/paths.json", j.dump(1));
-  std::ostringstream md;
-  md << "# dexelmill validate paths\n\n"
-     << "The general workpiece (two families of dexels, several intervals each) against exact and\n"
-     << "independent references. Error and bound in percent; every case must be below its bound.\n\n"
-     << "| group | case | reference | error % | bound % | result | detail |\n|---|---|---|---:|---:|---|---|\n";
-  for (const auto& c : rep.cases) {
-    md << fmt::format("| {} | {} | {} | {:.3f} | {:g} | {} | {} |\n", c.group, c.id, c.what, c.error_percent,
-                      c.bound_percent, c.pass ? "pass" : "FAIL", c.detail);
-  }
-  md << "\n" << (rep.pass() ? "All cases pass." : "SOME CASES FAIL.") << "\n\n"
-     << "![programmes](programmes.png)\n";
-  write_file(dir + "/report.md", md.str());
+  write_validation_report(rep, dir, "paths.json", "dexelmill validate paths",
+                          "The general workpiece (two families of dexels, several intervals each) against exact and\n"
+                          "independent references.",
+                          {"programmes.png"});
 }
 
 }  // namespace dexelmill::analysis

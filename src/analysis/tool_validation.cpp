@@ -4,8 +4,6 @@
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "dexelmill/analysis/exact.hpp"
 #include "dexelmill/analysis/lobes.hpp"
@@ -16,19 +14,12 @@
 
 namespace dexelmill::analysis {
 
-bool ToolReport::pass() const noexcept {
-  for (const auto& c : cases) {
-    if (!c.pass) return false;
-  }
-  return !cases.empty();
-}
-
 namespace {
 
 constexpr double kR = 0.01;  // m, the tool radius of every case
 
 ToolCase make(std::string group, std::string id, std::string what, double error, double bound, std::string detail) {
-  return {std::move(group), std::move(id), std::move(what), error, bound, error < bound, std::move(detail)};
+  return make_case(std::move(group), std::move(id), std::move(what), error, bound, std::move(detail));
 }
 
 // Every cycle of a run from t_from on: the cycle's mean force (all its steps), the last step's
@@ -555,31 +546,10 @@ ToolReport validate_tool(const ToolOptions& opt) {
 }
 
 void write_tool_report(const ToolReport& rep, const std::string& dir) {
-  make_directories(dir);
-  nlohmann::json j;
-  for (const auto& c : rep.cases) {
-    j["cases"].push_back({{"group", c.group},
-                          {"id", c.id},
-                          {"what", c.what},
-                          {"error_percent", c.error_percent},
-                          {"bound_percent", c.bound_percent},
-                          {"pass", c.pass},
-                          {"detail", c.detail}});
-  }
-  j["pass"] = rep.pass();
-  write_file(dir + "/tool.json", j.dump(1));
-  std::ostringstream md;
-  md << "# dexelmill validate tool\n\n"
-     << "The real end mill (helix and axial slices, runout, Kienzle's law, 2.5D depth, stability with a\n"
-     << "helix) against exact references. Error and bound in percent; every case must be below its bound.\n\n"
-     << "| group | case | reference | error % | bound % | result | detail |\n|---|---|---|---:|---:|---|---|\n";
-  for (const auto& c : rep.cases) {
-    md << fmt::format("| {} | {} | {} | {:.3f} | {:.3g} | {} | {} |\n", c.group, c.id, c.what, c.error_percent,
-                      c.bound_percent, c.pass ? "pass" : "FAIL", c.detail);
-  }
-  md << "\n" << (rep.pass() ? "All cases pass." : "SOME CASES FAIL.") << "\n\n"
-     << "![helix](helix.png)\n\n![tool](tool.png)\n";
-  write_file(dir + "/report.md", md.str());
+  write_validation_report(rep, dir, "tool.json", "dexelmill validate tool",
+                          "The real end mill (helix and axial slices, runout, Kienzle's law, 2.5D depth, stability with a\n"
+                          "helix) against exact references.",
+                          {"helix.png", "tool.png"});
 }
 
 }  // namespace dexelmill::analysis

@@ -7,17 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "dexelmill/analysis/validation_cases.hpp"
+
 namespace dexelmill::analysis {
 
-struct PathCase {
-  std::string group;      // directions | immersion | arcs | programmes
-  std::string id;         // e.g. "slot_030deg"
-  std::string what;       // one line: set-up and reference
-  double error_percent = 0.0;
-  double bound_percent = 0.0;
-  bool pass = false;
-  std::string detail;     // the figures behind the error
-};
+// group: directions | immersion | arcs | programmes; id e.g. "slot_030deg".
+using PathCase = ValidationCase;
 
 struct PathOptions {
   std::string out = "out/validate-paths";
@@ -25,10 +20,7 @@ struct PathOptions {
   std::function<void(double)> progress;
 };
 
-struct PathReport {
-  std::vector<PathCase> cases;
-  bool pass() const noexcept;
-};
+using PathReport = ValidationReport;
 
 // Runs every case; writes each programme's run (timeseries.csv, workpiece.csv, program.json,
 // reference.json) under out/<id>/. Throws std::runtime_error when the independent reference

@@ -7,17 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "dexelmill/analysis/validation_cases.hpp"
+
 namespace dexelmill::analysis {
 
-struct ToolCase {
-  std::string group;   // helix | slices | runout | kienzle | depth | stability
-  std::string id;
-  std::string what;    // one line: set-up and reference
-  double error_percent = 0.0;
-  double bound_percent = 0.0;
-  bool pass = false;
-  std::string detail;  // the figures behind the error
-};
+// group: helix | slices | runout | kienzle | depth | stability.
+using ToolCase = ValidationCase;
 
 struct ToolOptions {
   std::string out = "out/validate-tool";
@@ -25,10 +20,7 @@ struct ToolOptions {
   std::function<void(double)> progress;
 };
 
-struct ToolReport {
-  std::vector<ToolCase> cases;
-  bool pass() const noexcept;
-};
+using ToolReport = ValidationReport;
 
 // Runs every case and writes the curves behind them (helix.csv, slices.csv, runout.csv,
 // kienzle.csv, stability.csv) into options.out.
