@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <unistd.h>
 
 #include "cli_util.hpp"
 #include "dexelmill/analysis/dynamic_validation.hpp"
@@ -320,4 +321,43 @@ z = [-0.01, 0.005]
   EXPECT_NEAR(p.at(0.5 * (p.t_begin(2) + p.t_end(2))).depth, 0.0045, 1e-12);  // half-way down the ramp
   EXPECT_NE(error_of("[[path.segment]]\nto = [0.1, 0.0]\nz = -0.001\ndepth = 0.001\n").find("exclude each other"),
             std::string::npos);
+}
+
+// 2.5D from G-code: LinuxCNC's rs274 reads Z; two slots at Z-5 and Z-10 crossing on a layered
+// block (the layers' boundaries come from the programme's depths): the removed volume against
+// 2 r (L 5 + L 10) - (2 r)^2 5 = 16000 mm^3, 0.5 % as in validate tool.
+TEST(EndMill, GcodeDepthsCutTheLayeredBlock) {
+  if (access("/usr/bin/rs274", X_OK) != 0) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = test::temp_dir("gcode_layers");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/two_depths.ngc") << "G21 G90 G94 G17 G61\nF600 S2000 M3\nG0 X-45 Y0 Z5\nG1 Z-5\nG1 X45\n"
+                                            "G0 Z5\nG0 X0 Y-45\nG1 Z-10\nG1 Y45\nG0 Z5\nM5\nM2\n";
+  std::ofstream(dir + "/block.toml") << R"(
+[tool]
+radius = 0.01
+teeth = 2
+[path]
+gcode = "two_depths.ngc"
+[workpiece]
+outline = [[-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [-0.03, 0.03]]
+z = [-0.02, 0.0]
+[simulation]
+dt = 5.0e-4
+)";
+  const Scenario sc = load_scenario(dir + "/block.toml");
+  EXPECT_TRUE(sc.model.clockwise);  // M3
+  ASSERT_EQ(sc.model.workpiece.layers.size(), 4u);  // -20, -10, -5, 0 mm
+  EXPECT_NEAR(sc.model.workpiece.layers[1], -0.01, 1e-12);
+  EXPECT_NEAR(sc.model.workpiece.layers[2], -0.005, 1e-12);
+  Simulator sim(sc.model);
+  Output out;
+  const double v0 = sim.volume();
+  std::uint32_t flags = 0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    sim.update(sc.input_at(static_cast<double>(n) * sc.model.cycle_time()), out);
+    flags |= out.flags;
+  }
+  EXPECT_FALSE(flags & flag::halting);
+  const double removed = (v0 - sim.volume()) * 1e9;
+  EXPECT_NEAR(removed, 16000.0, 0.005 * 16000.0);
 }
