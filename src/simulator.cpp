@@ -71,7 +71,112 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
     }
   }
   s_ = &slices_[0];
+  // The layout a saved state must have: its size, the slices and teeth, the material model.
+  fingerprint_ = 0x44584d53u;  // "DXMS"
+  for (const std::uint64_t v : {static_cast<std::uint64_t>(state_capacity()), static_cast<std::uint64_t>(n),
+                                static_cast<std::uint64_t>(tool_.teeth), static_cast<std::uint64_t>(general_),
+                                static_cast<std::uint64_t>(layered_), static_cast<std::uint64_t>(kStateVersion)}) {
+    fingerprint_ = (fingerprint_ ^ v) * 0x100000001b3ull;  // FNV-1a style mixing
+  }
   reset();
+}
+
+std::size_t Simulator::state_capacity() const noexcept {
+  std::size_t n = sizeof(fingerprint_) + Structure::max_state_bytes() + sizeof(placed_) + sizeof(spindle_) +
+                  sizeof(u_prev_) + sizeof(tcp_prev_) + sizeof(chip_) + sizeof(steps_) + sizeof(cycles_) +
+                  sizeof(step_flags_) + sizeof(halted_) + sizeof(depth_prev_) + sizeof(cut_any_) + sizeof(held_);
+  for (const Slice& sl : slices_) {
+    n += sl.field.max_state_bytes() + sl.grid.max_state_bytes() + sizeof(sl.edge_prev) + sizeof(sl.dir_prev) +
+         sizeof(sl.hint) + sizeof(sl.chip) + 2 * sizeof(double);
+  }
+  return n;
+}
+
+// One list of the state for saving and loading (Io: StateWriter or StateReader).
+template <class Io, class Self>
+void Simulator::state_io(Io& io, Self& sim) noexcept {
+  for (auto& sl : sim.slices_) {
+    if constexpr (std::is_same_v<Io, StateWriter>) {
+      sl.field.save(io);
+      sl.grid.save(io);
+    } else {
+      sl.field.load(io);
+      sl.grid.load(io);
+    }
+    io.value(sl.edge_prev);
+    io.value(sl.dir_prev);
+    io.value(sl.hint);
+    io.value(sl.chip);
+    io.value(sl.lag);
+    io.value(sl.width);
+  }
+  if constexpr (std::is_same_v<Io, StateWriter>) {
+    sim.structure_.save(io);
+  } else {
+    sim.structure_.load(io);
+  }
+  io.value(sim.placed_);
+  io.value(sim.spindle_);
+  io.value(sim.u_prev_);
+  io.value(sim.tcp_prev_);
+  io.value(sim.chip_);
+  io.value(sim.steps_);
+  io.value(sim.cycles_);
+  io.value(sim.step_flags_);
+  io.value(sim.halted_);
+  io.value(sim.depth_prev_);
+  io.value(sim.cut_any_);
+  io.value(sim.held_);
+}
+
+std::size_t Simulator::save_state(void* buffer, std::size_t size) const noexcept {
+  StateWriter w(buffer, size);
+  w.value(fingerprint_);
+  state_io(w, *this);
+  return w.ok() ? w.size() : 0;
+}
+
+Result Simulator::load_state(const void* buffer, std::size_t size) noexcept {
+  StateReader r(buffer, size);
+  std::uint64_t fingerprint = 0;
+  r.value(fingerprint);
+  if (!r.ok() || fingerprint != fingerprint_) return Result::invalid_input;  // nothing changed
+  state_io(r, *this);
+  if (!r.ok() || r.size() != size) {
+    reset();
+    return Result::invalid_input;
+  }
+  return Result::ok;
+}
+
+Result Simulator::copy_state_from(const Simulator& o) noexcept {
+  if (o.fingerprint_ != fingerprint_) return Result::invalid_input;
+  for (std::size_t k = 0; k < slices_.size(); ++k) {
+    Slice& a = slices_[k];
+    const Slice& b = o.slices_[k];
+    a.field.copy_state_from(b.field);
+    a.grid.copy_state_from(b.grid);
+    a.edge_prev = b.edge_prev;
+    a.dir_prev = b.dir_prev;
+    a.hint = b.hint;
+    a.chip = b.chip;
+    a.lag = b.lag;
+    a.width = b.width;
+  }
+  structure_.copy_state_from(o.structure_);
+  placed_ = o.placed_;
+  spindle_ = o.spindle_;
+  u_prev_ = o.u_prev_;
+  tcp_prev_ = o.tcp_prev_;
+  chip_ = o.chip_;
+  steps_ = o.steps_;
+  cycles_ = o.cycles_;
+  step_flags_ = o.step_flags_;
+  halted_ = o.halted_;
+  depth_prev_ = o.depth_prev_;
+  cut_any_ = o.cut_any_;
+  held_ = o.held_;
+  return Result::ok;
 }
 
 void Simulator::reset() noexcept {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "dexelmill/machine_spindle.hpp"
 #include "dexelmill/scenario.hpp"
@@ -220,6 +221,32 @@ depth = 0.008
   EXPECT_TRUE(flags & flag::invalid_input);
   EXPECT_FALSE(flags & flag::halting);
   EXPECT_LT(sim.volume(), v0 - 1e-6);  // it cut (more than 1 cm^3)
+}
+
+// Saving, restoring and copying the state (a fork, an FMU's get/set state) allocate nothing: the
+// vectors are refilled within the capacity reserved at set-up.
+TEST(NoAllocation, SavingRestoringAndCopyingTheStateNeverAllocate) {
+  for (bool general : {false, true}) {
+    Model m = model_for(Scheme::arc, StructureKind::sdof_x, 4096, 1);
+    m.tool.helix = 0.4;
+    m.tool.slices = 3;
+    if (general) {
+      m.workpiece.general = true;
+      m.workpiece.spacing = 5e-4;
+    }
+    Simulator sim(m), other(m);
+    std::vector<unsigned char> buffer(sim.state_capacity());
+    Output out;
+    for (int n = 0; n < 3000; ++n) sim.update({-0.012 + n * 1e-5, 0.0, 3000.0, 0.002}, out);  // inserts dexels
+    const long before = g_allocations.load();
+    const std::size_t bytes = sim.save_state(buffer.data(), buffer.size());
+    for (int n = 3000; n < 4000; ++n) sim.update({-0.012 + n * 1e-5, 0.0, 3000.0, 0.002}, out);
+    EXPECT_EQ(other.copy_state_from(sim), Result::ok);  // more dexels than `other` had
+    EXPECT_EQ(sim.load_state(buffer.data(), bytes), Result::ok);
+    EXPECT_EQ(other.load_state(buffer.data(), bytes), Result::ok);
+    EXPECT_EQ(g_allocations.load() - before, 0) << general;
+    EXPECT_GT(bytes, 0u);
+  }
 }
 
 TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {

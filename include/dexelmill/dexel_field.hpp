@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dexelmill/outline.hpp"
+#include "dexelmill/state_io.hpp"
 
 namespace dexelmill {
 
@@ -91,6 +92,26 @@ class DexelField {
   void setup(const WorkpieceParams& params, double tool_radius);
   // Back to the initial dexels, without allocating.
   void reset() noexcept;
+  // The dexels into / from a state buffer (Simulator::save_state); the same set-up on both sides.
+  void save(StateWriter& w) const noexcept {
+    w.vector(y_);
+    w.vector(record_);
+    w.vector(owner_);
+  }
+  void load(StateReader& r) noexcept {
+    r.vector(y_);
+    r.vector(record_);
+    r.vector(owner_);
+  }
+  std::size_t max_state_bytes() const noexcept {
+    return 3 * sizeof(std::uint64_t) + capacity_ * (sizeof(double) + sizeof(Record) + sizeof(Owner));
+  }
+  // The dexels of another field of the same set-up (within the reserved capacity: no allocation).
+  void copy_state_from(const DexelField& o) noexcept {
+    y_ = o.y_;
+    record_ = o.record_;
+    owner_ = o.owner_;
+  }
 
   std::size_t size() const noexcept { return y_.size(); }
   std::size_t capacity() const noexcept { return capacity_; }

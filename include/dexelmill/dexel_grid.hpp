@@ -85,6 +85,37 @@ class DexelGrid {
   // ConfigError when a line of the outline needs more intervals than that.
   void setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth = 1);
   void reset() noexcept;
+  // The material into / from a state buffer (Simulator::save_state); the same set-up on both sides.
+  void save(StateWriter& w) const noexcept {
+    for (int f = 0; f < 2; ++f) {
+      w.vector(count_[f]);
+      w.vector(slot_[f]);
+      w.vector(crossing_[f]);
+    }
+  }
+  void load(StateReader& r) noexcept {
+    for (int f = 0; f < 2; ++f) {
+      r.vector(count_[f]);
+      r.vector(slot_[f]);
+      r.vector(crossing_[f]);
+    }
+  }
+  std::size_t max_state_bytes() const noexcept {
+    std::size_t n = 0;
+    for (int f = 0; f < 2; ++f) {
+      n += 3 * sizeof(std::uint64_t) + count_[f].size() + slot_[f].size() * sizeof(Interval) +
+           crossing_[f].size() * sizeof(Crossing);
+    }
+    return n;
+  }
+  // The material of another grid of the same set-up (equal sizes: no allocation).
+  void copy_state_from(const DexelGrid& o) noexcept {
+    for (int f = 0; f < 2; ++f) {
+      count_[f] = o.count_[f];
+      slot_[f] = o.slot_[f];
+      crossing_[f] = o.crossing_[f];
+    }
+  }
 
   const Family& family(int f) const noexcept { return family_[f]; }
   int count(int f, int line) const noexcept { return count_[f][line]; }

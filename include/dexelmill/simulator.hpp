@@ -159,6 +159,19 @@ class Simulator {
   // Memory held by the state, fixed at construction.
   std::size_t state_bytes() const noexcept;
 
+  // The mutable state (MuJoCo's mjData): everything update() changes, so that a run can be forked,
+  // rolled back (an FMU's get/set state) and checkpointed. None of these allocates or throws.
+  // The most bytes save_state() writes, fixed at construction.
+  std::size_t state_capacity() const noexcept;
+  // Writes the state into buffer[0 .. size); returns the bytes written, 0 when size is too small.
+  std::size_t save_state(void* buffer, std::size_t size) const noexcept;
+  // Restores a state that a simulator of the same model saved: Result::ok, or invalid_input for
+  // anything else (another model, a truncated or damaged buffer), after which the simulator is
+  // reset().
+  Result load_state(const void* buffer, std::size_t size) noexcept;
+  // The state of another simulator of the same model (invalid_input otherwise, nothing changed).
+  Result copy_state_from(const Simulator& other) noexcept;
+
  private:
   struct StepForce {
     Vec2 force{};
@@ -280,6 +293,10 @@ class Simulator {
   Held held_{};
   StepRecord* step_log_ = nullptr;
   std::size_t step_log_capacity_ = 0;
+  std::uint64_t fingerprint_ = 0;  // the state's layout: a saved state must match it
+  static constexpr int kStateVersion = 1;  // raise when the saved state's contents change
+  template <class Io, class Self>
+  static void state_io(Io& io, Self& sim) noexcept;
 };
 
 }  // namespace dexelmill

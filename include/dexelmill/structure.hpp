@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "dexelmill/geometry.hpp"
+#include "dexelmill/state_io.hpp"
 
 namespace dexelmill {
 
@@ -76,6 +77,28 @@ class Structure {
   void advance(Vec2 u, Vec2 force, int n) noexcept;
   // Tool-centre velocity.
   Vec2 velocity() const noexcept;
+  // The oscillators' state into / from a state buffer (Simulator::save_state).
+  void save(StateWriter& w) const noexcept {
+    w.value(osc_);
+    w.value(u_prev_);
+    w.value(u_dot_);
+    w.value(u_ddot_);
+  }
+  static constexpr std::size_t max_state_bytes() noexcept {
+    return sizeof(osc_) + 3 * sizeof(Vec2);
+  }
+  void copy_state_from(const Structure& o) noexcept {
+    osc_ = o.osc_;
+    u_prev_ = o.u_prev_;
+    u_dot_ = o.u_dot_;
+    u_ddot_ = o.u_ddot_;
+  }
+  void load(StateReader& r) noexcept {
+    r.value(osc_);
+    r.value(u_prev_);
+    r.value(u_dot_);
+    r.value(u_ddot_);
+  }
 
  private:
   struct Oscillator {

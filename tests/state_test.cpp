@@ -1,0 +1,145 @@
+// The simulator's state as one value (MuJoCo's mj_copyData): saved into and restored from
+// preallocated memory, copied between simulators of the same model, checkpointed to a file. The
+// continuation after a restore must be bit-identical: forces compared with ==.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+using namespace dexelmill;
+
+namespace {
+
+struct Trace {
+  std::vector<double> fx, fy, x;
+};
+
+// Cycles [from, to) of the scenario's inputs.
+Trace run(Simulator& sim, const Scenario& sc, std::size_t from, std::size_t to) {
+  Trace t;
+  Output out;
+  for (std::size_t n = from; n < to; ++n) {
+    sim.update(sc.input_at(static_cast<double>(n) * sc.model.cycle_time()), out);
+    t.fx.push_back(out.fx);
+    t.fy.push_back(out.fy);
+    t.x.push_back(out.x);
+  }
+  return t;
+}
+
+void expect_identical(const Trace& a, const Trace& b, const char* what) {
+  ASSERT_EQ(a.fx.size(), b.fx.size());
+  for (std::size_t i = 0; i < a.fx.size(); ++i) {
+    ASSERT_EQ(a.fx[i], b.fx[i]) << what << " cycle " << i;
+    ASSERT_EQ(a.fy[i], b.fy[i]) << what << " cycle " << i;
+    ASSERT_EQ(a.x[i], b.x[i]) << what << " cycle " << i;
+  }
+}
+
+// Saved mid-cut, run on, restored: the same continuation; forked into a second simulator: the same.
+void check_restore(const Scenario& sc, const char* what) {
+  Simulator sim(sc.model);
+  const std::size_t mid = sc.cycles() / 2, end = sc.cycles();
+  run(sim, sc, 0, mid);
+  std::vector<std::uint8_t> buffer(sim.state_capacity());
+  const std::size_t bytes = sim.save_state(buffer.data(), buffer.size());
+  ASSERT_GT(bytes, 0u) << what;
+  Simulator fork(sc.model);
+  ASSERT_EQ(fork.copy_state_from(sim), Result::ok) << what;
+  const Trace first = run(sim, sc, mid, end);
+  ASSERT_EQ(sim.load_state(buffer.data(), bytes), Result::ok) << what;
+  expect_identical(first, run(sim, sc, mid, end), what);
+  expect_identical(first, run(fork, sc, mid, end), what);
+  // A checkpoint file, read back into a new simulator of the same model.
+  const auto file = std::filesystem::temp_directory_path() / "dexelmill_state_test.bin";
+  std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(buffer.data()), static_cast<std::streamsize>(bytes));
+  std::vector<std::uint8_t> back(bytes);
+  std::ifstream(file, std::ios::binary).read(reinterpret_cast<char*>(back.data()), static_cast<std::streamsize>(bytes));
+  Simulator fresh(sc.model);
+  ASSERT_EQ(fresh.load_state(back.data(), back.size()), Result::ok) << what;
+  expect_identical(first, run(fresh, sc, mid, end), what);
+}
+
+}  // namespace
+
+// Table 2 at 30 mm: chatter amplifies any difference; the single field with adaptive insertion.
+TEST(State, RestoredMidCutTheChatteringTable2CutContinuesBitIdentically) {
+  Scenario sc = analysis::table2_scenario();
+  sc.depth = 0.03;
+  sc.duration = 2.0;
+  check_restore(sc, "table2 single");
+}
+
+// The general workpiece, and the end mill on a layered block (helix slices, runout, Kienzle).
+TEST(State, TheGeneralWorkpieceAndTheEndMillRestoreBitIdentically) {
+  Scenario sc = analysis::table2_scenario();
+  sc.depth = 0.02;
+  sc.duration = 1.5;
+  sc.model.workpiece.general = true;
+  sc.model.workpiece.spacing = 2e-4;
+  check_restore(sc, "table2 general");
+  const Scenario mill = parse_scenario(R"(
+[tool]
+radius = 0.01
+teeth = 3
+helix_deg = 30
+slices = 4
+runout = [1.0e-5, 0.0, 0.0]
+[cutting]
+mt = 0.2
+depth = 0.0
+[structure]
+model = "sdof-x"
+[spindle]
+rpm = 3000.0
+[path]
+start = [-0.015, 0.0]
+feed = 0.01
+[[path.segment]]
+to = [0.04, 0.0]
+depth = 0.002
+depth_to = 0.004
+[workpiece]
+outline = [[0.0, -0.03], [0.06, -0.03], [0.06, 0.03], [0.0, 0.03]]
+z = [-0.01, 0.0]
+spacing = 5.0e-4
+[simulation]
+dt = 2.0e-4
+)",
+                                       "mill.toml");
+  check_restore(mill, "end mill layered");
+}
+
+// A state of another model, a truncated or damaged one: refused, never a crash.
+TEST(State, AForeignOrDamagedStateIsRefused) {
+  Scenario sc = analysis::table2_scenario();
+  sc.duration = 0.6;
+  Simulator sim(sc.model);
+  run(sim, sc, 0, sc.cycles());
+  std::vector<std::uint8_t> buffer(sim.state_capacity());
+  const std::size_t bytes = sim.save_state(buffer.data(), buffer.size());
+  ASSERT_GT(bytes, 0u);
+  EXPECT_EQ(sim.save_state(buffer.data(), 16), 0u);  // too small
+  Model other = sc.model;
+  other.tool.teeth = 4;
+  Simulator foreign(other);
+  EXPECT_EQ(foreign.load_state(buffer.data(), bytes), Result::invalid_input);
+  EXPECT_EQ(foreign.copy_state_from(sim), Result::invalid_input);
+  Simulator same(sc.model);
+  EXPECT_EQ(same.load_state(buffer.data(), bytes - 1), Result::invalid_input);  // truncated: reset
+  Output out;
+  EXPECT_EQ(same.update(sc.input_at(0.0), out), Result::ok);
+  EXPECT_EQ(out.t, 0.0);  // placed anew
+  std::vector<std::uint8_t> damaged(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(bytes));
+  // A vector's size field beyond its capacity (the first slice's dexel count, after the fingerprint).
+  const std::uint64_t huge = ~0ull;
+  std::memcpy(damaged.data() + sizeof(std::uint64_t), &huge, sizeof huge);
+  EXPECT_EQ(same.load_state(damaged.data(), damaged.size()), Result::invalid_input);
+}
