@@ -134,6 +134,27 @@ else()
   message(STATUS "LinuxCNC development files not found: no HAL component")
 endif()
 
+# The Python module dexelmill (pybind11 from Debian), for Debian's /usr/bin/python3 (the first python3
+# on PATH may be another build that does not see Debian's packages): build/python/dexelmill.
+if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND)
+    pybind11_add_module(dexelmill_python NO_EXTRAS python/core.cpp)
+    set_target_properties(dexelmill_python PROPERTIES OUTPUT_NAME _core
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/dexelmill)
+    target_compile_options(dexelmill_python PRIVATE ${DEXELMILL_WARNINGS})
+    target_link_libraries(dexelmill_python PRIVATE dexelmill_analysis)
+    add_custom_command(TARGET dexelmill_python POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/python/dexelmill/__init__.py
+              ${CMAKE_BINARY_DIR}/python/dexelmill/__init__.py)
+    set(DEXELMILL_HAVE_PYTHON ON)
+    message(STATUS "pybind11 found: building the Python module build/python/dexelmill")
+  else()
+    message(STATUS "pybind11 not found: no Python module")
+  endif()
+endif()
+
 if(DEXELMILL_TESTS)
   enable_testing()
   add_subdirectory(tests)

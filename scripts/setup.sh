@@ -8,6 +8,8 @@ packages=(
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  # the Python module (pybind11; pip install --no-build-isolation, its tests with pytest)
+  pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-pip python3-venv
   # the independent geometry reference of `dexelmill validate paths` (GEOS)
   python3-shapely
   # the fuzz targets (libFuzzer and the sanitizer runtimes come with clang's runtime package)

@@ -43,3 +43,13 @@ endif()
 # The Makefile heals a failed or interrupted configure (configures a scratch directory, ~10 s).
 add_test(NAME build.make_recovers_from_a_failed_configure COMMAND bash ${CMAKE_SOURCE_DIR}/tests/make_recovery_test.sh)
 set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIMEOUT 300 LABELS slow)
+
+# The Python module, with Debian's pytest.
+if(DEXELMILL_HAVE_PYTHON)
+  add_test(NAME python.pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEXELMILL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  # pip install --no-build-isolation . into a fresh venv (builds the module once more, ~1.5 min).
+  add_test(NAME python.pip_install COMMAND bash ${CMAKE_SOURCE_DIR}/tests/pip_install_test.sh ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600 LABELS slow)
+endif()

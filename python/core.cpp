@@ -1,0 +1,185 @@
+// dexelmill for Python (pybind11): the same Scenario, Simulator::update, run and lobes the CLI
+// uses, as a thin adapter. Built as dexelmill._core; python/dexelmill/__init__.py is the package.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace py = pybind11;
+using namespace dexelmill;
+
+namespace {
+
+py::dict output_dict(const Output& o, int teeth) {
+  py::dict d;
+  d["t"] = o.t;
+  d["u_x"] = o.u_x;
+  d["u_y"] = o.u_y;
+  d["x"] = o.x;
+  d["y"] = o.y;
+  d["vx"] = o.vx;
+  d["vy"] = o.vy;
+  d["fx"] = o.fx;
+  d["fy"] = o.fy;
+  d["fz"] = o.fz;
+  d["torque"] = o.torque;
+  d["fx_mean"] = o.fx_mean;
+  d["fy_mean"] = o.fy_mean;
+  d["torque_mean"] = o.torque_mean;
+  d["spindle_angle"] = o.spindle_angle;
+  d["chip"] = std::vector<double>(o.chip.begin(), o.chip.begin() + teeth);
+  d["chip_max"] = o.chip_max;
+  d["dexels"] = o.dexels;
+  d["cutting_dexels"] = o.cutting_dexels;
+  d["flags"] = o.flags;
+  d["steps"] = o.steps;
+  return d;
+}
+
+// The whole run: one row per cycle (the scenario's inputs, or inputs[n] = (u_x, u_y, rpm, depth)).
+py::dict run_arrays(const Scenario& sc, py::object inputs) {
+  std::vector<double> in;
+  std::size_t cycles = sc.cycles() + 1;
+  if (!inputs.is_none()) {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(inputs);
+    if (!a || a.ndim() != 2 || a.shape(1) != 4) {
+      throw py::value_error("inputs must be an array of shape (cycles, 4): u_x (m), u_y (m), spindle_rpm, depth (m)");
+    }
+    cycles = static_cast<std::size_t>(a.shape(0));
+    in.assign(a.data(), a.data() + a.size());
+  }
+  const char* names[] = {"t", "u_x", "u_y", "x", "y", "fx", "fy", "fz", "torque", "chip_max", "flags"};
+  constexpr int kColumns = 11;
+  std::vector<double> cols[kColumns];
+  for (auto& c : cols) c.resize(cycles);
+  std::uint32_t all_flags = 0;
+  {
+    py::gil_scoped_release release;
+    Simulator sim(sc.model);
+    Output o;
+    for (std::size_t n = 0; n < cycles; ++n) {
+      const Input u = in.empty() ? sc.input_at(static_cast<double>(n) * sc.model.cycle_time())
+                                 : Input{in[4 * n], in[4 * n + 1], in[4 * n + 2], in[4 * n + 3]};
+      sim.update(u, o);
+      const double row[kColumns] = {o.t, o.u_x, o.u_y, o.x, o.y, o.fx, o.fy, o.fz, o.torque, o.chip_max,
+                                    static_cast<double>(o.flags)};
+      for (int k = 0; k < kColumns; ++k) cols[k][n] = row[k];
+      all_flags |= o.flags;
+    }
+  }
+  py::dict d;
+  for (int k = 0; k < kColumns; ++k) d[names[k]] = py::array_t<double>(static_cast<py::ssize_t>(cycles), cols[k].data());
+  d["all_flags"] = all_flags;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "dexelmill: milling forces and regenerative chatter in the time domain (dexel model)";
+  py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
+
+  py::class_<Scenario>(m, "Scenario", "A scenario: the model and the run it describes (SI units)")
+      .def_static(
+          "load", [](const std::string& path, const std::vector<std::string>& overrides) { return load_scenario(path, overrides); },
+          py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
+          "Reads a scenario file (TOML); overrides are \"table.key=value\" strings. Raises ConfigError naming the key.")
+      .def_static(
+          "from_toml",
+          [](const std::string& text, const std::vector<std::string>& overrides) {
+            return parse_scenario(text, "<python>", overrides);
+          },
+          py::arg("text"), py::arg("overrides") = std::vector<std::string>{}, "A scenario from TOML text.")
+      .def_property_readonly("source", [](const Scenario& s) { return s.source; })
+      .def_property_readonly("duration", [](const Scenario& s) { return s.duration; }, "s")
+      .def_property_readonly("cycle_time", [](const Scenario& s) { return s.model.cycle_time(); }, "s")
+      .def_property_readonly("cycles", [](const Scenario& s) { return s.cycles(); })
+      .def_property_readonly("rpm", [](const Scenario& s) { return s.rpm; }, "rev/min")
+      .def_property_readonly("depth", [](const Scenario& s) { return s.depth; }, "m")
+      .def_property_readonly("teeth", [](const Scenario& s) { return s.model.tool.teeth; })
+      .def_property_readonly("slices", [](const Scenario& s) { return s.model.tool.slices; })
+      .def("input_at",
+           [](const Scenario& s, double t) {
+             const Input in = s.input_at(t);
+             return py::make_tuple(in.u_x, in.u_y, in.spindle_rpm, in.depth);
+           },
+           py::arg("t"), "The commanded (u_x m, u_y m, spindle_rpm, depth m) at time t (s).");
+
+  py::class_<Simulator>(m, "Simulator", "Simulator::update, one cycle per call; no allocation after construction")
+      .def(py::init([](const Scenario& s) { return new Simulator(s.model); }), py::arg("scenario"))
+      .def(
+          "update",
+          [](Simulator& sim, double u_x, double u_y, double rpm, double depth) {
+            Output o;
+            const Result r = sim.update({u_x, u_y, rpm, depth}, o);
+            py::dict d = output_dict(o, sim.tool().teeth);
+            d["result"] = to_string(r);
+            return d;
+          },
+          py::arg("u_x"), py::arg("u_y"), py::arg("spindle_rpm"), py::arg("depth"),
+          "Advances one cycle to the commanded position (m), speed (rev/min) and depth (m); returns the Output "
+          "as a dict (forces N, positions m, chip m, flags) with 'result'.")
+      .def("reset", &Simulator::reset)
+      .def("state",
+           [](const Simulator& sim) {
+             std::string buf(sim.state_capacity(), '\0');
+             const std::size_t n = sim.save_state(buf.data(), buf.size());
+             buf.resize(n);
+             return py::bytes(buf);
+           },
+           "The whole mutable state as bytes (restore() takes it back; a checkpoint file can hold it).")
+      .def(
+          "restore",
+          [](Simulator& sim, const py::bytes& b) {
+            const std::string s = b;
+            if (sim.load_state(s.data(), s.size()) != Result::ok) {
+              throw py::value_error("restore: not a state of a simulator of this model (or damaged); the simulator was reset");
+            }
+          },
+          py::arg("state"))
+      .def_property_readonly("state_bytes", &Simulator::state_bytes, "memory held, fixed at construction (bytes)");
+
+  m.def("run", &run_arrays, py::arg("scenario"), py::arg("inputs") = py::none(),
+        "Runs the whole scenario (or the given inputs, shape (cycles, 4): u_x, u_y, rpm, depth) with the GIL "
+        "released; returns a dict of numpy arrays, one value per cycle: t, u_x, u_y, x, y, fx, fy, fz, torque, "
+        "chip_max, flags.");
+  m.def(
+      "lobes",
+      [](const Scenario& sc, const std::vector<double>& rpms, const std::string& method, unsigned jobs) {
+        analysis::LobeOptions opt;
+        opt.rpms = rpms;
+        opt.jobs = jobs;
+        std::vector<analysis::LobePoint> pts;
+        {
+          py::gil_scoped_release release;
+          if (method == "zoa") {
+            pts = analysis::lobes_zoa(sc, rpms);
+          } else if (method == "sdm") {
+            pts = analysis::lobes_sdm(sc, opt);
+          } else if (method == "time-domain") {
+            pts = analysis::lobes_time_domain(sc, opt);
+          } else {
+            throw ConfigError("lobes: method = \"" + method + "\" is not allowed: use zoa, sdm or time-domain");
+          }
+        }
+        std::vector<double> depth, freq;
+        for (const auto& p : pts) {
+          depth.push_back(p.critical_depth_m);
+          freq.push_back(p.chatter_frequency_rad_s);
+        }
+        py::dict d;
+        d["rpm"] = py::array_t<double>(static_cast<py::ssize_t>(rpms.size()), rpms.data());
+        d["critical_depth"] = py::array_t<double>(static_cast<py::ssize_t>(depth.size()), depth.data());
+        d["chatter_frequency"] = py::array_t<double>(static_cast<py::ssize_t>(freq.size()), freq.data());
+        return d;
+      },
+      py::arg("scenario"), py::arg("rpms"), py::arg("method") = "sdm", py::arg("jobs") = 2,
+      "Critical depth of cut (m) and chatter frequency (rad/s) at each spindle speed (rev/min).");
+}

@@ -1,0 +1,51 @@
+"""dexelmill: milling forces and regenerative chatter in the time domain (dexel model).
+
+The same Scenario, Simulator.update, run and lobes as the command-line program, SI units:
+
+    import dexelmill
+    sc = dexelmill.Scenario.load("examples/table2.toml", ["cutting.depth=0.03"])
+    r = dexelmill.run(sc)                  # dict of numpy arrays: t, fx, fy, x, ...
+    sim = dexelmill.Simulator(sc)          # or step by step:
+    out = sim.update(-0.01, 0.0, 600.0, 0.01)
+
+Bad input raises dexelmill.ConfigError (a ValueError) naming the key and the allowed range.
+"""
+from ._core import ConfigError, Scenario, Simulator, lobes, run  # noqa: F401
+
+__all__ = ["ConfigError", "Scenario", "Simulator", "lobes", "run", "scenario_from_dict"]
+
+
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise ConfigError(f"scenario value {v!r}: allowed numbers, strings, booleans and lists of them")
+
+
+def scenario_from_dict(d, overrides=()):
+    """A Scenario from a dict of tables, e.g. {"tool": {"radius": 0.01, "teeth": 2}, "cutting": {...}};
+    [[path.segment]] as {"path": {"segment": [{"to": [x, y]}, ...]}}. Keys and ranges as in a scenario file."""
+    lines = []
+    for table, keys in d.items():
+        if not isinstance(keys, dict):
+            raise ConfigError(f"scenario table {table!r} must be a dict of keys")
+        lines.append(f"[{table}]")
+        arrays = []
+        for k, v in keys.items():
+            if isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+                arrays.append((k, v))
+            else:
+                lines.append(f"{k} = {_toml_value(v)}")
+        for k, items in arrays:
+            for item in items:
+                lines.append(f"[[{table}.{k}]]")
+                lines.extend(f"{ik} = {_toml_value(iv)}" for ik, iv in item.items())
+    return Scenario.from_toml("\n".join(lines) + "\n", list(overrides))
+
+
+Scenario.from_dict = staticmethod(scenario_from_dict)

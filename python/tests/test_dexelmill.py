@@ -1,0 +1,104 @@
+"""Tests of the Python module (Debian's python3-pytest; `make test` runs them through CTest).
+
+Each test compares with an independent path through the same core (the step-by-step update against
+the vectorised run, a restored state against the uninterrupted run), with a published figure, or
+checks a refusal."""
+import os
+import threading
+
+import numpy as np
+import pytest
+
+import dexelmill
+
+SOURCE = os.environ.get("DEXELMILL_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+TABLE2 = os.path.join(SOURCE, "examples", "table2.toml")
+
+
+def test_run_equals_update_step_by_step():
+    # Table 2 at 600 rpm and 30 mm (chatter: any difference would grow): the vectorised run and
+    # the Simulator driven cycle by cycle from Python give the same forces, bit for bit.
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0"])
+    r = dexelmill.run(sc)
+    assert r["fx"].shape == (sc.cycles + 1,)
+    sim = dexelmill.Simulator(sc)
+    fx = np.array([sim.update(*sc.input_at(n * sc.cycle_time))["fx"] for n in range(sc.cycles + 1)])
+    assert np.array_equal(fx, r["fx"])
+    assert np.max(np.abs(r["fx"])) > 100.0  # it cut
+
+
+def test_given_inputs_and_their_shape():
+    sc = dexelmill.Scenario.load(TABLE2, ["simulation.duration=0.2"])
+    inputs = np.array([sc.input_at(n * sc.cycle_time) for n in range(sc.cycles + 1)])
+    assert np.array_equal(dexelmill.run(sc, inputs)["fx"], dexelmill.run(sc)["fx"])
+    with pytest.raises(ValueError, match="shape"):
+        dexelmill.run(sc, np.zeros((10, 3)))
+
+
+def test_state_restores_bit_identically():
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0"])
+    sim = dexelmill.Simulator(sc)
+    half = sc.cycles // 2
+    for n in range(half):
+        sim.update(*sc.input_at(n * sc.cycle_time))
+    saved = sim.state()
+    first = [sim.update(*sc.input_at(n * sc.cycle_time))["fy"] for n in range(half, sc.cycles)]
+    sim.restore(saved)
+    again = [sim.update(*sc.input_at(n * sc.cycle_time))["fy"] for n in range(half, sc.cycles)]
+    assert first == again
+    other = dexelmill.Simulator(dexelmill.Scenario.load(TABLE2, ["tool.teeth=4"]))
+    with pytest.raises(ValueError, match="not a state"):
+        other.restore(saved)
+
+
+def test_config_errors_name_the_key():
+    with pytest.raises(dexelmill.ConfigError, match=r"tool\.radius = -1 is out of range"):
+        dexelmill.Scenario.load(TABLE2, ["tool.radius=-1"])
+    with pytest.raises(ValueError, match=r"tool\.helix_deg = 85"):
+        dexelmill.Scenario.from_dict({"tool": {"helix_deg": 85}})
+    with pytest.raises(dexelmill.ConfigError, match="cannot open"):
+        dexelmill.Scenario.load("/nonexistent.toml")
+
+
+def test_from_dict_is_the_scenario_file():
+    d = {
+        "tool": {"radius": 0.01, "teeth": 2, "helix_deg": 30.0},
+        "cutting": {"depth": 0.005},
+        "path": {"start": [-0.012, 0.0], "feed": 0.01, "segment": [{"to": [0.05, 0.0]}, {"to": [0.05, 0.02]}]},
+        "simulation": {"dt": 2e-4},
+    }
+    a = dexelmill.Scenario.from_dict(d)
+    b = dexelmill.Scenario.from_toml(
+        "[tool]\nradius = 0.01\nteeth = 2\nhelix_deg = 30.0\n[cutting]\ndepth = 0.005\n[path]\n"
+        "start = [-0.012, 0.0]\nfeed = 0.01\n[[path.segment]]\nto = [0.05, 0.0]\n[[path.segment]]\n"
+        "to = [0.05, 0.02]\n[simulation]\ndt = 2e-4\n")
+    assert a.cycles == b.cycles and a.slices == b.slices > 1
+    assert np.array_equal(dexelmill.run(a)["fy"], dexelmill.run(b)["fy"])
+
+
+def test_lobes_at_600_rpm_are_the_papers():
+    # Fig. 16: a_lim = 16.6 mm at 600 rpm (zoa 16.7 mm; 1 % for the paper's rounding).
+    sc = dexelmill.Scenario.load(TABLE2)
+    z = dexelmill.lobes(sc, [600.0], "zoa")
+    assert z["critical_depth"][0] == pytest.approx(0.0166, rel=0.01)
+    s = dexelmill.lobes(sc, [600.0], "sdm")
+    assert s["critical_depth"][0] == pytest.approx(z["critical_depth"][0], rel=0.02)  # full slot
+    with pytest.raises(ValueError, match="method"):
+        dexelmill.lobes(sc, [600.0], "fast")
+
+
+def test_runs_in_threads_release_the_gil():
+    # Two runs at once from two Python threads: both finish with the single-threaded result.
+    sc = dexelmill.Scenario.load(TABLE2, ["simulation.duration=0.5"])
+    ref = dexelmill.run(sc)["fx"]
+    out = [None, None]
+
+    def work(i):
+        out[i] = dexelmill.run(sc)["fx"]
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(np.array_equal(o, ref) for o in out)
