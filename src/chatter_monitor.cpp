@@ -1,6 +1,7 @@
 #include "dexelmill/chatter_monitor.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace dexelmill {
 
@@ -50,7 +51,7 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
     if (last_crossing_t_ >= 0.0) {
       const double hp = tc - last_crossing_t_;
       half_period_ = half_period_ > 0.0 ? half_period_ + (hp - half_period_) / 8.0 : hp;
-      frequency_ = half_period_ > 0.0 ? 3.14159265358979323846 / half_period_ : 0.0;
+      frequency_ = half_period_ > 0.0 ? std::numbers::pi / half_period_ : 0.0;
     }
     last_crossing_t_ = tc;
   }

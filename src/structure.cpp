@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <Eigen/Dense>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -101,7 +102,7 @@ void Structure::setup(const StructureParams& params, double cycle, int max_steps
   } else if (params.kind == StructureKind::modal) {
     for (int i = 0; i < params.mode_count; ++i) {
       const Mode& m = params.modes[i];
-      add(m.direction, 2.0 * 3.14159265358979323846 * m.frequency_hz, m.damping, m.stiffness);
+      add(m.direction, 2.0 * std::numbers::pi * m.frequency_hz, m.damping, m.stiffness);
     }
   }
   table_.assign(static_cast<std::size_t>(max_steps_) * count_, Discrete{});

@@ -51,5 +51,6 @@ if(DEXELMILL_HAVE_PYTHON)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEXELMILL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   # pip install --no-build-isolation . into a fresh venv (builds the module once more, ~1.5 min).
   add_test(NAME python.pip_install COMMAND bash ${CMAKE_SOURCE_DIR}/tests/pip_install_test.sh ${CMAKE_SOURCE_DIR})
-  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600 LABELS slow)
+  # Not beside the LinuxCNC test: its full build on both cores would load the realtime loop.
+  set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600 LABELS slow RESOURCE_LOCK linuxcnc)
 endif()

@@ -1,4 +1,5 @@
 // dexelmill run SCENARIO [--set table.key=value]... [--out DIR]
+#include <numbers>
 #include <fmt/format.h>
 #include <filesystem>
 
@@ -84,7 +85,7 @@ void add_run(CLI::App& app, int& exit_code) {
         fmt::print("stable ({}), out of cut {:.1f} % of the time\n", c.reason, 100.0 * c.out_of_cut_fraction);
       } else {
         fmt::print("CHATTER ({}): {:.0f} rad/s ({:.1f} Hz), out of cut {:.1f} % of the time\n", c.reason,
-                   c.chatter_frequency_rad_s, c.chatter_frequency_rad_s / (2.0 * 3.14159265358979),
+                   c.chatter_frequency_rad_s, c.chatter_frequency_rad_s / (2.0 * std::numbers::pi),
                    100.0 * c.out_of_cut_fraction);
       }
     }

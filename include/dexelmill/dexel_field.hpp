@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "dexelmill/outline.hpp"
@@ -236,7 +237,7 @@ class DexelField {
   // walk does not end within a few dexels.
   template <bool kUpper>
   std::size_t bound(double y, std::size_t k) const noexcept;
-  static constexpr double kHalfTurn = 3.14159265358979323846;
+  static constexpr double kHalfTurn = std::numbers::pi;
 
   WorkpieceParams params_;
   double r2_ = 0.0;

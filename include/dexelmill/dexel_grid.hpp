@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "dexelmill/dexel_field.hpp"
@@ -175,7 +176,7 @@ class DexelGrid {
 
  private:
   static bool own_pass(const GridOwner& o, Observer who) noexcept {
-    return o.tooth == who.tooth && who.angle - o.angle < 3.14159265358979323846;
+    return o.tooth == who.tooth && who.angle - o.angle < std::numbers::pi;
   }
   void set_lo(Interval& s, const GridBound& b, Observer by) noexcept;
   void set_hi(Interval& s, const GridBound& b, Observer by) noexcept;

@@ -5,13 +5,14 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "dexelmill/geometry.hpp"
 
 namespace dexelmill {
 
 inline constexpr int kMaxTeeth = 32;
-inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kPi = std::numbers::pi;
 // Axial slices (helical tools) or workpiece layers (2.5D) a model may have; each holds its own
 // planar material, so memory grows linearly with them.
 inline constexpr int kMaxSlices = 256;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <complex>
 #include <fmt/format.h>
 #include <unsupported/Eigen/FFT>
@@ -9,7 +10,7 @@
 namespace dexelmill::analysis {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 double rms(const std::vector<double>& v, std::size_t a, std::size_t b) {
   double s = 0.0;

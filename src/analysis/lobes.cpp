@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <Eigen/Dense>
 #include <fmt/format.h>
 #include <limits>
@@ -15,7 +16,7 @@ namespace dexelmill::analysis {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 using cd = std::complex<double>;
 
