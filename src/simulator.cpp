@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <type_traits>
 
 #include "dexelmill/force_law.hpp"
@@ -81,18 +82,29 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   reset();
 }
 
+// The state's plain values, listed once: saved, loaded, copied and counted from these lists (the
+// slices' materials and the structure have their own save/load/copy).
+constexpr auto Simulator::slice_values() noexcept {
+  return std::make_tuple(&Slice::edge_prev, &Slice::dir_prev, &Slice::hint, &Slice::chip, &Slice::lag, &Slice::width);
+}
+
+constexpr auto Simulator::state_values() noexcept {
+  return std::make_tuple(&Simulator::placed_, &Simulator::spindle_, &Simulator::u_prev_, &Simulator::tcp_prev_,
+                         &Simulator::chip_, &Simulator::steps_, &Simulator::cycles_, &Simulator::step_flags_,
+                         &Simulator::halted_, &Simulator::depth_prev_, &Simulator::cut_any_, &Simulator::held_);
+}
+
 std::size_t Simulator::state_capacity() const noexcept {
-  std::size_t n = sizeof(fingerprint_) + Structure::max_state_bytes() + sizeof(placed_) + sizeof(spindle_) +
-                  sizeof(u_prev_) + sizeof(tcp_prev_) + sizeof(chip_) + sizeof(steps_) + sizeof(cycles_) +
-                  sizeof(step_flags_) + sizeof(halted_) + sizeof(depth_prev_) + sizeof(cut_any_) + sizeof(held_);
+  std::size_t n = sizeof(fingerprint_) + Structure::max_state_bytes();
+  std::apply([&](auto... m) { n += (sizeof(this->*m) + ...); }, state_values());
   for (const Slice& sl : slices_) {
-    n += sl.field.max_state_bytes() + sl.grid.max_state_bytes() + sizeof(sl.edge_prev) + sizeof(sl.dir_prev) +
-         sizeof(sl.hint) + sizeof(sl.chip) + 2 * sizeof(double);
+    n += sl.field.max_state_bytes() + sl.grid.max_state_bytes();
+    std::apply([&](auto... m) { n += (sizeof(sl.*m) + ...); }, slice_values());
   }
   return n;
 }
 
-// One list of the state for saving and loading (Io: StateWriter or StateReader).
+// Saving and loading walk the same lists (Io: StateWriter or StateReader).
 template <class Io, class Self>
 void Simulator::state_io(Io& io, Self& sim) noexcept {
   for (auto& sl : sim.slices_) {
@@ -103,30 +115,14 @@ void Simulator::state_io(Io& io, Self& sim) noexcept {
       sl.field.load(io);
       sl.grid.load(io);
     }
-    io.value(sl.edge_prev);
-    io.value(sl.dir_prev);
-    io.value(sl.hint);
-    io.value(sl.chip);
-    io.value(sl.lag);
-    io.value(sl.width);
+    std::apply([&](auto... m) { (io.value(sl.*m), ...); }, slice_values());
   }
   if constexpr (std::is_same_v<Io, StateWriter>) {
     sim.structure_.save(io);
   } else {
     sim.structure_.load(io);
   }
-  io.value(sim.placed_);
-  io.value(sim.spindle_);
-  io.value(sim.u_prev_);
-  io.value(sim.tcp_prev_);
-  io.value(sim.chip_);
-  io.value(sim.steps_);
-  io.value(sim.cycles_);
-  io.value(sim.step_flags_);
-  io.value(sim.halted_);
-  io.value(sim.depth_prev_);
-  io.value(sim.cut_any_);
-  io.value(sim.held_);
+  std::apply([&](auto... m) { (io.value(sim.*m), ...); }, state_values());
 }
 
 std::size_t Simulator::save_state(void* buffer, std::size_t size) const noexcept {
@@ -156,26 +152,10 @@ Result Simulator::copy_state_from(const Simulator& o) noexcept {
     const Slice& b = o.slices_[k];
     a.field.copy_state_from(b.field);
     a.grid.copy_state_from(b.grid);
-    a.edge_prev = b.edge_prev;
-    a.dir_prev = b.dir_prev;
-    a.hint = b.hint;
-    a.chip = b.chip;
-    a.lag = b.lag;
-    a.width = b.width;
+    std::apply([&](auto... m) { ((a.*m = b.*m), ...); }, slice_values());
   }
   structure_.copy_state_from(o.structure_);
-  placed_ = o.placed_;
-  spindle_ = o.spindle_;
-  u_prev_ = o.u_prev_;
-  tcp_prev_ = o.tcp_prev_;
-  chip_ = o.chip_;
-  steps_ = o.steps_;
-  cycles_ = o.cycles_;
-  step_flags_ = o.step_flags_;
-  halted_ = o.halted_;
-  depth_prev_ = o.depth_prev_;
-  cut_any_ = o.cut_any_;
-  held_ = o.held_;
+  std::apply([&](auto... m) { ((this->*m = o.*m), ...); }, state_values());
   return Result::ok;
 }
 

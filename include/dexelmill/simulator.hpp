@@ -297,6 +297,9 @@ class Simulator {
   static constexpr int kStateVersion = 1;  // raise when the saved state's contents change
   template <class Io, class Self>
   static void state_io(Io& io, Self& sim) noexcept;
+  // The state's plain values as member pointers: of the simulator, and of each slice.
+  static constexpr auto state_values() noexcept;
+  static constexpr auto slice_values() noexcept;
 };
 
 }  // namespace dexelmill
