@@ -55,6 +55,7 @@ add_library(dexelmill
   src/outline.cpp
   src/chatter_monitor.cpp
   src/path.cpp
+  src/keys.cpp
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
@@ -102,6 +103,7 @@ add_executable(dexelmill_cli
   apps/dexelmill/cmd_lobes.cpp
   apps/dexelmill/cmd_realtime.cpp
   apps/dexelmill/cmd_replay.cpp
+  apps/dexelmill/cmd_keys.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/keys.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -182,4 +183,20 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("scenario"), py::arg("rpms"), py::arg("method") = "sdm", py::arg("jobs") = 2,
       "Critical depth of cut (m) and chatter frequency (rad/s) at each spindle speed (rev/min).");
+  m.def(
+      "keys",
+      [] {
+        py::list out;
+        for (const Key& k : dexelmill::keys()) {
+          py::dict d;
+          d["key"] = k.dotted();
+          d["unit"] = std::string(k.unit);
+          d["default"] = k.default_text();
+          d["allowed"] = k.range_text();
+          d["meaning"] = std::string(k.meaning);
+          out.append(d);
+        }
+        return out;
+      },
+      "Every scenario key from the one key table: key, unit, default, allowed, meaning.");
 }

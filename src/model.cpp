@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "dexelmill/dexel_grid.hpp"
+#include "dexelmill/keys.hpp"
 
 namespace dexelmill {
 
@@ -19,7 +20,8 @@ const char* to_string(Scheme scheme) noexcept {
 
 namespace {
 
-// Checks lo <= value <= hi (open ends where asked) and that value is finite.
+// Checks lo <= value <= hi (open ends where asked) and that value is finite: a condition beyond
+// the key table's range (one key against another).
 void check(const char* key, double value, double lo, double hi, const char* unit,
            bool lo_open = false) {
   const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
@@ -27,6 +29,12 @@ void check(const char* key, double value, double lo, double hi, const char* unit
     throw ConfigError(fmt::format("{} = {} is out of range: allowed {}{}, {}] {}", key, value,
                                   lo_open ? "(" : "[", lo, hi, unit));
   }
+}
+
+// The key table's range of `name` (keys.hpp); a key in degrees is held in radians.
+void check(const char* name, double value, std::string_view shown = {}) {
+  const Key& k = key(name);
+  check_key(k, k.degrees ? value * 180.0 / kPi : value, shown);
 }
 
 void validate_structure(const StructureParams& s, double dt) {
@@ -48,9 +56,9 @@ void validate_structure(const StructureParams& s, double dt) {
     }
   };
   if (s.kind == StructureKind::sdof_x) {
-    check("structure.omega0", s.omega0, 0.0, 1.0e6, "rad/s", true);
-    check("structure.damping", s.damping, 0.0, 5.0, "");
-    check("structure.stiffness", s.stiffness, 0.0, 1.0e12, "N/m", true);
+    check("structure.omega0", s.omega0);
+    check("structure.damping", s.damping);
+    check("structure.stiffness", s.stiffness);
     check_stable("structure.omega0", s.omega0, s.damping);
     return;
   }
@@ -60,9 +68,9 @@ void validate_structure(const StructureParams& s, double dt) {
   for (int i = 0; i < s.mode_count; ++i) {
     const Mode& m = s.modes[i];
     const std::string k = fmt::format("structure.modes[{}]", i);
-    check((k + ".frequency_hz").c_str(), m.frequency_hz, 0.0, 1.0e5, "Hz", true);
-    check((k + ".damping").c_str(), m.damping, 0.0, 5.0, "");
-    check((k + ".stiffness").c_str(), m.stiffness, 0.0, 1.0e12, "N/m", true);
+    check("structure.modes.frequency_hz", m.frequency_hz, k + ".frequency_hz");
+    check("structure.modes.damping", m.damping, k + ".damping");
+    check("structure.modes.stiffness", m.stiffness, k + ".stiffness");
     check_stable((k + ".frequency_hz * 2 pi").c_str(), 2.0 * kPi * m.frequency_hz, m.damping);
   }
 }
@@ -82,14 +90,14 @@ double Model::material_bytes() const noexcept {
 }
 
 void Model::validate() const {
-  check("tool.radius", tool.radius, 0.0, 1.0, "m", true);
-  check("tool.teeth", tool.teeth, 1, kMaxTeeth, "");
-  check("tool.start_angle_deg", tool.start_angle * 180.0 / kPi, -360.0, 360.0, "deg");
+  check("tool.radius", tool.radius);
+  check("tool.teeth", tool.teeth);
+  check("tool.start_angle_deg", tool.start_angle);
   double sum = 0.0;
   for (int j = 1; j < tool.teeth; ++j) sum += tool.pitch[j];
   if (!tool.uniform_pitch()) {
     for (int j = 1; j < tool.teeth; ++j) {
-      check("tool.pitch_deg", tool.pitch[j] * 180.0 / kPi, 0.0, 360.0, "deg", true);
+      check("tool.pitch_deg", tool.pitch[j], fmt::format("tool.pitch_deg[{}]", j - 1));
     }
     if (sum >= 2.0 * kPi) {
       throw ConfigError(fmt::format(
@@ -98,33 +106,31 @@ void Model::validate() const {
           tool.teeth - 1, sum * 180.0 / kPi));
     }
   }
-  if (!(tool.helix >= 0.0 && tool.helix < kMaxHelix)) {
-    throw ConfigError(fmt::format("tool.helix_deg = {} is out of range: allowed [0, {:g}) deg", tool.helix * 180.0 / kPi,
-                                  kMaxHelix * 180.0 / kPi));
-  }
-  check("tool.slices", tool.slices, 1, kMaxSlices, "");
+  check("tool.helix_deg", tool.helix);
+  // Resolved: 0 (automatic) has been replaced by a count (resolve_slices).
+  check("tool.slices", tool.slices, 1, kMaxSlices, "(resolved)");
   for (int j = 0; j < tool.teeth; ++j) {
-    check(fmt::format("tool.runout[{}]", j).c_str(), tool.runout[j], -0.1 * tool.radius, 0.1 * tool.radius,
-          "m (a tenth of tool.radius)");
+    const std::string name = fmt::format("tool.runout[{}]", j);
+    check("tool.runout", tool.runout[j], name);
+    check(name.c_str(), tool.runout[j], -0.1 * tool.radius, 0.1 * tool.radius, "m (a tenth of tool.radius)");
   }
+  check("tool.runout_offset", tool.runout_offset);
   check("tool.runout_offset", tool.runout_offset, 0.0, 0.1 * tool.radius, "m (a tenth of tool.radius)");
-  check("tool.runout_angle_deg", tool.runout_angle * 180.0 / kPi, -360.0, 360.0, "deg");
-  for (auto [key, value] : {std::pair{"cutting.mt", cutting.mt}, std::pair{"cutting.mr", cutting.mr}}) {
-    if (!(value >= 0.0 && value < 1.0)) {
-      throw ConfigError(fmt::format("{} = {} is out of range: allowed [0, 1) (Kienzle's exponent)", key, value));
-    }
-  }
-  check("cutting.ka", cutting.ka, -1.0e11, 1.0e11, "N/m^2");
-  check("cutting.kt", cutting.kt, 0.0, 1.0e11, "N/m^2");
-  check("cutting.kr", cutting.kr, 0.0, 1.0e11, "N/m^2");
-  check("cutting.kte", cutting.kte, 0.0, 1.0e7, "N/m");
-  check("cutting.kre", cutting.kre, 0.0, 1.0e7, "N/m");
+  check("tool.runout_angle_deg", tool.runout_angle);
+  const std::pair<const char*, double> law[] = {{"cutting.kt", cutting.kt}, {"cutting.kr", cutting.kr},
+                                                {"cutting.kte", cutting.kte}, {"cutting.kre", cutting.kre},
+                                                {"cutting.mt", cutting.mt}, {"cutting.mr", cutting.mr},
+                                                {"cutting.ka", cutting.ka}};
+  for (const auto& [name, value] : law) check(name, value);
 
-  check("workpiece.x[0]", workpiece.x_begin, -100.0, 100.0, "m");
+  check("workpiece.x", workpiece.x_begin, "workpiece.x[0]");
+  check("workpiece.x", workpiece.x_end, "workpiece.x[1]");
   check("workpiece.x[1]", workpiece.x_end, workpiece.x_begin, 100.0, "m (after x[0])", true);
-  check("workpiece.y[0]", workpiece.y_begin, -100.0, 100.0, "m");
+  check("workpiece.y", workpiece.y_begin, "workpiece.y[0]");
+  check("workpiece.y", workpiece.y_end, "workpiece.y[1]");
   check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin, 100.0, "m (after y[0])", true);
-  check("workpiece.capacity", static_cast<double>(workpiece.capacity), 1.0, 16777216.0, "dexels (152 B each: 2.5 GB at most)");
+  check("workpiece.capacity", static_cast<double>(workpiece.capacity));
+  check("workpiece.dexels", workpiece.initial_dexels);
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,
         static_cast<double>(workpiece.capacity), "dexels (at most workpiece.capacity)");
 
@@ -140,7 +146,8 @@ void Model::validate() const {
     }
   }
   if (workpiece.layered) {
-    check("workpiece.z[0]", workpiece.z_bottom, -100.0, 100.0, "m");
+    check("workpiece.z", workpiece.z_bottom, "workpiece.z[0]");
+    check("workpiece.z", workpiece.z_top, "workpiece.z[1]");
     check("workpiece.z[1]", workpiece.z_top, workpiece.z_bottom, 100.0, "m (above z[0])", true);
     const std::size_t n = workpiece.layers.size();
     if (n < 2 || n - 1 > static_cast<std::size_t>(kMaxSlices) || workpiece.layers.front() != workpiece.z_bottom ||
@@ -154,8 +161,8 @@ void Model::validate() const {
   }
   if (workpiece.general) {
     if (!workpiece.outline.empty()) check_outline(workpiece.outline, "workpiece.outline");
-    check("workpiece.spacing", workpiece.spacing, 1.0e-6, 0.1, "m");
-    check("workpiece.intervals", workpiece.intervals, 1.0, 64.0, "per line");
+    check("workpiece.spacing", workpiece.spacing);
+    check("workpiece.intervals", workpiece.intervals);
     const double lines = std::ceil((workpiece.x_end - workpiece.x_begin) / workpiece.spacing) +
                          std::ceil((workpiece.y_end - workpiece.y_begin) / workpiece.spacing);
     const double bytes = 2.0 * lines * workpiece.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
@@ -184,14 +191,15 @@ void Model::validate() const {
     }
   }
 
-  check("simulation.dt", dt, 1.0e-7, 0.1, "s");
+  check("simulation.dt", dt);
   validate_structure(structure, dt);
-  check("simulation.substeps", substeps, 1, 10000, "");
+  check("simulation.substeps", substeps);
+  check("simulation.max_angle_per_step_deg", max_angle_per_step);
+  check("simulation.max_substeps", max_substeps);
   if (max_angle_per_step != 0.0) {
-    check("simulation.max_angle_per_step_deg", max_angle_per_step * 180.0 / kPi, 0.0, 90.0, "deg (0: off)", true);
     check("simulation.max_substeps", max_substeps, substeps, 1000, "(at least simulation.substeps)");
   }
-  check("simulation.tolerance", tolerance, 1.0e-15, 1.0e-5, "m");
+  check("simulation.tolerance", tolerance);
 }
 
 }  // namespace dexelmill

@@ -10,6 +10,7 @@
 
 #include "dexelmill/analysis/gcode.hpp"
 #include "dexelmill/dexel_grid.hpp"
+#include "dexelmill/keys.hpp"
 
 namespace dexelmill {
 
@@ -18,8 +19,6 @@ namespace {
 constexpr double kDeg = kPi / 180.0;
 // Default spacing of the general workpiece's lines: the tool radius over this.
 constexpr double kDefaultSpacingPerRadius = 50.0;
-// Largest runout a tooth or the spindle may have (m).
-constexpr double kMaxRunout = 1.0e-3;
 
 
 std::string join(const std::vector<std::string>& items) {
@@ -28,13 +27,22 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-// Reads the keys of one table, remembering which were read, so that unknown keys are refused.
+// Reads the keys of one table: defaults, ranges and units from the key table (keys.hpp), and
+// refuses keys the table does not know.
 class TableReader {
  public:
-  TableReader(const toml::table* table, std::string name, std::vector<std::string> known)
-      : table_(table), name_(std::move(name)), known_(std::move(known)) {}
+  // name: the table as shown in messages ("structure.modes[2]"); table_key: its name in the key
+  // table ("structure.modes").
+  TableReader(const toml::table* table, std::string name, std::string table_key = "")
+      : table_(table), name_(std::move(name)), table_key_(table_key.empty() ? name_ : std::move(table_key)) {
+    for (const Key& k : keys()) {
+      if (k.table == table_key_) known_.emplace_back(k.name);
+    }
+  }
 
-  double number(const char* key, double fallback, double lo, double hi, const char* unit) const {
+  double number(const char* key) const { return number(key, spec(key).value); }
+  double number(const char* key, double fallback) const {
+    const Key& k = spec(key);
     const toml::node* n = find(key);
     if (n == nullptr) return fallback;
     double v = 0.0;
@@ -43,38 +51,53 @@ class TableReader {
     } else if (auto f = n->value_exact<double>()) {
       v = *f;
     } else {
-      throw ConfigError(fmt::format("{} must be a number ({}), got {}", path(key), unit,
+      throw ConfigError(fmt::format("{} must be a number ({}), got {}", path(key), k.unit.empty() ? "a ratio" : k.unit,
                                     type_name(*n)));
     }
-    range(key, v, lo, hi, unit);
+    check_key(k, v, path(key));
     return v;
   }
 
-  int integer(const char* key, int fallback, int lo, int hi) const {
+  int integer(const char* key) const { return integer(key, static_cast<int>(spec(key).value)); }
+  int integer(const char* key, int fallback) const {
+    const Key& k = spec(key);
     const toml::node* n = find(key);
     if (n == nullptr) return fallback;
     auto i = n->value_exact<int64_t>();
     if (!i) throw ConfigError(fmt::format("{} must be an integer, got {}", path(key), type_name(*n)));
-    if (*i < lo || *i > hi) {
-      throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}]", path(key), *i, lo, hi));
+    if (*i < k.lo || *i > k.hi) {
+      throw ConfigError(fmt::format("{} = {} is out of range: allowed {}", path(key), *i, k.range_text()));
     }
     return static_cast<int>(*i);
   }
 
-  std::string text(const char* key, const std::string& fallback) const {
+  std::string text(const char* key) const {
+    spec(key);
     const toml::node* n = find(key);
-    if (n == nullptr) return fallback;
+    if (n == nullptr) return "";
     auto s = n->value_exact<std::string>();
     if (!s || s->empty()) throw ConfigError(fmt::format("{} must be a non-empty string, got {}", path(key), type_name(*n)));
     return *s;
   }
 
-  std::string choice(const char* key, const std::string& fallback,
-                     const std::vector<std::string>& allowed) const {
+  // The word given, or the key's default ("" for an optional key).
+  std::string choice(const char* key) const {
+    const Key& k = spec(key);
+    return choice(key, k.optional ? std::string() : std::string(k.shown_default));
+  }
+  std::string choice(const char* key, const std::string& fallback) const {
+    const Key& k = spec(key);
     const toml::node* n = find(key);
     if (n == nullptr) return fallback;
     auto s = n->value_exact<std::string>();
     if (!s) throw ConfigError(fmt::format("{} must be a string, got {}", path(key), type_name(*n)));
+    std::vector<std::string> allowed;
+    std::string_view rest = k.choices;
+    while (!rest.empty()) {
+      const auto bar = rest.find('|');
+      allowed.emplace_back(rest.substr(0, bar));
+      rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
+    }
     for (const auto& a : allowed) {
       if (*s == a) return *s;
     }
@@ -82,19 +105,19 @@ class TableReader {
                                   join(allowed)));
   }
 
-  std::vector<double> numbers(const char* key, std::size_t min_count, std::size_t max_count,
-                              double lo, double hi, const char* unit) const {
+  // A pair (2 numbers) or a per-tooth array (count numbers); empty when the key is absent.
+  std::vector<double> numbers(const char* key, std::size_t count = 2) const {
+    const Key& k = spec(key);
     const toml::node* n = find(key);
     if (n == nullptr) return {};
     const toml::array* a = n->as_array();
     if (a == nullptr) {
-      throw ConfigError(fmt::format("{} must be an array of numbers ({}), got {}", path(key), unit,
+      throw ConfigError(fmt::format("{} must be an array of numbers ({}), got {}", path(key), k.unit,
                                     type_name(*n)));
     }
-    if (a->size() < min_count || a->size() > max_count) {
-      throw ConfigError(fmt::format("{} has {} elements: allowed {}{}", path(key), a->size(),
-                                    min_count,
-                                    max_count == min_count ? "" : fmt::format(" to {}", max_count)));
+    if (a->size() != count) {
+      throw ConfigError(fmt::format("{} has {} elements: allowed {}{}", path(key), a->size(), count,
+                                    k.kind == KeyKind::per_tooth ? " (one per tooth, tool.teeth)" : ""));
     }
     std::vector<double> out;
     for (std::size_t i = 0; i < a->size(); ++i) {
@@ -105,10 +128,10 @@ class TableReader {
       } else if (auto fv = e.value_exact<double>()) {
         v = *fv;
       } else {
-        throw ConfigError(fmt::format("{}[{}] must be a number ({}), got {}", path(key), i, unit,
+        throw ConfigError(fmt::format("{}[{}] must be a number ({}), got {}", path(key), i, k.unit,
                                       type_name(e)));
       }
-      range(fmt::format("{}[{}]", key, i).c_str(), v, lo, hi, unit);
+      check_key(k, v, fmt::format("{}[{}]", path(key), i));
       out.push_back(v);
     }
     return out;
@@ -138,9 +161,7 @@ class TableReader {
         } else {
           throw ConfigError(fmt::format("{}[{}] must be a number (m), got {}", pk, d, type_name(e)));
         }
-        if (!std::isfinite(c[d]) || std::abs(c[d]) > 100.0) {
-          throw ConfigError(fmt::format("{}[{}] = {} is out of range: allowed [-100, 100] m", pk, d, c[d]));
-        }
+        check_key(spec("outline"), c[d], fmt::format("{}[{}]", pk, d));
       }
       out.push_back({c[0], c[1]});
     }
@@ -165,12 +186,7 @@ class TableReader {
     return table_ == nullptr ? nullptr : table_->get(key);
   }
   std::string path(const char* key) const { return name_ + "." + key; }
-  void range(const char* key, double v, double lo, double hi, const char* unit) const {
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      throw ConfigError(fmt::format("{} = {} is out of range: allowed [{}, {}] {}", path(key), v,
-                                    lo, hi, unit));
-    }
-  }
+  const Key& spec(const char* k) const { return dexelmill::key(table_key_ + "." + k); }
   static std::string type_name(const toml::node& n) {
     std::ostringstream s;
     s << n.type();
@@ -179,6 +195,7 @@ class TableReader {
 
   const toml::table* table_;
   std::string name_;
+  std::string table_key_;
   std::vector<std::string> known_;
 };
 
@@ -193,17 +210,17 @@ void read_segments(const toml::array& segments, Scenario& sc) {
     const toml::table* t = segments.get(i)->as_table();
     const std::string name = fmt::format("path.segment[{}]", i);
     if (t == nullptr) throw ConfigError(fmt::format("{} must be a table {{to = [x, y], ...}}", name));
-    TableReader r(t, name, {"to", "arc_center", "turn", "feed", "rpm", "depth", "depth_to", "z", "z_to"});
-    const auto to = r.numbers("to", 2, 2, -1.0e3, 1.0e3, "m");
+    TableReader r(t, name, "path.segment");
+    const auto to = r.numbers("to");
     if (to.empty()) throw ConfigError(fmt::format("{}.to is missing: the end point [x, y] in m", name));
-    const auto centre = r.numbers("arc_center", 2, 2, -1.0e3, 1.0e3, "m");
-    const std::string turn = r.choice("turn", "", {"ccw", "cw"});
+    const auto centre = r.numbers("arc_center");
+    const std::string turn = r.choice("turn");
     if (!centre.empty() && turn.empty()) throw ConfigError(fmt::format("{}: an arc needs turn = \"ccw\" or \"cw\"", name));
     if (centre.empty() && !turn.empty()) throw ConfigError(fmt::format("{}.turn needs arc_center", name));
     PathSegment s;
     s.line = static_cast<int>(i) + 1;
-    s.speed = r.number("feed", sc.feed, 1e-6, 10.0, "m/s");
-    s.rpm = r.number("rpm", sc.rpm, 0.0, 1.0e5, "rev/min");
+    s.speed = r.number("feed", sc.feed);
+    s.rpm = r.number("rpm", sc.rpm);
     // The tool tip's height z instead of the depth: depth = top - z, the top being workpiece.z[1]
     // (0 without workpiece.z); the tip above the top cuts nothing.
     const double top = sc.model.workpiece.layered ? sc.model.workpiece.z_top : 0.0;
@@ -213,8 +230,8 @@ void read_segments(const toml::array& segments, Scenario& sc) {
       }
     }
     const auto depth_of = [&](const char* zk, const char* dk, double fallback) {
-      if (r.node(zk) != nullptr) return std::max(0.0, top - r.number(zk, 0.0, -100.0, 100.0, "m"));
-      return r.number(dk, fallback, 0.0, 1.0, "m");
+      if (r.node(zk) != nullptr) return std::max(0.0, top - r.number(zk));
+      return r.number(dk, fallback);
     };
     const bool ramp = r.node("depth_to") != nullptr || r.node("z_to") != nullptr;
     const double d = depth_of("z", "depth", ramp ? depth : sc.depth);
@@ -459,8 +476,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   try {
     for (const auto& o : overrides) apply_override(root, o);
 
-    const std::vector<std::string> tables = {"tool", "cutting", "spindle", "path", "workpiece",
-                                             "structure", "simulation", "machine"};
+    std::vector<std::string> tables;
+    for (std::string_view t : key_tables()) tables.emplace_back(t);
     for (const auto& [k, v] : root) {
       bool ok = false;
       for (const auto& t : tables) ok = ok || t == k.str();
@@ -473,13 +490,11 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     Model& m = sc.model;
     sc.source = source;
 
-    TableReader tool(table("tool"), "tool", {"radius", "teeth", "start_angle_deg", "pitch_deg", "helix_deg",
-                                             "slices", "runout", "runout_offset", "runout_angle_deg"});
-    m.tool.radius = tool.number("radius", 0.01, 1e-6, 1.0, "m");
-    m.tool.teeth = tool.integer("teeth", 1, 1, kMaxTeeth);
-    m.tool.start_angle = tool.number("start_angle_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
-    const auto pitch = tool.numbers("pitch_deg", static_cast<std::size_t>(m.tool.teeth),
-                                    static_cast<std::size_t>(m.tool.teeth), 1e-3, 360.0, "deg");
+    TableReader tool(table("tool"), "tool");
+    m.tool.radius = tool.number("radius");
+    m.tool.teeth = tool.integer("teeth");
+    m.tool.start_angle = tool.number("start_angle_deg") * kDeg;
+    const auto pitch = tool.numbers("pitch_deg", static_cast<std::size_t>(m.tool.teeth));
     if (!pitch.empty()) {
       double sum = 0.0;
       for (double p : pitch) sum += p;
@@ -489,50 +504,41 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       }
       for (int j = 1; j < m.tool.teeth; ++j) m.tool.pitch[j] = pitch[j - 1] * kDeg;
     }
-    const double helix_deg = tool.number("helix_deg", 0.0, 0.0, kMaxHelix / kDeg, "deg");
-    if (helix_deg >= kMaxHelix / kDeg) {
-      throw ConfigError(fmt::format("tool.helix_deg = {} is out of range: allowed [0, {:g}) deg", helix_deg, kMaxHelix / kDeg));
-    }
-    m.tool.helix = helix_deg * kDeg;
-    const int slices_given = tool.integer("slices", 0, 0, kMaxSlices);
-    const auto runout = tool.numbers("runout", static_cast<std::size_t>(m.tool.teeth),
-                                     static_cast<std::size_t>(m.tool.teeth), -kMaxRunout, kMaxRunout, "m");
+    m.tool.helix = tool.number("helix_deg") * kDeg;
+    const int slices_given = tool.integer("slices");
+    const auto runout = tool.numbers("runout", static_cast<std::size_t>(m.tool.teeth));
     for (std::size_t j = 0; j < runout.size(); ++j) m.tool.runout[j] = runout[j];
-    m.tool.runout_offset = tool.number("runout_offset", 0.0, 0.0, kMaxRunout, "m");
-    m.tool.runout_angle = tool.number("runout_angle_deg", 0.0, -360.0, 360.0, "deg") * kDeg;
+    m.tool.runout_offset = tool.number("runout_offset");
+    m.tool.runout_angle = tool.number("runout_angle_deg") * kDeg;
     tool.finish();
 
-    TableReader cutting(table("cutting"), "cutting", {"kt", "kr", "kte", "kre", "depth", "mt", "mr", "ka"});
-    m.cutting.kt = cutting.number("kt", 1.0e8, 0.0, 1.0e11, "N/m^2");
-    m.cutting.kr = cutting.number("kr", 0.6e8, 0.0, 1.0e11, "N/m^2");
-    m.cutting.kte = cutting.number("kte", 0.0, 0.0, 1.0e7, "N/m");
-    m.cutting.kre = cutting.number("kre", 0.0, 0.0, 1.0e7, "N/m");
-    sc.depth = cutting.number("depth", 0.01, 0.0, 1.0, "m");
-    for (auto [key, member] : {std::pair{"mt", &m.cutting.mt}, std::pair{"mr", &m.cutting.mr}}) {
-      *member = cutting.number(key, 0.0, 0.0, 1.0, "");
-      if (*member >= 1.0) {
-        throw ConfigError(fmt::format("cutting.{} = {} is out of range: allowed [0, 1) (Kienzle's exponent; 0 is the linear law)", key, *member));
-      }
-    }
-    m.cutting.ka = cutting.number("ka", 0.0, -1.0e11, 1.0e11, "N/m^2");
+    TableReader cutting(table("cutting"), "cutting");
+    m.cutting.kt = cutting.number("kt");
+    m.cutting.kr = cutting.number("kr");
+    m.cutting.kte = cutting.number("kte");
+    m.cutting.kre = cutting.number("kre");
+    sc.depth = cutting.number("depth");
+    m.cutting.mt = cutting.number("mt");
+    m.cutting.mr = cutting.number("mr");
+    m.cutting.ka = cutting.number("ka");
     cutting.finish();
 
-    TableReader spindle(table("spindle"), "spindle", {"rpm", "direction"});
-    sc.rpm = spindle.number("rpm", 2000.0, 0.0, 1.0e5, "rev/min");
-    const std::string direction = spindle.choice("direction", "", {"ccw", "cw"});
+    TableReader spindle(table("spindle"), "spindle");
+    sc.rpm = spindle.number("rpm");
+    const std::string direction = spindle.choice("direction", "");  // "": not given (ccw, or the machine's)
     m.clockwise = direction == "cw";
     sc.direction_given = !direction.empty();
     spindle.finish();
 
-    TableReader path(table("path"), "path", {"start", "feed", "direction_deg", "gcode", "segment"});
-    const auto start = path.numbers("start", 2, 2, -1.0e3, 1.0e3, "m");
-    if (!start.empty()) sc.start = {start[0], start[1]};
-    sc.feed = path.number("feed", 0.01, -10.0, 10.0, "m/s");
+    TableReader path(table("path"), "path");
+    const auto start = path.numbers("start");
+    sc.start = start.empty() ? Vec2{key("path.start").value, key("path.start").value2} : Vec2{start[0], start[1]};
+    sc.feed = path.number("feed");
     // Taken modulo 360 deg: 360 and -360 are +x, -90 is 270.
-    double direction_deg = std::fmod(path.number("direction_deg", 0.0, -360.0, 360.0, "deg"), 360.0);
+    double direction_deg = std::fmod(path.number("direction_deg"), 360.0);
     if (direction_deg < 0.0) direction_deg += 360.0;
     sc.feed_direction = direction_deg == 180.0 ? kPi : direction_deg * kDeg;
-    const std::string gcode = path.text("gcode", "");
+    const std::string gcode = path.text("gcode");
     const toml::array* segments = nullptr;
     if (const toml::table* pt = table("path"); pt != nullptr && pt->contains("segment")) {
       segments = pt->get("segment")->as_array();
@@ -546,20 +552,19 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     }
     path.finish();
 
-    TableReader wp(table("workpiece"), "workpiece",
-                   {"x", "y", "dexels", "capacity", "model", "outline", "holes", "spacing", "intervals", "z"});
-    const auto x = wp.numbers("x", 2, 2, -100.0, 100.0, "m");
+    TableReader wp(table("workpiece"), "workpiece");
+    const auto x = wp.numbers("x");
     if (!x.empty()) {
       m.workpiece.x_begin = x[0];
       m.workpiece.x_end = x[1];
     }
-    const auto y = wp.numbers("y", 2, 2, -100.0, 100.0, "m");
+    const auto y = wp.numbers("y");
     if (!y.empty()) {
       m.workpiece.y_begin = y[0];
       m.workpiece.y_end = y[1];
     }
-    m.workpiece.initial_dexels = wp.integer("dexels", 200, 1, 1 << 24);
-    m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity", 65536, 1, 1 << 24));
+    m.workpiece.initial_dexels = wp.integer("dexels");
+    m.workpiece.capacity = static_cast<std::size_t>(wp.integer("capacity"));
     if (const toml::node* o = wp.node("outline")) {
       if (wp.node("x") != nullptr || wp.node("y") != nullptr) {
         throw ConfigError("workpiece.outline and workpiece.x / workpiece.y exclude each other: the "
@@ -580,7 +585,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     } else if (wp.node("holes") != nullptr) {
       throw ConfigError("workpiece.holes needs workpiece.outline (the polygon the holes lie in)");
     }
-    const auto z = wp.numbers("z", 2, 2, -100.0, 100.0, "m");
+    const auto z = wp.numbers("z");
     if (!z.empty()) {
       if (!(z[1] > z[0])) {
         throw ConfigError(fmt::format("workpiece.z = [{:g}, {:g}] m: the top (z[1]) must lie above the bottom (z[0])", z[0], z[1]));
@@ -589,7 +594,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       m.workpiece.z_bottom = z[0];
       m.workpiece.z_top = z[1];
     }
-    const std::string material = wp.choice("model", "auto", {"auto", "single", "general"});
+    const std::string material = wp.choice("model");
     const bool programme = segments != nullptr || !gcode.empty();
     const bool paper_geometry = m.workpiece.outline.empty() && !programme && sc.feed_direction == 0.0 &&
                                 !m.workpiece.layered;
@@ -602,29 +607,26 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       throw ConfigError("workpiece.model = \"single\" takes the rectangle workpiece.x / workpiece.y only; "
                         "an outline needs workpiece.model = \"general\" (or \"auto\")");
     }
-    m.workpiece.spacing = wp.number("spacing", m.tool.radius / kDefaultSpacingPerRadius, 1.0e-6, 0.1, "m");
-    m.workpiece.intervals = wp.integer("intervals", 8, 1, 64);
+    m.workpiece.spacing = wp.number("spacing", m.tool.radius / kDefaultSpacingPerRadius);
+    m.workpiece.intervals = wp.integer("intervals");
     wp.finish();
 
-    TableReader st(table("structure"), "structure",
-                   {"model", "omega0", "damping", "stiffness", "damping_reference", "integrator",
-                    "force_hold", "modes"});
-    const std::string kind = st.choice("model", "rigid", {"rigid", "sdof-x", "modal"});
+    TableReader st(table("structure"), "structure");
+    const std::string kind = st.choice("model");
     StructureParams& sp = m.structure;
     sp.kind = kind == "sdof-x" ? StructureKind::sdof_x
               : kind == "modal" ? StructureKind::modal
                                 : StructureKind::rigid;
-    sp.omega0 = st.number("omega0", 500.0, 1e-6, 1.0e6, "rad/s");
-    sp.damping = st.number("damping", 0.1, 0.0, 5.0, "");
-    sp.stiffness = st.number("stiffness", 1.0e7, 1e-6, 1.0e12, "N/m");
-    sp.damping_reference = st.choice("damping_reference", "absolute", {"absolute", "relative"}) == "relative"
+    sp.omega0 = st.number("omega0");
+    sp.damping = st.number("damping");
+    sp.stiffness = st.number("stiffness");
+    sp.damping_reference = st.choice("damping_reference") == "relative"
                                ? DampingReference::relative
                                : DampingReference::absolute;
-    sp.integrator = st.choice("integrator", "exact", {"exact", "double-shot"}) == "double-shot"
+    sp.integrator = st.choice("integrator") == "double-shot"
                         ? Integrator::double_shot
                         : Integrator::exact;
-    const std::string hold = st.choice("force_hold", sp.integrator == Integrator::exact ? "first-order" : "zero-order",
-                                       {"first-order", "zero-order"});
+    const std::string hold = st.choice("force_hold", sp.integrator == Integrator::exact ? "first-order" : "zero-order");
     sp.force_hold = hold == "first-order" ? ForceHold::first_order : ForceHold::zero_order;
     sp.mode_count = 0;
     if (const toml::table* stt = table("structure"); stt != nullptr && stt->contains("modes")) {
@@ -637,12 +639,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
         const toml::table* mt = modes->get(i)->as_table();
         const std::string name = fmt::format("structure.modes[{}]", i);
         if (mt == nullptr) throw ConfigError(fmt::format("{} must be a table {{direction, frequency_hz, damping, stiffness}}", name));
-        TableReader mr(mt, name, {"direction", "frequency_hz", "damping", "stiffness"});
+        TableReader mr(mt, name, "structure.modes");
         Mode& mode = sp.modes[i];
-        mode.direction = mr.choice("direction", "x", {"x", "y"}) == "y" ? 1 : 0;
-        mode.frequency_hz = mr.number("frequency_hz", 100.0, 1e-6, 1.0e5, "Hz");
-        mode.damping = mr.number("damping", 0.05, 0.0, 5.0, "");
-        mode.stiffness = mr.number("stiffness", 1.0e7, 1e-6, 1.0e12, "N/m");
+        mode.direction = mr.choice("direction") == "y" ? 1 : 0;
+        mode.frequency_hz = mr.number("frequency_hz");
+        mode.damping = mr.number("damping");
+        mode.stiffness = mr.number("stiffness");
         mr.finish();
       }
       sp.mode_count = static_cast<int>(modes->size());
@@ -652,26 +654,24 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     }
     st.finish();
 
-    TableReader sim(table("simulation"), "simulation",
-                    {"dt", "duration", "substeps", "scheme", "tolerance", "max_angle_per_step_deg",
-                     "max_substeps"});
-    m.dt = sim.number("dt", 1.0e-3, 1.0e-7, 0.1, "s");
-    sc.duration = sim.number("duration", 0.5, 1.0e-7, 1.0e4, "s");
-    m.substeps = sim.integer("substeps", 1, 1, 10000);
-    const std::string scheme = sim.choice("scheme", "arc", {"arc", "instant", "paper"});
+    TableReader sim(table("simulation"), "simulation");
+    m.dt = sim.number("dt");
+    sc.duration = sim.number("duration");
+    m.substeps = sim.integer("substeps");
+    const std::string scheme = sim.choice("scheme");
     m.scheme = scheme == "paper" ? Scheme::paper : scheme == "instant" ? Scheme::instant : Scheme::arc;
-    m.tolerance = sim.number("tolerance", 1.0e-9, 1.0e-15, 1.0e-5, "m");
-    m.max_angle_per_step = sim.number("max_angle_per_step_deg", 0.0, 0.0, 90.0, "deg (0: off)") * kDeg;
-    m.max_substeps = sim.integer("max_substeps", 64, 1, 1000);
+    m.tolerance = sim.number("tolerance");
+    m.max_angle_per_step = sim.number("max_angle_per_step_deg") * kDeg;
+    m.max_substeps = sim.integer("max_substeps");
     sim.finish();
 
-    TableReader mach(table("machine"), "machine", {"origin", "top_z", "units", "rapid_speed"});
-    const auto origin = mach.numbers("origin", 2, 2, -100.0, 100.0, "m");
+    TableReader mach(table("machine"), "machine");
+    const auto origin = mach.numbers("origin");
     if (!origin.empty()) sc.machine.origin = {origin[0], origin[1]};
-    sc.machine.top_z = mach.number("top_z", 0.0, -100.0, 100.0, "m");
-    const std::string units = mach.choice("units", "mm", {"mm", "m", "inch"});
+    sc.machine.top_z = mach.number("top_z");
+    const std::string units = mach.choice("units");
     sc.machine.units_to_m = units == "mm" ? 1e-3 : units == "inch" ? 0.0254 : 1.0;
-    sc.machine.rapid_speed = mach.number("rapid_speed", 0.1, 1e-3, 10.0, "m/s");
+    sc.machine.rapid_speed = mach.number("rapid_speed");
     mach.finish();
 
     if (segments != nullptr) {

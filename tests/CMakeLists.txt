@@ -7,6 +7,7 @@ add_executable(dexelmill_tests
   force_law_test.cpp
   simulator_test.cpp
   scenario_test.cpp
+  keys_test.cpp
   static_validation_test.cpp
   cli_test.cpp
   structure_test.cpp

@@ -10,9 +10,9 @@ The same Scenario, Simulator.update, run and lobes as the command-line program, 
 
 Bad input raises dexelmill.ConfigError (a ValueError) naming the key and the allowed range.
 """
-from ._core import ConfigError, Scenario, Simulator, lobes, run  # noqa: F401
+from ._core import ConfigError, Scenario, Simulator, keys, lobes, run  # noqa: F401
 
-__all__ = ["ConfigError", "Scenario", "Simulator", "lobes", "run", "scenario_from_dict"]
+__all__ = ["ConfigError", "Scenario", "Simulator", "keys", "lobes", "run", "scenario_from_dict"]
 
 
 def _toml_value(v):
@@ -48,4 +48,15 @@ def scenario_from_dict(d, overrides=()):
     return Scenario.from_toml("\n".join(lines) + "\n", list(overrides))
 
 
+def _keys_doc():
+    """The scenario keys as text, from the key table the reader checks against."""
+    rows = []
+    for k in keys():
+        default = k["default"] or "-"
+        rows.append(f"    {k['key']:<38} default {default:<16} allowed {k['allowed'] or '-'}\n        {k['meaning']}")
+    return "Scenario keys (table.key, SI units unless stated):\n\n" + "\n".join(rows)
+
+
+scenario_from_dict.__doc__ += "\n\n" + _keys_doc()
 Scenario.from_dict = staticmethod(scenario_from_dict)
+__doc__ += "\n" + _keys_doc()

@@ -102,3 +102,15 @@ def test_runs_in_threads_release_the_gil():
     for t in threads:
         t.join()
     assert all(np.array_equal(o, ref) for o in out)
+
+
+def test_keys_are_the_readers_and_document_from_dict():
+    ks = {k["key"]: k for k in dexelmill.keys()}
+    assert ks["tool.radius"]["allowed"] == "[1e-06, 1] m"
+    # The docstring lists every key, generated from the same table the reader checks against.
+    for name in ks:
+        assert name in dexelmill.Scenario.from_dict.__doc__
+    # The range the table states is the one the reader enforces.
+    with pytest.raises(ValueError, match=r"tool.radius = 5e-07 is out of range: allowed \[1e-06, 1\] m"):
+        dexelmill.Scenario.from_dict({"tool": {"radius": 5e-7}})
+    assert dexelmill.Scenario.from_dict({"tool": {"radius": 1e-6}}).teeth == 1
