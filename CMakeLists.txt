@@ -157,6 +157,47 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   endif()
 endif()
 
+# The FMUs (FMI 2.0 and 3.0 co-simulation): build/fmu/dexelmill-fmi2.fmu and dexelmill-fmi3.fmu
+# (`make fmu`; also built by `make`). Self-contained binaries: fmt and toml++ header-only, libstdc++
+# linked in, only the fmi2* / fmi3* functions exported. scripts/fmu.sh packs them with their
+# sources/ (everything a C++ compiler needs to rebuild the binary), resources/ and documentation/.
+if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
+  set(DEXELMILL_FMU_SOURCES
+    src/geometry.cpp src/dexel_field.cpp src/tool.cpp src/structure.cpp src/model.cpp src/simulator.cpp
+    src/simulator_grid.cpp src/machine_spindle.cpp src/dexel_grid.cpp src/outline.cpp src/chatter_monitor.cpp
+    src/path.cpp src/keys.cpp src/scenario.cpp src/analysis/gcode.cpp adapters/fmu/fmu.cpp)
+  set(DEXELMILL_FMU_FLAGS -fvisibility=hidden -fvisibility-inlines-hidden -fno-math-errno)
+  add_library(dexelmill_fmu_core OBJECT ${DEXELMILL_FMU_SOURCES} adapters/fmu/model_description.cpp)
+  target_include_directories(dexelmill_fmu_core PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu
+    ${EIGEN3_INCLUDE_DIR})
+  target_compile_definitions(dexelmill_fmu_core PRIVATE FMT_HEADER_ONLY)
+  # -Wno-restrict: g++ 12 reports a false -Wrestrict inside libstdc++'s char_traits when toml++ is
+  # compiled header-only at -O3 (scenario.cpp); nothing of ours is involved.
+  target_compile_options(dexelmill_fmu_core PRIVATE ${DEXELMILL_WARNINGS} ${DEXELMILL_FMU_FLAGS} -Wno-restrict)
+  foreach(v 2 3)
+    add_library(dexelmill_fmi${v} MODULE adapters/fmu/fmi${v}.cpp $<TARGET_OBJECTS:dexelmill_fmu_core>)
+    target_include_directories(dexelmill_fmi${v} PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu)
+    target_compile_definitions(dexelmill_fmi${v} PRIVATE FMT_HEADER_ONLY)
+    target_compile_options(dexelmill_fmi${v} PRIVATE ${DEXELMILL_WARNINGS} ${DEXELMILL_FMU_FLAGS})
+    target_link_options(dexelmill_fmi${v} PRIVATE -static-libstdc++ -static-libgcc -Wl,--no-undefined
+      -Wl,--version-script=${CMAKE_SOURCE_DIR}/adapters/fmu/exports.map)
+    set_target_properties(dexelmill_fmi${v} PROPERTIES OUTPUT_NAME dexelmill PREFIX ""
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fmu/binaries-fmi${v})
+  endforeach()
+  add_executable(dexelmill_fmu_describe adapters/fmu/describe.cpp $<TARGET_OBJECTS:dexelmill_fmu_core>)
+  target_include_directories(dexelmill_fmu_describe PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu)
+  target_compile_definitions(dexelmill_fmu_describe PRIVATE FMT_HEADER_ONLY)
+  target_compile_options(dexelmill_fmu_describe PRIVATE ${DEXELMILL_WARNINGS})
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi2.fmu ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi3.fmu
+    COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fmu.sh ${CMAKE_BINARY_DIR} ${DEXELMILL_FMU_SOURCES}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    DEPENDS dexelmill_fmi2 dexelmill_fmi3 dexelmill_fmu_describe ${CMAKE_SOURCE_DIR}/scripts/fmu.sh
+            ${CMAKE_SOURCE_DIR}/scripts/fmu_documentation.py
+    COMMENT "Packing build/fmu/dexelmill-fmi2.fmu and dexelmill-fmi3.fmu")
+  add_custom_target(fmu ALL DEPENDS ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi2.fmu ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi3.fmu)
+  set(DEXELMILL_HAVE_FMU ON)
+endif()
+
 if(DEXELMILL_TESTS)
   enable_testing()
   add_subdirectory(tests)

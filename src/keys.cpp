@@ -16,6 +16,9 @@ using K = KeyKind;
 // The one table. Ranges are the reader's and the model's; where a key has a further condition
 // (workpiece.x[1] > x[0], runout within a tenth of the radius, ...), the meaning says so and the
 // reader or Model::validate checks it besides.
+// Designated initializers name only the fields a key sets; the others keep their defaults.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
 constexpr Key kKeys[] = {
     // tool
     {.table = "tool", .name = "radius", .unit = "m", .value = 0.01, .lo = 1e-6, .hi = 1.0,
@@ -180,6 +183,7 @@ constexpr Key kKeys[] = {
     {.table = "machine", .name = "rapid_speed", .unit = "m/s", .value = 0.1, .lo = 1e-3, .hi = 10,
      .meaning = "G0 moves of an offline G-code run", .fmu = true},
 };
+#pragma GCC diagnostic pop
 
 constexpr std::string_view kTables[] = {"tool", "cutting", "spindle", "path", "workpiece",
                                          "structure", "simulation", "machine"};

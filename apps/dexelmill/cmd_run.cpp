@@ -32,6 +32,7 @@ void add_run(CLI::App& app, int& exit_code) {
     std::string out = "out/run";
     std::string gcode;
     bool no_plot = false;
+    bool exact = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenario", args->scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
@@ -40,6 +41,7 @@ void add_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--gcode", args->gcode, "Run this G-code programme (read by LinuxCNC's rs274) instead of the scenario's path")
       ->check(CLI::ExistingFile);
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw forces.png");
+  cmd->add_flag("--exact", args->exact, "timeseries.csv with 17 significant digits (reads back bit for bit)");
   cmd->callback([args, &exit_code] {
     std::vector<std::string> sets = args->sets;
     if (!args->gcode.empty()) {
@@ -54,7 +56,7 @@ void add_run(CLI::App& app, int& exit_code) {
     analysis::RunOptions opt;
     opt.progress = [&progress](double f) { progress(f); };
     const analysis::RunResult r = analysis::run(sc, opt);
-    analysis::write_timeseries_csv(out / "timeseries.csv", r.samples);
+    analysis::write_timeseries_csv(out / "timeseries.csv", r.samples, args->exact);
     analysis::write_workpiece_csv(out / "workpiece.csv", r.workpiece);
     const auto summary = analysis::to_json(r.summary, sc);
     analysis::write_file(out / "summary.json", summary.dump(2) + "\n");

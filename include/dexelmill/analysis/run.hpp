@@ -128,7 +128,8 @@ std::size_t memory_budget_bytes();
 std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
-void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples);
+// exact: 17 significant digits (each value reads back to the same double), else 9 to 12.
+void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact = false);
 // workpiece.csv: axis,at_m,start_m,end_m, one material interval a row (axis x: the line along x at
 // y = at; axis y: along y at x = at).
 void write_workpiece_csv(const std::string& path, const std::vector<DexelInterval>& dexels);

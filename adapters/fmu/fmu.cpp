@@ -1,0 +1,531 @@
+#include "fmu.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <type_traits>
+
+namespace dexelmill::fmu {
+
+namespace {
+
+std::string unit_of(const Key& k) { return k.unit == "N m" ? "N.m" : std::string(k.unit); }
+
+std::vector<Variable> make_variables() {
+  std::vector<Variable> v;
+  const auto add = [&](Variable x) {
+    x.vr = static_cast<unsigned>(v.size());
+    v.push_back(std::move(x));
+  };
+  const auto input = [&](In i, const char* name, const char* unit, double start, const char* what) {
+    Variable x;
+    x.name = name;
+    x.causality = Causality::input;
+    x.unit = unit;
+    x.start = start;
+    x.description = what;
+    x.in = static_cast<int>(i);
+    add(x);
+  };
+  input(In::u_x, "u_x", "m", key("path.start").value,
+        "commanded tool-centre x at the end of the step (the tool moves there from the last command)");
+  input(In::u_y, "u_y", "m", key("path.start").value2, "commanded tool-centre y at the end of the step");
+  input(In::u_z, "u_z", "m", 0.0,
+        "commanded tool-tip height (z_input = true): depth = top - u_z, top = workpiece.z[1] or machine.top_z");
+  input(In::spindle_rpm, "spindle_rpm", "rev/min", key("spindle.rpm").value,
+        "spindle speed, >= 0, turning in spindle.direction");
+  input(In::depth, "depth", "m", key("cutting.depth").value, "axial depth of cut (z_input = false)");
+  const auto output = [&](Out o, const char* name, Type type, const char* unit, const char* what) {
+    Variable x;
+    x.name = name;
+    x.causality = Causality::output;
+    x.type = type;
+    x.unit = unit;
+    x.description = what;
+    x.out = static_cast<int>(o);
+    add(x);
+  };
+  output(Out::x, "x", Type::real, "m", "tool centre x (deflected when the structure is not rigid)");
+  output(Out::y, "y", Type::real, "m", "tool centre y");
+  output(Out::fx, "fx", Type::real, "N", "cutting force on the tool, x, last process step");
+  output(Out::fy, "fy", Type::real, "N", "cutting force on the tool, y");
+  output(Out::fz, "fz", Type::real, "N", "axial force on the tool (cutting.ka), + along +z");
+  output(Out::torque, "torque", Type::real, "N.m", "cutting torque");
+  output(Out::chip_max, "chip_max", Type::real, "m", "largest chip thickness of the teeth");
+  output(Out::dexels, "dexels", Type::integer, "", "dexels in the workpiece (all slices)");
+  output(Out::chatter, "chatter", Type::boolean, "", "online chatter indicator (once-per-tooth samples)");
+  output(Out::chatter_frequency, "chatter_frequency", Type::real, "Hz", "chatter frequency, 0 without chatter");
+  output(Out::chatter_level, "chatter_level", Type::real, "m", "RMS of the once-per-tooth deflection differences");
+  output(Out::flags, "flags", Type::integer, "",
+         "dexelmill flag bits: 1 capacity reached, 2 input refused, 4 step exceeds pitch, 8 substeps limited, "
+         "16 path not representable, 32 spindle stopped in material, 64 intervals exhausted, 256 feed per tooth too large");
+  output(Out::result, "result", Type::integer, "", "Simulator::update's result: 0 ok, 1 invalid input, 2 halted");
+
+  Variable file;
+  file.name = "scenario_file";
+  file.type = Type::string;
+  file.description =
+      "scenario (TOML): absolute, or relative to the FMU's resources (default.toml, table2.toml, ...); empty: "
+      "resources/default.toml. Parameters that differ from their start values override its keys";
+  add(file);
+  Variable zin;
+  zin.name = "z_input";
+  zin.type = Type::boolean;
+  zin.description = "true: the depth of cut comes from u_z; false: from the depth input";
+  add(zin);
+  for (const Key& k : keys()) {
+    if (!k.fmu) continue;
+    Variable x;
+    x.key = &k;
+    x.unit = unit_of(k);
+    x.description = fmt::format("{}; allowed {}", k.meaning, k.range_text());
+    switch (k.kind) {
+      case KeyKind::number:
+        x.name = k.dotted();
+        x.start = k.shown_default.empty() ? k.value
+                  : k.dotted() == "workpiece.spacing" ? key("tool.radius").value / 50.0
+                                                      : k.value;
+        if (!k.shown_default.empty()) x.description += fmt::format("; default {}", k.shown_default);
+        add(x);
+        break;
+      case KeyKind::integer:
+        x.name = k.dotted();
+        x.type = Type::integer;
+        x.start = k.value;
+        add(x);
+        break;
+      case KeyKind::choice:
+        x.name = k.dotted();
+        x.type = Type::string;
+        x.start_text = std::string(k.shown_default);
+        add(x);
+        break;
+      case KeyKind::pair:
+        for (int e = 0; e < 2; ++e) {
+          Variable p = x;
+          p.name = fmt::format("{}[{}]", k.dotted(), e);
+          p.element = e;
+          p.start = e == 0 ? k.value : k.value2;
+          add(p);
+        }
+        break;
+      default: break;  // arrays of tables, polygons, per-tooth lists: through scenario_file
+    }
+  }
+  return v;
+}
+
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h) {
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+constexpr std::size_t kScenarioFile = 18;  // value references of the first two parameters
+constexpr std::size_t kZInput = 19;
+
+constexpr char kStateMagic[8] = {'d', 'x', 'm', 'F', 'M', 'U', 's', '1'};
+
+}  // namespace
+
+const std::vector<Variable>& variables() {
+  static const std::vector<Variable> v = make_variables();
+  return v;
+}
+
+const std::string& token() {
+  static const std::string t = [] {
+    std::string all;
+    for (const Variable& v : variables()) {
+      all += fmt::format("{}|{}|{}|{}|{:.17g}|{};", v.name, v.vr, static_cast<int>(v.type),
+                         static_cast<int>(v.causality), v.start, v.start_text);
+    }
+    const std::uint64_t a = fnv1a(all, 14695981039346656037ull), b = fnv1a(all, 0x9e3779b97f4a7c15ull);
+    return fmt::format("{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}", a >> 32, (a >> 16) & 0xffff, a & 0xffff,
+                       b >> 48, b & 0xffffffffffffull);
+  }();
+  return t;
+}
+
+Instance::Instance(std::string name, std::string resources, LogFn fn, void* env)
+    : name_(std::move(name)), resources_(std::move(resources)), log_(fn), env_(env) {
+  static_assert(std::is_trivially_copyable_v<ChatterMonitor> && std::is_trivially_copyable_v<Output>,
+                "the FMU state copies these as bytes");
+  if (!resources_.empty() && resources_.back() != '/') resources_ += '/';
+  const auto& vars = variables();
+  if (vars[kScenarioFile].name != "scenario_file" || vars[kZInput].name != "z_input") {
+    throw std::logic_error("fmu: the variable list changed; update kScenarioFile");
+  }
+  num_.resize(vars.size());
+  str_.resize(vars.size());
+  for (const Variable& v : vars) {
+    num_[v.vr] = v.start;
+    str_[v.vr] = v.start_text;
+    if (v.in >= 0) in_vr_[v.in] = v.vr;
+    if (v.out >= 0) out_vr_[v.out] = v.vr;
+  }
+}
+
+void Instance::log(Status s, const char* format, ...) const {
+  if (log_ == nullptr) return;
+  if (s == Status::ok && !logging_) return;
+  char buf[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  const char* category = s >= Status::error ? "logStatusError" : s == Status::warning ? "logStatusWarning" : "logEvents";
+  log_(env_, name_.c_str(), s, category, buf);
+}
+
+Status Instance::check_vr(unsigned vr, Type type, const char* what) const {
+  const auto& vars = variables();
+  if (vr >= vars.size()) {
+    log(Status::error, "value reference %u does not exist (0 to %zu)", vr, vars.size() - 1);
+    return Status::error;
+  }
+  if (vars[vr].type != type) {
+    log(Status::error, "%s is not a %s variable", vars[vr].name.c_str(), what);
+    return Status::error;
+  }
+  return Status::ok;
+}
+
+Status Instance::settable(const Variable& v) const {
+  if (v.causality == Causality::output) {
+    log(Status::error, "%s is an output: it cannot be set", v.name.c_str());
+    return Status::error;
+  }
+  if (v.causality == Causality::parameter && mode_ != Mode::instantiated && mode_ != Mode::initialization) {
+    log(Status::error, "%s is a fixed parameter: set it before initialization ends", v.name.c_str());
+    return Status::error;
+  }
+  if (mode_ == Mode::terminated) {
+    log(Status::error, "%s: the instance is terminated", v.name.c_str());
+    return Status::error;
+  }
+  return Status::ok;
+}
+
+Status Instance::set_real(unsigned vr, double value) {
+  if (check_vr(vr, Type::real, "Real") != Status::ok) return Status::error;
+  const Variable& v = variables()[vr];
+  if (settable(v) != Status::ok) return Status::error;
+  if (v.key != nullptr && !v.key->in_range(value)) {
+    log(Status::error, "%s = %g is out of range: allowed %s", v.name.c_str(), value, v.key->range_text().c_str());
+    return Status::error;
+  }
+  num_[vr] = value;  // inputs: non-finite values are refused by the simulator (flag, outputs held)
+  return Status::ok;
+}
+
+Status Instance::set_integer(unsigned vr, int value) {
+  if (check_vr(vr, Type::integer, "Integer") != Status::ok) return Status::error;
+  const Variable& v = variables()[vr];
+  if (settable(v) != Status::ok) return Status::error;
+  if (v.key != nullptr && !v.key->in_range(value)) {
+    log(Status::error, "%s = %d is out of range: allowed %s", v.name.c_str(), value, v.key->range_text().c_str());
+    return Status::error;
+  }
+  num_[vr] = value;
+  return Status::ok;
+}
+
+Status Instance::set_boolean(unsigned vr, bool value) {
+  if (check_vr(vr, Type::boolean, "Boolean") != Status::ok) return Status::error;
+  if (settable(variables()[vr]) != Status::ok) return Status::error;
+  num_[vr] = value ? 1.0 : 0.0;
+  return Status::ok;
+}
+
+Status Instance::set_string(unsigned vr, const char* value) {
+  if (check_vr(vr, Type::string, "String") != Status::ok) return Status::error;
+  const Variable& v = variables()[vr];
+  if (settable(v) != Status::ok) return Status::error;
+  if (value == nullptr) {
+    log(Status::error, "%s: a null string", v.name.c_str());
+    return Status::error;
+  }
+  if (v.key != nullptr) {
+    std::string_view rest = v.key->choices;
+    bool ok = false;
+    while (!rest.empty()) {
+      const auto bar = rest.find('|');
+      ok = ok || rest.substr(0, bar) == value;
+      rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
+    }
+    if (!ok) {
+      log(Status::error, "%s = \"%s\" is not allowed: use one of %s", v.name.c_str(), value, v.key->range_text().c_str());
+      return Status::error;
+    }
+  }
+  str_[vr] = value;
+  return Status::ok;
+}
+
+Status Instance::get_real(unsigned vr, double& v) const {
+  if (check_vr(vr, Type::real, "Real") != Status::ok) return Status::error;
+  v = num_[vr];
+  return Status::ok;
+}
+Status Instance::get_integer(unsigned vr, int& v) const {
+  if (check_vr(vr, Type::integer, "Integer") != Status::ok) return Status::error;
+  v = static_cast<int>(num_[vr]);
+  return Status::ok;
+}
+Status Instance::get_boolean(unsigned vr, bool& v) const {
+  if (check_vr(vr, Type::boolean, "Boolean") != Status::ok) return Status::error;
+  v = num_[vr] != 0.0;
+  return Status::ok;
+}
+Status Instance::get_string(unsigned vr, const char*& v) const {
+  if (check_vr(vr, Type::string, "String") != Status::ok) return Status::error;
+  v = str_[vr].c_str();
+  return Status::ok;
+}
+
+Status Instance::enter_initialization() {
+  if (mode_ != Mode::instantiated) {
+    log(Status::error, "enter initialization: only after instantiation or reset");
+    return Status::error;
+  }
+  mode_ = Mode::initialization;
+  return Status::ok;
+}
+
+std::string Instance::override_of(const Variable& v, std::size_t i) const {
+  const Key& k = *v.key;
+  switch (v.type) {
+    case Type::real:
+      if (v.element >= 0) {  // the pair, once, from its first element
+        if (v.element != 0) return "";
+        if (num_[i] == v.start && num_[i + 1] == variables()[i + 1].start) return "";
+        return fmt::format("{}=[{:.17g}, {:.17g}]", k.dotted(), num_[i], num_[i + 1]);
+      }
+      if (num_[i] == v.start) return "";
+      return fmt::format("{}={:.17g}", k.dotted(), num_[i]);
+    case Type::integer:
+      if (num_[i] == v.start) return "";
+      return fmt::format("{}={}", k.dotted(), static_cast<long long>(num_[i]));
+    case Type::string:
+      if (str_[i] == v.start_text) return "";
+      return fmt::format("{}=\"{}\"", k.dotted(), str_[i]);
+    default: return "";
+  }
+}
+
+Status Instance::exit_initialization() {
+  if (mode_ != Mode::initialization) {
+    log(Status::error, "exit initialization: enter initialization mode first");
+    return Status::error;
+  }
+  try {
+    std::string file = str_[kScenarioFile];
+    if (file.empty()) {
+      file = resources_ + "default.toml";
+    } else if (file[0] != '/') {
+      std::ifstream probe(resources_ + file);
+      if (probe) file = resources_ + file;
+    }
+    std::vector<std::string> overrides;
+    const auto& vars = variables();
+    for (std::size_t i = 0; i < vars.size(); ++i) {
+      if (vars[i].key == nullptr) continue;
+      std::string o = override_of(vars[i], i);
+      if (!o.empty()) overrides.push_back(std::move(o));
+    }
+    scenario_ = load_scenario(file, overrides);
+    sim_ = std::make_unique<Simulator>(scenario_.model);
+  } catch (const std::exception& e) {
+    log(Status::error, "%s", e.what());
+    return Status::error;
+  }
+  cycle_ = scenario_.model.cycle_time();
+  monitor_.reset(sim_->tool().period_angle);
+  angle_total_ = last_angle_ = 0.0;
+  mode_ = Mode::step;
+  // The placing call (t = 0 of the simulator): the tool is put at the commanded position.
+  return do_step(time_, 0.0);
+}
+
+void Instance::write_outputs(const Output& o, Result r) {
+  const auto set = [&](Out k, double v) { num_[out_vr_[static_cast<int>(k)]] = v; };
+  set(Out::x, o.x);
+  set(Out::y, o.y);
+  set(Out::fx, o.fx);
+  set(Out::fy, o.fy);
+  set(Out::fz, o.fz);
+  set(Out::torque, o.torque);
+  set(Out::chip_max, o.chip_max);
+  set(Out::dexels, o.dexels);
+  set(Out::chatter, monitor_.chatter() ? 1.0 : 0.0);
+  set(Out::chatter_frequency, monitor_.frequency_rad_s() / (2.0 * kPi));
+  set(Out::chatter_level, monitor_.level_m());
+  set(Out::flags, o.flags);
+  set(Out::result, static_cast<int>(r));
+}
+
+Status Instance::do_step(double t, double h) {
+  if (mode_ != Mode::step) {
+    log(Status::error, "doStep: initialize the FMU first (enter and exit initialization mode)");
+    return Status::error;
+  }
+  if (!(std::abs(t - time_) <= 1e-6 * cycle_)) {
+    log(Status::error, "doStep: currentCommunicationPoint = %.17g s, but the FMU is at %.17g s", t, time_);
+    return Status::error;
+  }
+  // h = 0 only for the placing call.
+  const double n_real = h / cycle_;
+  const long long n = std::llround(n_real);
+  if (!(h >= 0.0) || (h > 0.0 && (n < 1 || std::abs(static_cast<double>(n) * cycle_ - h) > 1e-9 * h))) {
+    log(Status::error,
+        "doStep: communicationStepSize = %.17g s is not a whole multiple of the cycle time simulation.dt * "
+        "simulation.substeps = %.17g s (allowed: n * %.17g s, n >= 1)",
+        h, cycle_, cycle_);
+    return Status::error;
+  }
+  const long long cycles = h == 0.0 ? 1 : n;
+  const auto in_value = [&](In k) { return num_[in_vr_[static_cast<int>(k)]]; };
+  Input in;
+  in.u_x = in_value(In::u_x);
+  in.u_y = in_value(In::u_y);
+  in.spindle_rpm = in_value(In::spindle_rpm);
+  if (num_[kZInput] != 0.0) {
+    const double top = scenario_.model.workpiece.layered ? scenario_.model.workpiece.z_top : scenario_.machine.top_z;
+    const double d = top - in_value(In::u_z);
+    in.depth = std::isfinite(d) && d < 0.0 ? 0.0 : d;  // above the top: no cut; non-finite: refused
+  } else {
+    in.depth = in_value(In::depth);
+  }
+  Status status = Status::ok;
+  bool refused = false, halted = false;
+  for (long long c = 0; c < cycles; ++c) {
+    const Result r = sim_->update(in, out_);
+    refused = refused || r == Result::invalid_input;
+    halted = halted || r == Result::halted;
+    // The cumulative spindle angle for the monitor, from the wrapped one (as the HAL component).
+    double d = out_.spindle_angle - last_angle_;
+    if (d < 0.0) d += 2.0 * kPi;
+    angle_total_ += d;
+    last_angle_ = out_.spindle_angle;
+    const double speed = std::abs(in.spindle_rpm);
+    const double tooth_period = speed > 0.0 ? 60.0 / (speed * sim_->tool().teeth) : 0.0;
+    monitor_.update(out_.t, angle_total_, {out_.x - out_.u_x, out_.y - out_.u_y},
+                    std::hypot(out_.vx, out_.vy) * tooth_period, out_.cutting_dexels > 0 || out_.chip_max > 0.0);
+    write_outputs(out_, r);
+  }
+  if (h > 0.0) time_ = t + h;
+  if (refused) {
+    log(Status::warning,
+        "t = %.9g s: inputs u_x = %g m, u_y = %g m, spindle_rpm = %g, depth = %g m refused (non-finite or out of "
+        "range: |u| <= 1000 m, rpm in [0, 1e5], depth in [0, 1] m); the outputs hold the last valid cycle's",
+        time_, in.u_x, in.u_y, in.spindle_rpm, in.depth);
+    status = Status::warning;
+  }
+  if (halted) {
+    log(Status::warning, "t = %.9g s: the simulator halted the cut (flags 0x%x): see the flags output", time_,
+        static_cast<unsigned>(out_.flags));
+    status = Status::warning;
+  }
+  return status;
+}
+
+Status Instance::terminate() {
+  mode_ = Mode::terminated;
+  return Status::ok;
+}
+
+Status Instance::reset() {
+  for (const Variable& v : variables()) {
+    num_[v.vr] = v.start;
+    str_[v.vr] = v.start_text;
+  }
+  sim_.reset();
+  mode_ = Mode::instantiated;
+  time_ = 0.0;
+  return Status::ok;
+}
+
+namespace {
+// The FMU's own values, before the simulator's bytes.
+struct StateHead {
+  char magic[8];
+  std::uint64_t values;     // num_.size()
+  std::uint64_t sim_bytes;  // the simulator's state that follows
+  double time, angle_total, last_angle;
+  ChatterMonitor monitor;
+  Output out;
+};
+}  // namespace
+
+std::size_t Instance::state_size() const noexcept {
+  if (!sim_) return 0;
+  return sizeof(StateHead) + num_.size() * sizeof(double) + sim_->state_capacity();
+}
+
+Status Instance::save_state(std::uint8_t* buffer, std::size_t size) const {
+  if (!sim_) {
+    log(Status::error, "FMU state: initialize the FMU first");
+    return Status::error;
+  }
+  if (size < state_size()) {
+    log(Status::error, "FMU state: %zu bytes given, %zu needed", size, state_size());
+    return Status::error;
+  }
+  StateHead head{};
+  std::memcpy(head.magic, kStateMagic, sizeof head.magic);
+  head.values = num_.size();
+  head.time = time_;
+  head.angle_total = angle_total_;
+  head.last_angle = last_angle_;
+  head.monitor = monitor_;
+  head.out = out_;
+  std::uint8_t* p = buffer + sizeof head;
+  std::memcpy(p, num_.data(), num_.size() * sizeof(double));
+  p += num_.size() * sizeof(double);
+  head.sim_bytes = sim_->save_state(p, sim_->state_capacity());
+  std::memcpy(buffer, &head, sizeof head);
+  return head.sim_bytes > 0 ? Status::ok : Status::error;
+}
+
+Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
+  if (!sim_) {
+    log(Status::error, "FMU state: initialize the FMU first");
+    return Status::error;
+  }
+  StateHead head;
+  if (size < sizeof head) {
+    log(Status::error, "FMU state: %zu bytes are too few for a dexelmill FMU state", size);
+    return Status::error;
+  }
+  std::memcpy(&head, buffer, sizeof head);
+  if (std::memcmp(head.magic, kStateMagic, sizeof head.magic) != 0 || head.values != num_.size() ||
+      sizeof head + head.values * sizeof(double) + head.sim_bytes > size) {
+    log(Status::error, "FMU state: not a state of this FMU (or truncated)");
+    return Status::error;
+  }
+  const std::uint8_t* p = buffer + sizeof head;
+  const std::uint8_t* sim_bytes = p + num_.size() * sizeof(double);
+  if (sim_->load_state(sim_bytes, head.sim_bytes) != Result::ok) {
+    log(Status::error, "FMU state: saved by an instance with another scenario (model) or damaged; the simulator was reset");
+    return Status::error;
+  }
+  // Parameters stay as they are (fixed); inputs and outputs come back.
+  for (std::size_t i = 0; i < num_.size(); ++i) {
+    if (variables()[i].causality == Causality::parameter) continue;
+    std::memcpy(&num_[i], p + i * sizeof(double), sizeof(double));
+  }
+  time_ = head.time;
+  angle_total_ = head.angle_total;
+  last_angle_ = head.last_angle;
+  monitor_ = head.monitor;
+  out_ = head.out;
+  return Status::ok;
+}
+
+}  // namespace dexelmill::fmu

@@ -1,0 +1,117 @@
+// dexelmill as an FMU: one C++ instance behind the FMI 2.0 and FMI 3.0 co-simulation interfaces
+// (fmi2.cpp, fmi3.cpp stay thin). The variables come from the key table (keys.hpp): every scalar
+// scenario key is a parameter; the model description is written from the same list.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/keys.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
+
+namespace dexelmill::fmu {
+
+enum class Type { real, integer, boolean, string };
+enum class Causality { parameter, input, output };
+
+// FMI status codes (the same numbers in FMI 2 and 3).
+enum class Status { ok = 0, warning = 1, discard = 2, error = 3, fatal = 4 };
+
+enum class Out { x, y, fx, fy, fz, torque, chip_max, dexels, chatter, chatter_frequency, chatter_level, flags, result };
+enum class In { u_x, u_y, u_z, spindle_rpm, depth };
+
+struct Variable {
+  std::string name;
+  unsigned vr = 0;  // value reference: the index in variables()
+  Type type = Type::real;
+  Causality causality = Causality::parameter;
+  std::string unit;
+  std::string description;
+  double start = 0.0;      // real, integer, boolean
+  std::string start_text;  // string
+  const Key* key = nullptr;  // a scenario key (parameters from the table)
+  int element = -1;          // a pair's element (0, 1), else -1
+  int in = -1, out = -1;     // In / Out index
+};
+
+// Every variable: inputs, outputs, then the parameters (scenario_file, z_input, then the table's
+// keys in its order). Value references are the indices.
+const std::vector<Variable>& variables();
+// A fingerprint of the variable list, as FMI 2's guid and FMI 3's instantiationToken.
+const std::string& token();
+// modelDescription.xml for FMI version 2 or 3.
+std::string model_description(int fmi_version);
+
+// Called with FMI's status numbers; category "logStatusError", "logStatusWarning" or "logEvents".
+using LogFn = void (*)(void* env, const char* instance, Status status, const char* category, const char* message);
+
+class Instance {
+ public:
+  Instance(std::string name, std::string resources, LogFn fn, void* env);
+
+  Status set_real(unsigned vr, double v);
+  Status set_integer(unsigned vr, int v);
+  Status set_boolean(unsigned vr, bool v);
+  Status set_string(unsigned vr, const char* v);
+  Status get_real(unsigned vr, double& v) const;
+  Status get_integer(unsigned vr, int& v) const;
+  Status get_boolean(unsigned vr, bool& v) const;
+  Status get_string(unsigned vr, const char*& v) const;
+
+  void set_start_time(double t) noexcept { if (mode_ == Mode::instantiated) time_ = t; }
+  Status enter_initialization();
+  // Reads the scenario (scenario_file, else resources/default.toml, with the parameters that differ
+  // from their start values as overrides), builds the simulator and places the tool at the inputs.
+  Status exit_initialization();
+  // Whole cycles only: h = n * dt * substeps, run as n cycles with the inputs held. No allocation.
+  Status do_step(double t, double h);
+  Status terminate();
+  Status reset();
+  double time() const noexcept { return time_; }
+
+  // FMU state: the simulator's state (Simulator::save_state) and the FMU's own values.
+  std::size_t state_size() const noexcept;
+  Status save_state(std::uint8_t* buffer, std::size_t size) const;
+  Status load_state(const std::uint8_t* buffer, std::size_t size);
+
+  void set_logging(bool on) noexcept { logging_ = on; }
+  void set_log(LogFn fn, void* env) noexcept {
+    log_ = fn;
+    env_ = env;
+  }
+  // Logs through the importer's callback (fixed buffer: no allocation).
+  void log(Status s, const char* fmt, ...) const __attribute__((format(printf, 3, 4)));
+  const std::string& name() const noexcept { return name_; }
+
+ private:
+  enum class Mode { instantiated, initialization, step, terminated };
+  Status check_vr(unsigned vr, Type type, const char* what) const;
+  Status settable(const Variable& v) const;
+  void write_outputs(const Output& o, Result r);
+  std::string override_of(const Variable& v, std::size_t i) const;
+
+  std::string name_;
+  std::string resources_;  // directory, with a trailing '/'
+  LogFn log_;
+  void* env_;
+  bool logging_ = false;
+  Mode mode_ = Mode::instantiated;
+  std::vector<double> num_;        // real, integer, boolean values, by value reference
+  std::vector<std::string> str_;   // string values
+  Scenario scenario_;
+  std::unique_ptr<Simulator> sim_;
+  ChatterMonitor monitor_;
+  Output out_;
+  double time_ = 0.0;
+  double cycle_ = 0.0;
+  double angle_total_ = 0.0, last_angle_ = 0.0;
+  std::size_t in_vr_[5] = {};
+  std::size_t out_vr_[13] = {};
+};
+
+}  // namespace dexelmill::fmu
