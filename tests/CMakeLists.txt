@@ -55,3 +55,19 @@ if(DEXELMILL_HAVE_PYTHON)
   # Not beside the LinuxCNC test: its full build on both cores would load the realtime loop.
   set_tests_properties(python.pip_install PROPERTIES TIMEOUT 600 LABELS slow RESOURCE_LOCK linuxcnc)
 endif()
+
+# The FMUs through a C importer (tests/fmu_importer.c): layout, the parameters against the key
+# table, Table 2 against dexelmill run bit for bit, the FMU state, bad input, and (the rebuild, about
+# a minute of compiling) the binary rebuilt from the FMU's sources/ with the compiler alone.
+if(DEXELMILL_HAVE_FMU)
+  add_executable(fmu_importer fmu_importer.c)
+  target_include_directories(fmu_importer PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
+  target_compile_options(fmu_importer PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${DEXELMILL_WERROR}>:-Werror>)
+  target_link_libraries(fmu_importer PRIVATE ${CMAKE_DL_LIBS} m)
+  add_dependencies(fmu_importer fmu dexelmill_cli)
+  foreach(v 2 3)
+    add_test(NAME fmu.fmi${v} COMMAND fmu_importer ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi${v}.fmu ${v}
+      $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v} --rebuild)
+    set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow)
+  endforeach()
+endif()

@@ -30,6 +30,8 @@ typedef uint32_t fmi3UInt32;
 typedef int64_t fmi3Int64;
 typedef uint64_t fmi3UInt64;
 typedef bool fmi3Boolean;
+#define fmi3True true
+#define fmi3False false
 typedef char fmi3Char;
 typedef const fmi3Char* fmi3String;
 typedef uint8_t fmi3Byte;
