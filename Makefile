@@ -12,7 +12,7 @@ SAN_BUILD  ?= build-asan
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 60
 
-.PHONY: all setup configure build demo test test-unit test-sanitize fuzz bench clean
+.PHONY: all setup configure build fmu demo test test-unit test-sanitize fuzz bench clean
 
 all: build
 
@@ -35,6 +35,11 @@ configure: setup
 
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
+
+# The FMUs (also built by `build`): build/fmu/dexelmill-fmi2.fmu and dexelmill-fmi3.fmu.
+fmu: configure
+	cmake --build $(BUILD) -j $(JOBS) --target fmu
+	@ls -l $(BUILD)/fmu/*.fmu
 
 demo: build
 	bash scripts/demo.sh $(BUILD)/bin/dexelmill out/demo

@@ -12,6 +12,8 @@ packages=(
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-pip python3-venv
   # the independent geometry reference of `dexelmill validate paths` (GEOS)
   python3-shapely
+  # the FMU importer test unpacks the FMUs (they are packed with Python's zipfile)
+  unzip
   # the fuzz targets (libFuzzer and the sanitizer runtimes come with clang's runtime package)
   clang libclang-rt-14-dev
   # the real CNC for the hardware-in-the-loop runs (about 2.5 minutes to install)

@@ -28,8 +28,11 @@ add_dependencies(dexelmill_tests dexelmill_cli)
 gtest_discover_tests(dexelmill_tests DISCOVERY_TIMEOUT 60)
 
 # A binary of its own: it replaces the global allocation functions.
-add_executable(dexelmill_alloc_tests alloc_test.cpp)
-target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS})
+add_executable(dexelmill_alloc_tests alloc_test.cpp ${CMAKE_SOURCE_DIR}/adapters/fmu/fmu.cpp)
+target_include_directories(dexelmill_alloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
+# The replaced operator new/delete are malloc/free by design; g++ 12 sees through them once the
+# FMU's headers are included and warns about the (correct) pairing.
+target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS} -Wno-mismatched-new-delete)
 target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
@@ -70,4 +73,6 @@ if(DEXELMILL_HAVE_FMU)
       $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v} --rebuild)
     set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow)
   endforeach()
+  add_test(NAME fmu.readme_variables COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fmu_readme_test.sh
+    $<TARGET_FILE:dexelmill_fmu_describe> ${CMAKE_SOURCE_DIR}/README.md)
 endif()

@@ -7,11 +7,14 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <vector>
 
 #include "dexelmill/machine_spindle.hpp"
+#include "fmu.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -247,6 +250,47 @@ TEST(NoAllocation, SavingRestoringAndCopyingTheStateNeverAllocate) {
     EXPECT_EQ(g_allocations.load() - before, 0) << general;
     EXPECT_GT(bytes, 0u);
   }
+}
+
+// The FMU's doStep (several cycles per communication step, a refused NaN input with its log
+// message, a halted cut) and its state save/restore into preallocated bytes: no allocation once
+// initialised.
+TEST(NoAllocation, TheFmuStepAndStateNeverAllocate) {
+  static char last[1024];
+  const auto log = [](void*, const char*, fmu::Status, const char*, const char* message) {
+    std::snprintf(last, sizeof last, "%s", message);  // no allocation here either
+  };
+  fmu::Instance f("alloc", std::string(DEXELMILL_SOURCE_DIR) + "/examples/", log, nullptr);
+  const auto vr = [](const char* name) {
+    for (const auto& v : fmu::variables()) {
+      if (v.name == name) return v.vr;
+    }
+    return 0u;
+  };
+  ASSERT_EQ(f.enter_initialization(), fmu::Status::ok);
+  ASSERT_EQ(f.set_string(vr("scenario_file"), "table2.toml"), fmu::Status::ok);
+  ASSERT_EQ(f.set_real(vr("spindle_rpm"), 600.0), fmu::Status::ok);
+  ASSERT_EQ(f.set_real(vr("depth"), 0.03), fmu::Status::ok);
+  ASSERT_EQ(f.exit_initialization(), fmu::Status::ok) << last;
+  std::vector<std::uint8_t> state(f.state_size());
+  const double cycle = 2e-4;  // table2.toml: dt, one substep
+  double t = 0.0, x = -0.012;
+  long counted = 0;
+  for (int n = 0; n < 2000; ++n) {
+    x += 3 * cycle * 0.01;
+    const long before = g_allocations.load();
+    f.set_real(vr("u_x"), n == 700 ? std::nan("") : x);
+    const fmu::Status s = f.do_step(t, 3 * cycle);
+    if (n == 1000) f.save_state(state.data(), state.size());
+    if (n == 1500) f.load_state(state.data(), state.size());
+    counted += g_allocations.load() - before;
+    if (n == 700) {
+      EXPECT_EQ(s, fmu::Status::warning);
+    }
+    t = n == 1500 ? f.time() : t + 3 * cycle;
+  }
+  EXPECT_EQ(counted, 0);
+  EXPECT_NE(std::strstr(last, "refused"), nullptr) << last;
 }
 
 TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {

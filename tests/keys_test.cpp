@@ -182,5 +182,5 @@ TEST(Keys, TheReadmeTableIsTheGeneratedOne) {
   ASSERT_NE(b, std::string::npos) << "README.md lacks " << begin;
   ASSERT_NE(e, std::string::npos);
   EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), keys_markdown())
-      << "README.md's key table is not the generated one: run\n  scripts/update_readme_keys.sh";
+      << "README.md's key table is not the generated one: run\n  scripts/update_readme_tables.sh";
 }

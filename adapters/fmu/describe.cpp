@@ -8,8 +8,34 @@
 #include "fmu.hpp"
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "markdown") == 0) {  // the README's table of the FMU's variables
+    using namespace dexelmill::fmu;
+    std::string md = "| variable | causality | type | unit | start | meaning |\n|---|---|---|---|---|---|\n";
+    std::string params;
+    int n = 0;
+    for (const Variable& v : variables()) {
+      const char* type = v.type == Type::real ? "Real" : v.type == Type::integer ? "Integer" : v.type == Type::boolean ? "Boolean" : "String";
+      if (v.causality == Causality::parameter && v.key != nullptr) {
+        params += (params.empty() ? "`" : ", `") + v.name + "`";
+        ++n;
+        continue;
+      }
+      const char* causality = v.causality == Causality::input ? "input" : v.causality == Causality::output ? "output" : "parameter";
+      std::string start;
+      if (v.causality != Causality::output) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%g", v.start);
+        start = v.type == Type::string ? "\"" + v.start_text + "\"" : v.type == Type::boolean ? (v.start != 0.0 ? "true" : "false") : buf;
+      }
+      md += "| `" + v.name + "` | " + causality + " | " + type + " | " + v.unit + " | " + start + " | " + v.description + " |\n";
+    }
+    md += "\nand " + std::to_string(n) + " parameters, one per scalar key of the key table (start = the key's default; "
+          "a pair as `[0]`, `[1]`): " + params + ".\n";
+    std::fputs(md.c_str(), stdout);
+    return 0;
+  }
   if (argc < 2 || (std::strcmp(argv[1], "2") != 0 && std::strcmp(argv[1], "3") != 0)) {
-    std::fprintf(stderr, "usage: dexelmill_fmu_describe 2|3 [source files]\n");
+    std::fprintf(stderr, "usage: dexelmill_fmu_describe 2|3 [source files] | markdown\n");
     return 2;
   }
   const int version = std::atoi(argv[1]);
