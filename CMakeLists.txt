@@ -171,9 +171,7 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   target_include_directories(dexelmill_fmu_core PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu
     ${EIGEN3_INCLUDE_DIR})
   target_compile_definitions(dexelmill_fmu_core PRIVATE FMT_HEADER_ONLY)
-  # -Wno-restrict: g++ 12 reports a false -Wrestrict inside libstdc++'s char_traits when toml++ is
-  # compiled header-only at -O3 (scenario.cpp); nothing of ours is involved.
-  target_compile_options(dexelmill_fmu_core PRIVATE ${DEXELMILL_WARNINGS} ${DEXELMILL_FMU_FLAGS} -Wno-restrict)
+  target_compile_options(dexelmill_fmu_core PRIVATE ${DEXELMILL_WARNINGS} ${DEXELMILL_FMU_FLAGS})
   foreach(v 2 3)
     add_library(dexelmill_fmi${v} MODULE adapters/fmu/fmi${v}.cpp $<TARGET_OBJECTS:dexelmill_fmu_core>)
     target_include_directories(dexelmill_fmi${v} PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu)

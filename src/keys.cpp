@@ -203,8 +203,15 @@ std::string Key::range_text() const {
   switch (kind) {
     case K::choice: {
       std::string s = "\"";
-      for (char c : choices) s += c == '|' ? std::string("\", \"") : std::string(1, c);
-      return s + "\"";
+      for (char c : choices) {
+        if (c == '|') {
+          s.append("\", \"");
+        } else {
+          s += c;
+        }
+      }
+      s += '"';
+      return s;
     }
     case K::text:
     case K::tables:
@@ -213,7 +220,10 @@ std::string Key::range_text() const {
   }
   const auto bound = [&](double v) { return kind == K::integer ? fmt::format("{}", static_cast<long long>(v)) : number_text(v); };
   std::string s = fmt::format("{}{}, {}{}", lo_open ? "(" : "[", bound(lo), bound(hi), hi_open ? ")" : "]");
-  if (!unit.empty()) s += " " + std::string(unit);
+  if (!unit.empty()) {
+    s += ' ';
+    s.append(unit);
+  }
   return s;
 }
 
