@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <complex>
+#include <limits>
 #include <fmt/format.h>
 #include <unsupported/Eigen/FFT>
 
@@ -127,26 +128,106 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   r.decided = true;
   r.nonsync_rms_m = r3;
   r.growth_ratio = r2 > 0.0 ? r3 / r2 : (r3 > 0.0 ? 1e9 : 1.0);
-  const double floor = 1e-3 * feed_per_tooth;
-  if (r3 <= floor) {
+
+  // The scale of the response: the deflection's RMS over the window (its static part and the
+  // forced vibration). The noise floor is relative to it, so that no threshold moves with the
+  // feed per tooth (in the linear regime the whole response scales with the feed).
+  double scale = 0.0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const double ex = s[k].x - s[k].u_x, ey = s[k].y - s[k].u_y;
+    scale += ex * ex + ey * ey;
+  }
+  scale = std::sqrt(scale / static_cast<double>(end - begin));
+
+  // Growth: log of the RMS of D over blocks of the last two thirds of the window (blocks average
+  // the beat of a Hopf vibration with the section), fitted by a line; slope per period of the cut,
+  // its standard error from the residuals.
+  const std::size_t f0 = n / 3, fit = n - f0;
+  const std::size_t blocks = std::clamp<std::size_t>(fit / 6, 3, 16);
+  const std::size_t len = fit / blocks;
+  std::vector<double> xs, ys;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const double v = rms(d, f0 + b * len, f0 + (b + 1) * len);
+    if (v <= 0.0) continue;
+    xs.push_back(static_cast<double>(f0 + b * len) + 0.5 * static_cast<double>(len));
+    ys.push_back(std::log(v));
+  }
+  // The least block level before the last third (the residue, or the seed a chatter grew from).
+  double least = std::numeric_limits<double>::infinity();
+  {
+    const std::size_t early_blocks = std::clamp<std::size_t>((2 * n / 3) / 6, 1, 16);
+    const std::size_t early_len = (2 * n / 3) / early_blocks;
+    for (std::size_t b = 0; b < early_blocks && early_len > 0; ++b) {
+      least = std::min(least, rms(d, b * early_len, (b + 1) * early_len));
+    }
+  }
+  double slope = 0.0, se = 0.0;
+  if (xs.size() >= 3) {
+    double xm = 0.0, ym = 0.0;
+    for (std::size_t q = 0; q < xs.size(); ++q) {
+      xm += xs[q];
+      ym += ys[q];
+    }
+    xm /= static_cast<double>(xs.size());
+    ym /= static_cast<double>(ys.size());
+    double sxx = 0.0, sxy = 0.0;
+    for (std::size_t q = 0; q < xs.size(); ++q) {
+      sxx += (xs[q] - xm) * (xs[q] - xm);
+      sxy += (xs[q] - xm) * (ys[q] - ym);
+    }
+    slope = sxy / sxx;
+    double ss = 0.0;
+    for (std::size_t q = 0; q < xs.size(); ++q) {
+      const double e = ys[q] - ym - slope * (xs[q] - xm);
+      ss += e * e;
+    }
+    se = std::sqrt(ss / static_cast<double>(xs.size() - 2) / sxx);
+  }
+  r.growth_per_period = slope;
+  r.growth_per_s = slope / tooth_period;
+  r.growth_se_per_s = se / tooth_period;
+  const double span = static_cast<double>(fit);  // periods the fit covers
+  // Confident: the slope 3 standard errors away from zero. Relevant: a change of more than 25 %
+  // over the fitted span (smaller drifts of a steady vibration are not chatter).
+  constexpr double kZ = 3.0;
+  const double relevant = std::log(1.25) / span;
+  const double nominal_in = nominal_out_of_cut >= 0.0 ? 1.0 - nominal_out_of_cut : 1.0;
+  const double lost = nominal_out_of_cut >= 0.0 ? r.out_of_cut_fraction - nominal_out_of_cut : 0.0;
+  if (r3 <= 1e-3 * scale || r3 == 0.0) {
     r.stable = true;
-    r.reason = "non-synchronous vibration below the noise floor";
-  } else if (nominal_out_of_cut >= 0.0 && r.out_of_cut_fraction > nominal_out_of_cut + 0.02) {
+    r.reason = "non-synchronous vibration below the noise floor (1e-3 of the deflection)";
+  } else if (nominal_out_of_cut >= 0.0 && lost > std::min(0.02, 0.2 * nominal_in)) {
     r.stable = false;
-    r.reason = fmt::format("the tool jumps out of the cut ({:.1f} % of the time out of cut, {:.1f} % by geometry)",
-                           100.0 * r.out_of_cut_fraction, 100.0 * nominal_out_of_cut);
-  } else if (r.growth_ratio > 1.05) {
+    r.reason = fmt::format(
+        "the tool jumps out of the cut: out of cut {:.1f} % of the time, {:.1f} % by the geometry of the cut "
+        "(the teeth lose {:.0f} % of their engaged time)",
+        100.0 * r.out_of_cut_fraction, 100.0 * nominal_out_of_cut, 100.0 * lost / nominal_in);
+  } else if (slope > kZ * se && slope > relevant) {
     r.stable = false;
-    r.reason = "non-synchronous vibration growing";
-  } else if (r.growth_ratio < 0.95) {
+    r.reason = fmt::format("non-synchronous vibration growing ({:.3g} +- {:.2g} 1/s)", r.growth_per_s,
+                           r.growth_se_per_s);
+  } else if (slope < -kZ * se && slope < -relevant) {
     r.stable = true;
-    r.reason = "non-synchronous vibration decaying";
-  } else if (r3 > 0.05 * feed_per_tooth) {
+    r.reason = fmt::format("non-synchronous vibration decaying ({:.3g} +- {:.2g} 1/s)", r.growth_per_s,
+                           r.growth_se_per_s);
+  } else if (r3 > 5.0 * least) {
     r.stable = false;
-    r.reason = "saturated non-synchronous vibration (tool leaving the cut)";
+    r.reason = fmt::format("non-synchronous vibration grew {:.0f}-fold within the window and saturated", r3 / least);
+  } else if (r3 > 0.3 * feed_per_tooth) {
+    r.stable = false;
+    r.reason = fmt::format("saturated non-synchronous vibration ({:.0f} % of the feed per tooth)",
+                           100.0 * r3 / feed_per_tooth);
+  } else if (std::abs(slope) + kZ * se < relevant) {
+    r.stable = true;
+    r.reason = fmt::format("steady small non-synchronous vibration ({:.2g} % of the deflection, not growing: "
+                           "{:.3g} +- {:.2g} 1/s)",
+                           100.0 * r3 / scale, r.growth_per_s, r.growth_se_per_s);
   } else {
-    r.stable = true;
-    r.reason = "small steady non-synchronous vibration";
+    // Neither clearly growing nor clearly steady: the best guess, and a longer run would tell.
+    r.undecided = true;
+    r.stable = slope <= 0.0;
+    r.reason = fmt::format("undecided, run longer: growth {:.3g} +- {:.2g} 1/s over {:.0f} periods", r.growth_per_s,
+                           r.growth_se_per_s, span);
   }
 
   // Spectrum of the deflection over the last half of the window, in the direction (x or y) that

@@ -518,7 +518,7 @@ std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
   });
 }
 
-Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
+Scenario time_domain_scenario(const Scenario& base, double rpm, double depth, double window_factor) {
   Scenario sc = base;
   sc.rpm = rpm;
   sc.depth = depth;
@@ -528,7 +528,7 @@ Scenario time_domain_scenario(const Scenario& base, double rpm, double depth) {
   const double period = Tool::compile(sc.model.tool).period_angle / (rpm * 2.0 * kPi / 60.0);
   const double feed_per_rev = sc.feed * 60.0 / rpm;
   const double immersion = std::max(0.0, (entry_distance(sc) + feed_per_rev) / sc.feed);
-  const double window = std::max(1.0, 60.0 * period);
+  const double window = std::max(1.0, 60.0 * period) * window_factor;
   sc.duration = immersion + window;
   return sc;
 }
@@ -553,12 +553,18 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& 
     double f = 0.0;
     return bisect_depth(rpm, start[i], opt.relative_tolerance,
                         [&](double a, double* freq) {
-                          const Scenario run_sc = time_domain_scenario(sc, rpm, a);
-                          const RunResult r = run(run_sc);
-                          const ChatterVerdict& c = r.summary.chatter;
-                          if (!c.decided) {
-                            throw std::runtime_error(fmt::format(
-                                "time-domain lobes: no verdict at {} rpm, depth {} m: {}", rpm, a, c.reason));
+                          // Near the boundary the growth is slow: an undecided verdict is run
+                          // again with a window twice as long, up to kMaxLengthenings times;
+                          // then the best guess (the sign of the fitted growth) stands.
+                          ChatterVerdict c;
+                          for (int k = 0; k <= kMaxLengthenings; ++k) {
+                            const Scenario run_sc = time_domain_scenario(sc, rpm, a, static_cast<double>(1 << k));
+                            c = run(run_sc).summary.chatter;
+                            if (!c.decided) {
+                              throw std::runtime_error(fmt::format(
+                                  "time-domain lobes: no verdict at {} rpm, depth {} m: {}", rpm, a, c.reason));
+                            }
+                            if (!c.undecided) break;
                           }
                           if (freq != nullptr) *freq = c.chatter_frequency_rad_s;
                           return !c.stable;

@@ -141,15 +141,14 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       s.torque.mean = tq / n;
     }
     if (scenario.model.structure.kind != StructureKind::rigid && s.window.found) {
-      const double tooth_period = 60.0 / (scenario.rpm * scenario.model.tool.teeth);
-      const double feed_per_tooth = scenario.feed * tooth_period;
+      const double feed_per_tooth = scenario.feed * 60.0 / (scenario.rpm * scenario.model.tool.teeth);
       // Sampled once per period of the cut: a tooth period, or a revolution for variable pitch.
       const double period = Tool::compile(scenario.model.tool).period_angle / (scenario.rpm * 2.0 * kPi / 60.0);
       // From full immersion to the end of the run (or until the tool reaches the far end).
       const ChatterResult c = detect_chatter(result.samples, s.window.begin, s.window.cut_end,
                                              period, feed_per_tooth, nominal_out_of_cut(scenario));
       s.chatter = {true, c.decided, c.stable, c.chatter_frequency_rad_s, c.out_of_cut_fraction,
-                   c.growth_ratio, c.nonsync_rms_m, c.reason};
+                   c.growth_ratio, c.nonsync_rms_m, c.growth_per_s, c.growth_se_per_s, c.undecided, c.reason};
     }
   }
   return result;
@@ -401,6 +400,9 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
                     {"reason", s.chatter.reason},
                     {"growth_ratio", s.chatter.growth_ratio},
                     {"nonsync_rms_m", s.chatter.nonsync_rms_m},
+                    {"growth_per_s", s.chatter.growth_per_s},
+                    {"growth_se_per_s", s.chatter.growth_se_per_s},
+                    {"undecided", s.chatter.undecided},
                     {"dominant_nonsync_frequency_rad_s", s.chatter.chatter_frequency_rad_s}};
   }
   return j;

@@ -82,7 +82,10 @@ int sdm_default_intervals(const Scenario& scenario, double rpm);
 int sdm_axial_slices(const Scenario& scenario, double rpm, double depth, int intervals);
 
 // One time-domain verdict: the scenario at this speed and depth, long enough to settle.
-Scenario time_domain_scenario(const Scenario& scenario, double rpm, double depth);
+// window_factor lengthens the settled window (an undecided verdict is run again, longer).
+Scenario time_domain_scenario(const Scenario& scenario, double rpm, double depth, double window_factor = 1.0);
+// Most times an undecided time-domain verdict is run again with a doubled window.
+inline constexpr int kMaxLengthenings = 2;
 
 std::vector<double> parse_rpm_range(const std::string& spec);  // "FROM:TO:STEP"
 

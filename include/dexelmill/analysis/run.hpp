@@ -51,6 +51,9 @@ struct ChatterVerdict {
   double out_of_cut_fraction = 0.0;
   double growth_ratio = 0.0;
   double nonsync_rms_m = 0.0;
+  double growth_per_s = 0.0;     // fitted growth of the once-per-period differences (1/s)
+  double growth_se_per_s = 0.0;  // its standard error
+  bool undecided = false;        // growth neither clearly positive nor negative: run longer
   std::string reason;
 };
 
