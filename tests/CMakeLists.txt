@@ -8,6 +8,7 @@ add_executable(dexelmill_tests
   simulator_test.cpp
   scenario_test.cpp
   keys_test.cpp
+  chatter_test.cpp
   static_validation_test.cpp
   cli_test.cpp
   structure_test.cpp

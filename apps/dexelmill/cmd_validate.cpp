@@ -200,6 +200,12 @@ void add_validate(CLI::App& app, int& exit_code) {
                              "Fig. 15: Table 2, full slot, N = 10 (dexel model: points and time-domain curve)"});
       plot("plot_transient.py", {d + "/fig16.png", d + "/fig16_below:Fig. 16: 5 % below the limit, 600 rpm",
                                  d + "/fig16_above:5 % above the limit"});
+      for (const char* m : {"up", "down"}) {
+        const std::string b = d + "/low_" + m;
+        plot("plot_lobes.py", {d + "/low_immersion_" + m + ".png", b + "_zoa.csv", b + "_sdm.csv", b + "_time_domain.csv",
+                               "--title", std::string("5 % radial immersion, ") + m +
+                                              "-milling, Insperger-Stepan structure, N = 2 (time domain at 0.001 m/s)"});
+      }
     }
     fmt::print("wrote {}/lobes.json, {}/report.md\n", d, d);
     exit_code = 0;

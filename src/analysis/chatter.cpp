@@ -118,11 +118,30 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
     r.reason = "window shorter than 9 tooth periods";
     return r;
   }
-  std::vector<double> d(px.size() - 1);
-  for (std::size_t k = 1; k < px.size(); ++k) {
-    d[k - 1] = std::hypot(px[k] - px[k - 1], py[k] - py[k - 1]);
+  // D_k: the difference between the deflection and itself one period earlier, as RMS over period
+  // k + 1 of the window. That is the Poincare section's difference taken at every phase of the
+  // period at once: a vibration near a multiple of the tooth frequency beats slowly when sampled
+  // at one phase, its RMS over all phases does not.
+  const std::size_t n = px.size() - 1;
+  std::vector<double> sum(n, 0.0);
+  std::vector<int> count(n, 0);
+  std::size_t j = begin;
+  for (std::size_t k = begin; k < end; ++k) {
+    const double t = s[k].t;
+    const double period_index = std::floor((t - t0) / tooth_period);
+    if (period_index < 1.0 || period_index > static_cast<double>(n)) continue;
+    const double tb = t - tooth_period;
+    while (j + 1 < end && s[j + 1].t < tb) ++j;
+    const double w = std::clamp((tb - s[j].t) / (s[j + 1].t - s[j].t), 0.0, 1.0);
+    const double bx = (s[j].x - s[j].u_x) + w * ((s[j + 1].x - s[j + 1].u_x) - (s[j].x - s[j].u_x));
+    const double by = (s[j].y - s[j].u_y) + w * ((s[j + 1].y - s[j + 1].u_y) - (s[j].y - s[j].u_y));
+    const double ex = s[k].x - s[k].u_x - bx, ey = s[k].y - s[k].u_y - by;
+    const std::size_t q = static_cast<std::size_t>(period_index) - 1;
+    sum[q] += ex * ex + ey * ey;
+    ++count[q];
   }
-  const std::size_t n = d.size();
+  std::vector<double> d(n, 0.0);
+  for (std::size_t q = 0; q < n; ++q) d[q] = count[q] > 0 ? std::sqrt(sum[q] / count[q]) : 0.0;
   const double r2 = rms(d, n / 3, 2 * n / 3);
   const double r3 = rms(d, 2 * n / 3, n);
   r.decided = true;
@@ -152,13 +171,19 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
     xs.push_back(static_cast<double>(f0 + b * len) + 0.5 * static_cast<double>(len));
     ys.push_back(std::log(v));
   }
-  // The least block level before the last third (the residue, or the seed a chatter grew from).
-  double least = std::numeric_limits<double>::infinity();
+  // The typical block level before the last third (the median: a beat's troughs do not count as
+  // the level a chatter grew from): the residue, or the seed a chatter grew from.
+  double least = 0.0;
   {
     const std::size_t early_blocks = std::clamp<std::size_t>((2 * n / 3) / 6, 1, 16);
     const std::size_t early_len = (2 * n / 3) / early_blocks;
+    std::vector<double> levels;
     for (std::size_t b = 0; b < early_blocks && early_len > 0; ++b) {
-      least = std::min(least, rms(d, b * early_len, (b + 1) * early_len));
+      levels.push_back(rms(d, b * early_len, (b + 1) * early_len));
+    }
+    if (!levels.empty()) {
+      std::nth_element(levels.begin(), levels.begin() + levels.size() / 2, levels.end());
+      least = levels[levels.size() / 2];
     }
   }
   double slope = 0.0, se = 0.0;
@@ -210,9 +235,12 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
     r.stable = true;
     r.reason = fmt::format("non-synchronous vibration decaying ({:.3g} +- {:.2g} 1/s)", r.growth_per_s,
                            r.growth_se_per_s);
-  } else if (r3 > 5.0 * least) {
+  } else if (least > 0.0 && r3 > 5.0 * least) {
     r.stable = false;
     r.reason = fmt::format("non-synchronous vibration grew {:.0f}-fold within the window and saturated", r3 / least);
+  } else if (r3 > 0.5 * scale) {
+    r.stable = false;
+    r.reason = fmt::format("saturated non-synchronous vibration ({:.0f} % of the deflection)", 100.0 * r3 / scale);
   } else if (r3 > 0.3 * feed_per_tooth) {
     r.stable = false;
     r.reason = fmt::format("saturated non-synchronous vibration ({:.0f} % of the feed per tooth)",

@@ -1,6 +1,7 @@
 #include "dexelmill/analysis/dynamic_validation.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -109,6 +110,142 @@ std::vector<TransientCase> validate_transient(const std::string& dir) {
   return cases;
 }
 
+Scenario low_immersion_scenario(double radial_fraction, bool down, double feed) {
+  Scenario sc = table1_scenario();
+  Model& m = sc.model;
+  const double r = 0.005;
+  m.tool.radius = r;
+  m.tool.teeth = 2;
+  m.cutting.kt = 6.0e8;
+  m.cutting.kr = 2.0e8;
+  m.structure.kind = StructureKind::sdof_x;
+  m.structure.omega0 = 5793.0;
+  m.structure.damping = 0.011;
+  m.structure.stiffness = 1.34e6;
+  m.structure.damping_reference = DampingReference::relative;
+  m.dt = 5.0e-6;
+  const double ae = 2.0 * r * radial_fraction;
+  m.workpiece.x_begin = 0.0;
+  m.workpiece.x_end = 0.5;
+  // Down-milling (counter-clockwise tool fed along +x): the material on the +y side, the teeth
+  // leave it at the top (90 deg); up-milling: on the -y side, entering at -90 deg.
+  m.workpiece.y_begin = down ? r - ae : -0.05;
+  m.workpiece.y_end = down ? 0.05 : -(r - ae);
+  m.workpiece.initial_dexels = 400;
+  sc.feed = feed;
+  sc.depth = 0.001;
+  sc.rpm = 14000.0;
+  // Just in front of the face: the disc meets the band at x = -sqrt(r^2 - (r - ae)^2).
+  sc.start = {-std::sqrt(r * r - (r - ae) * (r - ae)) - 1e-4, 0.0};
+  sc.duration = 1.0;
+  sc.source = fmt::format("<low immersion: {:g} % {}-milling, feed {:g} m/s>", 100.0 * radial_fraction,
+                          down ? "down" : "up", feed);
+  sc.validate();
+  return sc;
+}
+
+namespace {
+
+// Low immersion (issue 14): time domain, sdm and zoa for 5 % up- and down-milling, and the feed's
+// own effect at the flip-lobe peak of 5 % down-milling. Returns the report's section.
+std::string validate_low_immersion(const std::string& dir, const LobeValidationOptions& opt, nlohmann::json& j) {
+  std::ostringstream md;
+  const double feed = 0.001;  // m/s: 2 um per tooth at 14000 rpm, 0.4 % of the 0.5 mm radial depth
+  const auto t0 = std::chrono::steady_clock::now();
+  double worst = 0.0;
+  std::string worst_at;
+  md << "\n## Low radial immersion (5 %, Insperger-Stepan structure)\n\n"
+        "922 Hz, damping 0.011 (relative), 1.34e6 N/m, K_t = 6e8, K_n = 2e8 N/m^2, two teeth on a 10 mm tool, "
+        "radial depth 0.5 mm, fed at 0.001 m/s (2 um per tooth at 14000 rpm: 0.4 % of the radial depth, where "
+        "the linear theory holds), dt = 5 us. Plots: `low_immersion_up.png`, `low_immersion_down.png`.\n\n"
+        "| milling | rpm | zoa (mm) | sdm (mm) | time domain (mm) | time domain vs sdm | time-domain frequency (Hz) | sdm frequency (Hz) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (bool down : {false, true}) {
+    if (opt.progress) opt.progress(0.8 + (down ? 0.07 : 0.0));
+    const Scenario sc = low_immersion_scenario(0.05, down, feed);
+    const std::string name = down ? "down" : "up";
+    LobeOptions curve;
+    curve.jobs = opt.jobs;
+    curve.rpms = parse_rpm_range("12000:26000:250");
+    write_lobes_csv(dir + "/low_" + name + "_zoa.csv", lobes_zoa(sc, curve.rpms), "zoa");
+    write_lobes_csv(dir + "/low_" + name + "_sdm.csv", lobes_sdm(sc, curve), "sdm");
+    LobeOptions pts = curve;
+    pts.rpms = parse_rpm_range("12000:26000:2000");
+    const auto td = lobes_time_domain(sc, pts);
+    const auto sdm = lobes_sdm(sc, pts);
+    const auto zoa = lobes_zoa(sc, pts.rpms);
+    write_lobes_csv(dir + "/low_" + name + "_time_domain.csv", td, "time-domain");
+    for (std::size_t i = 0; i < pts.rpms.size(); ++i) {
+      const double dev = td[i].critical_depth_m / sdm[i].critical_depth_m - 1.0;
+      if (std::abs(dev) > std::abs(worst)) {
+        worst = dev;
+        worst_at = fmt::format("{}-milling at {:g} rpm", name, pts.rpms[i]);
+      }
+      md << fmt::format("| {} | {:g} | {:.3f} | {:.3f} | {:.3f} | {:+.1f} % | {:.0f} | {:.0f} |\n", name, pts.rpms[i],
+                        zoa[i].critical_depth_m * 1e3, sdm[i].critical_depth_m * 1e3, td[i].critical_depth_m * 1e3,
+                        100.0 * dev, td[i].chatter_frequency_rad_s / (2.0 * kPi), sdm[i].chatter_frequency_rad_s / (2.0 * kPi));
+      j["low_immersion"].push_back({{"milling", name},
+                                    {"rpm", pts.rpms[i]},
+                                    {"zoa_m", zoa[i].critical_depth_m},
+                                    {"sdm_m", sdm[i].critical_depth_m},
+                                    {"time_domain_m", td[i].critical_depth_m},
+                                    {"deviation_percent", 100.0 * dev}});
+    }
+  }
+  const double sweep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["low_immersion_largest_deviation_percent"] = 100.0 * worst;
+  j["low_immersion_sweep_s"] = sweep_s;
+  md << fmt::format("\nLargest deviation of the time domain from sdm: **{:+.1f} %** ({}); the sweep (16 time-domain "
+                    "speeds, bisected to 0.4 %, undecided runs lengthened) took {:.0f} s on {} threads. zoa, which "
+                    "averages the directional matrix over the tooth period, misses the flip lobes entirely.\n",
+                    100.0 * worst, worst_at, sweep_s, opt.jobs);
+
+  // The feed's own effect, at the flip-lobe peak of 5 % down-milling (14000 rpm).
+  md << "\n### The feed's own effect (5 % down-milling, 14000 rpm, flip lobe)\n\n"
+        "sdm takes the engagement of the straight path (entry 64.16 deg, exit 90 deg); `cut engagement` is the "
+        "first and last tooth angle with a chip in a rigid run of the dexel model at that feed (the teeth's "
+        "trochoidal paths), and sdm is run again with it.\n\n"
+        "| feed (m/s) | feed per tooth / radial depth | time domain (mm) | sdm (mm) | cut engagement (deg) | sdm with it (mm) |\n"
+        "|---|---|---|---|---|---|\n";
+  if (opt.progress) opt.progress(0.94);
+  double small_feed_dev = 0.0, last_td = 0.0, last_sdm = 0.0, last_cut = 0.0, last_exit = 0.0, last_fz = 0.0;
+  for (double f : {0.001, 0.0125, 0.025, 0.05}) {
+    const Scenario sc = low_immersion_scenario(0.05, true, f);
+    LobeOptions one;
+    one.rpms = {14000.0};
+    const double td = lobes_time_domain(sc, one)[0].critical_depth_m;
+    const double sdm = lobes_sdm(sc, one)[0].critical_depth_m;
+    const Engagement e = cut_engagement(sc, 14000.0, 0.5 * sdm);
+    one.engagement = e;
+    const double sdm_cut = lobes_sdm(sc, one)[0].critical_depth_m;
+    const double fz = f * 60.0 / (14000.0 * 2.0);
+    if (fz <= 0.11 * 5e-4) small_feed_dev = std::max(small_feed_dev, std::abs(td / sdm - 1.0));
+    last_td = td;
+    last_sdm = sdm;
+    last_cut = sdm_cut;
+    last_exit = e.exit;
+    last_fz = fz;
+    md << fmt::format("| {:g} | {:.1f} % | {:.2f} | {:.2f} | {:.2f} .. {:.2f} | {:.2f} |\n", f, 100.0 * fz / 5e-4, td * 1e3,
+                      sdm * 1e3, e.entry * 180.0 / kPi, e.exit * 180.0 / kPi, sdm_cut * 1e3);
+    j["feed_effect"].push_back({{"feed_m_s", f}, {"time_domain_m", td}, {"sdm_m", sdm}, {"sdm_cut_engagement_m", sdm_cut},
+                                {"cut_entry_deg", e.entry * 180.0 / kPi}, {"cut_exit_deg", e.exit * 180.0 / kPi}});
+  }
+  md << fmt::format(
+      "\nUp to a feed per tooth of 11 % of the radial depth the time domain stays within {:.1f} % of sdm. The entry "
+      "angle is the workpiece's free edge and does not move; the exit moves past 90 deg (to {:.2f} deg at {:.0f} %; "
+      "asin(f_z / 2 r) = {:.2f} deg: the tooth leaves the surface the previous tooth left, shifted by f_z), which "
+      "moves sdm's limit by {:+.1f} %. The time domain's limit moves by {:+.1f} % there, with clear verdicts on "
+      "either side (the flip grows at about 4 1/s just above it): the rest of the feed's effect lies outside sdm's "
+      "linear model (the regenerated surface is the previous tooth's trochoid, not a circle about the present "
+      "centre, so the chip's direction and its modulation differ by O(f_z / r)), not in the criterion.\n",
+      100.0 * small_feed_dev, last_exit * 180.0 / kPi, 100.0 * last_fz / 5e-4,
+      90.0 + std::asin(last_fz / (2.0 * 0.005)) * 180.0 / kPi, 100.0 * (last_cut / last_sdm - 1.0),
+      100.0 * (last_td / last_sdm - 1.0));
+  return md.str();
+}
+
+}  // namespace
+
 void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
   make_directories(dir);
   const Scenario best = table2_scenario();
@@ -118,7 +255,7 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
   lo.rpms = parse_rpm_range("200:1000:10");
   // Progress: the curves are quick; the time-domain parts dominate.
   std::atomic<int> stage{0};
-  const int stages = 4;
+  const int stages = 5;  // the last: the low-immersion cases
   auto stage_progress = [&](double f) {
     if (opt.progress) opt.progress((stage.load() + f) / stages);
   };
@@ -237,6 +374,8 @@ void validate_lobes(const std::string& dir, const LobeValidationOptions& opt) {
         "loop carries extra delay, which acts like negative damping. The best scheme takes the chip "
         "at the end of the step and extrapolates the force across the step.\n\n"
         "Plots: `fig15.png` (lobes with simulated points), `fig16.png` (Fx below and above the limit).\n";
+  md << validate_low_immersion(dir, opt, j);
+  write_file(dir + "/lobes.json", j.dump(1) + "\n");
   write_file(dir + "/report.md", md.str());
 }
 

@@ -309,13 +309,13 @@ int sdm_default_intervals(const Scenario& sc, double rpm) {
 }
 
 double sdm_spectral_radius(const Scenario& sc, double rpm, double depth, int m,
-                           double* chatter_frequency) {
+                           double* chatter_frequency, const Engagement* given) {
   const auto osc = oscillators(sc.model.structure);
   const int M = static_cast<int>(osc.size());
   const int ny = 2 * M;
   const int teeth = sc.model.tool.teeth;
   const Tool tool = Tool::compile(sc.model.tool);
-  const Engagement e = engagement_of(sc);
+  const Engagement e = given != nullptr ? *given : engagement_of(sc);
   const double omega_spindle = rpm * 2.0 * kPi / 60.0;
   // The principal period and the delays. Uniform pitch: the system repeats every tooth period
   // and every tooth cuts what the one before it left one tooth period earlier: one delay, m
@@ -512,7 +512,8 @@ std::vector<LobePoint> lobes_sdm(const Scenario& sc, const LobeOptions& opt) {
     double f = 0.0;
     return bisect_depth(rpm, start, opt.relative_tolerance,
                         [&](double a, double* freq) {
-                          return sdm_spectral_radius(sc, rpm, a, m, freq) > 1.0;
+                          return sdm_spectral_radius(sc, rpm, a, m, freq,
+                                                     opt.engagement ? &*opt.engagement : nullptr) > 1.0;
                         },
                         &f);
   });
@@ -571,6 +572,39 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& sc, const LobeOptions& 
                         },
                         &f);
   });
+}
+
+Engagement cut_engagement(const Scenario& base, double rpm, double depth) {
+  Scenario sc = time_domain_scenario(base, rpm, depth);
+  sc.model.structure.kind = StructureKind::rigid;
+  Engagement e = engagement_of(sc);
+  const RunResult r = run(sc);
+  if (!r.summary.window.found) {
+    throw ConfigError(fmt::format("cut engagement at {} rpm: the run reaches no settled window", rpm));
+  }
+  const Tool tool = Tool::compile(sc.model.tool);
+  // The simulator's tooth angles (from +x in its frame) against the feed direction there.
+  double lo = kInf, hi = -kInf;
+  for (std::size_t i = r.summary.window.begin; i < r.summary.window.cut_end; ++i) {
+    const Sample& smp = r.samples[i];
+    if (smp.chip_max <= 0.0) continue;
+    // The tooth nearest the nominal arc's middle is the one cutting (low immersion: one at a time).
+    double best = kInf, phi_best = 0.0;
+    for (int j = 0; j < tool.teeth; ++j) {
+      double phi = std::remainder(smp.spindle_angle + tool.angle[j] - e.feed_angle, 2.0 * kPi);
+      const double d = std::abs(std::remainder(phi - 0.5 * (e.entry + e.exit), 2.0 * kPi));
+      if (d < best) {
+        best = d;
+        phi_best = phi;
+      }
+    }
+    lo = std::min(lo, phi_best);
+    hi = std::max(hi, phi_best);
+  }
+  if (!(hi > lo)) throw ConfigError(fmt::format("cut engagement at {} rpm: no chip in the settled window", rpm));
+  e.entry = lo;
+  e.exit = hi;
+  return e;
 }
 
 double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const std::string& method) {

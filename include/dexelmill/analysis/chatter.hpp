@@ -12,9 +12,11 @@
 //     jumps out of the cut, which a stable cut never does: unstable;
 //   - growth 3 standard errors above zero and more than 25 % over the fit: unstable (growing);
 //     as far below: stable (decaying);
-//   - steady, after growing within the window by more than 5 times (the least block RMS before
+//   - steady, after growing within the window by more than 5 times (the median block RMS before
 //     the last third against the last third): chatter that has saturated, unstable;
-//   - steady at more than 30 % of the feed per tooth: saturated chatter, unstable. This one
+//   - steady at more than half the deflection (a stable cut's residue: 0.5 % at 0.4 % feed per
+//     radial depth, 9 % at 5 %), or at more than 30 % of the feed per tooth: saturated chatter,
+//     unstable. The latter
 //     threshold is relative to the feed by design: a chatter vibration saturates when the teeth
 //     start to leave the chip, at an amplitude set by the chip thickness; the discretisation's
 //     residue stays near 5 % of it;

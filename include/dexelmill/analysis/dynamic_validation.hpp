@@ -13,6 +13,10 @@ namespace dexelmill::analysis {
 
 // Table 2 with the best settings (arc chips, exact integrator with first-order hold).
 Scenario table2_scenario();
+// The low-immersion benchmark structure of Insperger & Stepan (2004): 922 Hz, damping 0.011
+// (relative), 1.34e6 N/m, K_t = 6e8, K_n = 2e8 N/m^2, two teeth, on a 10 mm tool; radial depth
+// `radial_fraction` of the diameter, up- or down-milling, fed at `feed` (m/s) along +x, dt = 5 us.
+Scenario low_immersion_scenario(double radial_fraction, bool down, double feed);
 // Table 2 as the paper ran it: paper chips, double-shot Eq. (19), force held over the step.
 Scenario table2_paper_scenario();
 

@@ -13,6 +13,7 @@
 #include <array>
 #include <complex>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,8 @@ struct LobeOptions {
   int sdm_intervals = 0;              // 0: automatic (converged default)
   double relative_tolerance = 0.004;  // of the critical depth, for sdm and time-domain bisection
   std::function<void(double)> progress;
+  // sdm: this engagement instead of the workpiece's geometry (e.g. cut_engagement's).
+  std::optional<Engagement> engagement;
 };
 
 std::vector<LobePoint> lobes_zoa(const Scenario& scenario, const std::vector<double>& rpms);
@@ -76,7 +79,13 @@ double zoa_minimum_depth(const Scenario& scenario);
 
 // Spectral radius of the SDM monodromy matrix at one speed and depth (exposed for tests).
 double sdm_spectral_radius(const Scenario& scenario, double rpm, double depth, int intervals,
-                           double* chatter_frequency_rad_s = nullptr);
+                           double* chatter_frequency_rad_s = nullptr, const Engagement* engagement = nullptr);
+
+// The engagement the dexel model cuts at: the first and last tooth angle with a chip (from the
+// feed direction) over the settled window of a run of the scenario on a rigid structure at this
+// speed and depth. The straight-path geometry (engagement_of) ignores the feed; at a feed per tooth
+// that is a sizeable fraction of the radial depth the teeth's trochoidal paths move both angles.
+Engagement cut_engagement(const Scenario& scenario, double rpm, double depth);
 int sdm_default_intervals(const Scenario& scenario, double rpm);
 // Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
 int sdm_axial_slices(const Scenario& scenario, double rpm, double depth, int intervals);
