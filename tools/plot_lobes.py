@@ -28,6 +28,7 @@ def main():
     p.add_argument("lobes", nargs="+")
     p.add_argument("--points")
     p.add_argument("--title", default="Stability lobes")
+    p.add_argument("--ymax", type=float, help="top of the depth axis (mm); default from the curves")
     a = p.parse_args()
     fig, ax = plt.subplots(figsize=(10, 5.5))
     top = 0.0
@@ -41,7 +42,10 @@ def main():
         finite = [d for d in depth if math.isfinite(d)]
         top = max(top, min(max(finite, default=0.0), 3 * min(finite, default=1.0)))
         color, ls, lw = STYLE.get(method, ("C2", "-", 1.2))
-        ax.plot(rpm, depth, color=color, ls=ls, lw=lw, label=method)
+        if len(rows) < 20:  # a few computed speeds: points, not a line drawn across the lobes
+            ax.plot(rpm, depth, color=color, ls="none", marker="o", ms=6, label=method)
+        else:
+            ax.plot(rpm, depth, color=color, ls=ls, lw=lw, label=method)
     if a.points:
         pts = read(a.points)
         st = [(float(r["rpm"]), float(r["depth_m"]) * 1e3) for r in pts if r["stable"] == "1"]
@@ -51,7 +55,7 @@ def main():
         if un:
             ax.scatter(*zip(*un), marker="x", s=18, color="C3", label="simulated: chatter")
         top = max(top, max(d for _, d in st + un))
-    ax.set_ylim(0, top * 1.05 if top > 0 else None)
+    ax.set_ylim(0, a.ymax if a.ymax else (top * 1.05 if top > 0 else None))
     ax.set_xlabel("spindle speed (rpm)")
     ax.set_ylabel("critical depth of cut (mm)")
     ax.set_title(a.title)

@@ -204,7 +204,8 @@ void add_validate(CLI::App& app, int& exit_code) {
         const std::string b = d + "/low_" + m;
         plot("plot_lobes.py", {d + "/low_immersion_" + m + ".png", b + "_zoa.csv", b + "_sdm.csv", b + "_time_domain.csv",
                                "--title", std::string("5 % radial immersion, ") + m +
-                                              "-milling, Insperger-Stepan structure, N = 2 (time domain at 0.001 m/s)"});
+                                              "-milling, Insperger-Stepan structure, N = 2 (time domain at 0.001 m/s)",
+                               "--ymax", std::string(m) == "up" ? "40" : "16"});
       }
     }
     fmt::print("wrote {}/lobes.json, {}/report.md\n", d, d);
