@@ -32,6 +32,7 @@ if [ -x /usr/bin/rs274 ]; then
   echo "Pocket:        $out/pocket/workpiece.png   Paths: $out/validate-paths/report.md"
 fi
 echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobes/report.md)"
+echo "Low immersion: $out/validate-lobes/low_immersion_{up,down}.png"
 echo "Chatter run:   $out/table2_chatter/forces.png"
 echo "Transients:    $out/validate-transient/fig13_14.png"
 echo "Static:        $out/validate-static/fig{7,8,9,10,11}.png"
