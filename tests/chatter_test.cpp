@@ -104,6 +104,10 @@ TEST(Chatter, AStableLowImmersionCutIsNotChatterAtAnyFeed) {
 // per tooth, below 0.5 % of the radial depth). Measured: within 1.6 % (validate lobes). Bound 2 %,
 // the issue's.
 TEST(Lobes, AtLowImmersionTheTimeDomainConvergesToSdm) {
+#if defined(__SANITIZE_ADDRESS__)
+  // 100 s under the sanitizers for code the other lobe tests run there too; the Release suite runs it.
+  GTEST_SKIP() << "the convergence sweep runs in the Release suite";
+#endif
   struct Case {
     double immersion;
     bool down;
