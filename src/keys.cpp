@@ -199,6 +199,16 @@ bool Key::in_range(double v) const noexcept {
   return true;
 }
 
+bool Key::allows(std::string_view word) const noexcept {
+  std::string_view rest = choices;
+  while (!rest.empty()) {
+    const auto bar = rest.find('|');
+    if (rest.substr(0, bar) == word) return true;
+    rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
+  }
+  return false;
+}
+
 std::string Key::range_text() const {
   switch (kind) {
     case K::choice: {

@@ -91,18 +91,10 @@ class TableReader {
     if (n == nullptr) return fallback;
     auto s = n->value_exact<std::string>();
     if (!s) throw ConfigError(fmt::format("{} must be a string, got {}", path(key), type_name(*n)));
-    std::vector<std::string> allowed;
-    std::string_view rest = k.choices;
-    while (!rest.empty()) {
-      const auto bar = rest.find('|');
-      allowed.emplace_back(rest.substr(0, bar));
-      rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
-    }
-    for (const auto& a : allowed) {
-      if (*s == a) return *s;
-    }
-    throw ConfigError(fmt::format("{} = \"{}\" is not allowed: use one of {}", path(key), *s,
-                                  join(allowed)));
+    if (k.allows(*s)) return *s;
+    std::string words(k.choices);
+    for (std::size_t i = words.find('|'); i != std::string::npos; i = words.find('|', i)) words.replace(i, 1, ", ");
+    throw ConfigError(fmt::format("{} = \"{}\" is not allowed: use one of {}", path(key), *s, words));
   }
 
   // A pair (2 numbers) or a per-tooth array (count numbers); empty when the key is absent.

@@ -1,7 +1,5 @@
 // FMI 2.0 co-simulation: a thin layer over fmu::Instance.
 #include <cstring>
-#include <new>
-#include <vector>
 
 #include "fmi2.h"
 #include "fmu.hpp"
@@ -15,11 +13,6 @@ struct Component {
   Instance instance;
   fmi2CallbackLogger logger;
   fmi2ComponentEnvironment env;
-};
-
-// An FMU state: the bytes of Instance::save_state.
-struct SavedState {
-  std::vector<std::uint8_t> bytes;
 };
 
 void log2(void* env, const char* name, Status s, const char* category, const char* message) {
@@ -140,51 +133,25 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state) {
-  if (c == nullptr || state == nullptr) return fmi2Error;
-  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
-  if (s == nullptr) return fmi2Error;
-  s->bytes.resize(in(c).state_size());
-  const Status r = in(c).save_state(s->bytes.data(), s->bytes.size());
-  if (r != Status::ok) {
-    if (*state == nullptr) delete s;
-    return st(r);
-  }
-  *state = s;
-  return fmi2OK;
+  return c == nullptr ? fmi2Error : st(dexelmill::fmu::get_fmu_state(in(c), state));
 }
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
-  if (c == nullptr || state == nullptr) return fmi2Error;
-  const auto* s = static_cast<const SavedState*>(state);
-  return st(in(c).load_state(s->bytes.data(), s->bytes.size()));
+  return c == nullptr ? fmi2Error : st(dexelmill::fmu::set_fmu_state(in(c), state));
 }
 fmi2Status fmi2FreeFMUstate(fmi2Component, fmi2FMUstate* state) {
-  if (state == nullptr) return fmi2OK;
-  delete static_cast<SavedState*>(*state);
-  *state = nullptr;
+  dexelmill::fmu::free_fmu_state(state);
   return fmi2OK;
 }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size) {
-  if (c == nullptr || state == nullptr || size == nullptr) return fmi2Error;
-  *size = static_cast<const SavedState*>(state)->bytes.size();
-  return fmi2OK;
+  return c == nullptr ? fmi2Error : st(dexelmill::fmu::fmu_state_size(state, size));
 }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte out[], size_t size) {
-  if (c == nullptr || state == nullptr) return fmi2Error;
-  const auto* s = static_cast<const SavedState*>(state);
-  if (size < s->bytes.size()) {
-    in(c).log(Status::error, "fmi2SerializeFMUstate: %zu bytes given, %zu needed", size, s->bytes.size());
-    return fmi2Error;
-  }
-  std::memcpy(out, s->bytes.data(), s->bytes.size());
-  return fmi2OK;
+  return c == nullptr ? fmi2Error
+                      : st(dexelmill::fmu::serialize_fmu_state(in(c), state, reinterpret_cast<std::uint8_t*>(out), size));
 }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate* state) {
-  if (c == nullptr || state == nullptr || bytes == nullptr) return fmi2Error;
-  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
-  if (s == nullptr) return fmi2Error;
-  s->bytes.assign(reinterpret_cast<const std::uint8_t*>(bytes), reinterpret_cast<const std::uint8_t*>(bytes) + size);
-  *state = s;
-  return fmi2OK;
+  return c == nullptr ? fmi2Error
+                      : st(dexelmill::fmu::deserialize_fmu_state(reinterpret_cast<const std::uint8_t*>(bytes), size, state));
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference[], size_t, const fmi2ValueReference[],

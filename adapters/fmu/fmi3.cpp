@@ -1,8 +1,6 @@
 // FMI 3.0 co-simulation: a thin layer over fmu::Instance. The functions of other interfaces and
 // of types the FMU has no variables of answer fmi3Error with a message.
 #include <cstring>
-#include <new>
-#include <vector>
 
 #include "fmi3.h"
 #include "fmu.hpp"
@@ -16,10 +14,6 @@ struct Component {
   Instance instance;
   fmi3LogMessageCallback logger;
   fmi3InstanceEnvironment env;
-};
-
-struct SavedState {
-  std::vector<std::uint8_t> bytes;
 };
 
 void log3(void* env, const char*, Status s, const char* category, const char* message) {
@@ -175,51 +169,25 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference, size_
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* state) {
-  if (c == nullptr || state == nullptr) return fmi3Error;
-  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
-  if (s == nullptr) return fmi3Error;
-  s->bytes.resize(in(c).state_size());
-  const Status r = in(c).save_state(s->bytes.data(), s->bytes.size());
-  if (r != Status::ok) {
-    if (*state == nullptr) delete s;
-    return st(r);
-  }
-  *state = s;
-  return fmi3OK;
+  return c == nullptr ? fmi3Error : st(dexelmill::fmu::get_fmu_state(in(c), state));
 }
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) {
-  if (c == nullptr || state == nullptr) return fmi3Error;
-  const auto* s = static_cast<const SavedState*>(state);
-  return st(in(c).load_state(s->bytes.data(), s->bytes.size()));
+  return c == nullptr ? fmi3Error : st(dexelmill::fmu::set_fmu_state(in(c), state));
 }
 fmi3Status fmi3FreeFMUState(fmi3Instance, fmi3FMUState* state) {
-  if (state == nullptr) return fmi3OK;
-  delete static_cast<SavedState*>(*state);
-  *state = nullptr;
+  dexelmill::fmu::free_fmu_state(state);
   return fmi3OK;
 }
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t* size) {
-  if (c == nullptr || state == nullptr || size == nullptr) return fmi3Error;
-  *size = static_cast<const SavedState*>(state)->bytes.size();
-  return fmi3OK;
+  return c == nullptr ? fmi3Error : st(dexelmill::fmu::fmu_state_size(state, size));
 }
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte out[], size_t size) {
-  if (c == nullptr || state == nullptr) return fmi3Error;
-  const auto* s = static_cast<const SavedState*>(state);
-  if (size < s->bytes.size()) {
-    in(c).log(Status::error, "fmi3SerializeFMUState: %zu bytes given, %zu needed", size, s->bytes.size());
-    return fmi3Error;
-  }
-  std::memcpy(out, s->bytes.data(), s->bytes.size());
-  return fmi3OK;
+  return c == nullptr ? fmi3Error
+                      : st(dexelmill::fmu::serialize_fmu_state(in(c), state, reinterpret_cast<std::uint8_t*>(out), size));
 }
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState* state) {
-  if (c == nullptr || state == nullptr || bytes == nullptr) return fmi3Error;
-  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
-  if (s == nullptr) return fmi3Error;
-  s->bytes.assign(bytes, bytes + size);
-  *state = s;
-  return fmi3OK;
+  return c == nullptr ? fmi3Error
+                      : st(dexelmill::fmu::deserialize_fmu_state(reinterpret_cast<const std::uint8_t*>(bytes), size, state));
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3ValueReference[],

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <fstream>
+#include <new>
 #include <type_traits>
 
 namespace dexelmill::fmu {
@@ -212,8 +213,8 @@ Status Instance::settable(const Variable& v) const {
   return Status::ok;
 }
 
-Status Instance::set_real(unsigned vr, double value) {
-  if (check_vr(vr, Type::real, "Real") != Status::ok) return Status::error;
+Status Instance::set_number(unsigned vr, Type type, double value) {
+  if (check_vr(vr, type, type == Type::real ? "Real" : "Integer") != Status::ok) return Status::error;
   const Variable& v = variables()[vr];
   if (settable(v) != Status::ok) return Status::error;
   if (v.key != nullptr && !v.key->in_range(value)) {
@@ -224,17 +225,8 @@ Status Instance::set_real(unsigned vr, double value) {
   return Status::ok;
 }
 
-Status Instance::set_integer(unsigned vr, int value) {
-  if (check_vr(vr, Type::integer, "Integer") != Status::ok) return Status::error;
-  const Variable& v = variables()[vr];
-  if (settable(v) != Status::ok) return Status::error;
-  if (v.key != nullptr && !v.key->in_range(value)) {
-    log(Status::error, "%s = %d is out of range: allowed %s", v.name.c_str(), value, v.key->range_text().c_str());
-    return Status::error;
-  }
-  num_[vr] = value;
-  return Status::ok;
-}
+Status Instance::set_real(unsigned vr, double value) { return set_number(vr, Type::real, value); }
+Status Instance::set_integer(unsigned vr, int value) { return set_number(vr, Type::integer, value); }
 
 Status Instance::set_boolean(unsigned vr, bool value) {
   if (check_vr(vr, Type::boolean, "Boolean") != Status::ok) return Status::error;
@@ -251,18 +243,9 @@ Status Instance::set_string(unsigned vr, const char* value) {
     log(Status::error, "%s: a null string", v.name.c_str());
     return Status::error;
   }
-  if (v.key != nullptr) {
-    std::string_view rest = v.key->choices;
-    bool ok = false;
-    while (!rest.empty()) {
-      const auto bar = rest.find('|');
-      ok = ok || rest.substr(0, bar) == value;
-      rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
-    }
-    if (!ok) {
-      log(Status::error, "%s = \"%s\" is not allowed: use one of %s", v.name.c_str(), value, v.key->range_text().c_str());
-      return Status::error;
-    }
+  if (v.key != nullptr && !v.key->allows(value)) {
+    log(Status::error, "%s = \"%s\" is not allowed: use one of %s", v.name.c_str(), value, v.key->range_text().c_str());
+    return Status::error;
   }
   str_[vr] = value;
   return Status::ok;
@@ -350,7 +333,14 @@ Status Instance::exit_initialization() {
   angle_total_ = last_angle_ = 0.0;
   mode_ = Mode::step;
   // The placing call (t = 0 of the simulator): the tool is put at the commanded position.
-  return do_step(time_, 0.0);
+  const Status placed = do_step(time_, 0.0);
+  if (placed == Status::ok && !scenario_.straight()) {
+    // Said, not silently dropped: the FMU is driven by its inputs, not by the file's path.
+    log(Status::warning, "%s: the scenario's programme (%s) does not drive the FMU; the inputs u_x, u_y, depth "
+        "(or u_z) and spindle_rpm do", scenario_.source.c_str(), scenario_.program_source.c_str());
+    return Status::warning;
+  }
+  return placed;
 }
 
 void Instance::write_outputs(const Output& o, Result r) {
@@ -525,6 +515,64 @@ Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
   last_angle_ = head.last_angle;
   monitor_ = head.monitor;
   out_ = head.out;
+  return Status::ok;
+}
+
+namespace {
+struct SavedState {
+  std::vector<std::uint8_t> bytes;
+};
+}  // namespace
+
+Status get_fmu_state(Instance& in, void** state) {
+  if (state == nullptr) return Status::error;
+  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
+  if (s == nullptr) return Status::error;
+  s->bytes.resize(in.state_size());
+  const Status r = in.save_state(s->bytes.data(), s->bytes.size());
+  if (r != Status::ok) {
+    if (*state == nullptr) delete s;
+    return r;
+  }
+  *state = s;
+  return Status::ok;
+}
+
+Status set_fmu_state(Instance& in, const void* state) {
+  if (state == nullptr) return Status::error;
+  const auto* s = static_cast<const SavedState*>(state);
+  return in.load_state(s->bytes.data(), s->bytes.size());
+}
+
+void free_fmu_state(void** state) {
+  if (state == nullptr) return;
+  delete static_cast<SavedState*>(*state);
+  *state = nullptr;
+}
+
+Status fmu_state_size(const void* state, std::size_t* size) {
+  if (state == nullptr || size == nullptr) return Status::error;
+  *size = static_cast<const SavedState*>(state)->bytes.size();
+  return Status::ok;
+}
+
+Status serialize_fmu_state(Instance& in, const void* state, std::uint8_t* out, std::size_t size) {
+  if (state == nullptr || out == nullptr) return Status::error;
+  const auto* s = static_cast<const SavedState*>(state);
+  if (size < s->bytes.size()) {
+    in.log(Status::error, "serializing the FMU state: %zu bytes given, %zu needed", size, s->bytes.size());
+    return Status::error;
+  }
+  std::memcpy(out, s->bytes.data(), s->bytes.size());
+  return Status::ok;
+}
+
+Status deserialize_fmu_state(const std::uint8_t* bytes, std::size_t size, void** state) {
+  if (bytes == nullptr || state == nullptr) return Status::error;
+  auto* s = *state != nullptr ? static_cast<SavedState*>(*state) : new (std::nothrow) SavedState;
+  if (s == nullptr) return Status::error;
+  s->bytes.assign(bytes, bytes + size);
+  *state = s;
   return Status::ok;
 }
 

@@ -92,6 +92,7 @@ class Instance {
   enum class Mode { instantiated, initialization, step, terminated };
   Status check_vr(unsigned vr, Type type, const char* what) const;
   Status settable(const Variable& v) const;
+  Status set_number(unsigned vr, Type type, double value);
   void write_outputs(const Output& o, Result r);
   std::string override_of(const Variable& v, std::size_t i) const;
 
@@ -113,5 +114,14 @@ class Instance {
   std::size_t in_vr_[5] = {};
   std::size_t out_vr_[13] = {};
 };
+
+// FMI's opaque FMU state, shared by both interfaces: the bytes of Instance::save_state. These run
+// outside doStep (they allocate the state object).
+Status get_fmu_state(Instance& in, void** state);  // a new state when *state is null, else reused
+Status set_fmu_state(Instance& in, const void* state);
+void free_fmu_state(void** state);
+Status fmu_state_size(const void* state, std::size_t* size);
+Status serialize_fmu_state(Instance& in, const void* state, std::uint8_t* out, std::size_t size);
+Status deserialize_fmu_state(const std::uint8_t* bytes, std::size_t size, void** state);
 
 }  // namespace dexelmill::fmu

@@ -44,6 +44,8 @@ struct Key {
 
   std::string dotted() const { return std::string(table) + "." + std::string(name); }
   bool in_range(double v) const noexcept;
+  // A choice: whether `word` is one of the allowed words.
+  bool allows(std::string_view word) const noexcept;
   // "[1e-06, 1] m", "[0, 80) deg", "ccw | cw".
   std::string range_text() const;
   // The default as the README shows it: "0.01", "[0, 0.2]", "\"arc\"", "tool.radius / 50".
