@@ -16,8 +16,6 @@ struct dexelmill_handle {
   std::unique_ptr<dexelmill::MachineSpindle> sim;
   dexelmill::ChatterMonitor monitor;
   dexelmill::Output out;
-  double angle_total = 0.0;
-  double last_angle = 0.0;
 };
 
 extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_t error_size) {
@@ -25,7 +23,7 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
     auto h = std::make_unique<dexelmill_handle>();
     h->scenario = dexelmill::load_scenario(path);
     h->sim = std::make_unique<dexelmill::MachineSpindle>(h->scenario.model, h->scenario.direction_given);
-    h->monitor.reset(h->sim->active().tool().period_angle);
+    h->monitor.reset(h->sim->active().tool().period_angle, h->sim->active().tool().teeth);
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
@@ -49,16 +47,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
   const Result r = h->sim->update(sim_in, h->out);
   const Output& out = h->out;
-  // Cumulative spindle angle for the monitor, from the wrapped one.
-  double d = out.spindle_angle - h->last_angle;
-  if (d < 0.0) d += 2.0 * kPi;
-  h->angle_total += d;
-  h->last_angle = out.spindle_angle;
-  const double speed = std::abs(sim_in.spindle_rpm);
-  const double tooth_period = speed > 0.0 ? 60.0 / (speed * h->sim->active().tool().teeth) : 0.0;
-  const double feed_per_tooth = std::hypot(out.vx, out.vy) * tooth_period;
-  h->monitor.update(out.t, h->angle_total, {out.x - out.u_x, out.y - out.u_y}, feed_per_tooth,
-                    out.cutting_dexels > 0 || out.chip_max > 0.0);
+  h->monitor.observe(out, std::abs(sim_in.spindle_rpm));
 
   o->x_fb = (out.x + m.origin.x) / m.units_to_m;
   o->y_fb = (out.y + m.origin.y) / m.units_to_m;
@@ -70,6 +59,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->chatter_on = h->monitor.chatter() ? 1 : 0;
   o->chatter_freq = h->monitor.frequency_rad_s();
   o->chatter_lvl = h->monitor.level_m();
+  o->chatter_growth = h->monitor.growth_per_s();
   o->n_dexels = out.dexels;
   o->flag_bits = out.flags;
   o->capacity_hit = (out.flags & flag::capacity_reached) ? 1 : 0;

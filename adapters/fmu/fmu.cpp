@@ -329,8 +329,7 @@ Status Instance::exit_initialization() {
     return Status::error;
   }
   cycle_ = scenario_.model.cycle_time();
-  monitor_.reset(sim_->tool().period_angle);
-  angle_total_ = last_angle_ = 0.0;
+  monitor_.reset(sim_->tool().period_angle, sim_->tool().teeth);
   mode_ = Mode::step;
   // The placing call (t = 0 of the simulator): the tool is put at the commanded position.
   const Status placed = do_step(time_, 0.0);
@@ -398,15 +397,7 @@ Status Instance::do_step(double t, double h) {
     const Result r = sim_->update(in, out_);
     refused = refused || r == Result::invalid_input;
     halted = halted || r == Result::halted;
-    // The cumulative spindle angle for the monitor, from the wrapped one (as the HAL component).
-    double d = out_.spindle_angle - last_angle_;
-    if (d < 0.0) d += 2.0 * kPi;
-    angle_total_ += d;
-    last_angle_ = out_.spindle_angle;
-    const double speed = std::abs(in.spindle_rpm);
-    const double tooth_period = speed > 0.0 ? 60.0 / (speed * sim_->tool().teeth) : 0.0;
-    monitor_.update(out_.t, angle_total_, {out_.x - out_.u_x, out_.y - out_.u_y},
-                    std::hypot(out_.vx, out_.vy) * tooth_period, out_.cutting_dexels > 0 || out_.chip_max > 0.0);
+    monitor_.observe(out_, std::abs(in.spindle_rpm));  // as the HAL component
     write_outputs(out_, r);
   }
   if (h > 0.0) time_ = t + h;
@@ -447,7 +438,7 @@ struct StateHead {
   char magic[8];
   std::uint64_t values;     // num_.size()
   std::uint64_t sim_bytes;  // the simulator's state that follows
-  double time, angle_total, last_angle;
+  double time;
   ChatterMonitor monitor;
   Output out;
 };
@@ -471,8 +462,6 @@ Status Instance::save_state(std::uint8_t* buffer, std::size_t size) const {
   std::memcpy(head.magic, kStateMagic, sizeof head.magic);
   head.values = num_.size();
   head.time = time_;
-  head.angle_total = angle_total_;
-  head.last_angle = last_angle_;
   head.monitor = monitor_;
   head.out = out_;
   std::uint8_t* p = buffer + sizeof head;
@@ -511,8 +500,6 @@ Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
     std::memcpy(&num_[i], p + i * sizeof(double), sizeof(double));
   }
   time_ = head.time;
-  angle_total_ = head.angle_total;
-  last_angle_ = head.last_angle;
   monitor_ = head.monitor;
   out_ = head.out;
   return Status::ok;

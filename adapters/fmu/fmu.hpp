@@ -110,7 +110,6 @@ class Instance {
   Output out_;
   double time_ = 0.0;
   double cycle_ = 0.0;
-  double angle_total_ = 0.0, last_angle_ = 0.0;
   std::size_t in_vr_[5] = {};
   std::size_t out_vr_[13] = {};
 };

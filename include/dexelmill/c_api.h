@@ -31,7 +31,8 @@ typedef struct {
   double chip;                /* m, largest chip thickness */
   double depth_used;          /* m, depth of cut */
   double chatter_freq;        /* rad/s, 0 when no chatter */
-  double chatter_lvl;         /* m, RMS of once-per-tooth deflection differences */
+  double chatter_lvl;         /* m, RMS of the once-per-tooth third differences of the deflection */
+  double chatter_growth;      /* 1/s, fitted growth rate of that vibration (> 0 growing) */
   uint32_t n_dexels;
   uint32_t flag_bits;         /* dexelmill::flag bits */
   int chatter_on;             /* online indicator */

@@ -1,46 +1,100 @@
-// An online chatter indicator that can run every cycle in a real-time loop (no allocation, O(1)).
+// The online chatter detector: runs every cycle in a real-time loop (no allocation, O(1) per call
+// except one O(16) fit per 8 tooth periods). Used by the HAL component, the FMU, `dexelmill run`
+// and the replay of a HIL record, so that all four flag the same cycle.
 //
-// Once per tooth period (when the spindle has turned by one tooth pitch since the last sample) it
-// samples the tool deflection; in a stable cut successive samples agree, under chatter they
-// differ. An exponential average over about 16 tooth periods of the squared differences is
-// compared with 5 % of the feed per tooth (with hysteresis: on above 5 %, off below 2.5 %). The
-// chatter frequency is estimated from the zero crossings of the x deflection about its slow mean.
-// It is the per-cycle counterpart of analysis::detect_chatter, which decides offline over a whole
-// settled window.
+// Chatter is flagged when the non-synchronous vibration *grows*, not when it is large (see
+// docs/paper-notes.md item 15):
+// - Once per tooth period (the deflection interpolated to the exact tooth angle between two calls)
+//   the third difference of the samples is taken: what repeats every tooth (the forced vibration)
+//   cancels, a deflection that changes smoothly with the engagement (entry, corners, a depth ramp)
+//   is suppressed by (tau / T)^3, and a vibration at a non-synchronous frequency passes with the
+//   gain |1 - exp(i omega tau)|^3.
+// - Its RMS over blocks of 8 samples, as log(RMS + 1e-9 x the deflection's RMS) (the floor keeps
+//   round-off from looking like growth), is fitted by a line over the last 16 blocks (at least 6):
+//   the slope is the growth rate (1/s), with its standard error.
+// - Growing: slope above 2.5 standard errors, a rise of more than 2x over the fitted blocks, and
+//   the newest block within 2x of the highest (a step or a passing transient is not growth).
+//   Chatter is flagged after 4 growing blocks in a row (about 0.3 s at 100 Hz tooth frequency),
+//   or at once when the vibration exceeds 30 % of the feed per tooth (saturated chatter, the tool
+//   leaving the cut, as the offline criterion's steady rule).
+// - It clears after 8 blocks in a row neither growing nor saturated (a vibration that stopped
+//   growing below saturation, or decays once the speed was changed); out of the cut for more than
+//   two periods the monitor starts afresh.
+// It is the per-cycle counterpart of analysis::detect_chatter, which decides over a whole window.
 #pragma once
 
+#include <array>
+
 #include "dexelmill/geometry.hpp"
+#include "dexelmill/simulator.hpp"
 
 namespace dexelmill {
 
 class ChatterMonitor {
  public:
-  // pitch: tooth pitch (rad).
-  void reset(double pitch) noexcept;
-  // t (s), cumulative spindle angle (rad), deflection (m), feed per tooth (m). Out of cut the
-  // monitor rests (no chatter) and starts afresh when cutting resumes.
+  static constexpr int kBlock = 8;       // tooth periods per block
+  static constexpr int kBlocks = 16;     // blocks in the fit
+  static constexpr int kMinBlocks = 6;   // blocks before a first decision
+  static constexpr int kPersist = 4;     // growing blocks in a row before the flag rises
+  static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears
+  static constexpr double kConfidence = 2.5;   // standard errors
+  static constexpr double kSaturated = 0.3;    // of the feed per tooth
+
+  // pitch: the period angle of the cut (rad): a tooth pitch, a revolution for variable pitch.
+  // teeth: for the feed per tooth in observe().
+  void reset(double pitch, int teeth = 1) noexcept;
+  // The usual call, once per cycle after Simulator::update: the deflection (x - u), the cumulative
+  // angle (from the wrapped one), the commanded feed per tooth (from the commanded positions, not
+  // the vibrating tool's) and whether the tool cut this cycle. rpm: the speed's magnitude.
+  void observe(const Output& out, double rpm) noexcept;
+  // t (s), cumulative spindle angle (rad), deflection (m), feed per tooth (m), whether the tool
+  // cuts this cycle. Out of the cut for more than two periods (or with the feed or the spindle
+  // stopped) the monitor rests (no chatter) and starts afresh when cutting resumes.
   void update(double t, double spindle_angle, Vec2 deflection, double feed_per_tooth,
               bool in_cut) noexcept;
   bool chatter() const noexcept { return chatter_; }
   double frequency_rad_s() const noexcept { return chatter_ ? frequency_ : 0.0; }
-  double level_m() const noexcept { return level_; }  // RMS of once-per-tooth differences
+  double level_m() const noexcept { return level_; }  // RMS of the third differences, last block
+  double growth_per_s() const noexcept { return growth_; }  // fitted rate, 0 before a fit
+  double growth_se_per_s() const noexcept { return growth_se_; }
+  // Time (s) the flag last rose, -1 before.
+  double flagged_at() const noexcept { return flagged_at_; }
 
  private:
+  void sample(double t, Vec2 d, double feed_per_tooth) noexcept;
+  void block(double t, double level, double floor, double feed_per_tooth) noexcept;
+  void rest() noexcept;
+
   double pitch_ = 0.0;
+  int teeth_ = 1;
+  // observe(): the previous cycle's wrapped angle, commanded position and time
+  double angle_total_ = 0.0, last_angle_ = 0.0, last_ux_ = 0.0, last_uy_ = 0.0, last_t_ = -1.0;
   double next_angle_ = 0.0;
-  bool have_sample_ = false;
-  Vec2 last_sample_{};
-  double mean_sq_ = 0.0;
+  bool started_ = false;
+  double last_cut_angle_ = 0.0;
+  // previous call, for the interpolation to the tooth angle
+  double prev_t_ = 0.0, prev_angle_ = 0.0;
+  Vec2 prev_d_{};
+  // the last four samples (newest last) and how many there are
+  std::array<Vec2, 4> hist_{};
+  int have_ = 0;
+  // the current block
+  double sum_e2_ = 0.0, sum_p2_ = 0.0;
+  int in_block_ = 0;
+  // the fit's ring of (time, log level)
+  std::array<double, kBlocks> block_t_{}, block_l_{};
+  int blocks_ = 0, head_ = 0;
+  int growing_run_ = 0, quiet_run_ = 0;
+  double growth_ = 0.0, growth_se_ = 0.0;
   double level_ = 0.0;
   bool chatter_ = false;
-  // zero crossings
+  double flagged_at_ = -1.0;
+  // zero crossings, for the frequency
   double slow_mean_ = 0.0;
   double last_dev_ = 0.0;
   double last_crossing_t_ = -1.0;
   double half_period_ = 0.0;
   double frequency_ = 0.0;
-  bool started_ = false;
-  int idle_ = 0;
 };
 
 }  // namespace dexelmill

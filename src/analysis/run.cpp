@@ -1,6 +1,7 @@
 #include "dexelmill/analysis/run.hpp"
 
 #include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/chatter_monitor.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 
 #include <algorithm>
@@ -84,10 +85,22 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.torque = s.fx;
 
   Output out;
+  ChatterMonitor monitor;
+  monitor.reset(sim.tool().period_angle, sim.tool().teeth);
   const std::size_t report_every = std::max<std::size_t>(1, cycles / 100);
   const double cpu0 = thread_cpu_seconds();
   for (std::size_t n = 0; n <= cycles; ++n) {
-    const Result r = sim.update(scenario.input_at(static_cast<double>(n) * cycle), out);
+    const Input in = scenario.input_at(static_cast<double>(n) * cycle);
+    const Result r = sim.update(in, out);
+    const bool was_flagged = monitor.chatter();
+    monitor.observe(out, std::abs(in.spindle_rpm));
+    if (monitor.chatter()) {
+      s.online.flagged_s += cycle;
+      if (!was_flagged) {
+        ++s.online.rises;
+        if (s.online.first_flag_s < 0.0) s.online.first_flag_s = out.t;
+      }
+    }
     if (r == Result::invalid_input) ++s.invalid_cycles;
     s.flags |= out.flags;
     if (r == Result::halted && s.halted.t < 0.0) {
@@ -105,7 +118,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                                 out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels,
-                                out.flags});
+                                out.flags, monitor.chatter(), monitor.growth_per_s()});
     }
     auto acc = [](Stats& st, double v) {
       st.min = std::min(st.min, v);
@@ -391,6 +404,9 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   if (s.rapid_in_material.t >= 0.0) j["rapid_in_material"] = event(s.rapid_in_material);
   if (!sc.straight()) j["programme"] = sc.program_source;
   j["invalid_cycles"] = s.invalid_cycles;
+  j["online_chatter"] = {{"first_flag_s", s.online.first_flag_s < 0.0 ? nlohmann::json(nullptr) : nlohmann::json(s.online.first_flag_s)},
+                         {"rises", s.online.rises},
+                         {"flagged_s", s.online.flagged_s}};
   if (s.chatter.evaluated) {
     j["stable"] = s.chatter.stable;
     j["chatter_frequency_rad_s"] = s.chatter.stable ? nlohmann::json(nullptr)
@@ -419,18 +435,20 @@ void write_workpiece_csv(const std::string& path, const std::vector<DexelInterva
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact) {
   OutputFile f(path);
-  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n\n");
+  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n,chatter,chatter_growth_per_s\n");
   fmt::memory_buffer line;
   for (const Sample& s : samples) {
     line.clear();
     if (exact) {  // 17 significant digits: every value reads back to the same double
       fmt::format_to(std::back_inserter(line),
-                     "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g}\n", s.t,
-                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz);
+                     "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},{:.17g}\n", s.t,
+                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
+                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s);
     } else {
       fmt::format_to(std::back_inserter(line),
-                     "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g}\n", s.t,
-                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz);
+                     "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g},{},{:.4g}\n", s.t,
+                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
+                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s);
     }
     f.write({line.data(), line.size()});
   }

@@ -25,6 +25,9 @@ struct Sample {
   std::uint32_t dexels = 0;
   std::uint32_t cutting_dexels = 0;
   std::uint32_t flags = 0;
+  // The online detector (ChatterMonitor) after this cycle, as the HAL component would show it.
+  bool chatter_online = false;
+  double chatter_growth_per_s = 0.0;
 };
 
 // Whole revolutions after full immersion: from the first cycle at which the tool centre has passed
@@ -70,6 +73,13 @@ struct RunSummary {
   std::size_t state_bytes = 0;
   int invalid_cycles = 0;
   ChatterVerdict chatter;
+  // The online detector over the run (ChatterMonitor, as in the HAL component): when its flag
+  // first rose (s, < 0: never), how often it rose, and how long it was up (s).
+  struct Online {
+    double first_flag_s = -1.0;
+    int rises = 0;
+    double flagged_s = 0.0;
+  } online;
   // Where something went wrong first (time < 0: never): the cutting halted (flag::halting), or a
   // rapid move (G0) cut material. line: the programme's line (G-code) or segment (1-based), 0
   // for the straight path.
