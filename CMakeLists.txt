@@ -54,6 +54,7 @@ add_library(dexelmill
   src/dexel_grid.cpp
   src/outline.cpp
   src/chatter_monitor.cpp
+  src/control.cpp
   src/path.cpp
   src/keys.cpp
 )

@@ -5,8 +5,11 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <string>
 
+#include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/control.hpp"
 #include "dexelmill/machine_spindle.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
@@ -15,6 +18,8 @@ struct dexelmill_handle {
   dexelmill::Scenario scenario;
   std::unique_ptr<dexelmill::MachineSpindle> sim;
   dexelmill::ChatterMonitor monitor;
+  std::unique_ptr<dexelmill::Controller> control;
+  std::string control_note;
   dexelmill::Output out;
 };
 
@@ -24,6 +29,9 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
     h->scenario = dexelmill::load_scenario(path);
     h->sim = std::make_unique<dexelmill::MachineSpindle>(h->scenario.model, h->scenario.direction_given);
     h->monitor.reset(h->sim->active().tool().period_angle, h->sim->active().tool().teeth);
+    dexelmill::StabilityTable table = dexelmill::analysis::stability_table(h->scenario, &h->control_note, 2);
+    h->control = std::make_unique<dexelmill::Controller>(h->scenario.control, std::move(table),
+                                                         h->sim->active().tool().teeth);
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
@@ -48,6 +56,16 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   const Result r = h->sim->update(sim_in, h->out);
   const Output& out = h->out;
   h->monitor.observe(out, std::abs(sim_in.spindle_rpm));
+  dexelmill::Controller::In ci;
+  ci.t = out.t;
+  ci.programmed_rpm = std::isfinite(in->rpm_programmed) ? std::abs(in->rpm_programmed) : 0.0;
+  ci.rpm = std::abs(sim_in.spindle_rpm);
+  ci.depth = sim_in.depth;
+  ci.fx = out.fx;
+  ci.fy = out.fy;
+  ci.chatter = h->monitor.chatter();
+  dexelmill::Controller::Out co;
+  h->control->update(ci, co);
 
   o->x_fb = (out.x + m.origin.x) / m.units_to_m;
   o->y_fb = (out.y + m.origin.y) / m.units_to_m;
@@ -59,7 +77,14 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->chatter_on = h->monitor.chatter() ? 1 : 0;
   o->chatter_freq = h->monitor.frequency_rad_s();
   o->chatter_lvl = h->monitor.level_m();
-  o->chatter_growth = h->monitor.growth_per_s();
+  o->chatter_rate = h->monitor.growth_per_s();
+  o->ctl_stable_rpm = co.stable_rpm;
+  o->ctl_critical_depth = co.critical_depth;
+  o->ctl_override = co.spindle_override;
+  o->ctl_feed_scale = co.feed_scale;
+  o->ctl_force = co.force;
+  o->ctl_no_stable = co.no_stable_speed ? 1 : 0;
+  o->ctl_changes = co.speed_changes;
   o->n_dexels = out.dexels;
   o->flag_bits = out.flags;
   o->capacity_hit = (out.flags & flag::capacity_reached) ? 1 : 0;
@@ -72,5 +97,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
 }
 
 extern "C" double dexelmill_cycle_time(const dexelmill_handle* h) { return h->scenario.model.cycle_time(); }
+
+extern "C" const char* dexelmill_control_note(const dexelmill_handle* h) { return h->control_note.c_str(); }
 
 extern "C" void dexelmill_close(dexelmill_handle* h) { delete h; }

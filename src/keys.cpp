@@ -182,11 +182,29 @@ constexpr Key kKeys[] = {
      .meaning = "the machine's length unit (HAL component; G-code takes its units from G20/G21)", .fmu = true},
     {.table = "machine", .name = "rapid_speed", .unit = "m/s", .value = 0.1, .lo = 1e-3, .hi = 10,
      .meaning = "G0 moves of an offline G-code run", .fmu = true},
+    {.table = "machine", .name = "spindle_rpm", .optional = true, .kind = K::pair, .unit = "rev/min", .lo = 1,
+     .hi = 1e5, .meaning = "the spindle's speed range [min, max] (min < max) in which the chatter control "
+                          "looks for a stable speed; not given: the control never moves the spindle"},
+    // control
+    {.table = "control", .name = "margin", .value = 0.2, .lo = 0, .hi = 10, .lo_open = true,
+     .meaning = "a stable speed's critical depth is at least the present depth times (1 + margin)"},
+    {.table = "control", .name = "force_limit", .optional = true, .unit = "N", .lo = 0, .hi = 1e7, .lo_open = true,
+     .meaning = "resultant cutting force the adaptive feed holds; not given: no adaptive feed"},
+    {.table = "control", .name = "kp", .value = 0.5, .lo = 0, .hi = 100,
+     .meaning = "adaptive feed: proportional gain (feed scale per relative force error)"},
+    {.table = "control", .name = "ki", .unit = "1/s", .value = 5.0, .lo = 0, .hi = 1e4,
+     .meaning = "adaptive feed: integral gain"},
+    {.table = "control", .name = "min_feed", .value = 0.05, .lo = 0.01, .hi = 1,
+     .meaning = "adaptive feed: smallest feed scale (the feed never stops in the cut)"},
+    {.table = "control", .name = "spindle_rate", .unit = "rev/min/s", .value = 2000, .lo = 0, .hi = 1e7,
+     .lo_open = true, .meaning = "run --control: how fast the spindle follows a new speed (the HIL's is LinuxCNC's)"},
+    {.table = "control", .name = "speeds", .kind = K::integer, .value = 201, .lo = 3, .hi = 2001,
+     .meaning = "entries of the stability table (sdm at set-up) over machine.spindle_rpm"},
 };
 #pragma GCC diagnostic pop
 
 constexpr std::string_view kTables[] = {"tool", "cutting", "spindle", "path", "workpiece",
-                                         "structure", "simulation", "machine"};
+                                         "structure", "simulation", "machine", "control"};
 
 std::string number_text(double v) { return fmt::format("{:g}", v); }
 

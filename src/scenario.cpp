@@ -664,7 +664,26 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     const std::string units = mach.choice("units");
     sc.machine.units_to_m = units == "mm" ? 1e-3 : units == "inch" ? 0.0254 : 1.0;
     sc.machine.rapid_speed = mach.number("rapid_speed");
+    const auto speed_range = mach.numbers("spindle_rpm");
+    if (!speed_range.empty()) {
+      if (!(speed_range[1] > speed_range[0])) {
+        throw ConfigError(fmt::format("{}: machine.spindle_rpm = [{:g}, {:g}]: the maximum must exceed the minimum",
+                                      source, speed_range[0], speed_range[1]));
+      }
+      sc.control.rpm_min = speed_range[0];
+      sc.control.rpm_max = speed_range[1];
+    }
     mach.finish();
+
+    TableReader ctl(table("control"), "control");
+    sc.control.margin = ctl.number("margin");
+    sc.control.force_limit = ctl.number("force_limit", 0.0);
+    sc.control.kp = ctl.number("kp");
+    sc.control.ki = ctl.number("ki");
+    sc.control.min_feed = ctl.number("min_feed");
+    sc.control.spindle_rate = ctl.number("spindle_rate");
+    sc.control.speeds = ctl.integer("speeds");
+    ctl.finish();
 
     if (segments != nullptr) {
       read_segments(*segments, sc);

@@ -14,6 +14,7 @@ pin in float pos_cmd_y "commanded Y (machine units)";
 pin in float pos_cmd_z "commanded Z (machine units); depth of cut = workpiece top - Z";
 pin in float spindle_rpm "spindle speed (rev/min), e.g. spindle.0.speed-out: > 0 clockwise (M3), < 0 counter-clockwise (M4); the run keeps the direction the spindle first turns in, or the scenario's spindle.direction; a reversal stops the cut (flag spindle_reversed)";
 pin in bit enable "0: nothing is cut (the tool still follows the command), e.g. motion.motion-enabled";
+pin in float spindle_cmd_rps "the programmed spindle speed without override (rev/s), spindle.0.speed-cmd-rps: the chatter control's reference; 0 (not connected): the control does not move the spindle";
 pin out float pos_fb_x "tool-centre X including the simulated deflection (machine units)";
 pin out float pos_fb_y "tool-centre Y including the simulated deflection (machine units)";
 pin out float force_x "cutting force on the tool in X (N)";
@@ -22,8 +23,17 @@ pin out float torque "cutting torque (N m)";
 pin out float chip_thickness_max "largest chip thickness of the teeth (m)";
 pin out float depth "depth of cut used (m)";
 pin out s32 dexels "dexels in the workpiece model";
-pin out bit chatter "online chatter indicator (once-per-tooth deflection differences above 5 % of the feed per tooth)";
+pin out bit chatter "online chatter flag: the non-synchronous vibration grows (or exceeds 30 % of the feed per tooth)";
 pin out float chatter_frequency "estimated chatter frequency (rad/s), 0 without chatter";
+pin out float chatter_growth "fitted growth rate of the non-synchronous vibration (1/s), > 0 growing";
+pin out float stable_rpm "the nearest spindle speed (rev/min) whose critical depth exceeds the present depth by [control] margin (the stability table of [machine] spindle_rpm)";
+pin out float critical_depth "critical depth of cut at the present speed (m), 0 without a stability table";
+pin out bit no_stable_rpm "no speed of [machine] spindle_rpm is stable at the present depth: the programmed speed is kept";
+pin out float spindle_override "spindle override the chatter control asks for (factor on the programmed speed)";
+pin out s32 spindle_override_counts "the same in thousandths, for halui.spindle.0.override.counts with scale 0.001 and direct-value";
+pin out s32 speed_changes "how often the chatter control changed the spindle speed";
+pin out float adaptive_feed "feed scale holding [control] force_limit, for motion.adaptive-feed (M52 P1); 1 without a limit";
+pin out float force "resultant cutting force over about one tooth period (N)";
 pin out s32 exec_time_ns "time spent in this function (ns)";
 pin out s32 period_ns "measured time between calls (ns)";
 pin out bit overflow "the dexel capacity was reached this cycle (the run goes on)";
@@ -79,6 +89,7 @@ EXTRA_SETUP() {
         return -EINVAL;
     }
     rtapi_print_msg(RTAPI_MSG_INFO, "dexelmill: %s loaded, cycle %g s\n", scenario, dexelmill_cycle_time(sim));
+    rtapi_print("dexelmill: %s\n", dexelmill_control_note(sim));
     return 0;
 }
 
@@ -98,6 +109,7 @@ FUNCTION(update) {
     in.z_cmd = pos_cmd_z;
     in.rpm = spindle_rpm;
     in.on = enable;
+    in.rpm_programmed = 60.0 * spindle_cmd_rps;
     dexelmill_update(sim, &in, &o);
     pos_fb_x = o.x_fb;
     pos_fb_y = o.y_fb;
@@ -109,6 +121,15 @@ FUNCTION(update) {
     dexels = (hal_s32_t)o.n_dexels;
     chatter = o.chatter_on;
     chatter_frequency = o.chatter_freq;
+    chatter_growth = o.chatter_rate;
+    stable_rpm = o.ctl_stable_rpm;
+    critical_depth = o.ctl_critical_depth;
+    no_stable_rpm = o.ctl_no_stable;
+    spindle_override = o.ctl_override;
+    spindle_override_counts = (hal_s32_t)(1000.0 * o.ctl_override + 0.5);
+    speed_changes = o.ctl_changes;
+    adaptive_feed = o.ctl_feed_scale;
+    force = o.ctl_force;
     overflow = o.capacity_hit;
     input_error = o.result == 2;
     flags = o.flag_bits;

@@ -2,6 +2,7 @@
 #include <numbers>
 #include <fmt/format.h>
 #include <filesystem>
+#include <thread>
 
 #include "dexelmill/analysis/output.hpp"
 
@@ -22,6 +23,28 @@ std::string toml_string(const std::string& s) {
   }
   return q + "\"";
 }
+void print_control(const analysis::ControlSummary& c) {
+  fmt::print("control: {}\n", c.note);
+  if (c.change_s >= 0.0) {
+    fmt::print("control: spindle {:.0f} -> {:.0f} rev/min at t = {:.3f} s ({:.3f} s after the flag); vibration "
+               "{:.3g} um in the second before, {:.3g} um in the last second of the cut\n",
+               c.rpm_from, c.rpm_to, c.change_s, c.change_s - c.first_flag_s, c.vibration_before_m * 1e6,
+               c.vibration_after_m * 1e6);
+  } else if (c.first_flag_s >= 0.0) {
+    fmt::print("control: chatter flagged at t = {:.3f} s, the spindle was not moved{}\n", c.first_flag_s,
+               c.no_stable_speed ? " (no speed of machine.spindle_rpm is stable at this depth: the programmed speed is kept)" : "");
+  }
+  if (c.force_limit > 0.0) {
+    if (c.limit_reached_s >= 0.0) {
+      fmt::print("control: force limit {:g} N reached at t = {:.3f} s, held within {:.2f} % (from 0.25 s after), feed "
+                 "scale down to {:.3f}, {:.3f} at the end of the cut; the programme took {:.2f}x its time\n",
+                 c.force_limit, c.limit_reached_s, 100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale,
+                 c.programme_stretch);
+    } else {
+      fmt::print("control: the force stayed below the limit of {:g} N\n", c.force_limit);
+    }
+  }
+}
 }  // namespace
 
 void add_run(CLI::App& app, int& exit_code) {
@@ -33,6 +56,7 @@ void add_run(CLI::App& app, int& exit_code) {
     std::string gcode;
     bool no_plot = false;
     bool exact = false;
+    bool control = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenario", args->scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
@@ -42,6 +66,10 @@ void add_run(CLI::App& app, int& exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_flag("--no-plot", args->no_plot, "Do not draw forces.png");
   cmd->add_flag("--exact", args->exact, "timeseries.csv with 17 significant digits (reads back bit for bit)");
+  cmd->add_flag("--control", args->control,
+                "The chatter control's offline twin: the online flag moves the spindle to a stable speed ([machine] "
+                "spindle_rpm, [control] margin), the adaptive feed holds [control] force_limit; writes control.csv, "
+                "control.png");
   cmd->callback([args, &exit_code] {
     std::vector<std::string> sets = args->sets;
     if (!args->gcode.empty()) {
@@ -55,10 +83,19 @@ void add_run(CLI::App& app, int& exit_code) {
     Progress progress("run");
     analysis::RunOptions opt;
     opt.progress = [&progress](double f) { progress(f); };
+    opt.control = args->control;
+    opt.jobs = std::max(1u, std::thread::hardware_concurrency());
+    if (args->control && sc.control.force_limit <= 0.0 && !(sc.control.rpm_max > sc.control.rpm_min)) {
+      fmt::print("WARNING: --control without [machine] spindle_rpm and [control] force_limit does nothing\n");
+    }
     const analysis::RunResult r = analysis::run(sc, opt);
     analysis::write_timeseries_csv(out / "timeseries.csv", r.samples, args->exact);
     analysis::write_workpiece_csv(out / "workpiece.csv", r.workpiece);
-    const auto summary = analysis::to_json(r.summary, sc);
+    auto summary = analysis::to_json(r.summary, sc);
+    if (args->control) {
+      summary["control"] = analysis::to_json(r.control_summary);
+      analysis::write_control_csv(out / "control.csv", r);
+    }
     analysis::write_file(out / "summary.json", summary.dump(2) + "\n");
     fmt::print("{}: {} steps, {:.4g} s simulated, RTF {:.3g}, dexels {} -> {}\n", sc.source,
                r.summary.steps, r.summary.simulated_time_s, r.summary.rtf, r.summary.dexels_initial,
@@ -91,6 +128,11 @@ void add_run(CLI::App& app, int& exit_code) {
                    100.0 * c.out_of_cut_fraction);
       }
     }
+    if (r.summary.online.first_flag_s >= 0.0) {
+      fmt::print("online chatter flag: first at t = {:.3f} s, raised {} time(s), up {:.2f} s in all\n",
+                 r.summary.online.first_flag_s, r.summary.online.rises, r.summary.online.flagged_s);
+    }
+    if (args->control) print_control(r.control_summary);
     for (const auto& w : analysis::flag_warnings(r.summary.flags)) fmt::print("WARNING: {}\n", w);
     const auto at = [&](const analysis::RunSummary::Event& e) {
       return fmt::format("t = {:.4f} s, tool at ({:.3f}, {:.3f}) mm{}", e.t, e.x * 1e3, e.y * 1e3,
@@ -100,6 +142,7 @@ void add_run(CLI::App& app, int& exit_code) {
       fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
     }
     if (!args->no_plot) {
+      if (args->control) plot("plot_control.py", {args->out});
       plot("plot_run.py", {args->out});
       plot("plot_workpiece.py", {args->out});
     }

@@ -22,6 +22,9 @@ typedef struct {
                                  > 0 clockwise (M3), < 0 counter-clockwise (M4); the run takes the
                                  direction it first turns in, unless the scenario fixes it */
   int on;                     /* 0: no cutting (depth 0); the tool still follows the command */
+  double rpm_programmed;      /* rev/min, the programme's speed without override (e.g. 60 x
+                                 spindle.0.speed-cmd-rps); 0: unknown, the chatter control does not
+                                 move the spindle */
 } dexelmill_input;
 
 typedef struct {
@@ -32,12 +35,20 @@ typedef struct {
   double depth_used;          /* m, depth of cut */
   double chatter_freq;        /* rad/s, 0 when no chatter */
   double chatter_lvl;         /* m, RMS of the once-per-tooth third differences of the deflection */
-  double chatter_growth;      /* 1/s, fitted growth rate of that vibration (> 0 growing) */
+  double chatter_rate;        /* 1/s, fitted growth rate of that vibration (> 0 growing) */
   uint32_t n_dexels;
   uint32_t flag_bits;         /* dexelmill::flag bits */
   int chatter_on;             /* online indicator */
   int capacity_hit;           /* dexel capacity reached this cycle */
   int result;                 /* dexelmill::Result */
+  /* The chatter control (dexelmill::Controller): */
+  double ctl_stable_rpm;      /* rev/min, the nearest stable speed at the present depth */
+  double ctl_critical_depth;  /* m, at the present speed (0: no stability table) */
+  double ctl_override;        /* factor on the programmed speed (1 until chatter is flagged) */
+  double ctl_feed_scale;      /* factor on the feed (adaptive feed; 1 without control.force_limit) */
+  double ctl_force;           /* N, resultant cutting force over about a tooth period */
+  int ctl_no_stable;          /* no speed of machine.spindle_rpm is stable at the present depth */
+  int ctl_changes;            /* how often the control set the override */
   /* The exact inputs given to Simulator::update (metres, rev/min), for bit-exact replay. */
   double sim_u_x, sim_u_y, sim_rpm, sim_depth;  /* sim_rpm signed: > 0 counter-clockwise */
 } dexelmill_output;
@@ -46,6 +57,8 @@ typedef struct {
 dexelmill_handle* dexelmill_open(const char* scenario_path, char* error, size_t error_size);
 int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, dexelmill_output* out);
 double dexelmill_cycle_time(const dexelmill_handle* h); /* s, dt * substeps of the scenario */
+/* What the set-up found about the chatter control (the stability table, or why there is none). */
+const char* dexelmill_control_note(const dexelmill_handle* h);
 void dexelmill_close(dexelmill_handle* h);
 
 #ifdef __cplusplus

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dexelmill/control.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/path.hpp"
 #include "dexelmill/simulator.hpp"
@@ -27,6 +28,7 @@ struct MachineMap {
 struct Scenario {
   Model model;
   MachineMap machine;
+  ControlParams control;         // [control] and machine.spindle_rpm: the chatter control in the loop
   Vec2 start{-0.01, 0.0};        // m, commanded tool centre at t = 0
   double feed = 0.01;            // m/s along the feed direction
   double feed_direction = 0.0;   // rad from +x

@@ -678,3 +678,46 @@ std::vector<std::string> lobe_model_notes(const Scenario& sc, const std::string&
 }
 
 }  // namespace dexelmill::analysis
+
+namespace dexelmill::analysis {
+
+StabilityTable stability_table(const Scenario& sc, std::string* note, unsigned jobs) {
+  StabilityTable t;
+  const ControlParams& c = sc.control;
+  auto say = [note](std::string s) {
+    if (note != nullptr) *note = std::move(s);
+  };
+  if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0) {
+    say("machine.spindle_rpm not given: the chatter control does not move the spindle");
+    return t;
+  }
+  if (sc.model.structure.kind == StructureKind::rigid) {
+    say("structure.model = \"rigid\": no chatter, the chatter control is disabled");
+    return t;
+  }
+  if (!sc.model.cutting.linear()) {
+    say("Kienzle's law (cutting.mt, mr > 0): the stability table needs the linear law; the chatter control is disabled");
+    return t;
+  }
+  LobeOptions opt;
+  opt.jobs = std::max(1u, jobs);
+  for (int k = 0; k < c.speeds; ++k) opt.rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+  const std::vector<LobePoint> pts = lobes_sdm(sc, opt);
+  double deepest = 0.0, at = 0.0;
+  for (const LobePoint& p : pts) {
+    // Beyond the search range there is no chatter: the input's largest depth stands for it.
+    const double d = std::isfinite(p.critical_depth_m) ? p.critical_depth_m : kMaxInputDepth;
+    t.rpm.push_back(p.rpm);
+    t.depth.push_back(d);
+    if (d > deepest) {
+      deepest = d;
+      at = p.rpm;
+    }
+  }
+  say(fmt::format("stability table: {} speeds by sdm in [{:g}, {:g}] rev/min; the deepest stable cut is {:.4g} mm at "
+                  "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
+                  pts.size(), c.rpm_min, c.rpm_max, deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+  return t;
+}
+
+}  // namespace dexelmill::analysis

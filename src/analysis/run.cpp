@@ -1,7 +1,9 @@
 #include "dexelmill/analysis/run.hpp"
 
 #include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/control.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 
 #include <algorithm>
@@ -32,6 +34,70 @@ double nominal_out_of_cut(const Scenario& sc) {
     return -1.0;
   }
 }
+}  // namespace
+
+namespace {
+
+// RMS about the mean of x - u over [t0, t1) (m).
+double vibration_rms(const std::vector<Sample>& s, double t0, double t1) {
+  double sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0;
+  std::size_t n = 0;
+  for (const Sample& p : s) {
+    if (p.t < t0 || p.t >= t1) continue;
+    const double dx = p.x - p.u_x, dy = p.y - p.u_y;
+    sx += dx;
+    sy += dy;
+    sxx += dx * dx;
+    syy += dy * dy;
+    ++n;
+  }
+  if (n == 0) return 0.0;
+  const double k = static_cast<double>(n);
+  return std::sqrt(std::max(0.0, sxx / k - sx * sx / (k * k) + syy / k - sy * sy / (k * k)));
+}
+
+void summarise_control(RunResult& r, const Scenario& sc, double cycle) {
+  ControlSummary& c = r.control_summary;
+  const RunSummary& s = r.summary;
+  c.first_flag_s = s.online.first_flag_s;
+  c.programme_stretch = sc.duration > 0.0 && !r.samples.empty() ? r.samples.back().t / sc.duration : 1.0;
+  if (r.control.empty()) return;
+  c.speed_changes = 0;
+  double last_in_cut = -1.0;
+  for (std::size_t i = 0; i < r.control.size() && i < r.samples.size(); ++i) {
+    if (r.samples[i].cutting_dexels > 0 || r.samples[i].chip_max > 0.0) last_in_cut = r.samples[i].t;
+  }
+  for (std::size_t i = 1; i < r.control.size(); ++i) {
+    const ControlSample& a = r.control[i - 1];
+    const ControlSample& b = r.control[i];
+    if (b.spindle_override != a.spindle_override && b.spindle_override != 1.0) {
+      ++c.speed_changes;
+      if (c.change_s < 0.0) {
+        c.change_s = r.samples[i].t;
+        c.rpm_from = b.programmed_rpm * a.spindle_override;
+        c.rpm_to = b.programmed_rpm * b.spindle_override;
+      }
+    }
+  }
+  if (c.change_s >= 0.0) {
+    c.vibration_before_m = vibration_rms(r.samples, c.change_s - 1.0, c.change_s);
+    c.vibration_after_m = vibration_rms(r.samples, last_in_cut - 1.0, last_in_cut);
+  }
+  if (c.force_limit > 0.0) {
+    for (std::size_t i = 0; i < r.control.size(); ++i) {
+      const ControlSample& p = r.control[i];
+      const double t = r.samples[i].t;
+      if (c.limit_reached_s < 0.0 && p.force >= c.force_limit) c.limit_reached_s = t;
+      c.min_feed_scale = std::min(c.min_feed_scale, p.feed_scale);
+      if (c.limit_reached_s >= 0.0 && t >= c.limit_reached_s + 0.25 && p.feed_scale < 1.0 && p.depth > 0.0) {
+        c.held_max_deviation = std::max(c.held_max_deviation, std::abs(p.force - c.force_limit) / c.force_limit);
+      }
+      if (t <= last_in_cut) c.last_feed_scale = p.feed_scale;
+    }
+  }
+  (void)cycle;
+}
+
 }  // namespace
 
 std::size_t memory_budget_bytes() {
@@ -87,13 +153,51 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   Output out;
   ChatterMonitor monitor;
   monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+  std::unique_ptr<Controller> control;
+  ControlSummary& cs = result.control_summary;
+  if (options.control) {
+    StabilityTable table = stability_table(scenario, &cs.note, options.jobs);
+    control = std::make_unique<Controller>(scenario.control, std::move(table), sim.tool().teeth);
+    cs.on = true;
+    cs.force_limit = scenario.control.force_limit;
+    if (options.record) result.control.reserve(cycles + 1);
+  }
+  Controller::Out co;
+  double path_t = 0.0, spindle = -1.0;
+  const std::size_t cap = 50 * cycles + 1;
   const std::size_t report_every = std::max<std::size_t>(1, cycles / 100);
   const double cpu0 = thread_cpu_seconds();
-  for (std::size_t n = 0; n <= cycles; ++n) {
-    const Input in = scenario.input_at(static_cast<double>(n) * cycle);
+  for (std::size_t n = 0; control ? path_t <= scenario.duration + 0.5 * cycle && n <= cap : n <= cycles; ++n) {
+    Input in = scenario.input_at(control ? path_t : static_cast<double>(n) * cycle);
+    const double programmed_rpm = in.spindle_rpm;
+    if (control) {
+      // The override path: the spindle follows the programmed speed times the override at a
+      // limited rate (rev/min per s).
+      const double target = programmed_rpm * co.spindle_override;
+      const double step = scenario.control.spindle_rate * cycle;
+      spindle = spindle < 0.0 ? target : std::clamp(target, spindle - step, spindle + step);
+      in.spindle_rpm = spindle;
+    }
     const Result r = sim.update(in, out);
     const bool was_flagged = monitor.chatter();
     monitor.observe(out, std::abs(in.spindle_rpm));
+    if (control) {
+      Controller::In ci;
+      ci.t = out.t;
+      ci.programmed_rpm = programmed_rpm;
+      ci.rpm = in.spindle_rpm;
+      ci.depth = in.depth;
+      ci.fx = out.fx;
+      ci.fy = out.fy;
+      ci.chatter = monitor.chatter();
+      control->update(ci, co);
+      if (options.record) {
+        result.control.push_back({programmed_rpm, in.spindle_rpm, co.spindle_override, co.feed_scale, path_t, co.force,
+                                  co.critical_depth, co.stable_rpm, in.depth});
+      }
+      if (monitor.chatter() && co.no_stable_speed) cs.no_stable_speed = true;
+      path_t += co.feed_scale * cycle;
+    }
     if (monitor.chatter()) {
       s.online.flagged_s += cycle;
       if (!was_flagged) {
@@ -127,8 +231,11 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     acc(s.fx, out.fx);
     acc(s.fy, out.fy);
     acc(s.torque, out.torque);
-    if (options.progress && n % report_every == 0) options.progress(static_cast<double>(n) / cycles);
+    if (options.progress && n % report_every == 0) {
+      options.progress(control ? std::min(1.0, path_t / scenario.duration) : static_cast<double>(n) / cycles);
+    }
   }
+  if (control) summarise_control(result, scenario, cycle);
   s.cpu_time_s = thread_cpu_seconds() - cpu0;
   s.steps = out.steps;
   s.simulated_time_s = out.t;
@@ -431,6 +538,44 @@ void write_workpiece_csv(const std::string& path, const std::vector<DexelInterva
     f.write(fmt::format("{},{:.12g},{:.12g},{:.12g}\n", d.axis == 0 ? 'x' : 'y', d.at, d.start, d.end));
   }
   f.commit();
+}
+
+void write_control_csv(const std::string& path, const RunResult& r) {
+  OutputFile f(path);
+  f.write("t_s,programmed_rpm,rpm,spindle_override,feed_scale,path_time_s,force_n,critical_depth_m,stable_rpm,depth_m,"
+          "chatter,chatter_growth_per_s\n");
+  fmt::memory_buffer line;
+  for (std::size_t i = 0; i < r.control.size() && i < r.samples.size(); ++i) {
+    const ControlSample& c = r.control[i];
+    const Sample& s = r.samples[i];
+    line.clear();
+    fmt::format_to(std::back_inserter(line), "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{:.4g}\n",
+                   s.t, c.programmed_rpm, c.rpm, c.spindle_override, c.feed_scale, c.path_time, c.force,
+                   c.critical_depth, c.stable_rpm, c.depth, s.chatter_online ? 1 : 0, s.chatter_growth_per_s);
+    f.write({line.data(), line.size()});
+  }
+  f.commit();
+}
+
+nlohmann::json to_json(const ControlSummary& c) {
+  const auto opt = [](double v, bool given) { return given ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j = {{"note", c.note},
+                      {"first_flag_s", opt(c.first_flag_s, c.first_flag_s >= 0.0)},
+                      {"speed_changes", c.speed_changes},
+                      {"no_stable_speed", c.no_stable_speed},
+                      {"programme_stretch", c.programme_stretch}};
+  if (c.change_s >= 0.0) {
+    j["speed_change"] = {{"t_s", c.change_s}, {"rpm_from", c.rpm_from}, {"rpm_to", c.rpm_to},
+                         {"vibration_before_m", c.vibration_before_m}, {"vibration_after_m", c.vibration_after_m}};
+  }
+  if (c.force_limit > 0.0) {
+    j["adaptive_feed"] = {{"force_limit_n", c.force_limit},
+                          {"limit_reached_s", opt(c.limit_reached_s, c.limit_reached_s >= 0.0)},
+                          {"held_max_deviation", c.held_max_deviation},
+                          {"min_feed_scale", c.min_feed_scale},
+                          {"last_feed_scale", c.last_feed_scale}};
+  }
+  return j;
 }
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact) {

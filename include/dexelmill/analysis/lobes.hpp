@@ -74,6 +74,12 @@ std::vector<LobePoint> lobes_zoa(const Scenario& scenario, const std::vector<dou
 std::vector<LobePoint> lobes_sdm(const Scenario& scenario, const LobeOptions& options);
 std::vector<LobePoint> lobes_time_domain(const Scenario& scenario, const LobeOptions& options);
 
+// The chatter control's stability table (sdm over [machine] spindle_rpm at control.speeds
+// equally spaced speeds; critical depths beyond the search range stand as kMaxInputDepth). Empty,
+// with the reason in *note, when the range is not given, the structure is rigid or the force law
+// is not linear; otherwise *note says the deepest stable cut of the range.
+StabilityTable stability_table(const Scenario& scenario, std::string* note = nullptr, unsigned jobs = 1);
+
 // Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L).
 double zoa_minimum_depth(const Scenario& scenario);
 

@@ -104,14 +104,55 @@ struct DexelInterval {
   double at = 0.0, start = 0.0, end = 0.0;
 };
 
+// The chatter control of a run with RunOptions::control, one per cycle (beside samples).
+struct ControlSample {
+  double programmed_rpm = 0.0;  // the programme's speed
+  double rpm = 0.0;             // the spindle's (after the override and its rate limit)
+  double spindle_override = 1.0;
+  double feed_scale = 1.0;
+  double path_time = 0.0;       // s, where the programme is (advances by feed_scale per second)
+  double force = 0.0;           // N, filtered resultant
+  double critical_depth = 0.0;  // m, at the present speed
+  double stable_rpm = 0.0;
+  double depth = 0.0;           // m
+};
+
+// What the control did (RunOptions::control).
+struct ControlSummary {
+  bool on = false;
+  std::string note;             // the stability table, or why there is none
+  double force_limit = 0.0;     // N (0: no adaptive feed)
+  int speed_changes = 0;
+  double first_flag_s = -1.0;   // the online flag
+  double change_s = -1.0, rpm_from = 0.0, rpm_to = 0.0;  // the first speed change
+  bool no_stable_speed = false; // flagged at a depth no speed of the range is stable at
+  // The vibration (RMS of the deflection about its mean over a tooth period, m) in the second
+  // before the speed change and in the last second of the cut after it.
+  double vibration_before_m = 0.0, vibration_after_m = 0.0;
+  // Adaptive feed: when the force first reached the limit, the largest deviation of the filtered
+  // force from the limit while the feed was held (relative; from 0.25 s after it was reached),
+  // the smallest feed scale, and the feed scale at the end of the cut.
+  double limit_reached_s = -1.0;
+  double held_max_deviation = 0.0;
+  double min_feed_scale = 1.0, last_feed_scale = 1.0;
+  double programme_stretch = 1.0;  // run time over the programme's time
+};
+
 struct RunResult {
   std::vector<DexelInterval> workpiece;  // the final material, line by line (when recording)
   std::vector<Sample> samples;  // samples[0] is the placing call at t = 0
+  std::vector<ControlSample> control;   // with RunOptions::control
   RunSummary summary;
+  ControlSummary control_summary;
 };
 
 struct RunOptions {
   bool record = true;
+  // The offline twin of the control in the loop (dexelmill::Controller on the online chatter
+  // flag): the spindle follows the override at control.spindle_rate, the programme advances by
+  // the adaptive feed's scale. The run lasts until the programme's end (at most 50 times as long).
+  bool control = false;
+  unsigned jobs = 1;  // for the stability table
   // Called now and then with the fraction done (0..1); for progress bars.
   std::function<void(double)> progress;
 };
@@ -142,6 +183,10 @@ std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
 // exact: 17 significant digits (each value reads back to the same double), else 9 to 12.
+// control.csv: t_s, programmed_rpm, rpm, spindle_override, feed_scale, path_time_s, force_n,
+// critical_depth_m, stable_rpm, depth_m, chatter (the online flag), chatter_growth_per_s.
+void write_control_csv(const std::string& path, const RunResult& result);
+nlohmann::json to_json(const ControlSummary& control);
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact = false);
 // workpiece.csv: axis,at_m,start_m,end_m, one material interval a row (axis x: the line along x at
 // y = at; axis y: along y at x = at).

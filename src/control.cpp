@@ -1,0 +1,108 @@
+#include "dexelmill/control.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace dexelmill {
+
+Controller::Controller(const ControlParams& params, StabilityTable table, int teeth)
+    : params_(params), table_(std::move(table)), teeth_(std::max(1, teeth)) {
+  reset();
+}
+
+void Controller::reset() noexcept {
+  last_t_ = -1.0;
+  force_ = 0.0;
+  integral_ = 1.0;
+  override_ = 1.0;
+  latched_programmed_ = 0.0;
+  last_chatter_ = false;
+  speed_changes_ = 0;
+}
+
+double Controller::critical_depth_at(double rpm) const noexcept {
+  const std::vector<double>& r = table_.rpm;
+  if (r.empty()) return 0.0;
+  if (rpm <= r.front()) return table_.depth.front();
+  if (rpm >= r.back()) return table_.depth.back();
+  const auto it = std::upper_bound(r.begin(), r.end(), rpm);
+  const std::size_t k = static_cast<std::size_t>(it - r.begin());
+  const double w = (rpm - r[k - 1]) / (r[k] - r[k - 1]);
+  return table_.depth[k - 1] + w * (table_.depth[k] - table_.depth[k - 1]);
+}
+
+double Controller::stable_rpm_for(double rpm, double depth) const noexcept {
+  const double need = depth * (1.0 + params_.margin);
+  double best = -1.0, best_distance = 0.0;
+  for (std::size_t k = 0; k < table_.rpm.size(); ++k) {
+    if (!(table_.depth[k] >= need)) continue;
+    const double d = std::abs(table_.rpm[k] - rpm);
+    if (best < 0.0 || d < best_distance) {
+      best = table_.rpm[k];
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+void Controller::update(const In& in, Out& out) noexcept {
+  const double dt = last_t_ >= 0.0 ? std::max(0.0, in.t - last_t_) : 0.0;
+  last_t_ = in.t;
+
+  // Stable speed.
+  const double found = stable_rpm_for(in.rpm, in.depth);
+  out.critical_depth = critical_depth_at(in.rpm);
+  out.no_stable_speed = !table_.empty() && in.depth > 0.0 && found < 0.0;
+  out.stable_rpm = found >= 0.0 ? found : in.rpm;
+  // A new programmed speed gives the spindle back to the programme.
+  if (latched_programmed_ > 0.0 && std::abs(in.programmed_rpm - latched_programmed_) > 1e-9 * latched_programmed_) {
+    override_ = 1.0;
+    latched_programmed_ = 0.0;
+  }
+  if (in.chatter && !last_chatter_ && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
+    // The table says the present speed is stable but the process chatters (another engagement
+    // than the table's): take the nearest stable speed at least 2 % away.
+    double target = found;
+    if (target >= 0.0 && std::abs(target - in.rpm) <= 0.02 * in.rpm) {
+      const double need = in.depth * (1.0 + params_.margin);
+      double best = -1.0, best_distance = 0.0;
+      for (std::size_t k = 0; k < table_.rpm.size(); ++k) {
+        const double d = std::abs(table_.rpm[k] - in.rpm);
+        if (!(table_.depth[k] >= need) || d <= 0.02 * in.rpm) continue;
+        if (best < 0.0 || d < best_distance) {
+          best = table_.rpm[k];
+          best_distance = d;
+        }
+      }
+      target = best;
+    }
+    if (target > 0.0) {
+      override_ = target / in.programmed_rpm;
+      latched_programmed_ = in.programmed_rpm;
+      ++speed_changes_;
+    }
+  }
+  last_chatter_ = in.chatter;
+  out.spindle_override = override_;
+  out.speed_changes = speed_changes_;
+
+  // Adaptive feed: the resultant force over about one tooth period, then PI with anti-windup.
+  const double f = std::hypot(in.fx, in.fy);
+  const double tooth_period = in.rpm > 0.0 ? 60.0 / (in.rpm * teeth_) : 0.0;
+  const double alpha = dt > 0.0 && tooth_period > 0.0 ? dt / (tooth_period + dt) : 1.0;
+  force_ += alpha * (f - force_);
+  out.force = force_;
+  if (params_.force_limit > 0.0) {
+    const double e = (params_.force_limit - force_) / params_.force_limit;
+    const double raw = params_.kp * e + integral_;
+    const double scale = std::clamp(raw, params_.min_feed, 1.0);
+    const bool pushing_out = (raw > 1.0 && e > 0.0) || (raw < params_.min_feed && e < 0.0);
+    if (!pushing_out) integral_ += params_.ki * e * dt;
+    out.feed_scale = scale;
+  } else {
+    out.feed_scale = 1.0;
+  }
+}
+
+}  // namespace dexelmill
