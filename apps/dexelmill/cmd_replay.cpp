@@ -40,23 +40,50 @@ void add_replay(CLI::App& app, int& exit_code) {
     j["workpiece_area_final_m2"] = r.workpiece_area_final_m2;
     j["max_abs_difference_n"] = r.max_abs_difference_n;
     j["flags"] = analysis::flag_names(r.flags);
+    const auto opt = [](double v) { return v >= 0.0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["online_chatter"] = {{"first_flag_s", opt(r.online.first_flag_s)}, {"rises", r.online.rises},
+                           {"flagged_s", r.online.flagged_s}, {"mismatches", r.online_mismatches},
+                           {"identical", r.online_mismatches == 0}};
     for (const auto& p : r.passes) {
-      j["passes"].push_back({{"first_period", p.begin}, {"end_period", p.end}, {"depth_m", p.depth_m}, {"rpm", p.rpm},
-                             {"stable", p.verdict.stable}, {"decided", p.verdict.decided}, {"reason", p.verdict.reason},
-                             {"chatter_frequency_rad_s", p.verdict.chatter_frequency_rad_s},
-                             {"out_of_cut_fraction", p.verdict.out_of_cut_fraction},
-                             {"onset_depth_m", p.onset_depth_m}});
+      nlohmann::json q = {{"first_period", p.begin}, {"end_period", p.end}, {"depth_m", p.depth_m}, {"rpm", p.rpm},
+                          {"varying", p.varying}, {"depth_range_m", {p.depth_min_m, p.depth_max_m}},
+                          {"rpm_range", {p.rpm_min, p.rpm_max}},
+                          {"decided", p.verdict.decided}, {"reason", p.verdict.reason},
+                          {"chatter_frequency_rad_s", p.verdict.chatter_frequency_rad_s},
+                          {"out_of_cut_fraction", p.verdict.out_of_cut_fraction},
+                          {"onset_depth_m", p.onset_depth_m}, {"onset_t_s", opt(p.onset_t)},
+                          {"flag_t_s", opt(p.flag_t)},
+                          {"detection_delay_s", p.onset_t >= 0.0 && p.flag_t >= 0.0 ? nlohmann::json(p.flag_t - p.onset_t)
+                                                                                    : nlohmann::json(nullptr)}};
+      // A varying pass: the onset is the verdict (stable / chatter would contradict it).
+      q["stable"] = p.varying ? nlohmann::json(nullptr) : nlohmann::json(p.verdict.stable);
+      q["verdict"] = p.varying ? (p.onset_depth_m > 0.0 ? "onset" : "no growth") : (p.verdict.stable ? "stable" : "chatter");
+      j["passes"].push_back(q);
     }
     analysis::write_file(out / "replay.json", j.dump(1) + "\n");
     analysis::write_timeseries_csv(out / "replay_timeseries.csv", r.samples);
     fmt::print("replayed {} servo periods: {}\n", r.periods,
                r.mismatches == 0 ? std::string("forces identical, bit for bit")
                                  : fmt::format("{} periods differ (max {:.3g} N)", r.mismatches, r.max_abs_difference_n));
+    fmt::print("online chatter flag: {}{}\n",
+               r.online.first_flag_s >= 0.0 ? fmt::format("first at t = {:.3f} s, raised {} time(s)", r.online.first_flag_s, r.online.rises)
+                                            : std::string("never raised"),
+               r.online_mismatches == 0 ? ", as recorded in every period" : fmt::format(", differs from the record in {} periods", r.online_mismatches));
     for (const auto& p : r.passes) {
-      fmt::print("pass at {:.1f} mm, {:g} rpm: {} ({}){}; non-synchronous vibration starts growing at {:.2f} mm\n",
-                 p.depth_m * 1e3, p.rpm, p.verdict.stable ? "stable" : "CHATTER", p.verdict.reason,
-                 p.verdict.stable ? std::string() : fmt::format(", {:.0f} rad/s", p.verdict.chatter_frequency_rad_s),
-                 p.onset_depth_m * 1e3);
+      const std::string flag = p.flag_t >= 0.0 ? fmt::format("; online flag at t = {:.3f} s", p.flag_t) : std::string("; no online flag");
+      if (p.varying) {
+        const std::string onset =
+            p.onset_depth_m > 0.0
+                ? fmt::format("the non-synchronous vibration starts growing at {:.2f} mm (t = {:.3f} s){}", p.onset_depth_m * 1e3,
+                              p.onset_t, p.flag_t >= 0.0 && p.onset_t >= 0.0 ? fmt::format(", flagged {:.3f} s later", p.flag_t - p.onset_t) : std::string())
+                : std::string("no growth of the non-synchronous vibration");
+        fmt::print("pass from {:.1f} to {:.1f} mm, {:g} to {:g} rpm: {}{}\n", p.depth_min_m * 1e3, p.depth_max_m * 1e3,
+                   p.rpm_min, p.rpm_max, onset, flag);
+      } else {
+        fmt::print("pass at {:.1f} mm, {:g} rpm: {} ({}){}{}\n", p.depth_m * 1e3, p.rpm, p.verdict.stable ? "stable" : "CHATTER",
+                   p.verdict.reason,
+                   p.verdict.stable ? std::string() : fmt::format(", {:.0f} rad/s", p.verdict.chatter_frequency_rad_s), flag);
+      }
     }
     for (const auto& w : analysis::flag_warnings(r.flags)) fmt::print("WARNING: {}\n", w);
     fmt::print("wrote {}/replay.json\n", out.dir());

@@ -10,11 +10,11 @@
 //   is suppressed by (tau / T)^3, and a vibration at a non-synchronous frequency passes with the
 //   gain |1 - exp(i omega tau)|^3.
 // - Its RMS over blocks of 8 samples, as log(RMS + 1e-9 x the deflection's RMS) (the floor keeps
-//   round-off from looking like growth), is fitted by a line over the last 16 blocks (at least 6):
+//   round-off from looking like growth), is fitted by a line over the last 12 blocks (at least 6):
 //   the slope is the growth rate (1/s), with its standard error.
 // - Growing: slope above 2.5 standard errors, a rise of more than 2x over the fitted blocks, and
 //   the newest block within 2x of the highest (a step or a passing transient is not growth).
-//   Chatter is flagged after 4 growing blocks in a row (about 0.3 s at 100 Hz tooth frequency),
+//   Chatter is flagged after 3 growing blocks in a row (about 0.24 s at 100 Hz tooth frequency),
 //   or at once when the vibration exceeds 30 % of the feed per tooth (saturated chatter, the tool
 //   leaving the cut, as the offline criterion's steady rule).
 // - It clears after 8 blocks in a row neither growing nor saturated (a vibration that stopped
@@ -33,9 +33,9 @@ namespace dexelmill {
 class ChatterMonitor {
  public:
   static constexpr int kBlock = 8;       // tooth periods per block
-  static constexpr int kBlocks = 16;     // blocks in the fit
+  static constexpr int kBlocks = 12;     // blocks in the fit (about 1 s at 100 Hz tooth frequency)
   static constexpr int kMinBlocks = 6;   // blocks before a first decision
-  static constexpr int kPersist = 4;     // growing blocks in a row before the flag rises
+  static constexpr int kPersist = 3;     // growing blocks in a row before the flag rises
   static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears
   static constexpr double kConfidence = 2.5;   // standard errors
   static constexpr double kSaturated = 0.3;    // of the feed per tooth

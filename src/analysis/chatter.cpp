@@ -1,5 +1,7 @@
 #include "dexelmill/analysis/chatter.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -277,6 +279,56 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   r.chatter_frequency_rad_s =
       dominant_frequency(variance(dy) > variance(dx) ? dy : dx, dt, 2.0 * kPi / tooth_period);
   return r;
+}
+
+// Depth at which a ramp pass became unstable. The deflection is sampled once per tooth period;
+// second differences remove what the ramp itself changes steadily (the static deflection), and
+// leave the non-synchronous vibration. Its envelope (running maximum over 11 samples) decays, may
+// sink into the numerical noise floor, and grows once the depth passes the critical one. Near
+// the limit the growth rate is proportional to the distance from it, so the log envelope is a
+// parabola in depth whose vertex is the critical depth: fitted on the growth branch (from 1000
+// times the floor on), so the floor does not bias it. 0 when the pass shows no growth.
+double onset_depth(const std::vector<Sample>& s, std::size_t begin, std::size_t end, double tooth_period) {
+  std::vector<double> p, depth;
+  double next = s[begin].t;
+  for (std::size_t i = begin; i < end; ++i) {
+    if (s[i].t < next) continue;
+    next += tooth_period;
+    p.push_back(s[i].x - s[i].u_x);
+    depth.push_back(s[i].depth);
+  }
+  if (p.size() < 40) return 0.0;
+  std::vector<double> l(p.size() - 2);
+  for (std::size_t k = 1; k + 1 < p.size(); ++k) l[k - 1] = std::log(std::abs(p[k + 1] - 2.0 * p[k] + p[k - 1]) + 1e-30);
+  std::vector<double> env(l.size());
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    double m = -1e300;
+    for (std::size_t j = k >= 5 ? k - 5 : 0; j < std::min(l.size(), k + 6); ++j) m = std::max(m, l[j]);
+    env[k] = m;
+  }
+  const std::size_t skip = env.size() / 5;
+  const auto lowest = std::min_element(env.begin() + static_cast<std::ptrdiff_t>(skip), env.end());
+  const double floor = *lowest;
+  // Least squares of env = A + B a + C a^2 over the growth branch.
+  double sx[5] = {0, 0, 0, 0, 0}, sy[3] = {0, 0, 0};
+  std::size_t n = 0;
+  for (auto it = lowest; it != env.end(); ++it) {
+    if (*it < floor + std::log(1e3)) continue;
+    const double a = depth[static_cast<std::size_t>(it - env.begin()) + 1] * 1e3;  // mm, for conditioning
+    double ak = 1.0;
+    for (int q = 0; q < 5; ++q) {
+      sx[q] += ak;
+      if (q < 3) sy[q] += ak * *it;
+      ak *= a;
+    }
+    ++n;
+  }
+  if (n < 10) return 0.0;
+  Eigen::Matrix3d m;
+  m << sx[0], sx[1], sx[2], sx[1], sx[2], sx[3], sx[2], sx[3], sx[4];
+  const Eigen::Vector3d c = m.ldlt().solve(Eigen::Vector3d(sy[0], sy[1], sy[2]));
+  if (!(c(2) > 0.0)) return 0.0;
+  return -c(1) / (2.0 * c(2)) * 1e-3;
 }
 
 }  // namespace dexelmill::analysis

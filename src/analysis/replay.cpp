@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 
 #include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/chatter_monitor.hpp"
 
 namespace dexelmill::analysis {
 
@@ -77,57 +78,6 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-// Depth at which a ramp pass became unstable. The deflection is sampled once per tooth period;
-// second differences remove what the ramp itself changes steadily (the static deflection), and
-// leave the non-synchronous vibration. Its envelope (running maximum over 11 samples) decays, may
-// sink into the numerical noise floor, and grows once the depth passes the critical one. Near
-// the limit the growth rate is proportional to the distance from it, so the log envelope is a
-// parabola in depth whose vertex is the critical depth: fitted on the growth branch (from 1000
-// times the floor on), so the floor does not bias it. 0 when the pass shows no growth.
-double onset_depth(const std::vector<Sample>& s, const std::vector<Input>& in, std::size_t begin,
-                   std::size_t end, double tooth_period) {
-  std::vector<double> p, depth;
-  double next = s[begin].t;
-  for (std::size_t i = begin; i < end; ++i) {
-    if (s[i].t < next) continue;
-    next += tooth_period;
-    p.push_back(s[i].x - s[i].u_x);
-    depth.push_back(in[i].depth);
-  }
-  if (p.size() < 40) return 0.0;
-  std::vector<double> l(p.size() - 2);
-  for (std::size_t k = 1; k + 1 < p.size(); ++k) l[k - 1] = std::log(std::abs(p[k + 1] - 2.0 * p[k] + p[k - 1]) + 1e-30);
-  std::vector<double> env(l.size());
-  for (std::size_t k = 0; k < l.size(); ++k) {
-    double m = -1e300;
-    for (std::size_t j = k >= 5 ? k - 5 : 0; j < std::min(l.size(), k + 6); ++j) m = std::max(m, l[j]);
-    env[k] = m;
-  }
-  const std::size_t skip = env.size() / 5;
-  const auto lowest = std::min_element(env.begin() + static_cast<std::ptrdiff_t>(skip), env.end());
-  const double floor = *lowest;
-  // Least squares of env = A + B a + C a^2 over the growth branch.
-  double sx[5] = {0, 0, 0, 0, 0}, sy[3] = {0, 0, 0};
-  std::size_t n = 0;
-  for (auto it = lowest; it != env.end(); ++it) {
-    if (*it < floor + std::log(1e3)) continue;
-    const double a = depth[static_cast<std::size_t>(it - env.begin()) + 1] * 1e3;  // mm, for conditioning
-    double ak = 1.0;
-    for (int q = 0; q < 5; ++q) {
-      sx[q] += ak;
-      if (q < 3) sy[q] += ak * *it;
-      ak *= a;
-    }
-    ++n;
-  }
-  if (n < 10) return 0.0;
-  Eigen::Matrix3d m;
-  m << sx[0], sx[1], sx[2], sx[1], sx[2], sx[3], sx[2], sx[3], sx[4];
-  const Eigen::Vector3d c = m.ldlt().solve(Eigen::Vector3d(sy[0], sy[1], sy[2]));
-  if (!(c(2) > 0.0)) return 0.0;
-  return -c(1) / (2.0 * c(2)) * 1e-3;
-}
-
 }  // namespace
 
 ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
@@ -138,16 +88,29 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   const auto area = [&sim] { return sim.active().general() ? sim.active().grid().area() : sim.active().field().area(); };
   r.workpiece_area_initial_m2 = area();
   Output out;
+  ChatterMonitor monitor;  // as the HAL component's (c_api.cpp)
+  monitor.reset(sim.active().tool().period_angle, sim.active().tool().teeth);
   r.samples.reserve(rec.inputs.size());
   for (std::size_t i = 0; i < rec.inputs.size(); ++i) {
     sim.update(rec.inputs[i], out);
+    const bool was = monitor.chatter();
+    monitor.observe(out, std::abs(rec.inputs[i].spindle_rpm));
+    if (monitor.chatter() != (rec.chatter[i] != 0)) ++r.online_mismatches;
+    if (monitor.chatter()) {
+      r.online.flagged_s += sc.model.cycle_time();
+      if (!was) {
+        ++r.online.rises;
+        if (r.online.first_flag_s < 0.0) r.online.first_flag_s = out.t;
+      }
+    }
     r.flags |= out.flags;
     if (!same_bits(out.fx, rec.fx[i]) || !same_bits(out.fy, rec.fy[i])) {
       ++r.mismatches;
       r.max_abs_difference_n = std::max({r.max_abs_difference_n, std::abs(out.fx - rec.fx[i]), std::abs(out.fy - rec.fy[i])});
     }
     r.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
-                         out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels, out.flags});
+                         out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels, out.flags,
+                         monitor.chatter(), monitor.growth_per_s(), rec.inputs[i].depth});
   }
   r.periods = rec.inputs.size();
   r.direction = sim.direction();
@@ -210,7 +173,34 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       const std::size_t settled = a + (j - a) * 2 / 5;
       p.verdict = detect_chatter(r.samples, settled, j, tooth_period,
                                  cruise_speed * 60.0 / (p.rpm * sc.model.tool.teeth));
-      p.onset_depth_m = onset_depth(r.samples, rec.inputs, a, j, tooth_period);
+      p.onset_depth_m = onset_depth(r.samples, a, j, tooth_period);
+      // A pass whose depth or speed changes has no single verdict: its onset is the verdict.
+      double dmin = 1e300, dmax = 0.0, smin = 1e300, smax = 0.0;
+      for (std::size_t k = a; k < j; ++k) {
+        dmin = std::min(dmin, rec.inputs[k].depth);
+        dmax = std::max(dmax, rec.inputs[k].depth);
+        smin = std::min(smin, std::abs(rec.inputs[k].spindle_rpm));
+        smax = std::max(smax, std::abs(rec.inputs[k].spindle_rpm));
+      }
+      p.varying = dmax - dmin > 0.05 * p.depth_m || smax - smin > 0.01 * p.rpm;
+      p.depth_min_m = dmin;
+      p.depth_max_m = dmax;
+      p.rpm_min = smin;
+      p.rpm_max = smax;
+      if (p.onset_depth_m > 0.0) {
+        for (std::size_t k = a; k < j; ++k) {
+          if (rec.inputs[k].depth >= p.onset_depth_m) {
+            p.onset_t = r.samples[k].t;
+            break;
+          }
+        }
+      }
+      for (std::size_t k = a; k < j; ++k) {
+        if (r.samples[k].chatter_online) {
+          p.flag_t = r.samples[k].t;
+          break;
+        }
+      }
       r.passes.push_back(p);
       j = j0;
     }

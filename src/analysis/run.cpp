@@ -222,7 +222,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                                 out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels,
-                                out.flags, monitor.chatter(), monitor.growth_per_s()});
+                                out.flags, monitor.chatter(), monitor.growth_per_s(), in.depth});
     }
     auto acc = [](Stats& st, double v) {
       st.min = std::min(st.min, v);

@@ -70,4 +70,10 @@ double nominal_out_of_cut_fraction(const double* tooth_angles, int teeth, double
 // `harmonic_rad_s` (rad/s); 0 when there is no such peak.
 double dominant_frequency(const std::vector<double>& signal, double dt, double harmonic_rad_s);
 
+// Depth (m) at which the non-synchronous vibration of a pass whose depth changes (a ramp) stops
+// decaying: the vertex of a parabola fitted to the log envelope of the once-per-period second
+// differences against the depth (Sample::depth) over its growth branch; 0 without growth. See
+// the definition for the steps.
+double onset_depth(const std::vector<Sample>& samples, std::size_t begin, std::size_t end, double period);
+
 }  // namespace dexelmill::analysis

@@ -29,6 +29,12 @@ struct Pass {
   double rpm = 0.0;
   ChatterResult verdict;           // over the pass after its entry (first 40 % skipped)
   double onset_depth_m = 0.0;      // depth where the non-synchronous vibration stopped decaying
+  // The depth or the speed changed along the pass (by more than 5 % / 1 %): the onset is its
+  // verdict, not verdict.stable (a single word would contradict it).
+  bool varying = false;
+  double depth_min_m = 0.0, depth_max_m = 0.0, rpm_min = 0.0, rpm_max = 0.0;
+  double onset_t = -1.0;           // s, when the depth reached onset_depth_m
+  double flag_t = -1.0;            // s, when the online flag first rose in the pass
 };
 
 struct ReplayResult {
@@ -37,6 +43,10 @@ struct ReplayResult {
   double max_abs_difference_n = 0.0;
   std::vector<Sample> samples;     // the replayed run, one sample per servo period
   std::vector<Pass> passes;
+  // The online detector replayed (ChatterMonitor on the replayed outputs): its flag against the
+  // recorded one (periods that differ), and when it rose.
+  std::size_t online_mismatches = 0;
+  RunSummary::Online online;
   std::uint32_t flags = 0;         // union of the simulator's flags over the record
   int direction = 0;               // the spindle's: +1 counter-clockwise, -1 clockwise, 0 never turned
   double workpiece_area_initial_m2 = 0.0, workpiece_area_final_m2 = 0.0;  // the material's

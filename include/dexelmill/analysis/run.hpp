@@ -28,6 +28,7 @@ struct Sample {
   // The online detector (ChatterMonitor) after this cycle, as the HAL component would show it.
   bool chatter_online = false;
   double chatter_growth_per_s = 0.0;
+  double depth = 0.0;  // m, the depth of cut commanded this cycle
 };
 
 // Whole revolutions after full immersion: from the first cycle at which the tool centre has passed
