@@ -1,5 +1,5 @@
 // The online chatter detector: runs every cycle in a real-time loop (no allocation, O(1) per call
-// except one O(16) fit per 8 tooth periods). Used by the HAL component, the FMU, `dexelmill run`
+// except one O(12) fit per 8 tooth periods). Used by the HAL component, the FMU, `dexelmill run`
 // and the replay of a HIL record, so that all four flag the same cycle.
 //
 // Chatter is flagged when the non-synchronous vibration *grows*, not when it is large (see
