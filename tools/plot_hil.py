@@ -22,6 +22,8 @@ def main(out_dir):
     fig, ax = plt.subplots(5, 1, figsize=(11, 12), sharex=True)
     ax[0].plot(t, d["fx_n"], lw=0.6, label="Fx")
     ax[0].plot(t, d["fy_n"], lw=0.6, label="Fy")
+    if "force_n" in d.dtype.names and np.any(d["adaptive_feed"] < 0.999):
+        ax[0].plot(t, d["force_n"], lw=1.0, color="k", label="|F| over a tooth period")
     ax[0].set_ylabel("force on the tool (N)")
     ax[0].legend(loc="lower left")
     ax[1].plot(t, d["x_fb_mm"] * 1e3 - d["u_x_m"] * 1e6, lw=0.6, color="C0", label="x")
@@ -29,10 +31,17 @@ def main(out_dir):
     ax[1].set_ylabel("deflection fed back (um)")
     ax[1].legend(loc="lower left")
     ax[2].plot(t, d["depth_m"] * 1e3, color="C2", label="depth of cut (mm)")
-    ax[2].plot(t, d["rpm"] / 100.0, color="C4", label="spindle (100 rpm)")
-    ax[2].set_ylabel("depth, speed")
-    ax[2].legend(loc="upper left")
-    ax[3].fill_between(t, 0, d["chatter"], step="post", color="C3", alpha=0.5, label="chatter indicator")
+    ax[2].set_ylabel("depth of cut (mm)")
+    speed = ax[2].twinx()
+    speed.plot(t, np.abs(d["rpm"]), color="C4", label="spindle speed (rev/min)")
+    speed.set_ylabel("spindle speed (rev/min)")
+    speed.set_ylim(0, 1.25 * max(np.abs(d["rpm"]).max(), 1.0))
+    h1, l1 = ax[2].get_legend_handles_labels()
+    h2, l2 = speed.get_legend_handles_labels()
+    ax[2].legend(h1 + h2, l1 + l2, loc="upper left")
+    ax[3].fill_between(t, 0, d["chatter"], step="post", color="C3", alpha=0.5, label="online chatter flag")
+    if "adaptive_feed" in d.dtype.names and np.any(d["adaptive_feed"] < 0.999):
+        ax[3].plot(t, d["adaptive_feed"], lw=1.0, color="C4", label="adaptive feed (scale)")
     ax[3].plot(t, d["exec_time_ns"] / 1e3 / 50.0, lw=0.4, color="k", label="component time (50 us)")
     ax[3].set_ylabel("online")
     ax[3].set_xlabel("time (s)")
@@ -45,14 +54,19 @@ def main(out_dir):
             r = json.load(f)
         for p in r.get("passes", []):
             t0, t1 = t[p["first_period"]], t[min(p["end_period"], len(t) - 1)]
-            label = "stable" if p["stable"] else f"chatter {p['chatter_frequency_rad_s']:.0f} rad/s"
+            verdict = p.get("verdict", "stable" if p["stable"] else "chatter")
+            label = {"stable": "stable", "no growth": "no growth", "feed scaled": "adaptive feed",
+                     "onset": f"growth from {p.get('onset_depth_m', 0.0) * 1e3:.1f} mm"}.get(
+                         verdict, f"chatter {p['chatter_frequency_rad_s']:.0f} rad/s")
+            if p.get("rpm_range") and p["rpm_range"][1] - p["rpm_range"][0] > 0.01 * p["rpm"]:
+                label += f", spindle {p['rpm_range'][1]:.0f} -> {p['rpm_range'][0]:.0f} rev/min"
             seg_depth = d["depth_m"][p["first_period"]:p["end_period"]] * 1e3
             span = (f"a = {seg_depth.min():.1f} to {seg_depth.max():.1f} mm" if seg_depth.max() - seg_depth.min() > 0.5
                     else f"a = {p['depth_m'] * 1e3:.1f} mm")
             ax[2].annotate(f"{label} ({span})", ((t0 + t1) / 2, p["depth_m"] * 1e3),
                            textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
             onset = p.get("onset_depth_m", 0.0)
-            if not p["stable"] and onset > 0.0:
+            if verdict in ("chatter", "onset") and onset > 0.0:
                 seg = np.arange(p["first_period"], min(p["end_period"], len(t)))
                 k = seg[np.argmin(np.abs(d["depth_m"][seg] - onset))]
                 for a in ax:
@@ -68,9 +82,9 @@ def main(out_dir):
             ts, vs = [], []
             next_t = t[0]
             for k in range(len(t)):
-                if d["rpm"][k] <= 0 or d["depth_m"][k] <= 0 or t[k] < next_t:
+                if d["rpm"][k] == 0 or d["depth_m"][k] <= 0 or t[k] < next_t:
                     continue
-                next_t = t[k] + 60.0 / (d["rpm"][k] * teeth)
+                next_t = t[k] + 60.0 / (abs(d["rpm"][k]) * teeth)
                 ts.append(t[k])
                 vs.append(dev[k])
             vs = np.array(vs)

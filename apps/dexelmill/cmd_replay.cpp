@@ -44,6 +44,7 @@ void add_replay(CLI::App& app, int& exit_code) {
     j["online_chatter"] = {{"first_flag_s", opt(r.online.first_flag_s)}, {"rises", r.online.rises},
                            {"flagged_s", r.online.flagged_s}, {"mismatches", r.online_mismatches},
                            {"identical", r.online_mismatches == 0}};
+    if (r.control.on) j["control"] = analysis::to_json(r.control);
     for (const auto& p : r.passes) {
       nlohmann::json q = {{"first_period", p.begin}, {"end_period", p.end}, {"depth_m", p.depth_m}, {"rpm", p.rpm},
                           {"varying", p.varying}, {"depth_range_m", {p.depth_min_m, p.depth_max_m}},
@@ -57,7 +58,9 @@ void add_replay(CLI::App& app, int& exit_code) {
                                                                                     : nlohmann::json(nullptr)}};
       // A varying pass: the onset is the verdict (stable / chatter would contradict it).
       q["stable"] = p.varying ? nlohmann::json(nullptr) : nlohmann::json(p.verdict.stable);
-      q["verdict"] = p.varying ? (p.onset_depth_m > 0.0 ? "onset" : "no growth") : (p.verdict.stable ? "stable" : "chatter");
+      q["feed_scaled"] = p.feed_scaled;
+      q["verdict"] = p.varying ? (p.onset_depth_m > 0.0 ? "onset" : p.feed_scaled ? "feed scaled" : "no growth")
+                               : (p.verdict.stable ? "stable" : "chatter");
       j["passes"].push_back(q);
     }
     analysis::write_file(out / "replay.json", j.dump(1) + "\n");
@@ -76,13 +79,28 @@ void add_replay(CLI::App& app, int& exit_code) {
             p.onset_depth_m > 0.0
                 ? fmt::format("the non-synchronous vibration starts growing at {:.2f} mm (t = {:.3f} s){}", p.onset_depth_m * 1e3,
                               p.onset_t, p.flag_t >= 0.0 && p.onset_t >= 0.0 ? fmt::format(", flagged {:.3f} s later", p.flag_t - p.onset_t) : std::string())
-                : std::string("no growth of the non-synchronous vibration");
+                : p.feed_scaled ? std::string("the adaptive feed changed the feed along the pass (no onset estimate)")
+                                : std::string("no growth of the non-synchronous vibration");
         fmt::print("pass from {:.1f} to {:.1f} mm, {:g} to {:g} rpm: {}{}\n", p.depth_min_m * 1e3, p.depth_max_m * 1e3,
                    p.rpm_min, p.rpm_max, onset, flag);
       } else {
         fmt::print("pass at {:.1f} mm, {:g} rpm: {} ({}){}{}\n", p.depth_m * 1e3, p.rpm, p.verdict.stable ? "stable" : "CHATTER",
                    p.verdict.reason,
                    p.verdict.stable ? std::string() : fmt::format(", {:.0f} rad/s", p.verdict.chatter_frequency_rad_s), flag);
+      }
+    }
+    if (r.control.on) {
+      const auto& c = r.control;
+      if (c.change_s >= 0.0) {
+        fmt::print("control: spindle {:.0f} -> {:.0f} rev/min at t = {:.3f} s ({:.3f} s after the flag); vibration {:.3g} um "
+                   "in the second before, {:.3g} um in the last second of the cut\n",
+                   c.rpm_from, c.rpm_to, c.change_s, c.change_s - c.first_flag_s, c.vibration_before_m * 1e6,
+                   c.vibration_after_m * 1e6);
+      }
+      if (c.force_limit > 0.0 && c.limit_reached_s >= 0.0) {
+        fmt::print("control: adaptive feed: force limit {:g} N reached at t = {:.3f} s, held within {:.2f} % (from 0.25 s "
+                   "after), feed scale down to {:.3f}, {:.3f} at the end of the cut\n",
+                   c.force_limit, c.limit_reached_s, 100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale);
       }
     }
     for (const auto& w : analysis::flag_warnings(r.flags)) fmt::print("WARNING: {}\n", w);

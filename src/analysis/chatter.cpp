@@ -309,6 +309,12 @@ double onset_depth(const std::vector<Sample>& s, std::size_t begin, std::size_t 
   const std::size_t skip = env.size() / 5;
   const auto lowest = std::min_element(env.begin() + static_cast<std::ptrdiff_t>(skip), env.end());
   const double floor = *lowest;
+  // Growth that lasts: the vibration at the end of the pass (its last tenth) within a factor of 10
+  // of its largest after the lowest point; a transient (a feed change, a junction) that rose and
+  // decayed again is no onset.
+  const double top = *std::max_element(lowest, env.end());
+  const double end_level = *std::max_element(env.end() - static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, env.size() / 10)), env.end());
+  if (end_level < top - std::log(10.0)) return 0.0;
   // Least squares of env = A + B a + C a^2 over the growth branch.
   double sx[5] = {0, 0, 0, 0, 0}, sy[3] = {0, 0, 0};
   std::size_t n = 0;

@@ -39,6 +39,10 @@ ServoRecord parse_servo_csv(const std::string& text, const std::string& path) {
     if (it == names.end()) throw ConfigError(fmt::format("{}: column {} missing (a dexelmill-hil servo.csv?)", path, name));
     return static_cast<std::size_t>(it - names.begin());
   };
+  const auto has = [&](const char* name) { return std::find(names.begin(), names.end(), name) != names.end(); };
+  const bool with_control = has("spindle_override") && has("adaptive_feed") && has("force_n");
+  const std::size_t so = with_control ? col("spindle_override") : 0, af = with_control ? col("adaptive_feed") : 0,
+                    fo = with_control ? col("force_n") : 0;
   const std::size_t ux = col("u_x_m"), uy = col("u_y_m"), rpm = col("rpm"), depth = col("depth_m"),
                     fx = col("fx_n"), fy = col("fy_n"), chatter = col("chatter");
   ServoRecord r;
@@ -70,6 +74,11 @@ ServoRecord parse_servo_csv(const std::string& text, const std::string& path) {
     r.fx.push_back(num(fx, -1e12, 1e12, "N"));
     r.fy.push_back(num(fy, -1e12, 1e12, "N"));
     r.chatter.push_back(num(chatter, 0.0, 1.0, "(0 or 1)") > 0.5 ? 1 : 0);
+    if (with_control) {
+      r.spindle_override.push_back(num(so, 0.0, 100.0, "(factor)"));
+      r.adaptive_feed.push_back(num(af, -100.0, 100.0, "(factor)"));
+      r.force.push_back(num(fo, 0.0, 1e12, "N"));
+    }
   }
   return r;
 }
@@ -115,6 +124,42 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   r.periods = rec.inputs.size();
   r.direction = sim.direction();
   r.workpiece_area_final_m2 = area();
+  bool adaptive_feed_acted = false;
+  if (!rec.spindle_override.empty()) {
+    std::vector<ControlSample> cs(rec.inputs.size());
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      cs[i].rpm = std::abs(rec.inputs[i].spindle_rpm);
+      cs[i].spindle_override = rec.spindle_override[i];
+      cs[i].feed_scale = rec.adaptive_feed[i];
+      cs[i].force = rec.force[i];
+      cs[i].depth = rec.inputs[i].depth;
+      cs[i].programmed_rpm = cs[i].spindle_override > 0.0 ? cs[i].rpm / cs[i].spindle_override : cs[i].rpm;
+    }
+    r.control.on = true;
+    r.control.force_limit = sc.control.force_limit;
+    summarise_control(r.control, r.samples, cs, sc.model.tool.teeth);
+    // Without M52 P1 LinuxCNC ignores the adaptive feed: report it only when the path slowed
+    // with it (the commanded speed where the asked scale was lowest, against the median speed of
+    // the periods that asked for the full feed).
+    const double cycle = sc.model.cycle_time();
+    std::vector<double> full;
+    std::size_t lowest = 0;
+    for (std::size_t i = 1; i < rec.inputs.size(); ++i) {
+      const double v = std::hypot(rec.inputs[i].u_x - rec.inputs[i - 1].u_x, rec.inputs[i].u_y - rec.inputs[i - 1].u_y) / cycle;
+      if (rec.inputs[i].depth > 0.0 && rec.adaptive_feed[i] >= 0.999 && v > 0.0) full.push_back(v);
+      if (rec.inputs[i].depth > 0.0 && rec.adaptive_feed[i] < rec.adaptive_feed[lowest]) lowest = i;
+    }
+    bool slowed = false;
+    if (!full.empty() && lowest > 0 && rec.adaptive_feed[lowest] < 0.95) {
+      std::nth_element(full.begin(), full.begin() + full.size() / 2, full.end());
+      const auto& a = rec.inputs[lowest];
+      const auto& b = rec.inputs[lowest - 1];
+      const double v = std::hypot(a.u_x - b.u_x, a.u_y - b.u_y) / cycle;
+      slowed = v < 0.95 * full[full.size() / 2];
+    }
+    if (!slowed) r.control.force_limit = 0.0;
+    adaptive_feed_acted = slowed;
+  }
   // Passes: runs of periods with a depth of cut and a turning spindle, at least one second long.
   const double cycle = sc.model.cycle_time();
   std::size_t i = 0;
@@ -173,7 +218,11 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       const std::size_t settled = a + (j - a) * 2 / 5;
       p.verdict = detect_chatter(r.samples, settled, j, tooth_period,
                                  cruise_speed * 60.0 / (p.rpm * sc.model.tool.teeth));
-      p.onset_depth_m = onset_depth(r.samples, a, j, tooth_period);
+      // The onset's fit reads a smooth change of the deflection as growth: not where the adaptive
+      // feed changed the feed along the pass.
+      for (std::size_t k = a; k < j && !rec.adaptive_feed.empty(); ++k) p.feed_scaled = p.feed_scaled || rec.adaptive_feed[k] < 0.999;
+      p.feed_scaled = p.feed_scaled && adaptive_feed_acted;
+      p.onset_depth_m = p.feed_scaled ? 0.0 : onset_depth(r.samples, a, j, tooth_period);
       // A pass whose depth or speed changes has no single verdict: its onset is the verdict.
       double dmin = 1e300, dmax = 0.0, smin = 1e300, smax = 0.0;
       for (std::size_t k = a; k < j; ++k) {

@@ -38,29 +38,45 @@ double nominal_out_of_cut(const Scenario& sc) {
 
 namespace {
 
-// RMS about the mean of x - u over [t0, t1) (m).
-double vibration_rms(const std::vector<Sample>& s, double t0, double t1) {
-  double sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0;
+// RMS (m) over [t0, t1) of the deflection x - u minus its mean over one tooth period around each
+// sample: what repeats every tooth (the forced vibration) and what changes slowly (entry, exit)
+// are removed, the non-synchronous vibration stays.
+double nonsync_rms(const std::vector<Sample>& s, const std::vector<ControlSample>& c, int teeth, double t0, double t1) {
+  double sum = 0.0;
   std::size_t n = 0;
-  for (const Sample& p : s) {
-    if (p.t < t0 || p.t >= t1) continue;
-    const double dx = p.x - p.u_x, dy = p.y - p.u_y;
-    sx += dx;
-    sy += dy;
-    sxx += dx * dx;
-    syy += dy * dy;
+  for (std::size_t i = 0; i < s.size() && i < c.size(); ++i) {
+    if (s[i].t < t0 || s[i].t >= t1 || !(c[i].rpm > 0.0) || i == 0) continue;
+    const double cycle = s[i].t - s[i - 1].t;
+    if (!(cycle > 0.0)) continue;
+    const auto half = static_cast<std::size_t>(std::lround(0.5 * 60.0 / (c[i].rpm * teeth) / cycle));
+    if (i < half || i + half >= s.size()) continue;
+    double mx = 0.0, my = 0.0;
+    for (std::size_t k = i - half; k <= i + half; ++k) {
+      mx += s[k].x - s[k].u_x;
+      my += s[k].y - s[k].u_y;
+    }
+    const double m = static_cast<double>(2 * half + 1);
+    const double dx = s[i].x - s[i].u_x - mx / m, dy = s[i].y - s[i].u_y - my / m;
+    sum += dx * dx + dy * dy;
     ++n;
   }
-  if (n == 0) return 0.0;
-  const double k = static_cast<double>(n);
-  return std::sqrt(std::max(0.0, sxx / k - sx * sx / (k * k) + syy / k - sy * sy / (k * k)));
+  return n > 0 ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 }
 
-void summarise_control(RunResult& r, const Scenario& sc, double cycle) {
-  ControlSummary& c = r.control_summary;
-  const RunSummary& s = r.summary;
-  c.first_flag_s = s.online.first_flag_s;
-  c.programme_stretch = sc.duration > 0.0 && !r.samples.empty() ? r.samples.back().t / sc.duration : 1.0;
+}  // namespace
+
+void summarise_control(ControlSummary& c, const std::vector<Sample>& samples, const std::vector<ControlSample>& control,
+                       int teeth) {
+  struct {
+    const std::vector<Sample>& samples;
+    const std::vector<ControlSample>& control;
+  } r{samples, control};
+  for (const Sample& p : samples) {
+    if (p.chatter_online) {
+      c.first_flag_s = p.t;
+      break;
+    }
+  }
   if (r.control.empty()) return;
   c.speed_changes = 0;
   double last_in_cut = -1.0;
@@ -73,15 +89,19 @@ void summarise_control(RunResult& r, const Scenario& sc, double cycle) {
     if (b.spindle_override != a.spindle_override && b.spindle_override != 1.0) {
       ++c.speed_changes;
       if (c.change_s < 0.0) {
+        // The spindle's own speeds: at the change, and half a second later (it follows the
+        // override at a limited rate, or as fast as LinuxCNC applies it).
         c.change_s = r.samples[i].t;
-        c.rpm_from = b.programmed_rpm * a.spindle_override;
-        c.rpm_to = b.programmed_rpm * b.spindle_override;
+        c.rpm_from = a.rpm;
+        std::size_t k = i;
+        while (k + 1 < r.control.size() && k + 1 < r.samples.size() && r.samples[k].t < c.change_s + 0.5) ++k;
+        c.rpm_to = r.control[k].rpm;
       }
     }
   }
   if (c.change_s >= 0.0) {
-    c.vibration_before_m = vibration_rms(r.samples, c.change_s - 1.0, c.change_s);
-    c.vibration_after_m = vibration_rms(r.samples, last_in_cut - 1.0, last_in_cut);
+    c.vibration_before_m = nonsync_rms(r.samples, r.control, teeth, c.change_s - 1.0, c.change_s);
+    c.vibration_after_m = nonsync_rms(r.samples, r.control, teeth, last_in_cut - 1.0, last_in_cut);
   }
   if (c.force_limit > 0.0) {
     for (std::size_t i = 0; i < r.control.size(); ++i) {
@@ -95,10 +115,7 @@ void summarise_control(RunResult& r, const Scenario& sc, double cycle) {
       if (t <= last_in_cut) c.last_feed_scale = p.feed_scale;
     }
   }
-  (void)cycle;
 }
-
-}  // namespace
 
 std::size_t memory_budget_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES);
@@ -235,7 +252,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       options.progress(control ? std::min(1.0, path_t / scenario.duration) : static_cast<double>(n) / cycles);
     }
   }
-  if (control) summarise_control(result, scenario, cycle);
+  if (control) {
+    summarise_control(cs, result.samples, result.control, sim.tool().teeth);
+    cs.programme_stretch = scenario.duration > 0.0 ? out.t / scenario.duration : 1.0;
+  }
   s.cpu_time_s = thread_cpu_seconds() - cpu0;
   s.steps = out.steps;
   s.simulated_time_s = out.t;

@@ -15,6 +15,9 @@ struct ServoRecord {
   std::vector<Input> inputs;          // exactly as the HAL component gave them to the simulator
   std::vector<double> fx, fy;         // the forces it returned
   std::vector<int> chatter;           // online indicator
+  // What the chatter control asked LinuxCNC for (columns spindle_override, adaptive_feed,
+  // force_n; empty in a record without them).
+  std::vector<double> spindle_override, adaptive_feed, force;
 };
 
 // Reads servo.csv (columns sample,t_s,u_x_m,u_y_m,rpm,depth_m,fx_n,fy_n,...). Throws ConfigError.
@@ -35,6 +38,7 @@ struct Pass {
   double depth_min_m = 0.0, depth_max_m = 0.0, rpm_min = 0.0, rpm_max = 0.0;
   double onset_t = -1.0;           // s, when the depth reached onset_depth_m
   double flag_t = -1.0;            // s, when the online flag first rose in the pass
+  bool feed_scaled = false;        // the adaptive feed changed the feed along it: no onset estimate
 };
 
 struct ReplayResult {
@@ -47,6 +51,8 @@ struct ReplayResult {
   // recorded one (periods that differ), and when it rose.
   std::size_t online_mismatches = 0;
   RunSummary::Online online;
+  // The control, from the record's control columns (control.on false without them).
+  ControlSummary control;
   std::uint32_t flags = 0;         // union of the simulator's flags over the record
   int direction = 0;               // the spindle's: +1 counter-clockwise, -1 clockwise, 0 never turned
   double workpiece_area_initial_m2 = 0.0, workpiece_area_final_m2 = 0.0;  // the material's

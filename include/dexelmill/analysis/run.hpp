@@ -127,8 +127,8 @@ struct ControlSummary {
   double first_flag_s = -1.0;   // the online flag
   double change_s = -1.0, rpm_from = 0.0, rpm_to = 0.0;  // the first speed change
   bool no_stable_speed = false; // flagged at a depth no speed of the range is stable at
-  // The vibration (RMS of the deflection about its mean over a tooth period, m) in the second
-  // before the speed change and in the last second of the cut after it.
+  // The non-synchronous vibration (RMS of the deflection about its mean over the surrounding
+  // tooth period, m) in the second before the speed change and in the last second of the cut.
   double vibration_before_m = 0.0, vibration_after_m = 0.0;
   // Adaptive feed: when the force first reached the limit, the largest deviation of the filtered
   // force from the limit while the feed was held (relative; from 0.25 s after it was reached),
@@ -184,6 +184,10 @@ std::vector<std::string> flag_warnings(std::uint32_t flags);
 nlohmann::json to_json(const RunSummary& summary, const Scenario& scenario);
 // Columns t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m.
 // exact: 17 significant digits (each value reads back to the same double), else 9 to 12.
+// Fills what the control did (all but note, force_limit and programme_stretch) from a run's
+// samples and control samples (a run with RunOptions::control, or a replayed HIL record).
+void summarise_control(ControlSummary& summary, const std::vector<Sample>& samples,
+                       const std::vector<ControlSample>& control, int teeth);
 // control.csv: t_s, programmed_rpm, rpm, spindle_override, feed_scale, path_time_s, force_n,
 // critical_depth_m, stable_rpm, depth_m, chatter (the online flag), chatter_growth_per_s.
 void write_control_csv(const std::string& path, const RunResult& result);
