@@ -1,5 +1,5 @@
 // The online chatter detector: runs every cycle in a real-time loop (no allocation, O(1) per call
-// except one O(12) fit per 8 tooth periods). Used by the HAL component, the FMU, `dexelmill run`
+// except one O(8) fit per 8 tooth periods). Used by the HAL component, the FMU, `dexelmill run`
 // and the replay of a HIL record, so that all four flag the same cycle.
 //
 // Chatter is flagged when the non-synchronous vibration *grows*, not when it is large (see
@@ -10,7 +10,7 @@
 //   is suppressed by (tau / T)^3, and a vibration at a non-synchronous frequency passes with the
 //   gain |1 - exp(i omega tau)|^3.
 // - Its RMS over blocks of 8 samples, as log(RMS + 1e-9 x the deflection's RMS) (the floor keeps
-//   round-off from looking like growth), is fitted by a line over the last 12 blocks (at least 6):
+//   round-off from looking like growth), is fitted by a line over the last 8 blocks (at least 6):
 //   the slope is the growth rate (1/s), with its standard error.
 // - Growing: slope above 2.5 standard errors, a rise of more than 2x over the fitted blocks, and
 //   the newest block within 2x of the highest (a step or a passing transient is not growth).
@@ -33,7 +33,7 @@ namespace dexelmill {
 class ChatterMonitor {
  public:
   static constexpr int kBlock = 8;       // tooth periods per block
-  static constexpr int kBlocks = 12;     // blocks in the fit (about 1 s at 100 Hz tooth frequency)
+  static constexpr int kBlocks = 8;      // blocks in the fit (0.64 s at 100 Hz tooth frequency)
   static constexpr int kMinBlocks = 6;   // blocks before a first decision
   static constexpr int kPersist = 3;     // growing blocks in a row before the flag rises
   static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears

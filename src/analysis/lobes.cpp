@@ -681,8 +681,13 @@ std::vector<std::string> lobe_model_notes(const Scenario& sc, const std::string&
 
 namespace dexelmill::analysis {
 
-StabilityTable stability_table(const Scenario& sc, std::string* note, unsigned jobs) {
+StabilityTable stability_table(const Scenario& scenario, std::string* note, unsigned jobs) {
   StabilityTable t;
+  // The lobes of the scenario's straight cut (path.start and path.feed into the workpiece: the
+  // engagement the table is for), also when a programme drives the run.
+  Scenario sc = scenario;
+  sc.program = Path{};
+  sc.program_source.clear();
   const ControlParams& c = sc.control;
   auto say = [note](std::string s) {
     if (note != nullptr) *note = std::move(s);
@@ -714,7 +719,7 @@ StabilityTable stability_table(const Scenario& sc, std::string* note, unsigned j
       at = p.rpm;
     }
   }
-  say(fmt::format("stability table: {} speeds by sdm in [{:g}, {:g}] rev/min; the deepest stable cut is {:.4g} mm at "
+  say(fmt::format("stability table (the straight cut's engagement): {} speeds by sdm in [{:g}, {:g}] rev/min; the deepest stable cut is {:.4g} mm at "
                   "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
                   pts.size(), c.rpm_min, c.rpm_max, deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
   return t;

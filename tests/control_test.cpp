@@ -1,0 +1,402 @@
+// The chatter control of issue 12: the online detector (ChatterMonitor), the controller
+// (stable speed, override, adaptive feed) and their offline twin (run with RunOptions::control).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/run.hpp"
+#include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/control.hpp"
+#include "dexelmill/scenario.hpp"
+
+namespace dexelmill {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const std::string kSource = DEXELMILL_SOURCE_DIR;
+const std::string kHil = kSource + "/adapters/linuxcnc/hil.toml";
+bool have_rs274() { return access("/usr/bin/rs274", X_OK) == 0; }
+
+Scenario hil_programme(const std::string& ngc, std::vector<std::string> sets = {}) {
+  sets.push_back("path.gcode=\"" + kSource + "/adapters/linuxcnc/gcode/" + ngc + "\"");
+  return load_scenario(kHil, sets);
+}
+
+// --- the detector on synthetic deflections ---------------------------------------------------
+
+// 10 teeth at 600 rpm, 1 ms cycles: a deflection = a slow static part + a non-synchronous
+// vibration of amplitude a(t) at 80 Hz (not a multiple of the 100 Hz tooth frequency).
+struct Synthetic {
+  ChatterMonitor m;
+  double feed_per_tooth = 2e-4;
+  Synthetic() { m.reset(2.0 * kPi / 10.0, 10); }
+  // Runs [t0, t1); returns the first time the flag is up (-1: never).
+  template <class Static, class Amplitude>
+  double run(double t0, double t1, Static stat, Amplitude amp) {
+    double first = -1.0;
+    for (double t = t0; t < t1; t += 1e-3) {
+      const double angle = 2.0 * kPi * 10.0 * t;  // 600 rpm
+      const Vec2 d{stat(t) + amp(t) * std::sin(2.0 * kPi * 80.0 * t), 0.3 * stat(t)};
+      m.update(t, angle, d, feed_per_tooth, true);
+      if (m.chatter() && first < 0.0) first = t;
+    }
+    return first;
+  }
+};
+
+TEST(Monitor, FlagsExponentialGrowthAndMeasuresItsRate) {
+  // Growth at 3 1/s from 1e-12 m on a 50 um static deflection: far below any level threshold.
+  // The flag needs 6 blocks of 8 teeth (0.48 s) before a fit and 3 growing blocks in a row: it
+  // must rise within 1 s, and the fitted rate must be the true one within 5 % (the fit is exact
+  // for a pure exponential but for the block RMS's ripple).
+  Synthetic s;
+  const double sigma = 3.0;
+  const double first = s.run(0.0, 2.0, [](double) { return 50e-6; }, [&](double t) { return 1e-12 * std::exp(sigma * t); });
+  ASSERT_GE(first, 0.0);
+  EXPECT_LT(first, 1.0);
+  EXPECT_NEAR(s.m.growth_per_s(), sigma, 0.05 * sigma);
+  EXPECT_NEAR(s.m.flagged_at(), first, 1e-3);  // the sample's time, interpolated within the cycle
+}
+
+TEST(Monitor, NoFlagForDecayingSteadyOrStaticChanges) {
+  // Decaying vibration, a steady small one, a linear ramp of the static deflection (a depth ramp):
+  // none grows. (An engagement that changes within a few dozen tooth periods can raise the flag:
+  // its third differences rise from the floor as fast as growth does; docs/paper-notes.md item
+  // 15. The entries, exits and feed and speed changes of the programmes are tested below.)
+  {
+    Synthetic s;
+    EXPECT_LT(s.run(0.0, 3.0, [](double) { return 50e-6; }, [](double t) { return 1e-6 * std::exp(-2.0 * t); }), 0.0);
+  }
+  {
+    Synthetic s;
+    EXPECT_LT(s.run(0.0, 3.0, [](double) { return 50e-6; }, [](double) { return 2e-7; }), 0.0);
+  }
+  {
+    Synthetic s;
+    EXPECT_LT(s.run(0.0, 3.0, [](double t) { return 50e-6 + 1e-6 * t; }, [](double) { return 0.0; }), 0.0);
+  }
+}
+
+TEST(Monitor, SaturatedChatterIsFlaggedAndADecayClearsIt) {
+  // A vibration at 50 % of the feed per tooth, steady: saturated chatter (the tool jumps out);
+  // then it decays at 10 1/s (the speed was changed): the flag clears after 8 quiet blocks.
+  Synthetic s;
+  const double first = s.run(0.0, 1.0, [](double) { return 50e-6; }, [](double) { return 1e-4; });
+  EXPECT_GE(first, 0.0);
+  EXPECT_TRUE(s.m.chatter());
+  s.run(1.0, 3.0, [](double) { return 50e-6; }, [](double t) { return 1e-4 * std::exp(-10.0 * (t - 1.0)); });
+  EXPECT_FALSE(s.m.chatter());
+  EXPECT_LT(s.m.growth_per_s(), 0.0);
+}
+
+// --- the detector on the programmes ----------------------------------------------------------
+
+TEST(Monitor, DepthRampIsFlaggedWithinOneSecondOfTheOnset) {
+  // depth_ramp.ngc offline (LinuxCNC's interpreter, not its planner): the onset the replay's fit
+  // finds (onset_depth, the vertex of the log envelope against the depth) and the flag of the
+  // detector that runs in the HAL component. Acceptance of the issue: within 1.0 s after it.
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const Scenario sc = hil_programme("depth_ramp.ngc");
+  const analysis::RunResult r = analysis::run(sc);
+  // The ramp: the cycles whose depth rises.
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 1; i < r.samples.size(); ++i) {
+    if (r.samples[i].depth > r.samples[i - 1].depth && r.samples[i].depth > 0.0121) {
+      if (a == 0) a = i;
+      b = i;
+    }
+  }
+  ASSERT_GT(b, a);
+  const double onset = analysis::onset_depth(r.samples, a, b, 0.01);
+  ASSERT_GT(onset, 0.012);
+  double t_onset = -1.0;
+  for (std::size_t i = a; i < b && t_onset < 0.0; ++i) {
+    if (r.samples[i].depth >= onset) t_onset = r.samples[i].t;
+  }
+  const double flag = r.summary.online.first_flag_s;
+  ASSERT_GE(flag, 0.0);
+  EXPECT_GE(flag, t_onset - 0.5) << "flagged before the vibration grows";
+  EXPECT_LE(flag, t_onset + 1.0);
+  EXPECT_EQ(r.summary.online.rises, 1);
+}
+
+TEST(Monitor, NoFalseAlarmInStableCutsEntriesExitsAndFeedOrSpeedChanges) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  {
+    // table2_slot.ngc: the first pass (10 mm) and its entry and exit are stable; the second
+    // (30 mm) chatters from its entry on.
+    const analysis::RunResult r = analysis::run(hil_programme("table2_slot.ngc"));
+    double second_entry = -1.0;
+    for (const auto& s : r.samples) {
+      if (s.depth > 0.029 && s.cutting_dexels > 0) {
+        second_entry = s.t;
+        break;
+      }
+    }
+    ASSERT_GT(second_entry, 0.0);
+    for (const auto& s : r.samples) {
+      if (s.t < second_entry) {
+        ASSERT_FALSE(s.chatter_online) << "flag at t = " << s.t;
+      }
+    }
+    EXPECT_GE(r.summary.online.first_flag_s, second_entry);
+    EXPECT_LT(r.summary.online.first_flag_s, second_entry + 1.0);
+  }
+  {
+    // Entry, a feed change, a speed change (600 -> 900 rpm) and an exit in the cut, at 8 mm.
+    const analysis::RunResult r = analysis::run(hil_programme("feed_speed_change.ngc"));
+    EXPECT_EQ(r.summary.online.rises, 0);
+  }
+}
+
+TEST(Monitor, StableTable2CasesOfValidateTransientAreNeverFlagged) {
+  for (Scenario sc : {analysis::table2_scenario(), analysis::table2_paper_scenario()}) {
+    sc.depth = 0.01;
+    EXPECT_EQ(analysis::run(sc).summary.online.rises, 0) << sc.source;
+    sc.depth = 0.03;
+    const analysis::RunResult r = analysis::run(sc);
+    EXPECT_GE(r.summary.online.first_flag_s, 0.0) << sc.source;
+  }
+}
+
+// --- the controller ---------------------------------------------------------------------------
+
+StabilityTable table_of(std::vector<double> rpm, std::vector<double> depth) {
+  StabilityTable t;
+  t.rpm = std::move(rpm);
+  t.depth = std::move(depth);
+  return t;
+}
+
+TEST(Controller, StableSpeedAndCriticalDepthFromTheTable) {
+  ControlParams p;
+  p.margin = 0.2;
+  Controller c(p, table_of({400, 500, 600, 700, 800}, {0.040, 0.050, 0.016, 0.015, 0.030}), 10);
+  EXPECT_DOUBLE_EQ(c.critical_depth_at(550), 0.033);  // linear between 500 and 600
+  EXPECT_DOUBLE_EQ(c.critical_depth_at(300), 0.040);  // clamped to the range
+  // 20 mm needs 24 mm: 400, 500 and 800 qualify; nearest to 600 is 500.
+  EXPECT_DOUBLE_EQ(c.stable_rpm_for(600, 0.020), 500);
+  EXPECT_DOUBLE_EQ(c.stable_rpm_for(780, 0.020), 800);
+  EXPECT_LT(c.stable_rpm_for(600, 0.045), 0.0);  // 54 mm: none
+}
+
+TEST(Controller, OverrideOnARisingFlagUntilTheProgrammeChangesTheSpeed) {
+  ControlParams p;
+  Controller c(p, table_of({400, 500, 600, 700}, {0.040, 0.050, 0.016, 0.015}), 10);
+  Controller::In in;
+  in.programmed_rpm = in.rpm = 600;
+  in.depth = 0.030;
+  Controller::Out out;
+  c.update(in, out);
+  EXPECT_DOUBLE_EQ(out.spindle_override, 1.0);
+  EXPECT_DOUBLE_EQ(out.stable_rpm, 500);
+  EXPECT_NEAR(out.critical_depth, 0.016, 1e-15);
+  in.t = 0.001;
+  in.chatter = true;
+  c.update(in, out);
+  EXPECT_DOUBLE_EQ(out.spindle_override, 500.0 / 600.0);
+  EXPECT_EQ(out.speed_changes, 1);
+  in.t = 0.002;
+  in.rpm = 500;
+  c.update(in, out);  // the flag stays up: no second change
+  EXPECT_EQ(out.speed_changes, 1);
+  in.t = 0.003;
+  in.programmed_rpm = 900;  // a new S word
+  c.update(in, out);
+  EXPECT_DOUBLE_EQ(out.spindle_override, 1.0);
+  // Deeper than any speed allows: flagged, the speed is kept and it says so.
+  in.t = 0.004;
+  in.chatter = false;
+  in.depth = 0.045;
+  c.update(in, out);
+  in.t = 0.005;
+  in.chatter = true;
+  c.update(in, out);
+  EXPECT_TRUE(out.no_stable_speed);
+  EXPECT_DOUBLE_EQ(out.spindle_override, 1.0);
+}
+
+TEST(Controller, AFlagAtASpeedTheTableCallsStableChoosesAnother) {
+  // Chatter where the table says stable (another engagement than the table's): the nearest stable
+  // speed at least 2 % away.
+  ControlParams p;
+  Controller c(p, table_of({480, 500, 505, 700}, {0.050, 0.050, 0.050, 0.050}), 10);
+  Controller::In in;
+  in.programmed_rpm = in.rpm = 500;
+  in.depth = 0.030;
+  in.chatter = true;
+  Controller::Out out;
+  c.update(in, out);
+  EXPECT_NEAR(out.spindle_override * 500.0, 480.0, 1e-9);
+}
+
+TEST(Controller, AdaptiveFeedHoldsTheForceAndRecoversWithoutWindup) {
+  // Plant: the force is proportional to the feed scale (the linear law: the chip thickness is),
+  // F = s F_full(t) with F_full rising 500 -> 1000 N at 100 N/s (adaptive_ramp.ngc's rate), held,
+  // then falling to 300 N. Once the limit (700 N) is reached the filtered force must stay within
+  // 5 % of it (the issue's figure; a PI follows a ramp with the error e = (dF_full/dt) / (ki
+  // F_full): 100 / (5 x 850) = 2.4 %); when F_full falls below the limit the feed returns to 1. Then 2 s at 100x the limit (the scale
+  // sits at min_feed) and a drop to 300 N: conditional integration keeps I near min_feed, so the
+  // feed is back to 1 within 0.5 s.
+  ControlParams p;
+  p.force_limit = 700.0;
+  Controller c(p, {}, 10);
+  Controller::In in;
+  in.programmed_rpm = in.rpm = 600;
+  in.depth = 0.01;
+  Controller::Out out;
+  double scale = 1.0, reached = -1.0, worst = 0.0;
+  const auto full = [](double t) {
+    return t < 5.0 ? 500.0 + 100.0 * t : t < 6.0 ? 1000.0 : t < 13.0 ? 1000.0 - 100.0 * (t - 6.0) : 300.0;
+  };
+  for (double t = 0.0; t < 14.0; t += 1e-3) {
+    in.t = t;
+    in.fx = scale * full(t);
+    in.fy = 0.0;
+    c.update(in, out);
+    scale = out.feed_scale;
+    if (reached < 0.0 && out.force >= p.force_limit) reached = t;
+    if (reached >= 0.0 && t > reached + 0.25 && full(t) > p.force_limit * 1.05) {
+      worst = std::max(worst, std::abs(out.force - p.force_limit) / p.force_limit);
+    }
+  }
+  EXPECT_GT(reached, 0.0);
+  EXPECT_LT(worst, 0.05);
+  EXPECT_DOUBLE_EQ(scale, 1.0);
+  for (double t = 14.0; t < 16.0; t += 1e-3) {
+    in.t = t;
+    in.fx = scale * 70000.0;
+    c.update(in, out);
+    scale = out.feed_scale;
+  }
+  EXPECT_DOUBLE_EQ(scale, p.min_feed);
+  double back = -1.0;
+  for (double t = 16.0; t < 18.0 && back < 0.0; t += 1e-3) {
+    in.t = t;
+    in.fx = scale * 300.0;
+    c.update(in, out);
+    scale = out.feed_scale;
+    if (scale >= 1.0) back = t - 16.0;
+  }
+  EXPECT_GE(back, 0.0);
+  EXPECT_LT(back, 0.5);
+}
+
+// --- the offline twin -------------------------------------------------------------------------
+
+TEST(ControlRun, Table2At30mmMovesToASpeedSdmCallsStableAndTheChatterDies) {
+  Scenario sc = analysis::table2_scenario();
+  sc.depth = 0.03;
+  sc.duration = 4.0;
+  sc.control.rpm_min = 300;
+  sc.control.rpm_max = 1500;
+  analysis::RunOptions opt;
+  opt.control = true;
+  opt.jobs = 2;
+  const analysis::RunResult r = analysis::run(sc, opt);
+  const analysis::ControlSummary& c = r.control_summary;
+  ASSERT_EQ(c.speed_changes, 1) << c.note;
+  EXPECT_NEAR(c.rpm_from, 600.0, 1e-9);
+  // Independently of the table: sdm at the chosen speed, at the depth and at depth x (1 + margin).
+  const int m = analysis::sdm_default_intervals(sc, c.rpm_to);
+  EXPECT_LT(analysis::sdm_spectral_radius(sc, c.rpm_to, 0.03, m), 1.0);
+  EXPECT_LT(analysis::sdm_spectral_radius(sc, c.rpm_to, 0.03 * 1.2, m), 1.0);
+  EXPECT_GT(analysis::sdm_spectral_radius(sc, 600.0, 0.03, analysis::sdm_default_intervals(sc, 600.0)), 1.0);
+  // The vibration dies: by more than 100x (measured: 77 um -> 0.02 um).
+  EXPECT_LT(c.vibration_after_m, 0.01 * c.vibration_before_m);
+  EXPECT_GT(c.vibration_before_m, 1e-5);
+}
+
+TEST(ControlRun, AdaptiveRampHoldsTheForceWithinFivePercent) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const Scenario sc = hil_programme("adaptive_ramp.ngc");
+  // Without control: the largest force over a tooth period at full feed (15 mm).
+  double peak = 0.0;
+  {
+    const analysis::RunResult r = analysis::run(sc);
+    for (std::size_t i = 20; i < r.samples.size(); ++i) {
+      double fx = 0.0, fy = 0.0;
+      for (std::size_t k = i - 10; k < i; ++k) {  // one tooth period: 10 cycles
+        fx += r.samples[k].fx / 10.0;
+        fy += r.samples[k].fy / 10.0;
+      }
+      if (r.samples[i].depth > 0.0149) peak = std::max(peak, std::hypot(fx, fy));
+    }
+  }
+  ASSERT_GT(peak, sc.control.force_limit);
+  analysis::RunOptions opt;
+  opt.control = true;
+  const analysis::RunResult r = analysis::run(sc, opt);
+  const analysis::ControlSummary& c = r.control_summary;
+  ASSERT_GE(c.limit_reached_s, 0.0);
+  EXPECT_LT(c.held_max_deviation, 0.05);
+  EXPECT_DOUBLE_EQ(c.last_feed_scale, 1.0);  // the feed recovered as the depth fell
+  // F is proportional to the feed: the lowest scale is the limit over the full-feed force at the
+  // deepest point, within the hold's 5 %.
+  EXPECT_NEAR(c.min_feed_scale, sc.control.force_limit / peak, 0.05 * sc.control.force_limit / peak);
+  EXPECT_GT(c.programme_stretch, 1.0);
+}
+
+// --- bad input --------------------------------------------------------------------------------
+
+TEST(ControlInput, RefusedWithTheKeyAndTheRange) {
+  const auto refused = [](const std::string& set, const std::string& text) {
+    try {
+      load_scenario(kHil, {set});
+      ADD_FAILURE() << set << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  refused("control.margin=0", "control.margin = 0 is out of range");
+  refused("control.margin=-0.1", "control.margin");
+  refused("control.force_limit=0", "control.force_limit = 0 is out of range");
+  refused("control.force_limit=-5", "control.force_limit");
+  refused("machine.spindle_rpm=[1500, 300]", "the maximum must exceed the minimum");
+  refused("machine.spindle_rpm=[0, 300]", "machine.spindle_rpm[0] = 0 is out of range");
+  refused("control.speeds=2", "control.speeds");
+}
+
+TEST(ControlInput, RigidStructureOrNoRangeDisablesTheSpeedChoiceWithAMessage) {
+  Scenario sc = analysis::table2_scenario();
+  sc.control.rpm_min = 300;
+  sc.control.rpm_max = 1500;
+  std::string note;
+  Scenario rigid = sc;
+  rigid.model.structure.kind = StructureKind::rigid;
+  EXPECT_TRUE(analysis::stability_table(rigid, &note).empty());
+  EXPECT_NE(note.find("rigid"), std::string::npos) << note;
+  Scenario none = sc;
+  none.control.rpm_min = none.control.rpm_max = 0.0;
+  EXPECT_TRUE(analysis::stability_table(none, &note).empty());
+  EXPECT_NE(note.find("machine.spindle_rpm not given"), std::string::npos) << note;
+}
+
+TEST(ControlInput, LimitsWithoutAStableSpeedKeepTheProgrammedOne) {
+  // 550..900 rpm: the deepest stable cut there is about 23 mm (sdm); 30 mm with 20 % margin
+  // needs 36 mm. The flag rises, the spindle stays at 600 rpm and the run says so.
+  Scenario sc = analysis::table2_scenario();
+  sc.depth = 0.03;
+  sc.duration = 2.0;
+  sc.control.rpm_min = 550;
+  sc.control.rpm_max = 900;
+  analysis::RunOptions opt;
+  opt.control = true;
+  opt.jobs = 2;
+  const analysis::RunResult r = analysis::run(sc, opt);
+  EXPECT_GE(r.control_summary.first_flag_s, 0.0);
+  EXPECT_EQ(r.control_summary.speed_changes, 0);
+  EXPECT_TRUE(r.control_summary.no_stable_speed);
+  for (const auto& c : r.control) ASSERT_DOUBLE_EQ(c.rpm, 600.0);
+  EXPECT_NE(r.control_summary.note.find("find no stable speed"), std::string::npos) << r.control_summary.note;
+}
+
+}  // namespace
+}  // namespace dexelmill
