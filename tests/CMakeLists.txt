@@ -35,7 +35,7 @@ target_include_directories(dexelmill_alloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/ada
 # The replaced operator new/delete are malloc/free by design; g++ 12 sees through them once the
 # FMU's headers are included and warns about the (correct) pairing.
 target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS} -Wno-mismatched-new-delete)
-target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # Hardware-in-the-loop with LinuxCNC: needs the HAL component and root (the module is linked into

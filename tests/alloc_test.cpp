@@ -13,6 +13,7 @@
 #include <new>
 #include <vector>
 
+#include "dexelmill/c_api.h"
 #include "dexelmill/machine_spindle.hpp"
 #include "fmu.hpp"
 #include "dexelmill/scenario.hpp"
@@ -291,6 +292,39 @@ TEST(NoAllocation, TheFmuStepAndStateNeverAllocate) {
   }
   EXPECT_EQ(counted, 0);
   EXPECT_NE(std::strstr(last, "refused"), nullptr) << last;
+}
+
+TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
+  // dexelmill_update as the HAL component calls it, on the HIL scenario (general workpiece, the
+  // stability table of machine.spindle_rpm, the adaptive feed's limit): the Table 2 slot at
+  // 30 mm chatters, the flag rises, the control sets the override and the spindle follows it
+  // (as halui would), the adaptive feed runs; no allocation in any of it.
+  char error[512];
+  dexelmill_handle* h = dexelmill_open(DEXELMILL_SOURCE_DIR "/adapters/linuxcnc/hil.toml", error, sizeof error);
+  ASSERT_NE(h, nullptr) << error;
+  dexelmill_input in{};
+  dexelmill_output o{};
+  double override_seen = 1.0, feed_seen = 1.0;
+  int flagged = 0;
+  const long before = g_allocations.load();
+  for (int n = 0; n < 8000; ++n) {
+    in.x_cmd = -15.0 + 0.02 * n;  // mm: 20 mm/s at 1 ms
+    in.y_cmd = 0.0;
+    in.z_cmd = -30.0;
+    in.rpm_programmed = 600.0;
+    in.rpm = 600.0 * o.ctl_override;  // LinuxCNC's sign: > 0 clockwise (M3)
+    in.on = 1;
+    dexelmill_update(h, &in, &o);
+    flagged |= o.chatter_on;
+    override_seen = std::min(override_seen, o.ctl_override);
+    feed_seen = std::min(feed_seen, o.ctl_feed_scale);
+  }
+  const long counted = g_allocations.load() - before;
+  dexelmill_close(h);
+  EXPECT_EQ(counted, 0);
+  EXPECT_TRUE(flagged);
+  EXPECT_LT(override_seen, 1.0);
+  EXPECT_LT(feed_seen, 1.0);
 }
 
 TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {

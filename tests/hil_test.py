@@ -32,9 +32,19 @@ def leftovers():
 GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "hil.toml")
 
 
-def hil(program, out, timeout=150, scenario=SCENARIO):
-    return subprocess.run([HIL, program, "--out", out, "--module", MODULE, "--no-plot", "--scenario", scenario],
-                          capture_output=True, text=True, timeout=timeout)
+def hil(program, out, timeout=150, scenario=SCENARIO, control=False):
+    return subprocess.run([HIL, program, "--out", out, "--module", MODULE, "--no-plot", "--scenario", scenario]
+                          + (["--control"] if control else []), capture_output=True, text=True, timeout=timeout)
+
+
+def sdm_critical_depth(rpm):
+    """The critical depth (m) of the HIL scenario's straight cut at one speed, by sdm."""
+    lobes = tempfile.mkdtemp(prefix="hil-sdm-")
+    l = subprocess.run([CLI, "lobes", SCENARIO, "--rpm", f"{rpm}:{rpm}:1", "--method", "sdm", "--no-plot", "--out", lobes],
+                       capture_output=True, text=True)
+    assert l.returncode == 0, l.stdout + l.stderr
+    with open(os.path.join(lobes, "lobes.csv")) as f:
+        return float(f.read().splitlines()[1].split(",")[1])
 
 
 def replay(out, scenario=SCENARIO):
@@ -47,15 +57,17 @@ class Hil(unittest.TestCase):
     def tearDown(self):
         self.assertEqual(leftovers(), [], "LinuxCNC processes left behind")
 
-    def cut_and_replay(self, program, prefix, scenario=SCENARIO):
+    def cut_and_replay(self, program, prefix, scenario=SCENARIO, control=False):
         """Runs a G-code programme through LinuxCNC with dexelmill in the servo loop, replays the
-        recording offline and checks that the replayed forces are bit-identical."""
+        recording offline and checks that the replayed forces are bit-identical, and that the
+        online chatter flag replayed offline is the recorded one in every period."""
         out = tempfile.mkdtemp(prefix=prefix)
-        r = hil(os.path.join(GCODE, program), out, scenario=scenario)
+        r = hil(os.path.join(GCODE, program), out, scenario=scenario, control=control)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         rr, rep = replay(out, scenario)
         self.assertEqual(rr.returncode, 0, rr.stdout + rr.stderr)
         self.assertTrue(rep["identical"], "replayed forces differ from the HIL run")
+        self.assertTrue(rep["online_chatter"]["identical"], rep["online_chatter"])
         return out, rep
 
     def test_slot_programme_verdicts_match_the_offline_simulation(self):
@@ -77,6 +89,9 @@ class Hil(unittest.TestCase):
         self.assertTrue(passes[0]["stable"])
         self.assertFalse(passes[1]["stable"])
         self.assertAlmostEqual(passes[1]["chatter_frequency_rad_s"], 530.0, delta=0.05 * 530.0)
+        # The online flag: never in the stable pass (nor at its entry or exit), early in the other.
+        self.assertIsNone(passes[0]["flag_t_s"], passes[0])
+        self.assertIsNotNone(passes[1]["flag_t_s"], passes[1])
 
     def test_ramp_onset_depth_agrees_with_the_time_domain_lobe(self):
         _, rep = self.cut_and_replay("depth_ramp.ngc", "hil-ramp-")
@@ -89,6 +104,13 @@ class Hil(unittest.TestCase):
             critical = float(f.read().splitlines()[1].split(",")[1])
         # The issue's acceptance: within 10 % (measured: 16.1 mm against 16.7 mm).
         self.assertAlmostEqual(onset, critical, delta=0.10 * critical)
+        # The online flag rises within 1.0 s after the onset (issue 12; measured 0.68 s), and not
+        # before the growth (half a second of slack: the onset is a fit).
+        p = rep["passes"][0]
+        self.assertEqual(p["verdict"], "onset", p)
+        self.assertIsNone(p["stable"], p)
+        self.assertGreater(p["detection_delay_s"], -0.5, p)
+        self.assertLessEqual(p["detection_delay_s"], 1.0, p)
 
     def test_pocket_and_contour_remove_what_the_offline_run_removes(self):
         """Programmes in any direction with G2/G3 on the general workpiece, in the loop: the
@@ -121,10 +143,45 @@ class Hil(unittest.TestCase):
         def mean_fx(x0, x1):
             sel = [float(r["fx_n"]) for r in rows if x0 < float(r["u_x_m"]) < x1 and float(r["depth_m"]) > 0.0079]
             return sum(sel) / len(sel)
+        self.assertEqual(rep["online_chatter"]["rises"], 0, rep["online_chatter"])  # no false alarm
         a, kr = 0.008, 0.6e8
         for (x0, x1), v, rpm in (((0.015, 0.035), 0.02, 600), ((0.05, 0.075), 0.01, 600), ((0.095, 0.115), 0.01, 900)):
             expected = -a * kr * v * 60.0 / rpm / 4.0
             self.assertAlmostEqual(mean_fx(x0, x1), expected, delta=0.03 * abs(expected))
+
+    def test_chatter_avoidance_moves_the_spindle_through_linuxcnc_and_the_chatter_dies(self):
+        """table2_slot.ngc with the control wired (halui's spindle override): the 30 mm pass chatters,
+        the flag rises, LinuxCNC's spindle goes to the stable speed dexelmill chose and the
+        vibration decays; the replay is still bit-identical (the override is in the recorded
+        speed)."""
+        _, rep = self.cut_and_replay("table2_slot.ngc", "hil-avoid-", control=True)
+        c = rep["control"]
+        change = c["speed_change"]
+        self.assertAlmostEqual(change["rpm_from"], 600.0, delta=1.0)
+        self.assertGreater(abs(change["rpm_to"] - 600.0), 10.0, change)
+        # The speed LinuxCNC turns at is stable at 30 mm with the 20 % margin, by sdm itself.
+        self.assertGreater(sdm_critical_depth(round(change["rpm_to"])), 1.2 * 0.030 * 0.99, change)
+        self.assertLess(change["vibration_after_m"], 0.01 * change["vibration_before_m"], change)
+        self.assertLess(change["t_s"] - c["first_flag_s"], 0.1, c)  # acted on the flag
+        self.assertIsNone(rep["passes"][0]["flag_t_s"])
+
+    def test_adaptive_feed_holds_the_force_in_the_loop_and_offline(self):
+        """adaptive_ramp.ngc (M52 P1) with motion.adaptive-feed driven by dexelmill: once the
+        force reaches control.force_limit it is held within 5 %; the feed recovers as the depth
+        falls; the offline twin (dexelmill run --control) slows the feed as much (3 %)."""
+        _, rep = self.cut_and_replay("adaptive_ramp.ngc", "hil-adaptive-", control=True)
+        a = rep["control"]["adaptive_feed"]
+        self.assertIsNotNone(a["limit_reached_s"], a)
+        self.assertLess(a["held_max_deviation"], 0.05, a)
+        self.assertLess(a["min_feed_scale"], 0.9, a)
+        self.assertGreaterEqual(a["last_feed_scale"], 0.999, a)
+        off = tempfile.mkdtemp(prefix="hil-adaptive-offline-")
+        o = subprocess.run([CLI, "run", SCENARIO, "--gcode", os.path.join(GCODE, "adaptive_ramp.ngc"), "--control",
+                            "--no-plot", "--out", off], capture_output=True, text=True)
+        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+        with open(os.path.join(off, "summary.json")) as f:
+            offline = json.load(f)["control"]["adaptive_feed"]
+        self.assertAlmostEqual(offline["min_feed_scale"], a["min_feed_scale"], delta=0.03 * a["min_feed_scale"])
 
     def test_a_linuxcnc_error_makes_the_runner_fail(self):
         out = tempfile.mkdtemp(prefix="hil-missing-")
