@@ -22,7 +22,8 @@ TEST(Cli, RunWritesTimeseriesAndSummary) {
   ASSERT_EQ(c.status, 0) << c.output;
   const std::string csv = read(out + "/timeseries.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n");
+            "t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n,chatter,"
+            "chatter_growth_per_s,depth_m");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1501);  // header, t = 0 .. 1.5 s
   const auto j = nlohmann::json::parse(read(out + "/summary.json"));
   for (const char* key : {"steps", "simulated_time_s", "cpu_time_s", "rtf", "dexels_initial",

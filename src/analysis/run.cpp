@@ -600,20 +600,20 @@ nlohmann::json to_json(const ControlSummary& c) {
 
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact) {
   OutputFile f(path);
-  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n,chatter,chatter_growth_per_s\n");
+  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n,chatter,chatter_growth_per_s,depth_m\n");
   fmt::memory_buffer line;
   for (const Sample& s : samples) {
     line.clear();
     if (exact) {  // 17 significant digits: every value reads back to the same double
       fmt::format_to(std::back_inserter(line),
-                     "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},{:.17g}\n", s.t,
+                     "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},{:.17g},{:.17g}\n", s.t,
                      s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
-                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s);
+                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s, s.depth);
     } else {
       fmt::format_to(std::back_inserter(line),
-                     "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g},{},{:.4g}\n", s.t,
+                     "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g},{},{:.4g},{:.9g}\n", s.t,
                      s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
-                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s);
+                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s, s.depth);
     }
     f.write({line.data(), line.size()});
   }
