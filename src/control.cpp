@@ -60,7 +60,7 @@ void Controller::update(const In& in, Out& out) noexcept {
     override_ = 1.0;
     latched_programmed_ = 0.0;
   }
-  if (in.chatter && !last_chatter_ && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
+  if (params_.avoidance && in.chatter && !last_chatter_ && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
     // The table says the present speed is stable but the process chatters (another engagement
     // than the table's): take the nearest stable speed at least 2 % away.
     double target = found;

@@ -186,6 +186,8 @@ constexpr Key kKeys[] = {
      .hi = 1e5, .meaning = "the spindle's speed range [min, max] (min < max) in which the chatter control "
                           "looks for a stable speed; not given: the control never moves the spindle"},
     // control
+    {.table = "control", .name = "avoidance", .kind = K::choice, .shown_default = "on", .choices = "on|off",
+     .meaning = "\"on\": a rising chatter flag moves the spindle to a stable speed; \"off\": never (the adaptive feed still runs)"},
     {.table = "control", .name = "margin", .value = 0.2, .lo = 0, .hi = 10, .lo_open = true,
      .meaning = "a stable speed's critical depth is at least the present depth times (1 + margin)"},
     {.table = "control", .name = "force_limit", .optional = true, .unit = "N", .lo = 0, .hi = 1e7, .lo_open = true,

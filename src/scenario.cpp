@@ -676,6 +676,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     mach.finish();
 
     TableReader ctl(table("control"), "control");
+    sc.control.avoidance = ctl.choice("avoidance") == "on";
     sc.control.margin = ctl.number("margin");
     sc.control.force_limit = ctl.number("force_limit", 0.0);
     sc.control.kp = ctl.number("kp");

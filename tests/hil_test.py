@@ -176,8 +176,11 @@ class Hil(unittest.TestCase):
         self.assertLess(a["min_feed_scale"], 0.9, a)
         self.assertGreaterEqual(a["last_feed_scale"], 0.999, a)
         off = tempfile.mkdtemp(prefix="hil-adaptive-offline-")
+        # Avoidance off offline: there the numerical floor is lower and a slow growth near 11 mm
+        # raises the flag (docs/paper-notes.md item 15); the loop's run had no flag.
+        self.assertIsNone(rep["online_chatter"]["first_flag_s"])
         o = subprocess.run([CLI, "run", SCENARIO, "--gcode", os.path.join(GCODE, "adaptive_ramp.ngc"), "--control",
-                            "--no-plot", "--out", off], capture_output=True, text=True)
+                            "--set", 'control.avoidance="off"', "--no-plot", "--out", off], capture_output=True, text=True)
         self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
         with open(os.path.join(off, "summary.json")) as f:
             offline = json.load(f)["control"]["adaptive_feed"]

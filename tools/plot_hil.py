@@ -22,8 +22,11 @@ def main(out_dir):
     fig, ax = plt.subplots(5, 1, figsize=(11, 12), sharex=True)
     ax[0].plot(t, d["fx_n"], lw=0.6, label="Fx")
     ax[0].plot(t, d["fy_n"], lw=0.6, label="Fy")
-    if "force_n" in d.dtype.names and np.any(d["adaptive_feed"] < 0.999):
+    if "force_n" in d.dtype.names and os.path.exists(f"{out_dir}/replay.json") and \
+            "adaptive_feed" in json.load(open(f"{out_dir}/replay.json")).get("control", {}):
         ax[0].plot(t, d["force_n"], lw=1.0, color="k", label="|F| over a tooth period")
+        limit = json.load(open(f"{out_dir}/replay.json"))["control"]["adaptive_feed"]["force_limit_n"]
+        ax[0].axhspan(0.95 * limit, 1.05 * limit, color="k", alpha=0.1, lw=0, label=f"force limit {limit:g} N +- 5 %")
     ax[0].set_ylabel("force on the tool (N)")
     ax[0].legend(loc="lower left")
     ax[1].plot(t, d["x_fb_mm"] * 1e3 - d["u_x_m"] * 1e6, lw=0.6, color="C0", label="x")
@@ -39,10 +42,17 @@ def main(out_dir):
     h1, l1 = ax[2].get_legend_handles_labels()
     h2, l2 = speed.get_legend_handles_labels()
     ax[2].legend(h1 + h2, l1 + l2, loc="upper left")
+    replay_json = f"{out_dir}/replay.json"
+    applied = False  # the adaptive feed acted (replay.json's control.adaptive_feed)
+    if os.path.exists(replay_json):
+        with open(replay_json) as f:
+            applied = "adaptive_feed" in json.load(f).get("control", {})
     ax[3].fill_between(t, 0, d["chatter"], step="post", color="C3", alpha=0.5, label="online chatter flag")
-    if "adaptive_feed" in d.dtype.names and np.any(d["adaptive_feed"] < 0.999):
+    if applied:
         ax[3].plot(t, d["adaptive_feed"], lw=1.0, color="C4", label="adaptive feed (scale)")
-    ax[3].plot(t, d["exec_time_ns"] / 1e3 / 50.0, lw=0.4, color="k", label="component time (50 us)")
+    ax[3].plot(t, np.minimum(d["exec_time_ns"] / 1e3 / 100.0, 1.2), lw=0.4, color="k",
+               label="component time (100 us, clipped)")
+    ax[3].set_ylim(0, 1.3)
     ax[3].set_ylabel("online")
     ax[3].set_xlabel("time (s)")
     ax[3].legend(loc="upper left")
@@ -58,6 +68,8 @@ def main(out_dir):
             label = {"stable": "stable", "no growth": "no growth", "feed scaled": "adaptive feed",
                      "onset": f"growth from {p.get('onset_depth_m', 0.0) * 1e3:.1f} mm"}.get(
                          verdict, f"chatter {p['chatter_frequency_rad_s']:.0f} rad/s")
+            if verdict == "no growth" and p.get("flag_t_s") is not None:
+                label = f"chatter flagged at {p['flag_t_s']:.2f} s"
             if p.get("rpm_range") and p["rpm_range"][1] - p["rpm_range"][0] > 0.01 * p["rpm"]:
                 label += f", spindle {p['rpm_range'][1]:.0f} -> {p['rpm_range'][0]:.0f} rev/min"
             seg_depth = d["depth_m"][p["first_period"]:p["end_period"]] * 1e3

@@ -97,6 +97,10 @@ void add_replay(CLI::App& app, int& exit_code) {
                    c.rpm_from, c.rpm_to, c.change_s, c.change_s - c.first_flag_s, c.vibration_before_m * 1e6,
                    c.vibration_after_m * 1e6);
       }
+      if (c.change_s < 0.0 && c.unapplied_s >= 0.0) {
+        fmt::print("control: the override asked for at t = {:.3f} s was not applied (the loop is open: dexelmill-hil "
+                   "--control closes it)\n", c.unapplied_s);
+      }
       if (c.force_limit > 0.0 && c.limit_reached_s >= 0.0) {
         fmt::print("control: adaptive feed: force limit {:g} N reached at t = {:.3f} s, held within {:.2f} % (from 0.25 s "
                    "after), feed scale down to {:.3f}, {:.3f} at the end of the cut\n",

@@ -41,7 +41,8 @@ void print_control(const analysis::ControlSummary& c) {
                  c.force_limit, c.limit_reached_s, 100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale,
                  c.programme_stretch);
     } else {
-      fmt::print("control: the force stayed below the limit of {:g} N\n", c.force_limit);
+      fmt::print("control: the adaptive feed did not act (the force stayed below {:g} N in the moves it scales: all of a "
+                 "straight cut, a programme's after M52 P1)\n", c.force_limit);
     }
   }
 }

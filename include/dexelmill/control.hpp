@@ -25,6 +25,7 @@
 namespace dexelmill {
 
 struct ControlParams {
+  bool avoidance = true;        // a rising flag moves the spindle (control.avoidance = "on")
   double margin = 0.2;          // critical depth over present depth, minus 1
   double force_limit = 0.0;     // N; 0: no adaptive feed
   double kp = 0.5;              // 1 (feed scale per relative force error)

@@ -27,6 +27,7 @@ struct PathSegment {
   double dz = 0.0;      // m, the tool's travel in z along the segment: the feed is along the
                         // whole 3D path (a plunge takes time, a helix is longer than its arc)
   int line = 0;         // where it comes from: G-code line or [[path.segment]] number (1-based)
+  bool adaptive_feed = false;  // after M52 P1: the adaptive feed (run --control) scales it
 };
 
 class Path {

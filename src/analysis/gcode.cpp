@@ -95,6 +95,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
   double feed = 0.0;                // programme units per minute
   double rpm_set = 0.0;
   bool spindle_on = false;
+  bool adaptive = false;  // M52 P1: LinuxCNC's motion.adaptive-feed scales these moves
   bool xy_plane = true;
   double x = 0.0, y = 0.0, z = 0.0; // machine position, programme units (rs274 starts at 0, 0, 0)
   const auto depth_at = [&](double zz) { return std::max(0.0, m.top_z - zz * unit); };
@@ -117,7 +118,8 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     const auto fail = [&](const std::string& why) {
       return ConfigError(fmt::format("{}:{}: {}", source, line, why));
     };
-    const auto add = [&](const PathSegment& seg) {
+    const auto add = [&](PathSegment seg) {
+      seg.adaptive_feed = adaptive;
       try {
         prog.path.add(seg);
       } catch (const ConfigError& e) {
@@ -151,6 +153,8 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       prog.direction = direction;
     } else if (name == "STOP_SPINDLE_TURNING") {
       spindle_on = false;
+    } else if (name == "ENABLE_ADAPTIVE_FEED" || name == "DISABLE_ADAPTIVE_FEED") {
+      adaptive = name == "ENABLE_ADAPTIVE_FEED";
     } else if (name == "STRAIGHT_TRAVERSE" || name == "STRAIGHT_FEED") {
       const auto v = numbers(args);
       if (v.size() < 3) throw fail(name + ": expected x, y, z");

@@ -87,14 +87,19 @@ void summarise_control(ControlSummary& c, const std::vector<Sample>& samples, co
     const ControlSample& a = r.control[i - 1];
     const ControlSample& b = r.control[i];
     if (b.spindle_override != a.spindle_override && b.spindle_override != 1.0) {
+      // Asked for; whether the spindle followed is seen half a second later.
+      std::size_t k = i;
+      while (k + 1 < r.control.size() && k + 1 < r.samples.size() && r.samples[k].t < r.samples[i].t + 0.5) ++k;
+      if (std::abs(r.control[k].rpm - a.rpm) <= 0.005 * a.rpm) {
+        if (c.unapplied_s < 0.0) c.unapplied_s = r.samples[i].t;
+        continue;
+      }
       ++c.speed_changes;
       if (c.change_s < 0.0) {
         // The spindle's own speeds: at the change, and half a second later (it follows the
         // override at a limited rate, or as fast as LinuxCNC applies it).
         c.change_s = r.samples[i].t;
         c.rpm_from = a.rpm;
-        std::size_t k = i;
-        while (k + 1 < r.control.size() && k + 1 < r.samples.size() && r.samples[k].t < c.change_s + 0.5) ++k;
         c.rpm_to = r.control[k].rpm;
       }
     }
@@ -103,7 +108,9 @@ void summarise_control(ControlSummary& c, const std::vector<Sample>& samples, co
     c.vibration_before_m = nonsync_rms(r.samples, r.control, teeth, c.change_s - 1.0, c.change_s);
     c.vibration_after_m = nonsync_rms(r.samples, r.control, teeth, last_in_cut - 1.0, last_in_cut);
   }
-  if (c.force_limit > 0.0) {
+  bool acted = false;
+  for (const ControlSample& p : r.control) acted = acted || p.feed_scale < 1.0;
+  if (c.force_limit > 0.0 && acted) {
     for (std::size_t i = 0; i < r.control.size(); ++i) {
       const ControlSample& p = r.control[i];
       const double t = r.samples[i].t;
@@ -208,12 +215,17 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       ci.fy = out.fy;
       ci.chatter = monitor.chatter();
       control->update(ci, co);
+      // As LinuxCNC: the adaptive feed scales the moves after M52 P1 only (a straight-path
+      // scenario has no M-codes: always).
+      const bool scaled = scenario.straight() ||
+                          scenario.program.segment(scenario.program.segment_at(path_t)).adaptive_feed;
+      const double applied = scaled ? co.feed_scale : 1.0;
       if (options.record) {
-        result.control.push_back({programmed_rpm, in.spindle_rpm, co.spindle_override, co.feed_scale, path_t, co.force,
+        result.control.push_back({programmed_rpm, in.spindle_rpm, co.spindle_override, applied, path_t, co.force,
                                   co.critical_depth, co.stable_rpm, in.depth});
       }
       if (monitor.chatter() && co.no_stable_speed) cs.no_stable_speed = true;
-      path_t += co.feed_scale * cycle;
+      path_t += applied * cycle;
     }
     if (monitor.chatter()) {
       s.online.flagged_s += cycle;
@@ -583,6 +595,7 @@ nlohmann::json to_json(const ControlSummary& c) {
                       {"first_flag_s", opt(c.first_flag_s, c.first_flag_s >= 0.0)},
                       {"speed_changes", c.speed_changes},
                       {"no_stable_speed", c.no_stable_speed},
+                      {"override_not_applied_s", opt(c.unapplied_s, c.unapplied_s >= 0.0)},
                       {"programme_stretch", c.programme_stretch}};
   if (c.change_s >= 0.0) {
     j["speed_change"] = {{"t_s", c.change_s}, {"rpm_from", c.rpm_from}, {"rpm_to", c.rpm_to},

@@ -110,7 +110,7 @@ struct ControlSample {
   double programmed_rpm = 0.0;  // the programme's speed
   double rpm = 0.0;             // the spindle's (after the override and its rate limit)
   double spindle_override = 1.0;
-  double feed_scale = 1.0;
+  double feed_scale = 1.0;      // as applied: 1 outside M52 P1 moves of a programme
   double path_time = 0.0;       // s, where the programme is (advances by feed_scale per second)
   double force = 0.0;           // N, filtered resultant
   double critical_depth = 0.0;  // m, at the present speed
@@ -127,10 +127,13 @@ struct ControlSummary {
   double first_flag_s = -1.0;   // the online flag
   double change_s = -1.0, rpm_from = 0.0, rpm_to = 0.0;  // the first speed change
   bool no_stable_speed = false; // flagged at a depth no speed of the range is stable at
+  double unapplied_s = -1.0;    // an override was asked for, the spindle did not follow (the
+                                // HIL without dexelmill-hil --control: the loop is open)
   // The non-synchronous vibration (RMS of the deflection about its mean over the surrounding
   // tooth period, m) in the second before the speed change and in the last second of the cut.
   double vibration_before_m = 0.0, vibration_after_m = 0.0;
-  // Adaptive feed: when the force first reached the limit, the largest deviation of the filtered
+  // Adaptive feed (only when it acted, limit_reached_s < 0 otherwise): when the force first
+  // reached the limit, the largest deviation of the filtered
   // force from the limit while the feed was held (relative; from 0.25 s after it was reached),
   // the smallest feed scale, and the feed scale at the end of the cut.
   double limit_reached_s = -1.0;
