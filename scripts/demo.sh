@@ -30,6 +30,10 @@ if [ -x /usr/bin/rs274 ]; then
   echo "== Any direction, arcs, programmes against exact and independent references"
   "$bin" validate paths --out "$out/validate-paths"
   echo "Pocket:        $out/pocket/workpiece.png   Paths: $out/validate-paths/report.md"
+  echo
+  echo "== The chatter control's offline twin: Table 2's slots, the 30 mm pass moved to a stable speed"
+  "$bin" run adapters/linuxcnc/hil.toml --gcode adapters/linuxcnc/gcode/table2_slot.ngc --control --out "$out/control"
+  echo "Control:       $out/control/control.png"
 fi
 echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobes/report.md)"
 echo "Low immersion: $out/validate-lobes/low_immersion_{up,down}.png"

@@ -316,7 +316,9 @@ TEST(ControlRun, Table2At30mmMovesToASpeedSdmCallsStableAndTheChatterDies) {
 
 TEST(ControlRun, AdaptiveRampHoldsTheForceWithinFivePercent) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
-  const Scenario sc = hil_programme("adaptive_ramp.ngc");
+  // Avoidance off: offline a slow growth at the numerical floor near 11 mm raises the flag
+  // (docs/paper-notes.md item 15) and a speed change would change the force per feed.
+  const Scenario sc = hil_programme("adaptive_ramp.ngc", {"control.avoidance=\"off\""});
   // Without control: the largest force over a tooth period at full feed (15 mm).
   double peak = 0.0;
   {
