@@ -95,11 +95,25 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   const double ey = hist_[3].y - 3.0 * hist_[2].y + 3.0 * hist_[1].y - hist_[0].y;
   sum_e2_ += ex * ex + ey * ey;
   sum_p2_ += p.x * p.x + p.y * p.y;
+  sum_p_.x += p.x;
+  sum_p_.y += p.y;
   if (++in_block_ < kBlock) return;
-  const double level = std::sqrt(sum_e2_ / kBlock), floor = 1e-9 * std::sqrt(sum_p2_ / kBlock);
+  const double level = std::sqrt(sum_e2_ / kBlock), rms = std::sqrt(sum_p2_ / kBlock);
+  // The engagement changing (not linearly, as a depth ramp does): the second difference of the
+  // block means against the deflection.
+  const Vec2 mean{sum_p_.x / kBlock, sum_p_.y / kBlock};
+  if (means_ >= 2) {
+    const double cx = mean.x - 2.0 * mean1_.x + mean2_.x, cy = mean.y - 2.0 * mean1_.y + mean2_.y;
+    if (std::hypot(cx, cy) > kEngagementChange * rms) settling_ = kBlocks;
+  }
+  mean2_ = mean1_;
+  mean1_ = mean;
+  means_ = std::min(means_ + 1, 2);
   sum_e2_ = sum_p2_ = 0.0;
+  sum_p_ = {};
   in_block_ = 0;
-  block(t, level, floor, feed_per_tooth);
+  block(t, level, 1e-9 * rms, feed_per_tooth);
+  if (settling_ > 0) --settling_;
 }
 
 void ChatterMonitor::block(double t, double level, double floor, double feed_per_tooth) noexcept {
@@ -139,11 +153,14 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
       growth_ = slope;
       growth_se_ = std::sqrt(ss / (n - 2.0) / sxx);
       growing = slope > kConfidence * growth_se_ && slope * (t - first_t) > std::numbers::ln2 &&
-                l >= highest - std::numbers::ln2;
+                l >= highest - std::numbers::ln2 && settling_ == 0;
     }
   }
   growing_run_ = growing ? growing_run_ + 1 : 0;
-  quiet_run_ = growing || saturated ? 0 : quiet_run_ + 1;
+  // While the engagement changes, growth is not told from the change: the flag does not rise by
+  // growth, and clears only on a clear decay.
+  const bool decaying = blocks_ >= kMinBlocks && growth_ < -kConfidence * growth_se_;
+  if (settling_ == 0 || decaying || saturated) quiet_run_ = growing || saturated ? 0 : quiet_run_ + 1;
   if (!chatter_) {
     if (growing_run_ >= kPersist || saturated) {
       chatter_ = true;

@@ -66,10 +66,10 @@ TEST(Monitor, FlagsExponentialGrowthAndMeasuresItsRate) {
 }
 
 TEST(Monitor, NoFlagForDecayingSteadyOrStaticChanges) {
-  // Decaying vibration, a steady small one, a linear ramp of the static deflection (a depth ramp):
-  // none grows. (An engagement that changes within a few dozen tooth periods can raise the flag:
-  // its third differences rise from the floor as fast as growth does; docs/paper-notes.md item
-  // 15. The entries, exits and feed and speed changes of the programmes are tested below.)
+  // Decaying vibration, a steady small one, a linear ramp of the static deflection (a depth
+  // ramp), a change of the engagement: none grows. (The third differences of an engagement
+  // change rise from the floor as fast as growth does; the curvature of the block means tells
+  // it: docs/paper-notes.md item 15.)
   {
     Synthetic s;
     EXPECT_LT(s.run(0.0, 3.0, [](double) { return 50e-6; }, [](double t) { return 1e-6 * std::exp(-2.0 * t); }), 0.0);
@@ -82,6 +82,30 @@ TEST(Monitor, NoFlagForDecayingSteadyOrStaticChanges) {
     Synthetic s;
     EXPECT_LT(s.run(0.0, 3.0, [](double t) { return 50e-6 + 1e-6 * t; }, [](double) { return 0.0; }), 0.0);
   }
+  for (const double width : {0.1, 0.5, 2.0}) {
+    // 20 um more deflection over `width` seconds, as the quintic smoothstep (an entry, a corner).
+    Synthetic s;
+    const auto step = [width](double t) {
+      const double x = std::clamp((t - 1.0) / width, 0.0, 1.0);
+      return 50e-6 + 20e-6 * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+    };
+    EXPECT_LT(s.run(0.0, 4.0, step, [](double) { return 1e-12; }), 0.0) << width;
+  }
+  // (A tanh-shaped step is not refused: its tails are exponentials of the static deflection,
+  // which is what growth is.)
+}
+
+TEST(Monitor, GrowthDuringAnEngagementChangeIsFlaggedOnceItSettles) {
+  // Chatter that starts while the engagement still changes (growth at 4 1/s from 1e-12 m during
+  // a 1 s smoothstep): no decision while it changes, the flag within 1 s after it settles.
+  Synthetic s;
+  const auto step = [](double t) {
+    const double x = std::clamp(t / 1.0, 0.0, 1.0);
+    return 50e-6 + 20e-6 * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
+  };
+  const double first = s.run(0.0, 3.0, step, [](double t) { return 1e-12 * std::exp(4.0 * t); });
+  ASSERT_GE(first, 0.0);
+  EXPECT_LT(first, 2.0);
 }
 
 TEST(Monitor, SaturatedChatterIsFlaggedAndADecayClearsIt) {

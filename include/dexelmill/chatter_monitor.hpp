@@ -14,6 +14,10 @@
 //   the slope is the growth rate (1/s), with its standard error.
 // - Growing: slope above 2.5 standard errors, a rise of more than 2x over the fitted blocks, and
 //   the newest block within 2x of the highest (a step or a passing transient is not growth).
+// - While the engagement changes (the second difference of the block means of the samples above
+//   1e-3 of the deflection: an entry, a corner, a hole's edge, a feed or speed change; a linear
+//   depth ramp has none) and for the 8 blocks of the fit after it, growth is not told from the
+//   change: no block counts as growing, and the flag clears only on a clear decay.
 //   Chatter is flagged after 3 growing blocks in a row (about 0.24 s at 100 Hz tooth frequency),
 //   or at once when the vibration exceeds 30 % of the feed per tooth (saturated chatter, the tool
 //   leaving the cut, as the offline criterion's steady rule).
@@ -39,6 +43,7 @@ class ChatterMonitor {
   static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears
   static constexpr double kConfidence = 2.5;   // standard errors
   static constexpr double kSaturated = 0.3;    // of the feed per tooth
+  static constexpr double kEngagementChange = 1e-3;  // block means' curvature over the deflection
 
   // pitch: the period angle of the cut (rad): a tooth pitch, a revolution for variable pitch.
   // teeth: for the feed per tooth in observe().
@@ -80,6 +85,10 @@ class ChatterMonitor {
   int have_ = 0;
   // the current block
   double sum_e2_ = 0.0, sum_p2_ = 0.0;
+  Vec2 sum_p_{};
+  // the last two block means, and how many blocks the fit window still holds an engagement change
+  Vec2 mean1_{}, mean2_{};
+  int means_ = 0, settling_ = 0;
   int in_block_ = 0;
   // the fit's ring of (time, log level)
   std::array<double, kBlocks> block_t_{}, block_l_{};
