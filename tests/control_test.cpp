@@ -178,6 +178,23 @@ TEST(Monitor, NoFalseAlarmInStableCutsEntriesExitsAndFeedOrSpeedChanges) {
     const analysis::RunResult r = analysis::run(hil_programme("feed_speed_change.ngc"));
     EXPECT_EQ(r.summary.online.rises, 0);
   }
+  for (const char* ngc : {"pocket.ngc", "contour.ngc"}) {
+    // Rows in +-x and +-y across the edges of a pre-drilled hole, a slot, side milling at 25 %
+    // immersion, a G3 arc round a corner, all at 5 mm (stable): the engagement changes all the
+    // time (without the engagement rule: 3 and 1 false flags).
+    EXPECT_EQ(analysis::run(hil_programme(ngc)).summary.online.rises, 0) << ngc;
+  }
+}
+
+TEST(Monitor, AStableLowImmersionEntryNearTheLimitIsNotFlagged) {
+  // 5 % down-milling at 14000 rpm, 12 mm (93 % of sdm's 12.94 mm), feed 5 mm/s: the
+  // noise-driven vibration grows while the engagement grows at the entry (flagged for 0.41 s
+  // without the engagement rule); 14.5 mm (above the limit) chatters and is flagged.
+  Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/low_immersion_down.toml",
+                              {"path.feed=0.005", "simulation.duration=1.5", "cutting.depth=0.012"});
+  EXPECT_EQ(analysis::run(sc).summary.online.rises, 0);
+  sc.depth = 0.0145;
+  EXPECT_GE(analysis::run(sc).summary.online.first_flag_s, 0.0);
 }
 
 TEST(Monitor, StableTable2CasesOfValidateTransientAreNeverFlagged) {
