@@ -150,7 +150,8 @@ class Hil(unittest.TestCase):
             self.assertAlmostEqual(mean_fx(x0, x1), expected, delta=0.03 * abs(expected))
 
     def test_chatter_avoidance_moves_the_spindle_through_linuxcnc_and_the_chatter_dies(self):
-        """table2_slot.ngc with the control wired (halui's spindle override): the 30 mm pass chatters,
+        """table2_slot.ngc with the control wired (the spindle command times dexelmill.spindle-override):
+        the 30 mm pass chatters,
         the flag rises, LinuxCNC's spindle goes to the stable speed dexelmill chose and the
         vibration decays; the replay is still bit-identical (the override is in the recorded
         speed)."""

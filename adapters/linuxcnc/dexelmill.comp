@@ -30,7 +30,7 @@ pin out float stable_rpm "the nearest spindle speed (rev/min) whose critical dep
 pin out float critical_depth "critical depth of cut at the present speed (m), 0 without a stability table";
 pin out bit no_stable_rpm "no speed of [machine] spindle_rpm is stable at the present depth: the programmed speed is kept";
 pin out float spindle_override "spindle override the chatter control asks for (factor on the programmed speed)";
-pin out s32 spindle_override_counts "the same in thousandths, for halui.spindle.0.override.counts with scale 0.001 and direct-value";
+pin out s32 spindle_override_counts "the same in thousandths (e.g. for halui.spindle.0.override.counts with scale 0.001 and direct-value)";
 pin out s32 speed_changes "how often the chatter control changed the spindle speed";
 pin out float adaptive_feed "feed scale holding [control] force_limit, for motion.adaptive-feed (M52 P1); 1 without a limit";
 pin out float force "resultant cutting force over about one tooth period (N)";
