@@ -97,6 +97,7 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   sum_p2_ += p.x * p.x + p.y * p.y;
   sum_p_.x += p.x;
   sum_p_.y += p.y;
+  sum_fz_ += feed_per_tooth;
   if (++in_block_ < kBlock) return;
   const double level = std::sqrt(sum_e2_ / kBlock), rms = std::sqrt(sum_p2_ / kBlock);
   // The engagement changing (not linearly, as a depth ramp does): the second difference of the
@@ -106,9 +107,15 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
     const double cx = mean.x - 2.0 * mean1_.x + mean2_.x, cy = mean.y - 2.0 * mean1_.y + mean2_.y;
     if (std::hypot(cx, cy) > kEngagementChange * rms) settling_ = kBlocks;
   }
+  // The feed per tooth changing (a feed or speed change, the adaptive feed acting) changes the
+  // chip, and with it the static deflection: the same.
+  const double fz = sum_fz_ / kBlock;
+  if (means_ >= 1 && std::abs(fz - last_fz_) > kEngagementChange * std::max(fz, last_fz_)) settling_ = kBlocks;
+  last_fz_ = fz;
   mean2_ = mean1_;
   mean1_ = mean;
   means_ = std::min(means_ + 1, 2);
+  sum_fz_ = 0.0;
   sum_e2_ = sum_p2_ = 0.0;
   sum_p_ = {};
   in_block_ = 0;

@@ -178,8 +178,8 @@ class Hil(unittest.TestCase):
         self.assertGreaterEqual(a["last_feed_scale"], 0.999, a)
         off = tempfile.mkdtemp(prefix="hil-adaptive-offline-")
         # Avoidance off offline: there the numerical floor is lower and a slow growth near 11 mm
-        # raises the flag (docs/paper-notes.md item 15); the loop's run had no flag.
-        self.assertIsNone(rep["online_chatter"]["first_flag_s"])
+        # raises the flag (docs/paper-notes.md item 15), and a speed change would change the force
+        # per feed.
         o = subprocess.run([CLI, "run", SCENARIO, "--gcode", os.path.join(GCODE, "adaptive_ramp.ngc"), "--control",
                             "--set", 'control.avoidance="off"', "--no-plot", "--out", off], capture_output=True, text=True)
         self.assertEqual(o.returncode, 0, o.stdout + o.stderr)

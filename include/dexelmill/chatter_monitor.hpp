@@ -15,9 +15,10 @@
 // - Growing: slope above 2.5 standard errors, a rise of more than 2x over the fitted blocks, and
 //   the newest block within 2x of the highest (a step or a passing transient is not growth).
 // - While the engagement changes (the second difference of the block means of the samples above
-//   1e-3 of the deflection: an entry, a corner, a hole's edge, a feed or speed change; a linear
-//   depth ramp has none) and for the 8 blocks of the fit after it, growth is not told from the
-//   change: no block counts as growing, and the flag clears only on a clear decay.
+//   1e-3 of the deflection: an entry, a corner, a hole's edge; a linear depth ramp has none) or
+//   the commanded feed per tooth does (by more than 1e-3 from block to block: a feed or speed
+//   change, the adaptive feed acting), and for the 8 blocks of the fit after it, growth is not
+//   told from the change: no block counts as growing, and the flag clears only on a clear decay.
 //   Chatter is flagged after 3 growing blocks in a row (about 0.24 s at 100 Hz tooth frequency),
 //   or at once when the vibration exceeds 30 % of the feed per tooth (saturated chatter, the tool
 //   leaving the cut, as the offline criterion's steady rule).
@@ -89,6 +90,7 @@ class ChatterMonitor {
   // the last two block means, and how many blocks the fit window still holds an engagement change
   Vec2 mean1_{}, mean2_{};
   int means_ = 0, settling_ = 0;
+  double sum_fz_ = 0.0, last_fz_ = 0.0;  // the commanded feed per tooth, this block and the last
   int in_block_ = 0;
   // the fit's ring of (time, log level)
   std::array<double, kBlocks> block_t_{}, block_l_{};
