@@ -170,18 +170,25 @@ class Hil(unittest.TestCase):
         """adaptive_ramp.ngc (M52 P1) with motion.adaptive-feed driven by dexelmill: once the
         force reaches control.force_limit it is held within 5 %; the feed recovers as the depth
         falls; the offline twin (dexelmill run --control) slows the feed as much (3 %)."""
-        _, rep = self.cut_and_replay("adaptive_ramp.ngc", "hil-adaptive-", control=True)
+        # The adaptive feed alone, in the loop and offline: avoidance off in both (offline the
+        # numerical floor is lower and a slow growth near 11 mm raises the flag, docs/paper-notes.md
+        # item 15; a speed change would change the force per feed).
+        scenario = os.path.join(tempfile.mkdtemp(prefix="hil-adaptive-scenario-"), "hil.toml")
+        with open(SCENARIO) as f:
+            text = f.read()
+        self.assertIn("margin = 0.2", text)
+        with open(scenario, "w") as f:
+            f.write(text.replace("margin = 0.2", 'avoidance = "off"\nmargin = 0.2'))
+        _, rep = self.cut_and_replay("adaptive_ramp.ngc", "hil-adaptive-", scenario=scenario, control=True)
+        self.assertNotIn("speed_change", rep["control"])
         a = rep["control"]["adaptive_feed"]
         self.assertIsNotNone(a["limit_reached_s"], a)
         self.assertLess(a["held_max_deviation"], 0.05, a)
         self.assertLess(a["min_feed_scale"], 0.9, a)
         self.assertGreaterEqual(a["last_feed_scale"], 0.999, a)
         off = tempfile.mkdtemp(prefix="hil-adaptive-offline-")
-        # Avoidance off offline: there the numerical floor is lower and a slow growth near 11 mm
-        # raises the flag (docs/paper-notes.md item 15), and a speed change would change the force
-        # per feed.
-        o = subprocess.run([CLI, "run", SCENARIO, "--gcode", os.path.join(GCODE, "adaptive_ramp.ngc"), "--control",
-                            "--set", 'control.avoidance="off"', "--no-plot", "--out", off], capture_output=True, text=True)
+        o = subprocess.run([CLI, "run", scenario, "--gcode", os.path.join(GCODE, "adaptive_ramp.ngc"), "--control",
+                            "--no-plot", "--out", off], capture_output=True, text=True)
         self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
         with open(os.path.join(off, "summary.json")) as f:
             offline = json.load(f)["control"]["adaptive_feed"]
