@@ -32,12 +32,14 @@ double Controller::critical_depth_at(double rpm) const noexcept {
   return table_.depth[k - 1] + w * (table_.depth[k] - table_.depth[k - 1]);
 }
 
-double Controller::stable_rpm_for(double rpm, double depth) const noexcept {
+double Controller::stable_rpm_for(double rpm, double depth) const noexcept { return nearest_stable(rpm, depth, -1.0); }
+
+double Controller::nearest_stable(double rpm, double depth, double away) const noexcept {
   const double need = depth * (1.0 + params_.margin);
   double best = -1.0, best_distance = 0.0;
   for (std::size_t k = 0; k < table_.rpm.size(); ++k) {
-    if (!(table_.depth[k] >= need)) continue;
     const double d = std::abs(table_.rpm[k] - rpm);
+    if (!(table_.depth[k] >= need) || d <= away) continue;
     if (best < 0.0 || d < best_distance) {
       best = table_.rpm[k];
       best_distance = d;
@@ -64,19 +66,7 @@ void Controller::update(const In& in, Out& out) noexcept {
     // The table says the present speed is stable but the process chatters (another engagement
     // than the table's): take the nearest stable speed at least 2 % away.
     double target = found;
-    if (target >= 0.0 && std::abs(target - in.rpm) <= 0.02 * in.rpm) {
-      const double need = in.depth * (1.0 + params_.margin);
-      double best = -1.0, best_distance = 0.0;
-      for (std::size_t k = 0; k < table_.rpm.size(); ++k) {
-        const double d = std::abs(table_.rpm[k] - in.rpm);
-        if (!(table_.depth[k] >= need) || d <= 0.02 * in.rpm) continue;
-        if (best < 0.0 || d < best_distance) {
-          best = table_.rpm[k];
-          best_distance = d;
-        }
-      }
-      target = best;
-    }
+    if (target >= 0.0 && std::abs(target - in.rpm) <= 0.02 * in.rpm) target = nearest_stable(in.rpm, in.depth, 0.02 * in.rpm);
     if (target > 0.0) {
       override_ = target / in.programmed_rpm;
       latched_programmed_ = in.programmed_rpm;

@@ -332,16 +332,23 @@ TEST(Controller, AdaptiveFeedHoldsTheForceAndRecoversWithoutWindup) {
 
 // --- the offline twin -------------------------------------------------------------------------
 
-TEST(ControlRun, Table2At30mmMovesToASpeedSdmCallsStableAndTheChatterDies) {
+// Table 2 (600 rpm, SDOF in x) at 30 mm with the control's offline twin over [rpm_min, rpm_max].
+analysis::RunResult controlled_table2(double duration, double rpm_min, double rpm_max) {
   Scenario sc = analysis::table2_scenario();
   sc.depth = 0.03;
-  sc.duration = 4.0;
-  sc.control.rpm_min = 300;
-  sc.control.rpm_max = 1500;
+  sc.duration = duration;
+  sc.control.rpm_min = rpm_min;
+  sc.control.rpm_max = rpm_max;
   analysis::RunOptions opt;
   opt.control = true;
   opt.jobs = 2;
-  const analysis::RunResult r = analysis::run(sc, opt);
+  return analysis::run(sc, opt);
+}
+
+TEST(ControlRun, Table2At30mmMovesToASpeedSdmCallsStableAndTheChatterDies) {
+  Scenario sc = analysis::table2_scenario();
+  sc.depth = 0.03;
+  const analysis::RunResult r = controlled_table2(4.0, 300, 1500);
   const analysis::ControlSummary& c = r.control_summary;
   ASSERT_EQ(c.speed_changes, 1) << c.note;
   EXPECT_NEAR(c.rpm_from, 600.0, 1e-9);
@@ -425,15 +432,7 @@ TEST(ControlInput, RigidStructureOrNoRangeDisablesTheSpeedChoiceWithAMessage) {
 TEST(ControlInput, LimitsWithoutAStableSpeedKeepTheProgrammedOne) {
   // 550..900 rpm: the deepest stable cut there is about 23 mm (sdm); 30 mm with 20 % margin
   // needs 36 mm. The flag rises, the spindle stays at 600 rpm and the run says so.
-  Scenario sc = analysis::table2_scenario();
-  sc.depth = 0.03;
-  sc.duration = 2.0;
-  sc.control.rpm_min = 550;
-  sc.control.rpm_max = 900;
-  analysis::RunOptions opt;
-  opt.control = true;
-  opt.jobs = 2;
-  const analysis::RunResult r = analysis::run(sc, opt);
+  const analysis::RunResult r = controlled_table2(2.0, 550, 900);
   EXPECT_GE(r.control_summary.first_flag_s, 0.0);
   EXPECT_EQ(r.control_summary.speed_changes, 0);
   EXPECT_TRUE(r.control_summary.no_stable_speed);

@@ -75,6 +75,9 @@ class Controller {
   const ControlParams& params() const noexcept { return params_; }
 
  private:
+  // The nearest speed with a critical depth >= depth (1 + margin) more than `away` rev/min from
+  // rpm; < 0 when there is none.
+  double nearest_stable(double rpm, double depth, double away) const noexcept;
   ControlParams params_;
   StabilityTable table_;
   int teeth_ = 1;
