@@ -171,6 +171,11 @@ constexpr Key kKeys[] = {
      .choices = "arc|instant|paper",
      .meaning = "chip scheme: \"arc\" (the edge on its true arc), \"instant\" or \"paper\" (single only)",
      .fmu = true},
+    {.table = "simulation", .name = "contact", .kind = K::choice, .shown_default = "resolved",
+     .choices = "resolved|step",
+     .meaning = "\"resolved\": a tooth's entry into and exit from the material are timed within the step and its "
+                "force acts on the structure from then (exact integrator); \"step\": from the step's end",
+     .fmu = true},
     {.table = "simulation", .name = "tolerance", .unit = "m", .value = 1e-9, .lo = 1e-15, .hi = 1e-5,
      .meaning = "lengths below this count as zero", .fmu = true},
     // machine

@@ -652,6 +652,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.substeps = sim.integer("substeps");
     const std::string scheme = sim.choice("scheme");
     m.scheme = scheme == "paper" ? Scheme::paper : scheme == "instant" ? Scheme::instant : Scheme::arc;
+    m.resolve_contact = sim.choice("contact") == "resolved";
     m.tolerance = sim.number("tolerance");
     m.max_angle_per_step = sim.number("max_angle_per_step_deg") * kDeg;
     m.max_substeps = sim.integer("max_substeps");

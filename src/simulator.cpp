@@ -46,6 +46,8 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   general_ = frame_.workpiece.general;
   layered_ = frame_.workpiece.layered;
   linear_law_ = frame_.cutting.linear();
+  resolve_contact_ = frame_.resolve_contact && frame_.structure.kind != StructureKind::rigid &&
+                     frame_.structure.integrator == Integrator::exact;
   plain_ = linear_law_ && !layered_ && frame_.tool.slices == 1 && frame_.tool.helix == 0.0 && !tool_.runout &&
            frame_.cutting.ka == 0.0;
   const WorkpieceParams& w = frame_.workpiece;
@@ -476,13 +478,19 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
                         : cut_tooth(ctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j],
                                     &sf.cutting_dexels);
       }
+      const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
+      const Vec2 fxy = to_xy(dir1, f);                                // Eq. (8)
+      if (resolve_contact_ && cutting && (chip > 0.0) != (sl.chip[j] > 0.0)) {
+        const Vec2 f_contact =
+            chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(model_.cutting, depth, sl.chip[j]));
+        resolve_contact(ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
+      }
       sl.chip[j] = chip;
       chip_[j] = chip;
       sl.edge_prev[j] = e1;
       sl.dir_prev[j] = dir1;
-      const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
-      sf.force = sf.force + to_xy(dir1, f);                          // Eq. (8)
-      sf.torque += radius * f.tangential;                             // Eq. (9)
+      sf.force = sf.force + fxy;
+      sf.torque += radius * f.tangential;  // Eq. (9)
     }
   } else {
     const ForceLaw& law = model_.cutting;
@@ -537,14 +545,22 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
           chip = general_ ? cut_tooth_grid(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels)
                           : cut_tooth_wide(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels);
         }
+        // Eq. (7), or Kienzle's law
+        const auto force_of = [&](double c) {
+          return linear_law_ ? tooth_force(law, width, c) : tooth_force_kienzle(law, width, c);
+        };
+        const ToothForce f = force_of(chip);
+        const Vec2 fxy = to_xy(dir1, f);  // Eq. (8)
+        if (resolve_contact_ && slice_cuts && (chip > 0.0) != (sl.chip[j] > 0.0)) {
+          const Vec2 f_contact = chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], force_of(sl.chip[j]));
+          resolve_contact(tctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
+        }
         sl.chip[j] = chip;
         chip_[j] = std::max(chip_[j], chip);
         sl.edge_prev[j] = e1;
         sl.dir_prev[j] = dir1;
-        // Eq. (7), or Kienzle's law
-        const ToothForce f = linear_law_ ? tooth_force(law, width, chip) : tooth_force_kienzle(law, width, chip);
-        sf.force = sf.force + to_xy(dir1, f);  // Eq. (8)
-        sf.torque += radius * f.tangential;     // Eq. (9)
+        sf.force = sf.force + fxy;
+        sf.torque += radius * f.tangential;  // Eq. (9)
         sf.fz += law.ka * width * chip;
       }
     }
@@ -552,10 +568,60 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
   tcp_prev_ = tcp1;
 
   // Structure: the force moves the tool for the next step.
-  structure_.advance(u, sf.force, steps_in_cycle);
+  structure_.advance(u, sf.force, steps_in_cycle, sf.jump);
 
   ++steps_;
   return sf;
+}
+
+void Simulator::resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip, Vec2 f,
+                                double h, Vec2* jump) noexcept {
+  // The edge on its arc at the fraction s of the step: the centre moves along the step's chord,
+  // the direction turns by s dphi from dir0; the chip there as the tooth saw the material before
+  // its pass. Bisection keeps `in` on the side of the material and `out` on the other.
+  const Observer me{j, spindle_.total()};
+  const Vec2 e0 = ctx.tcp0 + tool_.radius * dir0;
+  const auto chip_at = [&](double s) {
+    const double a = s * ctx.dphi;
+    const double ca = std::cos(a), sa = std::sin(a);
+    const Vec2 dir{dir0.x * ca - dir0.y * sa, dir0.x * sa + dir0.y * ca};
+    const Vec2 tcp = ctx.tcp0 + s * ctx.dT;
+    return chip_before(tcp, e0, tcp + tool_.radius * dir, dir, me);
+  };
+  double in = entering ? 1.0 : 0.0, out = entering ? 0.0 : 1.0;
+  // Where the material seen before the pass does not show the change between the step's ends
+  // (the general workpiece's lines near a grazing tip), the step's end stays the contact's time.
+  if (chip_at(out) > 0.0) return;
+  double chip_in = chip;
+  for (int it = 0; it < 12; ++it) {  // 2.4e-4 of a step
+    const double s = 0.5 * (in + out);
+    const double c = chip_at(s);
+    if (c > 0.0) {
+      in = s;
+      chip_in = c;
+    } else {
+      out = s;
+    }
+  }
+  // The chip at the contact against the chip at the step's end (entering) or start (leaving): 1
+  // where the tooth meets a free edge with its full chip (the jump to resolve), 0 where the chip
+  // grows from or shrinks to nothing (the step's samples already follow it).
+  const double ratio = chip > 0.0 ? std::clamp(chip_in / chip, 0.0, 1.0) : 0.0;
+  const double tau = (1.0 - 0.5 * (in + out)) * h;
+  // The jump, ratio f, acts from the contact on (entering), or is taken back from then on
+  // (leaving: the hold carried the force on past the contact); the rest of the force changes
+  // continuously and the step's samples follow it as before.
+  structure_.add_force_since(ratio * f, tau);
+  *jump = *jump + ratio * f;
+}
+
+double Simulator::chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept {
+  if (general_) return grid_chip(tcp, e0, e, dir, me, true);
+  // As cut_tooth decides it (the arc scheme): the boundary as this tooth saw it before its pass.
+  const double boundary = s_->field.boundary_at(e.y, me).x_start;
+  const double x_end = s_->field.x_end();
+  const bool in_material = boundary < x_end && e.x > boundary + model_.tolerance && e.x < x_end;
+  return in_material ? (e.x - boundary) * std::abs(dir.x) : 0.0;
 }
 
 // The single field's tooth for the end-mill pipeline: cut_tooth, called rather than inlined once

@@ -211,7 +211,10 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
                                  double phi0, std::uint32_t* cutting) noexcept {
   const Observer me{j, spindle_.total()};
   *cutting += remove_crossings(ctx, 0, dir0, dir1, phi0, me) + remove_crossings(ctx, 1, dir0, dir1, phi0, me);
+  return grid_chip(ctx.tcp1, e0, e1, dir1, me, false);
+}
 
+double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me, bool ahead_as_before) const noexcept {
   const int f = std::abs(dir1.x) >= std::abs(dir1.y) ? 0 : 1;
   const DexelGrid::Family& fam = s_->grid.family(f);
   const double u = along(e1, f), v = across(e1, f);
@@ -227,7 +230,7 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
   const int behind = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
   using Seen = DexelGrid::Seen;
   DexelGrid::Span sa, sb;
-  const Seen a = (ahead >= 0 && ahead < fam.lines) ? s_->grid.material_at(f, ahead, u, v, me, false, &sa) : Seen::unknown;
+  const Seen a = (ahead >= 0 && ahead < fam.lines) ? s_->grid.material_at(f, ahead, u, v, me, ahead_as_before, &sa) : Seen::unknown;
   const Seen bh = (behind >= 0 && behind < fam.lines && behind != ahead)
                       ? s_->grid.material_at(f, behind, u, v, me, true, &sb)
                       : Seen::unknown;
@@ -294,7 +297,7 @@ double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
         }
       }
     }
-    const Vec2 advance = ctx.tcp1 - earlier;
+    const Vec2 advance = tcp1 - earlier;
     // An arc of a cut far from here (an earlier pass, another slot) is not the tooth before this
     // one: its distance is measured as for any other surface, below.
     if (norm(advance) < kLinearChipReach * tool_.radius) {

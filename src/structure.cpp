@@ -146,7 +146,57 @@ Vec2 Structure::position(Vec2 u) const noexcept { return combine(u, &Oscillator:
 
 Vec2 Structure::velocity() const noexcept { return combine(u_dot_, &Oscillator::v); }
 
-void Structure::advance(Vec2 u, Vec2 force, int n) noexcept {
+namespace {
+
+// Response at tau of x'' + 2 zeta omega x' + omega^2 x = 1 from rest: position and velocity.
+void unit_step_response(double omega, double zeta, double tau, double* x, double* v) noexcept {
+  const double a = zeta * omega;
+  if (omega * tau * (1.0 + zeta) < 1e-2) {
+    // Taylor series (the closed form cancels to nothing here); the first neglected term is
+    // (2 a tau)^4 / 720 of the result at most, below 1e-8.
+    const double t2 = tau * tau, t3 = t2 * tau, t4 = t3 * tau, t5 = t4 * tau;
+    const double d4 = 4.0 * a * a - omega * omega, d5 = -8.0 * a * a * a + 4.0 * a * omega * omega;
+    *x = t2 / 2.0 - a * t3 / 3.0 + d4 * t4 / 24.0 + d5 * t5 / 120.0;
+    *v = tau - a * t2 + d4 * t3 / 6.0 + d5 * t4 / 24.0;
+    return;
+  }
+  // x = (1 - e (C + a S)) / omega^2, v = e S with e = exp(-a tau) and, for lambda = omega^2
+  // (1 - zeta^2), S = sin(sqrt(lambda) tau) / sqrt(lambda), C = cos(sqrt(lambda) tau) (sinh and
+  // cosh when overdamped; S = tau, C = 1 at critical damping).
+  const double lambda = omega * omega * (1.0 - zeta * zeta);
+  double s = tau, c = 1.0;
+  if (std::abs(lambda) * tau * tau < 1e-8) {
+    s = tau * (1.0 - lambda * tau * tau / 6.0);
+    c = 1.0 - lambda * tau * tau / 2.0;
+  } else if (lambda > 0.0) {
+    const double wd = std::sqrt(lambda);
+    s = std::sin(wd * tau) / wd;
+    c = std::cos(wd * tau);
+  } else {
+    const double wh = std::sqrt(-lambda);
+    s = std::sinh(wh * tau) / wh;
+    c = std::cosh(wh * tau);
+  }
+  const double e = std::exp(-a * tau);
+  *x = (1.0 - e * (c + a * s)) / (omega * omega);
+  *v = e * s;
+}
+
+}  // namespace
+
+void Structure::add_force_since(Vec2 force, double tau) noexcept {
+  if (!(tau > 0.0)) return;
+  for (int i = 0; i < count_; ++i) {
+    Oscillator& o = osc_[i];
+    const double w = o.omega * o.omega * (o.direction == 0 ? force.x : force.y) / o.stiffness;
+    double x = 0.0, v = 0.0;
+    unit_step_response(o.omega, o.zeta, tau, &x, &v);
+    o.x += w * x;
+    o.v += w * v;
+  }
+}
+
+void Structure::advance(Vec2 u, Vec2 force, int n, Vec2 jump) noexcept {
   n = n < 1 ? 1 : (n > max_steps_ ? max_steps_ : n);  // callers pass 1 .. max: guard only
   const double inv_h = n / cycle_;
   const Vec2 u_dot = inv_h * (u - u_prev_);
@@ -158,7 +208,7 @@ void Structure::advance(Vec2 u, Vec2 force, int n) noexcept {
     Oscillator& o = osc_[i];
     const Discrete& m = d[i];
     const double w = input(o, u, force);
-    const double dw = w - o.w_prev;
+    const double dw = w - o.w_prev - o.omega * o.omega * (o.direction == 0 ? jump.x : jump.y) / o.stiffness;
     const double x = m.phi[0][0] * o.x + m.phi[0][1] * o.v + m.g0[0] * w + m.g1[0] * dw;
     const double v = m.phi[1][0] * o.x + m.phi[1][1] * o.v + m.g0[1] * w + m.g1[1] * dw;
     o.x = x;

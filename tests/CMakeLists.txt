@@ -62,8 +62,9 @@ if(DEXELMILL_HAVE_PYTHON)
 endif()
 
 # The FMUs through a C importer (tests/fmu_importer.c): layout, the parameters against the key
-# table, Table 2 against dexelmill run bit for bit, the FMU state, bad input, and (the rebuild, about
-# a minute of compiling) the binary rebuilt from the FMU's sources/ with the compiler alone.
+# table, Table 2 against dexelmill run bit for bit, the FMU state, bad input, sources/ complete, and
+# (FMI 3: the rebuild, about a minute of compiling; FMI 2's sources differ in the entry points only)
+# the binary rebuilt from the FMU's sources/ with the compiler alone.
 if(DEXELMILL_HAVE_FMU)
   add_executable(fmu_importer fmu_importer.c)
   target_include_directories(fmu_importer PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
@@ -72,7 +73,8 @@ if(DEXELMILL_HAVE_FMU)
   add_dependencies(fmu_importer fmu dexelmill_cli)
   foreach(v 2 3)
     add_test(NAME fmu.fmi${v} COMMAND fmu_importer ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi${v}.fmu ${v}
-      $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v} --rebuild)
+      $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v}
+      $<IF:$<EQUAL:${v},3>,--rebuild,--sources>)
     set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow)
   endforeach()
   add_test(NAME fmu.readme_variables COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fmu_readme_test.sh

@@ -58,6 +58,20 @@ TEST(Chatter, GrowthIsMeasuredWithItsConfidence) {
   EXPECT_NE(steady.reason.find("steady small"), std::string::npos) << steady.reason;
 }
 
+TEST(Chatter, ASlowGrowthFromASmallSeedIsChatterButRoundingIsNot) {
+  // Near the limit the growth is slow and the vibration small: 0.5 1/s from 1e-9 m (3e-5 of the
+  // 3e-5 m deflection) grows by 1.4x over the fit, confidently: chatter, though below the 1e-3
+  // level a residue is judged at. The same growth at 3e-15 m (1e-10 of the deflection: the
+  // rounding of the positions, where spurious rates of 2 1/s were measured) decides nothing: stable.
+  const ChatterResult slow = verdict(synthetic(0.5, 1e-9, 1.0), 4.3e-6);
+  EXPECT_FALSE(slow.stable) << slow.reason;
+  EXPECT_NE(slow.reason.find("small seed"), std::string::npos) << slow.reason;
+  EXPECT_NEAR(slow.growth_per_s, 0.5, 0.05) << slow.reason;
+  const ChatterResult rounding = verdict(synthetic(0.5, 3e-15, 1.0), 4.3e-6);
+  EXPECT_TRUE(rounding.stable) << rounding.reason;
+  EXPECT_NE(rounding.reason.find("noise floor"), std::string::npos) << rounding.reason;
+}
+
 TEST(Chatter, NoThresholdMovesWithTheFeed) {
   // The same motion scaled with the feed (the linear regime): the same verdicts, the same growth.
   for (double sigma : {-3.0, 0.0, 3.0}) {
@@ -127,4 +141,32 @@ TEST(Lobes, AtLowImmersionTheTimeDomainConvergesToSdm) {
     const double td = lobes_time_domain(sc, opt)[0].critical_depth_m;
     EXPECT_NEAR(td, sdm, 0.02 * sdm) << c.what << ": time domain " << td * 1e3 << " mm, sdm " << sdm * 1e3 << " mm";
   }
+}
+
+// In down-milling the tooth enters the workpiece's free edge with its thickest chip: a step change
+// of the force. Timed within the step (simulation.contact = "resolved", the default), the limit no
+// longer depends on where the step grid falls against the tooth period. 5 % down-milling at
+// 24000 rpm, where the issue measured the step's phase at +2.7 %: the depth at which the fitted
+// growth rate crosses zero (growth_zero_depth: no threshold of the criterion in it), at two steps
+// whose grids fall differently on the tooth period, against sdm (converged to 0.3 %). Measured:
+// -0.1 % and -0.2 %; bound 1 %. With the force's onset at the step's end ("step") it was +1.9 %
+// at 5 us: asserted above 1 %, so that the test tells the two apart.
+TEST(Lobes, AToothsEntryIsTimedWithinTheStep) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "time-domain runs at 5 us over 3 s: the Release suite runs it";
+#endif
+  Scenario sc = low_immersion_scenario(0.05, true, 0.001);
+  LobeOptions opt;
+  opt.rpms = {24000.0};
+  const double sdm = lobes_sdm(sc, opt)[0].critical_depth_m;
+  const std::vector<double> depths = {0.99 * sdm, 0.997 * sdm, 1.003 * sdm, 1.01 * sdm};
+  for (double dt : {5e-6, 3.1e-6}) {
+    sc.model.dt = dt;
+    const double zero = growth_zero_depth(sc, 24000.0, depths);
+    EXPECT_NEAR(zero, sdm, 0.01 * sdm) << "dt " << dt << ": growth zero " << zero * 1e3 << " mm, sdm " << sdm * 1e3;
+  }
+  sc.model.dt = 5e-6;
+  sc.model.resolve_contact = false;
+  const double step = growth_zero_depth(sc, 24000.0, depths);
+  EXPECT_GT(step, 1.01 * sdm) << "the onset at the step's end: growth zero " << step * 1e3 << " mm";
 }

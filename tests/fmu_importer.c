@@ -1,7 +1,7 @@
 /* A C importer of dexelmill's FMUs (FMI 2.0 and 3.0 co-simulation), as a tool like FMPy or TwinCAT
  * would use them: unzip, read modelDescription.xml, dlopen the binary, drive it through doStep.
  *
- *   fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--rebuild]
+ *   fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--sources | --rebuild]
  *
  * Checks, each against an independent path:
  *   - the archive's layout (modelDescription.xml, binaries/<platform>, sources/, resources/, documentation/);
@@ -12,8 +12,10 @@
  *   - a saved FMU state, restored (directly and through serialisation), continues bit-identically;
  *   - bad input: a parameter out of range, a wrong communication step, a non-finite input, a missing
  *     scenario file, a wrong token: the right status and a log message naming the key, never a crash;
- *   - with --rebuild: sources/build.sh rebuilds the binary with the compiler alone (no header from
- *     outside sources/ but the compiler's own), and the rebuilt binary gives the same forces.
+ *   - with --sources: sources/ needs no header from outside it but the compiler's own;
+ *   - with --rebuild: that, and sources/build.sh rebuilds the binary with the compiler alone, and the
+ *     rebuilt binary gives the same forces (a minute of compiling: the FMI 2 and 3 sources differ in
+ *     their entry points only, so CTest rebuilds one and checks the other's sources).
  * Exit code 0 when every check passes; each failure is printed. */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -532,7 +534,7 @@ static void bad_input(Api* a) {
 
 int main(int argc, char** argv) {
   if (argc < 6) {
-    fprintf(stderr, "usage: fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--rebuild]\n");
+    fprintf(stderr, "usage: fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--sources | --rebuild]\n");
     return 2;
   }
   const char *fmu = argv[1], *cli = argv[3], *examples = argv[4], *work = argv[5];
@@ -540,6 +542,7 @@ int main(int argc, char** argv) {
   memset(&a, 0, sizeof a);
   a.version = atoi(argv[2]);
   const int rebuild = argc > 6 && strcmp(argv[6], "--rebuild") == 0;
+  const int sources = rebuild || (argc > 6 && strcmp(argv[6], "--sources") == 0);
   const char* platform = a.version == 2 ? "linux64" : "x86_64-linux";
   char cmd[8192], path[2048];
 
@@ -597,7 +600,7 @@ int main(int argc, char** argv) {
   parameter_acts_as_set(&a, cli, examples, work);
   bad_input(&a);
 
-  if (rebuild) {
+  if (sources) {
     // Only the sources inside the FMU: no header from the system's fmt, toml++, Eigen or dexelmill.
     snprintf(cmd, sizeof cmd,
              "cd %s/fmu/sources && for f in $(sed -n 's/^  \\(src.*\\) \\\\$/\\1/p' build.sh); do "
@@ -605,6 +608,8 @@ int main(int argc, char** argv) {
              "| grep -E '/usr/include/(eigen3|toml\\+\\+|fmt|dexelmill)/|/usr/local/include' && exit 1 || exit 0",
              work);
     CHECK(run(cmd) == 0, "sources/ needs headers from outside the FMU (listed above)");
+  }
+  if (rebuild) {
     snprintf(cmd, sizeof cmd, "sh %s/fmu/sources/build.sh %s/rebuilt.so", work, work);
     CHECK(run(cmd) == 0, "sources/build.sh failed");
     Api b = a;

@@ -156,3 +156,49 @@ TEST(Structure, ModelRefusesBadStructureParameters) {
   m.structure.kind = StructureKind::modal;  // no modes
   EXPECT_THROW(m.validate(), ConfigError);
 }
+
+// A force that set in within the step just taken (a tooth entering the material): its exact
+// response added at the step's end (add_force_since), then held without the first-order hold's
+// slope (`jump`). Against the closed-form step response of the mode from the moment the force set
+// in, under-, critically and over-damped, and a slow mode (its Taylor branch). Rounding only
+// (measured 1.8e-9 of the static deflection at most over 400 steps, bound 1e-8); without the jump
+// kept out of the slope the first-order hold ramps the force to twice its height over the next
+// step (an error above 1e-4 of the static deflection, asserted for the three fast modes).
+TEST(Structure, AForceThatSetInWithinTheStepIsResolved) {
+  const auto response = [](double t, double w, double z) {  // unit static deflection
+    if (z < 1.0) {
+      const double wd = w * std::sqrt(1.0 - z * z);
+      return 1.0 - std::exp(-z * w * t) * (std::cos(wd * t) + z * w / wd * std::sin(wd * t));
+    }
+    if (z == 1.0) return 1.0 - std::exp(-w * t) * (1.0 + w * t);
+    const double q = w * std::sqrt(z * z - 1.0), r1 = -z * w + q, r2 = -z * w - q;
+    return 1.0 + (r2 * std::exp(r1 * t) - r1 * std::exp(r2 * t)) / (r1 - r2);
+  };
+  struct Case {
+    double hz, zeta;
+  };
+  for (const Case c : {Case{922.0, 0.011}, Case{500.0, 1.0}, Case{300.0, 2.0}, Case{0.5, 0.05}}) {
+    StructureParams p;
+    p.kind = StructureKind::modal;
+    p.mode_count = 1;
+    p.modes[0] = {0, c.hz, c.zeta, 1e6};
+    const double h = 5e-6, tau = 0.3 * h, force = 100.0, w = 2.0 * M_PI * c.hz;
+    for (bool keep_out : {true, false}) {
+      Structure s;
+      s.setup(p, h, 1);
+      s.reset({0.0, 0.0});
+      s.add_force_since({force, 0.0}, tau);
+      double worst = 0.0;
+      for (int n = 0; n < 400; ++n) {
+        const double x = s.position({0.0, 0.0}).x;
+        worst = std::max(worst, std::abs(x - force / 1e6 * response(tau + n * h, w, c.zeta)));
+        s.advance({0.0, 0.0}, {force, 0.0}, 1, n == 0 && keep_out ? Vec2{force, 0.0} : Vec2{});
+      }
+      if (keep_out) {
+        EXPECT_LT(worst, 1e-8 * force / 1e6) << c.hz << " Hz, damping " << c.zeta;
+      } else if (c.hz > 100.0) {
+        EXPECT_GT(worst, 1e-4 * force / 1e6) << c.hz << " Hz: the ramp is seen, " << worst;
+      }
+    }
+  }
+}

@@ -49,6 +49,9 @@ struct Model {
   double max_angle_per_step = 0.0;
   int max_substeps = 64;
   Scheme scheme = Scheme::arc;
+  // A tooth's entry into and exit from the material are timed within the step, and its force
+  // acts on the structure from then (simulation.contact = "resolved"); false: from the step's end.
+  bool resolve_contact = true;
   // The spindle turns clockwise seen from +z (M3 on a usual machine) instead of counter-clockwise
   // (the paper's tool). The simulator then works in the frame mirrored at y = 0, where the same
   // cut turns counter-clockwise: up- and down-milling come out right with the unchanged core.

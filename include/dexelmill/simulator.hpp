@@ -178,6 +178,7 @@ class Simulator {
     double torque = 0.0;
     double fz = 0.0;
     std::uint32_t cutting_dexels = 0;
+    Vec2 jump{};  // force of the teeth that entered the material in the step, less theirs that left
   };
 
   void place(Vec2 u, double depth) noexcept;
@@ -229,6 +230,20 @@ class Simulator {
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
   // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
   // crosses a line of either family, and meets the chip it returns.
+  // Contact within the step (simulation.contact = "resolved"): tooth j entered the material
+  // (entering: its chip was zero at the step's start and is not now) or left it within the step
+  // just taken. The time of the contact is found on the edge's arc; the tooth's force `f` (N, its
+  // force now for the chip `chip`, or minus its force at the step's start for the chip then)
+  // acts on the structure from then to the step's end, in the part the chip at the contact makes
+  // a jump (structure: add_force_since, and `jump` for the next step's hold).
+  void resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip, Vec2 f, double h,
+                       Vec2* jump) noexcept;
+  // The chip of an edge at e (direction dir from the centre at tcp, coming from e0) as the
+  // general workpiece's tooth `me` sees it; ahead_as_before: the line ahead too as it was before
+  // this tooth's pass (the edge at a time within the step, when this step's cuts were still ahead).
+  double grid_chip(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me, bool ahead_as_before) const noexcept;
+  // The chip at e as tooth `me` saw the material before its pass (either workpiece).
+  double chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept;
   double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
                         std::uint32_t* cutting) noexcept;
   std::uint32_t remove_crossings(const StepContext& ctx, int family, Vec2 dir0, Vec2 dir1, double phi0,
@@ -266,6 +281,7 @@ class Simulator {
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;
+  bool resolve_contact_ = false;  // simulation.contact = "resolved" on a vibrating exact structure
   // The paper's tool: one slice, no helix, no runout, the linear law, no layers (step_pipeline).
   bool plain_ = true;
   Structure structure_;

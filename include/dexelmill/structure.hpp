@@ -73,8 +73,15 @@ class Structure {
   // Tool-centre position for the cutting stage of this step.
   Vec2 position(Vec2 u) const noexcept;
   // Advances one step of cycle / n under the commanded position u (at the start of the step) and
-  // the cutting force on the tool (N).
-  void advance(Vec2 u, Vec2 force, int n) noexcept;
+  // the cutting force on the tool (N). `jump` is the part of the force that appeared or vanished
+  // at a tooth's contact within the step just taken (add_force_since): it is held over the next
+  // step but kept out of the first-order hold's slope, which would carry a step change forward
+  // as a ramp to twice its height.
+  void advance(Vec2 u, Vec2 force, int n, Vec2 jump = {}) noexcept;
+  // A force that acted (constant) over the last `tau` seconds of the step just taken although the
+  // step's input did not hold it: a tooth entered the material tau before the step's end
+  // (negative: one left it). Its exact response is added to the state.
+  void add_force_since(Vec2 force, double tau) noexcept;
   // Tool-centre velocity.
   Vec2 velocity() const noexcept;
   // The oscillators' state into / from a state buffer (Simulator::save_state).

@@ -220,7 +220,19 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   const double relevant = std::log(1.25) / span;
   const double nominal_in = nominal_out_of_cut >= 0.0 ? 1.0 - nominal_out_of_cut : 1.0;
   const double lost = nominal_out_of_cut >= 0.0 ? r.out_of_cut_fraction - nominal_out_of_cut : 0.0;
-  if (r3 <= 1e-3 * scale || r3 == 0.0) {
+  const bool growing = slope > kZ * se && slope > relevant;
+  if (r3 <= 1e-3 * scale && r3 > 1e-6 * scale && growing) {
+    // Small but growing: near the limit the growth is slow (0.3 1/s at 0.5 % above it at 5 %
+    // immersion, from 5e-5 of the deflection) and a vibration that started from a small seed does
+    // not reach the level of a residue within the window. The fit decides. Below 1e-6 of the
+    // deflection it does not: there lies the rounding of the positions (3e-9 to 9e-9 of the
+    // deflection measured in 5 % up-milling at 0.01 and 1 mm depth, with a spurious "growth" of
+    // 1.5 to 2 1/s at 5 standard errors), a margin of 100 either side.
+    r.stable = false;
+    r.reason = fmt::format("non-synchronous vibration growing ({:.3g} +- {:.2g} 1/s) from a small seed ({:.2g} "
+                           "of the deflection)",
+                           r.growth_per_s, r.growth_se_per_s, r3 / scale);
+  } else if (r3 <= 1e-3 * scale || r3 == 0.0) {
     r.stable = true;
     r.reason = "non-synchronous vibration below the noise floor (1e-3 of the deflection)";
   } else if (nominal_out_of_cut >= 0.0 && lost > std::min(0.02, 0.2 * nominal_in)) {
@@ -229,7 +241,7 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
         "the tool jumps out of the cut: out of cut {:.1f} % of the time, {:.1f} % by the geometry of the cut "
         "(the teeth lose {:.0f} % of their engaged time)",
         100.0 * r.out_of_cut_fraction, 100.0 * nominal_out_of_cut, 100.0 * lost / nominal_in);
-  } else if (slope > kZ * se && slope > relevant) {
+  } else if (growing) {
     r.stable = false;
     r.reason = fmt::format("non-synchronous vibration growing ({:.3g} +- {:.2g} 1/s)", r.growth_per_s,
                            r.growth_se_per_s);

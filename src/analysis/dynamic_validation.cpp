@@ -204,11 +204,16 @@ std::string validate_low_immersion(const std::string& dir, const LobeValidationO
   md << "\n### The feed's own effect (5 % down-milling, 14000 rpm, flip lobe)\n\n"
         "sdm takes the engagement of the straight path (entry 64.16 deg, exit 90 deg); `cut engagement` is the "
         "first and last tooth angle with a chip in a rigid run of the dexel model at that feed (the teeth's "
-        "trochoidal paths), and sdm is run again with it.\n\n"
-        "| feed (m/s) | feed per tooth / radial depth | time domain (mm) | sdm (mm) | cut engagement (deg) | sdm with it (mm) |\n"
-        "|---|---|---|---|---|---|\n";
+        "trochoidal paths), and sdm is run again with it. `growth zero` is where the time domain's fitted growth "
+        "rate crosses zero (a line through four runs at 0.99 to 1.01 of its limit, whatever their verdicts): the "
+        "limit without the criterion's thresholds.\n\n"
+        "| feed (m/s) | feed per tooth / radial depth | time domain (mm) | growth zero (mm) | sdm (mm) | cut engagement (deg) | sdm with it (mm) |\n"
+        "|---|---|---|---|---|---|---|\n";
   if (opt.progress) opt.progress(0.94);
   double small_feed_dev = 0.0, last_td = 0.0, last_sdm = 0.0, last_cut = 0.0, last_exit = 0.0, last_fz = 0.0;
+  // The limits at the smallest feed (the reference of the feed's effect) and the offset of the
+  // bisected limit from the growth's zero at each feed.
+  double first_td = 0.0, first_zero = 0.0, last_zero = 0.0, offset_lo = 1e9, offset_hi = -1e9;
   for (double f : {0.001, 0.0125, 0.025, 0.05}) {
     const Scenario sc = low_immersion_scenario(0.05, true, f);
     LobeOptions one;
@@ -218,6 +223,14 @@ std::string validate_low_immersion(const std::string& dir, const LobeValidationO
     const Engagement e = cut_engagement(sc, 14000.0, 0.5 * sdm);
     one.engagement = e;
     const double sdm_cut = lobes_sdm(sc, one)[0].critical_depth_m;
+    const double zero = growth_zero_depth(sc, 14000.0, {0.99 * td, 0.997 * td, 1.003 * td, 1.01 * td});
+    if (first_td == 0.0) {
+      first_td = td;
+      first_zero = zero;
+    }
+    last_zero = zero;
+    offset_lo = std::min(offset_lo, td / zero - 1.0);
+    offset_hi = std::max(offset_hi, td / zero - 1.0);
     const double fz = f * 60.0 / (14000.0 * 2.0);
     if (fz <= 0.11 * 5e-4) small_feed_dev = std::max(small_feed_dev, std::abs(td / sdm - 1.0));
     last_td = td;
@@ -225,9 +238,10 @@ std::string validate_low_immersion(const std::string& dir, const LobeValidationO
     last_cut = sdm_cut;
     last_exit = e.exit;
     last_fz = fz;
-    md << fmt::format("| {:g} | {:.1f} % | {:.2f} | {:.2f} | {:.2f} .. {:.2f} | {:.2f} |\n", f, 100.0 * fz / 5e-4, td * 1e3,
-                      sdm * 1e3, e.entry * 180.0 / kPi, e.exit * 180.0 / kPi, sdm_cut * 1e3);
-    j["feed_effect"].push_back({{"feed_m_s", f}, {"time_domain_m", td}, {"sdm_m", sdm}, {"sdm_cut_engagement_m", sdm_cut},
+    md << fmt::format("| {:g} | {:.1f} % | {:.2f} | {:.2f} | {:.2f} | {:.2f} .. {:.2f} | {:.2f} |\n", f, 100.0 * fz / 5e-4,
+                      td * 1e3, zero * 1e3, sdm * 1e3, e.entry * 180.0 / kPi, e.exit * 180.0 / kPi, sdm_cut * 1e3);
+    j["feed_effect"].push_back({{"feed_m_s", f}, {"time_domain_m", td}, {"growth_zero_m", zero}, {"sdm_m", sdm},
+                                {"sdm_cut_engagement_m", sdm_cut},
                                 {"cut_entry_deg", e.entry * 180.0 / kPi}, {"cut_exit_deg", e.exit * 180.0 / kPi}});
   }
   md << fmt::format(
@@ -235,12 +249,18 @@ std::string validate_low_immersion(const std::string& dir, const LobeValidationO
       "angle is the workpiece's free edge and does not move; the exit moves past 90 deg (to {:.2f} deg at {:.0f} %; "
       "asin(f_z / 2 r) = {:.2f} deg: the tooth leaves the surface the previous tooth left, shifted by f_z), which "
       "moves sdm's limit by {:+.1f} %. The time domain's limit moves by {:+.1f} % there, with clear verdicts on "
-      "either side (the flip grows at about 4 1/s just above it): the rest of the feed's effect lies outside sdm's "
-      "linear model (the regenerated surface is the previous tooth's trochoid, not a circle about the present "
-      "centre, so the chip's direction and its modulation differ by O(f_z / r)), not in the criterion.\n",
+      "either side. Not the criterion: from the smallest feed to the largest, the bisected limit moves by "
+      "{:+.1f} % and the fitted growth's zero by {:+.1f} %; the criterion's thresholds (a growth is one that changes "
+      "the vibration by more than 25 % over the fit) put the bisected limit {:.1f} to {:.1f} % above that zero at "
+      "every feed, and do not move with it. What remains, {:+.1f} % against sdm with the cut engagement, lies "
+      "outside sdm's linear model: the regenerated surface is the previous tooth's trochoid, not a circle about "
+      "the present centre, so the chip's direction and its modulation differ by O(f_z / r).\n",
       100.0 * small_feed_dev, last_exit * 180.0 / kPi, 100.0 * last_fz / 5e-4,
       90.0 + std::asin(last_fz / (2.0 * 0.005)) * 180.0 / kPi, 100.0 * (last_cut / last_sdm - 1.0),
-      100.0 * (last_td / last_sdm - 1.0));
+      100.0 * (last_td / last_sdm - 1.0), 100.0 * (last_td / first_td - 1.0), 100.0 * (last_zero / first_zero - 1.0),
+      100.0 * offset_lo, 100.0 * offset_hi, 100.0 * (last_td / last_cut - 1.0));
+  j["feed_effect_time_domain_move_percent"] = 100.0 * (last_td / first_td - 1.0);
+  j["feed_effect_growth_zero_move_percent"] = 100.0 * (last_zero / first_zero - 1.0);
   return md.str();
 }
 

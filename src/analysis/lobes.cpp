@@ -607,6 +607,30 @@ Engagement cut_engagement(const Scenario& base, double rpm, double depth) {
   return e;
 }
 
+double growth_zero_depth(const Scenario& base, double rpm, const std::vector<double>& depths,
+                         std::vector<double>* growth) {
+  if (depths.size() < 2) throw ConfigError("growth_zero_depth: at least two depths");
+  std::vector<double> g;
+  for (double a : depths) g.push_back(run(time_domain_scenario(base, rpm, a, 2.0)).summary.chatter.growth_per_s);
+  if (growth != nullptr) *growth = g;
+  double am = 0.0, gm = 0.0;
+  for (std::size_t i = 0; i < depths.size(); ++i) {
+    am += depths[i];
+    gm += g[i];
+  }
+  am /= static_cast<double>(depths.size());
+  gm /= static_cast<double>(depths.size());
+  double saa = 0.0, sag = 0.0;
+  for (std::size_t i = 0; i < depths.size(); ++i) {
+    saa += (depths[i] - am) * (depths[i] - am);
+    sag += (depths[i] - am) * (g[i] - gm);
+  }
+  if (!(sag > 0.0)) {
+    throw ConfigError(fmt::format("growth_zero_depth at {} rpm: the growth does not rise with the depth", rpm));
+  }
+  return am - gm * saa / sag;
+}
+
 double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const std::string& method) {
   constexpr double kEvaluations = 20.0;  // the scan up and the bisection to 0.4 %, per speed
   double total = 0.0;

@@ -92,6 +92,12 @@ double sdm_spectral_radius(const Scenario& scenario, double rpm, double depth, i
 // speed and depth. The straight-path geometry (engagement_of) ignores the feed; at a feed per tooth
 // that is a sizeable fraction of the radial depth the teeth's trochoidal paths move both angles.
 Engagement cut_engagement(const Scenario& scenario, double rpm, double depth);
+// The depth (m) at which the time-domain growth rate crosses zero at this speed: the chatter
+// criterion's fitted growth (1/s, of the once-per-period differences) at each of `depths`,
+// whatever the verdict, and a least-squares line through (depth, growth). The limit without the
+// criterion's thresholds, to tell what they contribute. `growth` (optional) receives the rates.
+double growth_zero_depth(const Scenario& scenario, double rpm, const std::vector<double>& depths,
+                         std::vector<double>* growth = nullptr);
 int sdm_default_intervals(const Scenario& scenario, double rpm);
 // Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
 int sdm_axial_slices(const Scenario& scenario, double rpm, double depth, int intervals);
