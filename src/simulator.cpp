@@ -576,9 +576,10 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
 
 void Simulator::resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip, Vec2 f,
                                 double h, Vec2* jump) noexcept {
-  // The edge on its arc at the fraction s of the step: the centre moves along the step's chord,
-  // the direction turns by s dphi from dir0; the chip there as the tooth saw the material before
-  // its pass. Bisection keeps `in` on the side of the material and `out` on the other.
+  // docs/paper-notes.md item 16. The edge on its arc at the fraction s of the step: the centre
+  // moves along the step's chord, the direction turns by s dphi from dir0; the chip there as the
+  // tooth saw the material before its pass. Bisection keeps `in` on the side of the material and
+  // `out` on the other.
   const Observer me{j, spindle_.total()};
   const Vec2 e0 = ctx.tcp0 + tool_.radius * dir0;
   const auto chip_at = [&](double s) {

@@ -221,13 +221,17 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   const double nominal_in = nominal_out_of_cut >= 0.0 ? 1.0 - nominal_out_of_cut : 1.0;
   const double lost = nominal_out_of_cut >= 0.0 ? r.out_of_cut_fraction - nominal_out_of_cut : 0.0;
   const bool growing = slope > kZ * se && slope > relevant;
-  if (r3 <= 1e-3 * scale && r3 > 1e-6 * scale && growing) {
-    // Small but growing: near the limit the growth is slow (0.3 1/s at 0.5 % above it at 5 %
-    // immersion, from 5e-5 of the deflection) and a vibration that started from a small seed does
-    // not reach the level of a residue within the window. The fit decides. Below 1e-6 of the
-    // deflection it does not: there lies the rounding of the positions (3e-9 to 9e-9 of the
-    // deflection measured in 5 % up-milling at 0.01 and 1 mm depth, with a spurious "growth" of
-    // 1.5 to 2 1/s at 5 standard errors), a margin of 100 either side.
+  // A mode growing from a small seed is a clean exponential: its fit has a tiny standard error.
+  constexpr double kZSmall = 10.0;
+  if (r3 <= 1e-3 * scale && r3 > 1e-6 * scale && growing && slope > kZSmall * se) {
+    // Small but growing: near the limit the growth is slow (0.3 1/s at 0.5 % above it in 5 %
+    // down-milling at 24000 rpm, from 8e-4 of the deflection, at 180 standard errors) and a
+    // vibration that started from a small seed does not reach the level of a residue within the
+    // window. The fit decides, when it is that clean: at this level the dexel model's own noise
+    // also shows "growth" at 3 to 4.5 standard errors (Table 2 at 860 rpm, 14.6 to 14.9 mm, 5e-5
+    // of the deflection, 20 % below the limit). Below 1e-6 of the deflection nothing is decided:
+    // there lies the rounding of the positions (3e-9 to 9e-9 of the deflection measured in 5 %
+    // up-milling at 0.01 and 1 mm depth, with a spurious "growth" of 1.5 to 2 1/s).
     r.stable = false;
     r.reason = fmt::format("non-synchronous vibration growing ({:.3g} +- {:.2g} 1/s) from a small seed ({:.2g} "
                            "of the deflection)",
