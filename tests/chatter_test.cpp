@@ -115,8 +115,8 @@ TEST(Chatter, AStableLowImmersionCutIsNotChatterAtAnyFeed) {
 
 // Issue 14, item 2: as the feed per tooth goes to zero the time-domain limit converges to sdm at low
 // immersion: 5 % and 10 %, up and down, Hopf and flip lobes and lobe peaks, at 0.001 m/s (1 to 2 um
-// per tooth, below 0.5 % of the radial depth). Measured: within 1.6 % (validate lobes). Bound 2 %,
-// the issue's.
+// per tooth, below 0.5 % of the radial depth). Measured: within 1.6 % (validate lobes's sweep: 2.0 %
+// at most). Bound 2 %, the issue's.
 TEST(Lobes, AtLowImmersionTheTimeDomainConvergesToSdm) {
 #if defined(__SANITIZE_ADDRESS__)
   // 100 s under the sanitizers for code the other lobe tests run there too; the Release suite runs it.
@@ -138,8 +138,21 @@ TEST(Lobes, AtLowImmersionTheTimeDomainConvergesToSdm) {
     LobeOptions opt;
     opt.rpms = {c.rpm};
     const double sdm = lobes_sdm(sc, opt)[0].critical_depth_m;
-    const double td = lobes_time_domain(sc, opt)[0].critical_depth_m;
+    const LobePoint td_point = lobes_time_domain(sc, opt)[0];
+    const double td = td_point.critical_depth_m;
     EXPECT_NEAR(td, sdm, 0.02 * sdm) << c.what << ": time domain " << td * 1e3 << " mm, sdm " << sdm * 1e3 << " mm";
+    // The chatter frequency: the same family as sdm's, +-f + k f_T (a vibration at f is seen at
+    // every f + k f_T by the periodic cut). Measured: within 1 Hz at 15 of the 16 speeds of
+    // validate lobes, the 16th in the mirror family. Bound 2 % of the tooth frequency (the
+    // spectrum's resolution over half a 1 s window is 2 Hz, 0.4 % of f_T).
+    const double f_tooth = c.rpm / 60.0 * 2.0;
+    const double f_td = td_point.chatter_frequency_rad_s / (2.0 * M_PI);
+    const double f_sdm = lobes_sdm(sc, opt)[0].chatter_frequency_rad_s / (2.0 * M_PI);
+    double miss = 1e9;
+    for (int k = -4; k <= 4; ++k) {
+      miss = std::min({miss, std::abs(f_td - (f_sdm + k * f_tooth)), std::abs(f_td - (-f_sdm + k * f_tooth))});
+    }
+    EXPECT_LT(miss, 0.02 * f_tooth) << c.what << ": time domain " << f_td << " Hz, sdm " << f_sdm << " Hz";
   }
 }
 

@@ -276,22 +276,34 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
                            r.growth_se_per_s, span);
   }
 
-  // Spectrum of the deflection over the last half of the window, in the direction (x or y) that
-  // vibrates more: a structure flexible in y only, or a cut fed along y, chatters in y.
-  std::vector<double> dx, dy;
+  // Spectrum of the deflection's change over one period of the cut, d(t) = e(t) - e(t - T), over
+  // the last half of the window, in the direction (x or y) where d is larger: a structure flexible
+  // in y only, or a cut fed along y, chatters in y. What repeats every period (the forced response,
+  // and at low immersion the free ringing every entry leaves, near a tooth harmonic) cancels in d;
+  // the non-synchronous vibration stays (doubled at a flip's odd half-harmonics).
   const std::size_t half = begin + (end - begin) / 2;
+  const double dt = (s[end - 1].t - s[half].t) / static_cast<double>(end - 1 - half);
+  const double lag = tooth_period / dt;  // samples per period
+  const auto lag_i = static_cast<std::size_t>(std::floor(lag));
+  const double lag_f = lag - static_cast<double>(lag_i);
+  std::vector<double> dx, dy;
   for (std::size_t k = half; k < end; ++k) {
-    dx.push_back(s[k].x - s[k].u_x);
-    dy.push_back(s[k].y - s[k].u_y);
+    if (k < begin + lag_i + 1) continue;
+    // e(t - T) between the samples lag_i and lag_i + 1 back
+    const Sample& a0 = s[k - lag_i];
+    const Sample& a1 = s[k - lag_i - 1];
+    const double back_x = (1.0 - lag_f) * (a0.x - a0.u_x) + lag_f * (a1.x - a1.u_x);
+    const double back_y = (1.0 - lag_f) * (a0.y - a0.u_y) + lag_f * (a1.y - a1.u_y);
+    dx.push_back(s[k].x - s[k].u_x - back_x);
+    dy.push_back(s[k].y - s[k].u_y - back_y);
   }
   const auto variance = [](const std::vector<double>& v) {
     double m = 0.0, q = 0.0;
     for (double e : v) m += e;
-    m /= static_cast<double>(v.size());
+    m /= static_cast<double>(std::max<std::size_t>(v.size(), 1));
     for (double e : v) q += (e - m) * (e - m);
     return q;
   };
-  const double dt = (s[end - 1].t - s[half].t) / static_cast<double>(end - 1 - half);
   r.chatter_frequency_rad_s =
       dominant_frequency(variance(dy) > variance(dx) ? dy : dx, dt, 2.0 * kPi / tooth_period);
   return r;
