@@ -228,8 +228,6 @@ class Simulator {
   [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
                           Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
   std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
-  // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
-  // crosses a line of either family, and meets the chip it returns.
   // Contact within the step (simulation.contact = "resolved"): tooth j entered the material
   // (entering: its chip was zero at the step's start and is not now) or left it within the step
   // just taken. The time of the contact is found on the edge's arc; the tooth's force `f` (N, its
@@ -244,6 +242,8 @@ class Simulator {
   double grid_chip(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me, bool ahead_as_before) const noexcept;
   // The chip at e as tooth `me` saw the material before its pass (either workpiece).
   double chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept;
+  // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
+  // crosses a line of either family, and meets the chip it returns.
   double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
                         std::uint32_t* cutting) noexcept;
   std::uint32_t remove_crossings(const StepContext& ctx, int family, Vec2 dir0, Vec2 dir1, double phi0,
