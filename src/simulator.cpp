@@ -620,9 +620,7 @@ double Simulator::chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) 
   if (general_) return grid_chip(tcp, e0, e, dir, me, true);
   // As cut_tooth decides it (the arc scheme): the boundary as this tooth saw it before its pass.
   const double boundary = s_->field.boundary_at(e.y, me).x_start;
-  const double x_end = s_->field.x_end();
-  const bool in_material = boundary < x_end && e.x > boundary + model_.tolerance && e.x < x_end;
-  return in_material ? (e.x - boundary) * std::abs(dir.x) : 0.0;
+  return single_in_material(boundary, e.x) ? (e.x - boundary) * std::abs(dir.x) : 0.0;
 }
 
 // The single field's tooth for the end-mill pipeline: cut_tooth, called rather than inlined once
@@ -635,7 +633,6 @@ double Simulator::cut_tooth_wide(const StepContext& ctx, int j, Vec2 e0, Vec2 e1
 double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
                             double phi0, std::uint32_t* cutting) noexcept {
   const double tol = model_.tolerance;
-  const double x_end = s_->field.x_end();
   const Observer me{j, spindle_.total()};
   std::size_t& hint = s_->hint[j];  // lower_bound of the previous edge position, e0
   double chip_sum = 0.0;
@@ -675,9 +672,7 @@ double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec
     }
   }
   const double boundary = before.x_start;
-  // One interval per dexel: material lies between the boundary and the workpiece's end, and an
-  // edge past the end is in air whatever the boundary behind it says.
-  const bool in_material = boundary < x_end && e1.x > boundary + tol && e1.x < x_end;
+  const bool in_material = single_in_material(boundary, e1.x);
   *cutting += cut;
 
   // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between

@@ -113,15 +113,19 @@ void Structure::setup(const StructureParams& params, double cycle, int max_steps
   }
 }
 
+double Structure::force_input(const Oscillator& o, Vec2 force) noexcept {
+  return o.omega * o.omega * (o.direction == 0 ? force.x : force.y) / o.stiffness;
+}
+
 double Structure::input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept {
   const double w2 = o.omega * o.omega;
-  const double f = o.direction == 0 ? force.x : force.y;
+  const double wf = force_input(o, force);
   if (params_.kind == StructureKind::sdof_x) {
-    double w = w2 * u.x + w2 * f / o.stiffness;
+    double w = w2 * u.x + wf;
     if (params_.damping_reference == DampingReference::relative) w += 2.0 * o.zeta * o.omega * u_dot_.x;
     return w;
   }
-  return w2 * f / o.stiffness - (o.direction == 0 ? u_ddot_.x : u_ddot_.y);
+  return wf - (o.direction == 0 ? u_ddot_.x : u_ddot_.y);
 }
 
 void Structure::reset(Vec2 u) noexcept {
@@ -188,7 +192,7 @@ void Structure::add_force_since(Vec2 force, double tau) noexcept {
   if (!(tau > 0.0)) return;
   for (int i = 0; i < count_; ++i) {
     Oscillator& o = osc_[i];
-    const double w = o.omega * o.omega * (o.direction == 0 ? force.x : force.y) / o.stiffness;
+    const double w = force_input(o, force);
     double x = 0.0, v = 0.0;
     unit_step_response(o.omega, o.zeta, tau, &x, &v);
     o.x += w * x;
@@ -208,7 +212,7 @@ void Structure::advance(Vec2 u, Vec2 force, int n, Vec2 jump) noexcept {
     Oscillator& o = osc_[i];
     const Discrete& m = d[i];
     const double w = input(o, u, force);
-    const double dw = w - o.w_prev - o.omega * o.omega * (o.direction == 0 ? jump.x : jump.y) / o.stiffness;
+    const double dw = w - o.w_prev - force_input(o, jump);
     const double x = m.phi[0][0] * o.x + m.phi[0][1] * o.v + m.g0[0] * w + m.g1[0] * dw;
     const double v = m.phi[1][0] * o.x + m.phi[1][1] * o.v + m.g0[1] * w + m.g1[1] * dw;
     o.x = x;

@@ -240,6 +240,13 @@ class Simulator {
   // general workpiece's tooth `me` sees it; ahead_as_before: the line ahead too as it was before
   // this tooth's pass (the edge at a time within the step, when this step's cuts were still ahead).
   double grid_chip(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me, bool ahead_as_before) const noexcept;
+  // The single field: is an edge at x in material, the boundary (start of the material) on its
+  // dexel being `boundary`? One interval per dexel: material lies between the boundary and the
+  // workpiece's end, and an edge past the end is in air whatever the boundary behind it says.
+  bool single_in_material(double boundary, double x) const noexcept {
+    const double x_end = s_->field.x_end();
+    return boundary < x_end && x > boundary + model_.tolerance && x < x_end;
+  }
   // The chip at e as tooth `me` saw the material before its pass (either workpiece).
   double chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept;
   // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it

@@ -120,6 +120,8 @@ class Structure {
     double g0[2]{}, g1[2]{};
   };
   double input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept;
+  // The force's part of the input: omega^2 f / k in the oscillator's direction.
+  static double force_input(const Oscillator& o, Vec2 force) noexcept;
   // base plus each oscillator's `field` (x or v) in its direction; sdof-x replaces base.x.
   Vec2 combine(Vec2 base, double Oscillator::*field) const noexcept;
   static Discrete discretise(const StructureParams& params, double omega, double zeta, double h);

@@ -22,6 +22,34 @@ double rms(const std::vector<double>& v, std::size_t a, std::size_t b) {
 }
 }  // namespace
 
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  LineFit f;
+  const std::size_t n = std::min(x.size(), y.size());
+  if (n == 0) return f;
+  for (std::size_t q = 0; q < n; ++q) {
+    f.mean_x += x[q];
+    f.mean_y += y[q];
+  }
+  f.mean_x /= static_cast<double>(n);
+  f.mean_y /= static_cast<double>(n);
+  double sxx = 0.0, sxy = 0.0;
+  for (std::size_t q = 0; q < n; ++q) {
+    sxx += (x[q] - f.mean_x) * (x[q] - f.mean_x);
+    sxy += (x[q] - f.mean_x) * (y[q] - f.mean_y);
+  }
+  if (!(sxx > 0.0)) return f;
+  f.slope = sxy / sxx;
+  if (n >= 3) {
+    double ss = 0.0;
+    for (std::size_t q = 0; q < n; ++q) {
+      const double e = y[q] - f.mean_y - f.slope * (x[q] - f.mean_x);
+      ss += e * e;
+    }
+    f.slope_se = std::sqrt(ss / static_cast<double>(n - 2) / sxx);
+  }
+  return f;
+}
+
 double dominant_frequency(const std::vector<double>& signal, double dt, double harmonic_rad_s) {
   const std::size_t n = signal.size();
   if (n < 16) return 0.0;
@@ -190,25 +218,9 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   }
   double slope = 0.0, se = 0.0;
   if (xs.size() >= 3) {
-    double xm = 0.0, ym = 0.0;
-    for (std::size_t q = 0; q < xs.size(); ++q) {
-      xm += xs[q];
-      ym += ys[q];
-    }
-    xm /= static_cast<double>(xs.size());
-    ym /= static_cast<double>(ys.size());
-    double sxx = 0.0, sxy = 0.0;
-    for (std::size_t q = 0; q < xs.size(); ++q) {
-      sxx += (xs[q] - xm) * (xs[q] - xm);
-      sxy += (xs[q] - xm) * (ys[q] - ym);
-    }
-    slope = sxy / sxx;
-    double ss = 0.0;
-    for (std::size_t q = 0; q < xs.size(); ++q) {
-      const double e = ys[q] - ym - slope * (xs[q] - xm);
-      ss += e * e;
-    }
-    se = std::sqrt(ss / static_cast<double>(xs.size() - 2) / sxx);
+    const LineFit line = fit_line(xs, ys);
+    slope = line.slope;
+    se = line.slope_se;
   }
   r.growth_per_period = slope;
   r.growth_per_s = slope / tooth_period;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/run.hpp"
 
@@ -613,22 +614,11 @@ double growth_zero_depth(const Scenario& base, double rpm, const std::vector<dou
   std::vector<double> g;
   for (double a : depths) g.push_back(run(time_domain_scenario(base, rpm, a, 2.0)).summary.chatter.growth_per_s);
   if (growth != nullptr) *growth = g;
-  double am = 0.0, gm = 0.0;
-  for (std::size_t i = 0; i < depths.size(); ++i) {
-    am += depths[i];
-    gm += g[i];
-  }
-  am /= static_cast<double>(depths.size());
-  gm /= static_cast<double>(depths.size());
-  double saa = 0.0, sag = 0.0;
-  for (std::size_t i = 0; i < depths.size(); ++i) {
-    saa += (depths[i] - am) * (depths[i] - am);
-    sag += (depths[i] - am) * (g[i] - gm);
-  }
-  if (!(sag > 0.0)) {
+  const LineFit line = fit_line(depths, g);
+  if (!(line.slope > 0.0)) {
     throw ConfigError(fmt::format("growth_zero_depth at {} rpm: the growth does not rise with the depth", rpm));
   }
-  return am - gm * saa / sag;
+  return line.mean_x - line.mean_y / line.slope;
 }
 
 double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const std::string& method) {

@@ -70,6 +70,13 @@ double nominal_out_of_cut_fraction(const double* tooth_angles, int teeth, double
 // `harmonic_rad_s` (rad/s); 0 when there is no such peak.
 double dominant_frequency(const std::vector<double>& signal, double dt, double harmonic_rad_s);
 
+// Least-squares line through (x, y): the means, the slope and its standard error (from the
+// residuals; 0 with fewer than three points). The slope is 0 when the x do not vary.
+struct LineFit {
+  double mean_x = 0.0, mean_y = 0.0, slope = 0.0, slope_se = 0.0;
+};
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+
 // Depth (m) at which the non-synchronous vibration of a pass whose depth changes (a ramp) stops
 // decaying: the vertex of a parabola fitted to the log envelope of the once-per-period second
 // differences against the depth (Sample::depth) over its growth branch; 0 without growth. See
