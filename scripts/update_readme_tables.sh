@@ -1,6 +1,7 @@
 #!/bin/bash
-# Writes README.md's generated tables: the scenario keys (dexelmill keys --format markdown) and the
-# FMU's variables (dexelmill_fmu_describe markdown), between their markers. Tests compare them.
+# Writes the generated tables between their markers: README.md's scenario keys (dexelmill keys
+# --format markdown) and docs/fmu.md's FMU variables, result values and flag bits
+# (dexelmill_fmu_describe markdown). Tests compare them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -8,12 +9,12 @@ keys=$("$build/bin/dexelmill" keys --format markdown)
 fmu=$("$build/bin/dexelmill_fmu_describe" markdown)
 /usr/bin/python3 - "$keys" "$fmu" <<'PY'
 import sys
-s = open("README.md").read()
-for name, table in (("keys", sys.argv[1]), ("fmu", sys.argv[2])):
+for path, name, table in (("README.md", "keys", sys.argv[1]), ("docs/fmu.md", "fmu", sys.argv[2])):
+    s = open(path).read()
     begin = s.index(f"<!-- {name}:begin")
     begin = s.index("-->\n", begin) + 4
     end = s.index(f"<!-- {name}:end -->")
     s = s[:begin] + table + "\n" + s[end:]
-open("README.md", "w").write(s)
+    open(path, "w").write(s)
 PY
-echo "README.md: key table and FMU variables written"
+echo "README.md: key table; docs/fmu.md: FMU variables, result and flags written"

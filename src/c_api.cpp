@@ -21,12 +21,16 @@ struct dexelmill_handle {
   std::unique_ptr<dexelmill::Controller> control;
   std::string control_note;
   dexelmill::Output out;
+  double max_rpm = 0.0;  // rev/min: within the smallest tooth pitch per step
 };
 
 extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_t error_size) {
   try {
     auto h = std::make_unique<dexelmill_handle>();
     h->scenario = dexelmill::load_scenario(path);
+    // The CNC commands the speed: no process step may pass a tooth (replay() does the same).
+    dexelmill::substep_within_pitch(h->scenario.model);
+    h->max_rpm = dexelmill::max_rpm_within_pitch(h->scenario.model);
     h->sim = std::make_unique<dexelmill::MachineSpindle>(h->scenario.model, h->scenario.direction_given);
     h->monitor.reset(h->sim->active().tool().period_angle, h->sim->active().tool().teeth);
     dexelmill::StabilityTable table = dexelmill::analysis::stability_table(h->scenario, &h->control_note, 2);
@@ -88,6 +92,8 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->n_dexels = out.dexels;
   o->flag_bits = out.flags;
   o->capacity_hit = (out.flags & flag::capacity_reached) ? 1 : 0;
+  o->step_unreliable = (out.flags & flag::unreliable_step) ? 1 : 0;
+  o->rpm_within_pitch = h->max_rpm;
   o->result = static_cast<int>(r);
   o->sim_u_x = sim_in.u_x;
   o->sim_u_y = sim_in.u_y;

@@ -202,4 +202,15 @@ void Model::validate() const {
   check("simulation.tolerance", tolerance);
 }
 
+void substep_within_pitch(Model& m) {
+  if (m.max_angle_per_step > 0.0) return;  // the scenario's own choice
+  m.max_angle_per_step = std::min(Tool::compile(m.tool).min_pitch, 0.5 * kPi);
+  m.max_substeps = std::max(m.max_substeps, m.substeps);
+}
+
+double max_rpm_within_pitch(const Model& m) {
+  const int steps = m.steps_per_cycle_limit();
+  return Tool::compile(m.tool).min_pitch * steps / m.cycle_time() * 60.0 / (2.0 * kPi);
+}
+
 }  // namespace dexelmill

@@ -15,16 +15,6 @@ namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 }  // namespace
 
-const char* to_string(Result result) noexcept {
-  switch (result) {
-    case Result::ok: return "ok";
-    case Result::capacity_reached: return "capacity_reached";
-    case Result::invalid_input: return "invalid_input";
-    case Result::halted: return "halted";
-  }
-  return "?";
-}
-
 Model Simulator::frame_of(const Model& model) {
   Model m = model;
   if (model.clockwise) {
@@ -345,6 +335,22 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
     if (k.ahead_by > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
   }
   return 0;
+}
+
+std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
+  if (!placed_ || !(depth > 0.0) || !over_workpiece(u_prev_)) return 0;
+  // The rule a cut's first cycle applies (check_motion, enter_layers): the disc, at the depth,
+  // may reach into material by at most kEntryMarginOfRadius of its radius.
+  const double r = tool_.radius;
+  double reach = 0.0;
+  for (int k = 0; k < slices(); ++k) {
+    double width = 0.0, lag = 0.0;
+    slice_geometry(k, depth, &width, &lag);
+    if (width <= 0.0) continue;
+    reach = std::max(reach, general() ? grid(k).overlap(tcp_prev_, r)
+                                      : field(k).contact(tcp_prev_.x, tcp_prev_.y, r).ahead_by);
+  }
+  return reach > kEntryMarginOfRadius * r + model_.tolerance ? flag::path_not_representable : 0;
 }
 
 bool Simulator::over_workpiece(Vec2 u) const noexcept {

@@ -38,6 +38,15 @@ target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS} -Wno-
 target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
+# The adapters' promises beyond their importers: the FMU's result/flags descriptions from the code's
+# tables, the C API's automatic substeps within a tooth pitch.
+add_executable(dexelmill_adapters_tests adapters_test.cpp ${CMAKE_SOURCE_DIR}/adapters/fmu/fmu.cpp
+  ${CMAKE_SOURCE_DIR}/adapters/fmu/model_description.cpp)
+target_include_directories(dexelmill_adapters_tests PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
+target_compile_options(dexelmill_adapters_tests PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_adapters_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
+gtest_discover_tests(dexelmill_adapters_tests DISCOVERY_TIMEOUT 60)
+
 # Hardware-in-the-loop with LinuxCNC: needs the HAL component and root (the module is linked into
 # LinuxCNC's module directory). One test process runs the cases one after another: one LinuxCNC per
 # machine at a time.
@@ -62,9 +71,11 @@ if(DEXELMILL_HAVE_PYTHON)
 endif()
 
 # The FMUs through a C importer (tests/fmu_importer.c): layout, the parameters against the key
-# table, Table 2 against dexelmill run bit for bit, the FMU state, bad input, sources/ complete, and
-# (FMI 3: the rebuild, about a minute of compiling; FMI 2's sources differ in the entry points only)
-# the binary rebuilt from the FMU's sources/ with the compiler alone.
+# table, Table 2 against dexelmill run bit for bit, the FMU state, bad input, the independent
+# variable, zero steps, multi-cycle steps against the CLI, both input timings, the placement, a
+# spindle too fast for one step per cycle, sources/ complete, and the binary rebuilt from the FMU's
+# sources/ (about a minute of compiling each; the FMI 2 and 3 sources differ in the entry points
+# only): FMI 2 by sources/build.sh, FMI 3 by an importer's generic build (every .cpp, -I sources).
 if(DEXELMILL_HAVE_FMU)
   add_executable(fmu_importer fmu_importer.c)
   target_include_directories(fmu_importer PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
@@ -74,9 +85,13 @@ if(DEXELMILL_HAVE_FMU)
   foreach(v 2 3)
     add_test(NAME fmu.fmi${v} COMMAND fmu_importer ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi${v}.fmu ${v}
       $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v}
-      $<IF:$<EQUAL:${v},3>,--rebuild,--sources>)
+      $<IF:$<EQUAL:${v},3>,--generic,--rebuild>)
     set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow)
   endforeach()
-  add_test(NAME fmu.readme_variables COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fmu_readme_test.sh
-    $<TARGET_FILE:dexelmill_fmu_describe> ${CMAKE_SOURCE_DIR}/README.md)
+  add_test(NAME fmu.docs_variables COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fmu_readme_test.sh
+    $<TARGET_FILE:dexelmill_fmu_describe> ${CMAKE_SOURCE_DIR}/docs/fmu.md)
+  # The model descriptions against the FMI 2.0 / 3.0 rules (unique names and value references,
+  # causality / variability / initial, start values, units, the independent variable, the structure).
+  add_test(NAME fmu.validate COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/fmu_validate.py
+    ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi2.fmu ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi3.fmu)
 endif()

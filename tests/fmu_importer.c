@@ -102,6 +102,7 @@ typedef struct {
   unsigned vr;
   char causality[16];
   char type[16];
+  int has_start;
 } Var;
 static Var vars[MAX_VARS];
 static int nvars = 0;
@@ -126,11 +127,14 @@ static void read_variables(const char* xml, int version) {
     attribute(p, "valueReference", vr, sizeof vr);
     v->vr = (unsigned)atoi(vr);
     attribute(p, "causality", v->causality, sizeof v->causality);
+    char start[256];
     if (version == 2) {  // the type is the next element
       const char* t = strchr(p + 1, '<');
       sscanf(t + 1, "%15[A-Za-z]", v->type);
+      v->has_start = attribute(t, "start", start, sizeof start);
     } else {
       snprintf(v->type, sizeof v->type, "%s", tag);
+      v->has_start = attribute(p, "start", start, sizeof start);
     }
   }
 }
@@ -189,6 +193,7 @@ typedef struct {
   fmi2Status (*get_real2)(fmi2Component, const fmi2ValueReference*, size_t, fmi2Real*);
   fmi2Status (*get_int2)(fmi2Component, const fmi2ValueReference*, size_t, fmi2Integer*);
   fmi2Status (*step2)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+  fmi2Status (*set_derivatives2)(fmi2Component, const fmi2ValueReference*, size_t, const fmi2Integer*, const fmi2Real*);
   fmi2Status (*get_state2)(fmi2Component, fmi2FMUstate*);
   fmi2Status (*set_state2)(fmi2Component, fmi2FMUstate);
   fmi2Status (*free_state2)(fmi2Component, fmi2FMUstate*);
@@ -238,7 +243,7 @@ static int load(Api* a, const char* so) {
     S(instantiate2, "fmi2Instantiate"); S(setup2, "fmi2SetupExperiment"); S(enter2, "fmi2EnterInitializationMode");
     S(exit2, "fmi2ExitInitializationMode"); S(set_real2, "fmi2SetReal"); S(set_int2, "fmi2SetInteger");
     S(set_string2, "fmi2SetString"); S(get_real2, "fmi2GetReal"); S(get_int2, "fmi2GetInteger");
-    S(step2, "fmi2DoStep"); S(get_state2, "fmi2GetFMUstate"); S(set_state2, "fmi2SetFMUstate");
+    S(step2, "fmi2DoStep"); S(set_derivatives2, "fmi2SetRealInputDerivatives"); S(get_state2, "fmi2GetFMUstate"); S(set_state2, "fmi2SetFMUstate");
     S(free_state2, "fmi2FreeFMUstate"); S(state_size2, "fmi2SerializedFMUstateSize");
     S(serialize2, "fmi2SerializeFMUstate"); S(deserialize2, "fmi2DeSerializeFMUstate"); S(free2, "fmi2FreeInstance");
   } else {
@@ -532,17 +537,289 @@ static void bad_input(Api* a) {
   printf("FMI %d: bad input refused with messages (token, ranges, choice, output, file, step size, time, NaN)\n", a->version);
 }
 
+
+/* ---------------------------------------------------------------- the co-simulation's semantics */
+
+/* table2.toml on a rigid structure (a parameter set to its start value, structure.model = "rigid",
+ * does not override the file), written into the work directory. */
+static char rigid_file[2048];
+
+/* An instance of table2.toml (rigid: rigid_file) at `rpm` and `depth` with input_timing `timing`;
+ * the position is left to the scenario's path.start (the FMU places the tool there). */
+static void* open_table2(Api* a, const char* name, double rpm, double depth, const char* timing, int rigid,
+                         int max_substeps) {
+  void* c = instantiate(a, name, a->token);
+  CHECK(c != NULL, "instantiate %s: %s", name, last_log);
+  if (c == NULL) return NULL;
+  enter(a, c);
+  set_string(a, c, "scenario_file", rigid ? rigid_file : "table2.toml");
+  CHECK(set_string(a, c, "input_timing", timing) == 0, "input_timing = %s: %s", timing, last_log);
+  if (max_substeps > 0) CHECK(set_int(a, c, "simulation.max_substeps", max_substeps) == 0, "max_substeps: %s", last_log);
+  set_real(a, c, "spindle_rpm", rpm);
+  set_real(a, c, "depth", depth);
+  CHECK(exit_init(a, c) == 0, "exit initialization of %s: %s", name, last_log);
+  return c;
+}
+
+static double hypot2(double x, double y) { return sqrt(x * x + y * y); }
+
+/* FMI 3 requires exactly one independent variable (FMPy refused the FMU without it); it has no
+ * start value, it cannot be set, and it reads the FMU's time. */
+static void independent_variable(Api* a) {
+  int n = 0;
+  const Var* t = NULL;
+  for (int i = 0; i < nvars; ++i) {
+    if (strcmp(vars[i].causality, "independent") == 0) {
+      ++n;
+      t = &vars[i];
+    }
+  }
+  CHECK(n == 1, "%d variables with causality=\"independent\" (exactly one is required)", n);
+  if (t == NULL) return;
+  CHECK(strcmp(t->name, "time") == 0 && !t->has_start &&
+            strcmp(t->type, a->version == 2 ? "Real" : "Float64") == 0,
+        "independent variable %s of type %s, start given %d", t->name, t->type, t->has_start);
+  void* c = instantiate(a, "time", a->token);
+  enter(a, c);
+  CHECK(exit_init(a, c) == 0, "default scenario: %s", last_log);
+  CHECK(step(a, c, 0.0, 0.003) == 0, "three cycles: %s", last_log);
+  CHECK(get_real(a, c, "time") == 0.003, "time %.17g after a step to 0.003 s", get_real(a, c, "time"));
+  CHECK(set_real(a, c, "time", 1.0) == 3 && strstr(last_log, "independent variable") != NULL,
+        "setting time: \"%s\"", last_log);
+  free_instance(a, c);
+  printf("FMI %d: one independent variable (time, no start, not settable, = the FMU's time)\n", a->version);
+}
+
+/* A communication step of zero or less is refused (the standard: > 0) and advances nothing: the
+ * run afterwards is identical to a fresh instance's. */
+static void zero_step(Api* a) {
+  void* c[2] = {instantiate(a, "zero", a->token), instantiate(a, "fresh", a->token)};
+  for (int k = 0; k < 2; ++k) {
+    enter(a, c[k]);
+    CHECK(exit_init(a, c[k]) == 0, "default scenario: %s", last_log);
+  }
+  for (int k = 0; k < 3; ++k) {
+    CHECK(step(a, c[0], 0.0, 0.0) == 3 && strstr(last_log, "allowed > 0") != NULL, "h = 0: \"%s\"", last_log);
+  }
+  CHECK(step(a, c[0], 0.0, -0.001) == 3 && strstr(last_log, "allowed > 0") != NULL, "h < 0: \"%s\"", last_log);
+  CHECK(get_real(a, c[0], "time") == 0.0, "time %g after refused steps", get_real(a, c[0], "time"));
+  int differ = 0;
+  double fmax = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      set_real(a, c[k], "u_x", -0.01 + 0.01 * (i + 1) * 0.001);  // into the default block at 10 mm/s
+      step(a, c[k], i * 0.001, 0.001);
+    }
+    differ += get_real(a, c[0], "fx") != get_real(a, c[1], "fx") || get_real(a, c[0], "fy") != get_real(a, c[1], "fy");
+    fmax = fmax > fabs(get_real(a, c[1], "fx")) ? fmax : fabs(get_real(a, c[1], "fx"));
+  }
+  CHECK(differ == 0 && fmax > 10.0, "after zero steps %d of 400 cycles differ from a fresh instance (|fx| up to %g N)",
+        differ, fmax);
+  free_instance(a, c[0]);
+  free_instance(a, c[1]);
+  printf("FMI %d: zero and negative steps refused, nothing advanced (400 cycles identical to a fresh instance)\n",
+         a->version);
+}
+
+/* A step of k cycles ramps the command from the last to the new one (first-order hold): Table 2 at
+ * 650 rpm, a = 10 mm, driven at 1 ms (5 cycles of 0.2 ms) with the command at each step's end,
+ * equals dexelmill run at the communication points. The tolerance, 1e-6 of the peak force, leaves
+ * room for the last bits of the ramp's arithmetic (the staircase it replaces was 2.8e-2 off). */
+static void multi_cycle_step(Api* a, Row* ref, int n) {
+  void* c = open_table2(a, "ramp", 650.0, 0.01, "step_end", 0, 0);
+  if (c == NULL) return;
+  CHECK(get_real(a, c, "x") == ref[0].x, "placed at x = %.17g, the scenario's path.start %.17g", get_real(a, c, "x"),
+        ref[0].x);
+  const int k = 5;
+  const double h = k * ref[1].t;
+  double peak = 0.0, worst = 0.0;
+  for (int i = k; i < n; i += k) {
+    set_real(a, c, "u_x", ref[i].u_x);
+    set_real(a, c, "u_y", ref[i].u_y);
+    const int s = step(a, c, ref[i - k].t, h);
+    if (s != 0) {
+      CHECK(0, "doStep of 1 ms at t = %g: status %d: %s", ref[i - k].t, s, last_log);
+      break;
+    }
+    const double d = hypot2(get_real(a, c, "fx") - ref[i].fx, get_real(a, c, "fy") - ref[i].fy);
+    const double f = hypot2(ref[i].fx, ref[i].fy);
+    worst = d > worst ? d : worst;
+    peak = f > peak ? f : peak;
+  }
+  CHECK(peak > 100.0 && worst <= 1e-6 * peak, "1 ms steps: largest difference %g N, peak %g N", worst, peak);
+  printf("FMI %d: Table 2 at 650 rpm in 1 ms steps of 5 ramped cycles: largest difference from dexelmill run %.3g N "
+         "(%.2g of the peak %.1f N)\n", a->version, worst, worst / peak, peak);
+  free_instance(a, c);
+}
+
+/* input_timing = "step_start": the values set before doStep(t, h) are the command at t.
+ * Without derivatives the FMU ramps to them over the step (the command one step late): on a rigid
+ * structure the forces are those of dexelmill run with path.start shifted back by feed * h.
+ * With FMI 2's input derivatives the command is u(t) + u'(t) (t' - t): the run itself. */
+static void start_timing(Api* a, const char* cli, const char* examples, const char* work, Row* ref650, int n650) {
+  const double v = 0.02, h = 0.001, x0 = -0.01;  // table2.toml: path.feed, path.start
+  const int k = 5;
+  int n = 0;
+  Row* shifted = reference(cli, examples, work, "start_timing",
+                           "--set spindle.rpm=650 --set cutting.depth=0.01 --set structure.model=rigid "
+                           "--set 'path.start=[-0.01002, 0.0]' --set simulation.duration=1.0", &n);
+  // (the same file as rigid_file: table2.toml with structure.model = "rigid")
+  CHECK(shifted != NULL && n > 1000, "reference run with path.start shifted by -feed * h");
+  if (shifted == NULL) return;
+  void* c = open_table2(a, "start", 650.0, 0.01, "step_start", 1, 0);
+  double peak = 0.0, worst = 0.0;
+  int exact = 1;
+  for (int j = 0; (j + 1) * k < n; ++j) {
+    const double u = x0 + v * (j * h);  // the command at the step's start
+    set_real(a, c, "u_x", u);
+    set_real(a, c, "u_y", 0.0);
+    if (step(a, c, j * h, h) != 0) {
+      CHECK(0, "doStep at %g s: %s", j * h, last_log);
+      break;
+    }
+    exact = exact && get_real(a, c, "x") == u;  // rigid: the tool at the command, one step late
+    const Row* r = &shifted[(j + 1) * k];
+    const double d = hypot2(get_real(a, c, "fx") - r->fx, get_real(a, c, "fy") - r->fy), f = hypot2(r->fx, r->fy);
+    worst = d > worst ? d : worst;
+    peak = f > peak ? f : peak;
+  }
+  CHECK(exact, "step_start: the rigid tool is not at the step's start command at the step's end");
+  CHECK(peak > 100.0 && worst <= 1e-6 * peak, "step_start without derivatives: largest difference %g N, peak %g N", worst,
+        peak);
+  printf("FMI %d: input_timing step_start, no derivatives: the command reached one step late; forces = dexelmill run "
+         "with path.start - feed * h within %.2g of the peak\n", a->version, worst / peak);
+  free_instance(a, c);
+  free(shifted);
+  if (a->version != 2) return;
+
+  // FMI 2: with the input derivatives (canInterpolateInputs) the sdof run of Table 2 itself.
+  c = open_table2(a, "derivatives", 650.0, 0.01, "step_start", 0, 0);
+  const unsigned vrs[2] = {vr_of("u_x"), vr_of("u_y")};
+  const int order[2] = {1, 1};
+  const double du[2] = {v, 0.0};
+  peak = worst = 0.0;
+  for (int j = 0; (j + 1) * k < n650; ++j) {
+    set_real(a, c, "u_x", x0 + v * (j * h));
+    set_real(a, c, "u_y", 0.0);
+    CHECK(a->set_derivatives2(c, vrs, 2, order, du) == fmi2OK, "fmi2SetRealInputDerivatives: %s", last_log);
+    if (step(a, c, j * h, h) != 0) {
+      CHECK(0, "doStep at %g s: %s", j * h, last_log);
+      break;
+    }
+    const Row* r = &ref650[(j + 1) * k];
+    const double d = hypot2(get_real(a, c, "fx") - r->fx, get_real(a, c, "fy") - r->fy), f = hypot2(r->fx, r->fy);
+    worst = d > worst ? d : worst;
+    peak = f > peak ? f : peak;
+  }
+  CHECK(peak > 100.0 && worst <= 1e-6 * peak, "step_start with derivatives: largest difference %g N, peak %g N", worst,
+        peak);
+  printf("FMI 2: input_timing step_start with input derivatives: = dexelmill run within %.2g of the peak\n", worst / peak);
+  free_instance(a, c);
+  // With step_end the value set is the step's end: derivatives are refused, naming the parameter.
+  c = open_table2(a, "end_derivatives", 650.0, 0.01, "step_end", 0, 0);
+  CHECK(a->set_derivatives2(c, vrs, 2, order, du) == fmi2Error && strstr(last_log, "input_timing") != NULL,
+        "derivatives with step_end: \"%s\"", last_log);
+  free_instance(a, c);
+}
+
+/* Where the tool starts: inputs not set before initialization ends come from the scenario
+ * (path.start), and a start inside the material is an error at initialization, not a halt. */
+static void placement(Api* a) {
+  void* c = instantiate(a, "place", a->token);
+  enter(a, c);
+  set_string(a, c, "scenario_file", "table2.toml");
+  set_real(a, c, "path.start[0]", -0.02);  // the scenario's start, not u_x's start value (-0.01)
+  CHECK(exit_init(a, c) == 0, "placement from path.start: %s", last_log);
+  CHECK(get_real(a, c, "x") == -0.02 && get_real(a, c, "u_x") == -0.02, "placed at x = %g, u_x = %g", get_real(a, c, "x"),
+        get_real(a, c, "u_x"));
+  for (int i = 0; i < 50; ++i) step(a, c, i * 2e-4, 2e-4);
+  // 1e-12 m: the standing sdof oscillator's propagator rounds in the last bits (1e-16 m).
+  CHECK(get_int(a, c, "flags") == 0 && fabs(get_real(a, c, "x") + 0.02) < 1e-12, "a default run: flags %d, x %.17g",
+        get_int(a, c, "flags"), get_real(a, c, "x"));
+  free_instance(a, c);
+
+  c = instantiate(a, "inside", a->token);
+  enter(a, c);
+  set_string(a, c, "scenario_file", "table2.toml");
+  set_real(a, c, "u_x", 0.05);  // 60 mm into the block, at table2.toml's depth of 10 mm
+  CHECK(exit_init(a, c) == 3 && strstr(last_log, "inside the workpiece's material") != NULL,
+        "placed inside the material: \"%s\"", last_log);
+  free_instance(a, c);
+
+  c = instantiate(a, "above", a->token);
+  enter(a, c);
+  set_string(a, c, "scenario_file", "table2.toml");
+  set_real(a, c, "u_x", 0.05);
+  set_real(a, c, "depth", 0.0);  // above the block: a valid start
+  CHECK(exit_init(a, c) == 0, "placed above the material: %s", last_log);
+  free_instance(a, c);
+  printf("FMI %d: placement from the scenario's path.start; inside the material refused at initialization\n", a->version);
+}
+
+/* A spindle that turns a cycle by several tooth pitches: the FMU substeps so that no step passes a
+ * tooth, and the mean torque is the power balance k_t a (2 R v) / omega of the full slot. The
+ * tolerance, 1 %: the balance holds within 0.1 % up to 0.99 pitch per step, and 400 samples of
+ * the torque at quasi-random phases of its tooth-period ripple (about 3 %) leave less than 0.5 %.
+ * With one substep allowed the step is a warning naming the speed. */
+static void fast_spindle(Api* a) {
+  const double rpm = 97000.0, v = 0.02, dt = 2e-4;  // a cycle turns 116.4 deg, 3.2 pitches of 36 deg
+  void* c = open_table2(a, "fast", rpm, 0.01, "step_end", 1, 0);
+  if (c == NULL) return;
+  double sum = 0.0;
+  int samples = 0, status = 0;
+  for (int j = 1; j <= 3000; ++j) {
+    set_real(a, c, "u_x", -0.01 + v * j * dt);
+    status |= step(a, c, (j - 1) * dt, dt);
+    if (j * dt > 0.52) {  // full slot from 0.5 s
+      sum += get_real(a, c, "torque");
+      ++samples;
+    }
+  }
+  const double omega = rpm * 2.0 * M_PI / 60.0, expected = 1e8 * 0.01 * (2 * 0.01 * v) / omega;
+  const double ratio = sum / samples / expected;
+  CHECK(status == 0 && (get_int(a, c, "flags") & 12) == 0, "97000 rpm: status %d, flags %d: %s", status,
+        get_int(a, c, "flags"), last_log);
+  CHECK(fabs(ratio - 1.0) < 0.01, "97000 rpm: mean torque %g N m, power balance %g N m (ratio %.4f)", sum / samples,
+        expected, ratio);
+  free_instance(a, c);
+  c = open_table2(a, "fast1", rpm, 0.01, "step_end", 1, 1);
+  set_real(a, c, "u_x", -0.01 + v * dt);
+  CHECK(step(a, c, 0.0, dt) == 1 && strstr(last_log, "spindle_rpm = 97000") != NULL &&
+            strstr(last_log, "not reliable") != NULL && (get_int(a, c, "flags") & 12) != 0,
+        "97000 rpm with one substep: \"%s\", flags %d", last_log, get_int(a, c, "flags"));
+  free_instance(a, c);
+  printf("FMI %d: 97000 rpm (3.2 pitches per cycle): substepped, mean torque %.4f of the power balance; with "
+         "max_substeps = 1 a warning naming the speed\n", a->version, ratio);
+}
+
+/* sources/ as an importer's generic build takes it: every .cpp with `-I sources` (and the C++20 the
+ * FMU declares), two at a time, linked into a binary that gives Table 2's forces. */
+static int generic_build(const char* work) {
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd,
+           "rm -rf %s/generic && mkdir -p %s/generic && cd %s/fmu/sources && find . -name '*.cpp' | sed 's|^\\./||' | "
+           "xargs -P 2 -I{} sh -c 'c++ -std=c++20 -O2 -fPIC -I. -c \"{}\" -o \"%s/generic/$(echo {} | tr / _).o\"' && "
+           "c++ -shared %s/generic/*.o -o %s/generic.so",
+           work, work, work, work, work, work);
+  return run(cmd);
+}
+
 int main(int argc, char** argv) {
   if (argc < 6) {
-    fprintf(stderr, "usage: fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--sources | --rebuild]\n");
+    fprintf(stderr, "usage: fmu_importer FMU 2|3 DEXELMILL_CLI EXAMPLES_DIR WORK_DIR [--sources] [--rebuild] [--generic]\n");
     return 2;
   }
   const char *fmu = argv[1], *cli = argv[3], *examples = argv[4], *work = argv[5];
   Api a;
   memset(&a, 0, sizeof a);
   a.version = atoi(argv[2]);
-  const int rebuild = argc > 6 && strcmp(argv[6], "--rebuild") == 0;
-  const int sources = rebuild || (argc > 6 && strcmp(argv[6], "--sources") == 0);
+  int rebuild = 0, generic = 0, sources = 0;
+  for (int i = 6; i < argc; ++i) {
+    rebuild = rebuild || strcmp(argv[i], "--rebuild") == 0;
+    generic = generic || strcmp(argv[i], "--generic") == 0;
+    sources = sources || strcmp(argv[i], "--sources") == 0;
+  }
+  sources = sources || rebuild || generic;
   const char* platform = a.version == 2 ? "linux64" : "x86_64-linux";
   char cmd[8192], path[2048];
 
@@ -563,7 +840,7 @@ int main(int argc, char** argv) {
   attribute(strstr(xml, "<fmiModelDescription"), a.version == 2 ? "guid" : "instantiationToken", a.token, sizeof a.token);
   read_variables(xml, a.version);
 
-  // The parameters are exactly the key table's, plus scenario_file and z_input.
+  // The parameters are exactly the key table's, plus scenario_file, z_input and input_timing.
   snprintf(path, sizeof path, "%s/keys.json", work);
   snprintf(cmd, sizeof cmd, "%s keys --format json > %s", cli, path);
   if (run(cmd) != 0) return 1;
@@ -571,6 +848,7 @@ int main(int argc, char** argv) {
   int ne = expected_parameters(path, expected, MAX_VARS - 2);
   snprintf(expected[ne++], 128, "scenario_file");
   snprintf(expected[ne++], 128, "z_input");
+  snprintf(expected[ne++], 128, "input_timing");
   int nparams = 0;
   for (int i = 0; i < nvars; ++i) {
     if (strcmp(vars[i].causality, "parameter") != 0) continue;
@@ -599,24 +877,46 @@ int main(int argc, char** argv) {
   table2(&a, examples, ref10, n10, ref30, n30, 1);
   parameter_acts_as_set(&a, cli, examples, work);
   bad_input(&a);
+  independent_variable(&a);
+  zero_step(&a);
+  snprintf(rigid_file, sizeof rigid_file, "%s/table2_rigid.toml", work);
+  snprintf(cmd, sizeof cmd, "sed 's/^model = \"sdof-x\"/model = \"rigid\"/' %s/table2.toml > %s && grep -q rigid %s",
+           examples, rigid_file, rigid_file);
+  CHECK(run(cmd) == 0, "writing %s", rigid_file);
+  int n650 = 0;
+  Row* ref650 = reference(cli, examples, work, "run650", "--set spindle.rpm=650 --set cutting.depth=0.01", &n650);
+  CHECK(ref650 != NULL && n650 > 1000, "reference run at 650 rpm");
+  if (ref650 != NULL) {
+    multi_cycle_step(&a, ref650, n650);
+    start_timing(&a, cli, examples, work, ref650, n650);
+    free(ref650);
+  }
+  placement(&a);
+  fast_spindle(&a);
 
   if (sources) {
     // Only the sources inside the FMU: no header from the system's fmt, toml++, Eigen or dexelmill.
     snprintf(cmd, sizeof cmd,
              "cd %s/fmu/sources && for f in $(sed -n 's/^  \\(src.*\\) \\\\$/\\1/p' build.sh); do "
-             "c++ -std=c++20 -DFMT_HEADER_ONLY -Iinclude -Iadapters/fmu -Ithird_party -M $f; done "
+             "c++ -std=c++20 -I. -M $f; done "
              "| grep -E '/usr/include/(eigen3|toml\\+\\+|fmt|dexelmill)/|/usr/local/include' && exit 1 || exit 0",
              work);
     CHECK(run(cmd) == 0, "sources/ needs headers from outside the FMU (listed above)");
   }
-  if (rebuild) {
-    snprintf(cmd, sizeof cmd, "sh %s/fmu/sources/build.sh %s/rebuilt.so", work, work);
-    CHECK(run(cmd) == 0, "sources/build.sh failed");
+  for (int pass = 0; pass < 2; ++pass) {
+    if (!(pass == 0 ? rebuild : generic)) continue;
+    if (pass == 0) {
+      snprintf(cmd, sizeof cmd, "sh %s/fmu/sources/build.sh %s/rebuilt.so", work, work);
+      CHECK(run(cmd) == 0, "sources/build.sh failed");
+    } else {
+      CHECK(generic_build(work) == 0, "the generic build (every .cpp in sources/ with -I sources) failed");
+    }
     Api b = a;
-    snprintf(path, sizeof path, "%s/rebuilt.so", work);
+    snprintf(path, sizeof path, "%s/%s.so", work, pass == 0 ? "rebuilt" : "generic");
     if (load(&b, path)) {
       table2(&b, examples, ref10, n10 / 4, ref30, n30 / 4, 0);
-      printf("FMI %d: the binary rebuilt from sources/ gives the same forces\n", a.version);
+      printf("FMI %d: the binary %s gives the same forces\n", a.version,
+             pass == 0 ? "rebuilt by sources/build.sh" : "of the generic build (every .cpp, -I sources)");
     }
   }
   free(ref10);

@@ -1,10 +1,11 @@
 #!/bin/bash
-# README.md's table of FMU variables is the generated one (dexelmill_fmu_describe markdown).
+# docs/fmu.md's tables of the FMU's variables, result values and flag bits are the generated ones
+# (dexelmill_fmu_describe markdown). Usage: fmu_readme_test.sh DESCRIBE DOC
 set -euo pipefail
 describe=$1
-readme=$2
+doc=$2
 expected=$("$describe" markdown)
-actual=$(/usr/bin/python3 - "$readme" <<'PY'
+actual=$(/usr/bin/python3 - "$doc" <<'PY'
 import sys
 s = open(sys.argv[1]).read()
 b = s.index("-->\n", s.index("<!-- fmu:begin")) + 4
@@ -13,7 +14,7 @@ PY
 )
 if [ "$expected" != "$actual" ]; then
   diff <(echo "$expected") <(echo "$actual") || true
-  echo "README.md's FMU variables are not the generated ones: run scripts/update_readme_tables.sh"
+  echo "$doc: the FMU's tables are not the generated ones: run scripts/update_readme_tables.sh"
   exit 1
 fi
-echo "README.md's FMU variables: the generated table"
+echo "$doc: the FMU's tables are the generated ones"

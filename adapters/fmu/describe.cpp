@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "dexelmill/status.hpp"
 #include "fmu.hpp"
 
 int main(int argc, char** argv) {
@@ -20,9 +21,12 @@ int main(int argc, char** argv) {
         ++n;
         continue;
       }
-      const char* causality = v.causality == Causality::input ? "input" : v.causality == Causality::output ? "output" : "parameter";
+      const char* causality = v.causality == Causality::input         ? "input"
+                              : v.causality == Causality::output      ? "output"
+                              : v.causality == Causality::independent ? "independent"
+                                                                      : "parameter";
       std::string start;
-      if (v.causality != Causality::output) {
+      if (v.causality == Causality::parameter || v.causality == Causality::input) {
         char buf[64];
         std::snprintf(buf, sizeof buf, "%g", v.start);
         start = v.type == Type::string ? "\"" + v.start_text + "\"" : v.type == Type::boolean ? (v.start != 0.0 ? "true" : "false") : buf;
@@ -31,6 +35,15 @@ int main(int argc, char** argv) {
     }
     md += "\nand " + std::to_string(n) + " parameters, one per scalar key of the key table (start = the key's default; "
           "a pair as `[0]`, `[1]`): " + params + ".\n";
+    // The values of `result` and the bits of `flags`, from the code's tables (dexelmill/status.hpp).
+    md += "\n`result` (the Result of the step's last cycle):\n\n| value | name | meaning |\n|---|---|---|\n";
+    for (const dexelmill::ResultText& r : dexelmill::result_texts()) {
+      md += "| " + std::to_string(static_cast<int>(r.result)) + " | `" + r.name + "` | " + r.meaning + " |\n";
+    }
+    md += "\n`flags` (the sum of the bits of the step's last cycle):\n\n| bit | name | meaning |\n|---|---|---|\n";
+    for (const dexelmill::FlagText& f : dexelmill::flag_texts()) {
+      md += "| " + std::to_string(f.bit) + " | `" + f.name + "` | " + f.meaning + " |\n";
+    }
     std::fputs(md.c_str(), stdout);
     return 0;
   }

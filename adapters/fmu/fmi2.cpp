@@ -159,10 +159,16 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
   if (c != nullptr) in(c).log(Status::error, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative is false)");
   return fmi2Error;
 }
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference[], size_t, const fmi2Integer[],
-                                       const fmi2Real[]) {
-  if (c != nullptr) in(c).log(Status::error, "fmi2SetRealInputDerivatives: inputs are not interpolated (canInterpolateInputs is false)");
-  return fmi2Error;
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[],
+                                       const fmi2Real value[]) {
+  if (c == nullptr) return fmi2Error;
+  fmi2Status worst = fmi2OK;
+  for (size_t i = 0; i < n; ++i) {
+    const Status s = in(c).set_input_derivative(vr[i], order[i], value[i]);
+    if (s == Status::error) return fmi2Error;
+    if (s == Status::warning) worst = fmi2Warning;
+  }
+  return worst;
 }
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference[], size_t, const fmi2Integer[],
                                         fmi2Real[]) {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <fstream>
+#include <limits>
 #include <new>
 #include <type_traits>
 
@@ -32,8 +33,9 @@ std::vector<Variable> make_variables() {
     add(x);
   };
   input(In::u_x, "u_x", "m", key("path.start").value,
-        "commanded tool-centre x at the end of the step (the tool moves there from the last command)");
-  input(In::u_y, "u_y", "m", key("path.start").value2, "commanded tool-centre y at the end of the step");
+        "commanded tool-centre x (input_timing: at the step's end or start); not set before initialization ends: "
+        "the scenario's path.start");
+  input(In::u_y, "u_y", "m", key("path.start").value2, "commanded tool-centre y (as u_x)");
   input(In::u_z, "u_z", "m", 0.0,
         "commanded tool-tip height (z_input = true): depth = top - u_z, top = workpiece.z[1] or machine.top_z");
   input(In::spindle_rpm, "spindle_rpm", "rev/min", key("spindle.rpm").value,
@@ -60,10 +62,16 @@ std::vector<Variable> make_variables() {
   output(Out::chatter, "chatter", Type::boolean, "", "online chatter indicator (once-per-tooth samples)");
   output(Out::chatter_frequency, "chatter_frequency", Type::real, "Hz", "chatter frequency, 0 without chatter");
   output(Out::chatter_level, "chatter_level", Type::real, "m", "RMS of the once-per-tooth deflection differences");
-  output(Out::flags, "flags", Type::integer, "",
-         "dexelmill flag bits: 1 capacity reached, 2 input refused, 4 step exceeds pitch, 8 substeps limited, "
-         "16 path not representable, 32 spindle stopped in material, 64 intervals exhausted, 256 feed per tooth too large");
-  output(Out::result, "result", Type::integer, "", "Simulator::update's result: 0 ok, 1 invalid input, 2 halted");
+  std::string flags = "Output::flags of the step's last cycle, the sum of the bits:";
+  for (const FlagText& f : flag_texts()) flags += fmt::format(" {} {},", f.bit, f.name);
+  flags.back() = ' ';
+  flags += "(dexelmill's flag table: docs/fmu.md)";
+  output(Out::flags, "flags", Type::integer, "", flags.c_str());
+  std::string results = "Simulator::update's result in the step's last cycle:";
+  for (const ResultText& r : result_texts()) results += fmt::format(" {} {},", static_cast<int>(r.result), r.name);
+  results.back() = ' ';
+  results += "(dexelmill's result table: docs/fmu.md)";
+  output(Out::result, "result", Type::integer, "", results.c_str());
 
   Variable file;
   file.name = "scenario_file";
@@ -77,6 +85,16 @@ std::vector<Variable> make_variables() {
   zin.type = Type::boolean;
   zin.description = "true: the depth of cut comes from u_z; false: from the depth input";
   add(zin);
+  Variable timing;
+  timing.name = "input_timing";
+  timing.type = Type::string;
+  timing.start_text = "step_end";
+  timing.description =
+      "\"step_end\": the inputs set before doStep are the command at the step's end, reached by a linear ramp "
+      "from the last command over the step's cycles; \"step_start\": they are the command at the step's start "
+      "(FMI's reading), followed as value + derivative * (t - t_step) with input derivatives (FMI 2), else reached by "
+      "the same ramp one step late";
+  add(timing);
   for (const Key& k : keys()) {
     if (!k.fmu) continue;
     Variable x;
@@ -116,6 +134,12 @@ std::vector<Variable> make_variables() {
       default: break;  // arrays of tables, polygons, per-tooth lists: through scenario_file
     }
   }
+  Variable time;
+  time.name = "time";
+  time.causality = Causality::independent;
+  time.unit = "s";
+  time.description = "simulation time: the start time of initialization plus the steps taken";
+  add(time);
   return v;
 }
 
@@ -127,10 +151,15 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h) {
   return h;
 }
 
-constexpr std::size_t kScenarioFile = 18;  // value references of the first two parameters
-constexpr std::size_t kZInput = 19;
+// Value references of the FMU's own parameters and of the independent variable, from the list.
+std::size_t vr_of(const char* name) {
+  for (const Variable& v : variables()) {
+    if (v.name == name) return v.vr;
+  }
+  throw std::logic_error(std::string("fmu: no variable ") + name);
+}
 
-constexpr char kStateMagic[8] = {'d', 'x', 'm', 'F', 'M', 'U', 's', '1'};
+constexpr char kStateMagic[8] = {'d', 'x', 'm', 'F', 'M', 'U', 's', '2'};
 
 }  // namespace
 
@@ -159,9 +188,9 @@ Instance::Instance(std::string name, std::string resources, LogFn fn, void* env)
                 "the FMU state copies these as bytes");
   if (!resources_.empty() && resources_.back() != '/') resources_ += '/';
   const auto& vars = variables();
-  if (vars[kScenarioFile].name != "scenario_file" || vars[kZInput].name != "z_input") {
-    throw std::logic_error("fmu: the variable list changed; update kScenarioFile");
-  }
+  vr_scenario_file_ = vr_of("scenario_file");
+  vr_z_input_ = vr_of("z_input");
+  vr_input_timing_ = vr_of("input_timing");
   num_.resize(vars.size());
   str_.resize(vars.size());
   for (const Variable& v : vars) {
@@ -202,6 +231,11 @@ Status Instance::settable(const Variable& v) const {
     log(Status::error, "%s is an output: it cannot be set", v.name.c_str());
     return Status::error;
   }
+  if (v.causality == Causality::independent) {
+    log(Status::error, "%s is the independent variable: it is set by the start time of initialization and by doStep",
+        v.name.c_str());
+    return Status::error;
+  }
   if (v.causality == Causality::parameter && mode_ != Mode::instantiated && mode_ != Mode::initialization) {
     log(Status::error, "%s is a fixed parameter: set it before initialization ends", v.name.c_str());
     return Status::error;
@@ -222,6 +256,39 @@ Status Instance::set_number(unsigned vr, Type type, double value) {
     return Status::error;
   }
   num_[vr] = value;  // inputs: non-finite values are refused by the simulator (flag, outputs held)
+  if (v.in >= 0 && mode_ != Mode::step) hold_.set_before_init[v.in] = true;
+  return Status::ok;
+}
+
+Status Instance::set_input_derivative(unsigned vr, int order, double value) {
+  if (check_vr(vr, Type::real, "Real") != Status::ok) return Status::error;
+  const Variable& v = variables()[vr];
+  if (v.in < 0) {
+    log(Status::error, "input derivative of %s: only the real inputs (u_x, u_y, u_z, spindle_rpm, depth) have them",
+        v.name.c_str());
+    return Status::error;
+  }
+  if (str_[vr_input_timing_] != "step_start") {  // also before initialization ends (importers set them then)
+    log(Status::error,
+        "input derivative of %s: used with input_timing = \"step_start\" only (with \"step_end\" the value set is "
+        "the command at the step's end and the FMU ramps to it)", v.name.c_str());
+    return Status::error;
+  }
+  if (order < 1) {
+    log(Status::error, "input derivative of %s: order %d, allowed 1 (and higher, ignored)", v.name.c_str(), order);
+    return Status::error;
+  }
+  if (order > 1) {
+    log(Status::warning, "input derivative of %s of order %d ignored: the FMU interpolates to first order",
+        v.name.c_str(), order);
+    return Status::warning;
+  }
+  if (!std::isfinite(value)) {
+    log(Status::error, "input derivative of %s = %g: must be finite", v.name.c_str(), value);
+    return Status::error;
+  }
+  hold_.derivative[v.in] = value;
+  hold_.has_derivative[v.in] = true;
   return Status::ok;
 }
 
@@ -247,13 +314,17 @@ Status Instance::set_string(unsigned vr, const char* value) {
     log(Status::error, "%s = \"%s\" is not allowed: use one of %s", v.name.c_str(), value, v.key->range_text().c_str());
     return Status::error;
   }
+  if (vr == vr_input_timing_ && std::strcmp(value, "step_end") != 0 && std::strcmp(value, "step_start") != 0) {
+    log(Status::error, "%s = \"%s\" is not allowed: use one of \"step_end\", \"step_start\"", v.name.c_str(), value);
+    return Status::error;
+  }
   str_[vr] = value;
   return Status::ok;
 }
 
 Status Instance::get_real(unsigned vr, double& v) const {
   if (check_vr(vr, Type::real, "Real") != Status::ok) return Status::error;
-  v = num_[vr];
+  v = variables()[vr].causality == Causality::independent ? time_ : num_[vr];
   return Status::ok;
 }
 Status Instance::get_integer(unsigned vr, int& v) const {
@@ -308,7 +379,7 @@ Status Instance::exit_initialization() {
     return Status::error;
   }
   try {
-    std::string file = str_[kScenarioFile];
+    std::string file = str_[vr_scenario_file_];
     if (file.empty()) {
       file = resources_ + "default.toml";
     } else if (file[0] != '/') {
@@ -323,23 +394,66 @@ Status Instance::exit_initialization() {
       if (!o.empty()) overrides.push_back(std::move(o));
     }
     scenario_ = load_scenario(file, overrides);
+    // The importer commands the speed: no process step may pass a tooth (as the C API).
+    substep_within_pitch(scenario_.model);
     sim_ = std::make_unique<Simulator>(scenario_.model);
   } catch (const std::exception& e) {
     log(Status::error, "%s", e.what());
     return Status::error;
   }
+  inputs_at_start_ = str_[vr_input_timing_] == "step_start";
   cycle_ = scenario_.model.cycle_time();
   monitor_.reset(sim_->tool().period_angle, sim_->tool().teeth);
+  const Status placed = place();
+  if (placed != Status::ok) return placed;
   mode_ = Mode::step;
-  // The placing call (t = 0 of the simulator): the tool is put at the commanded position.
-  const Status placed = do_step(time_, 0.0);
-  if (placed == Status::ok && !scenario_.straight()) {
+  if (!scenario_.straight()) {
     // Said, not silently dropped: the FMU is driven by its inputs, not by the file's path.
     log(Status::warning, "%s: the scenario's programme (%s) does not drive the FMU; the inputs u_x, u_y, depth "
         "(or u_z) and spindle_rpm do", scenario_.source.c_str(), scenario_.program_source.c_str());
     return Status::warning;
   }
-  return placed;
+  return Status::ok;
+}
+
+double Instance::top_z() const noexcept {
+  return scenario_.model.workpiece.layered ? scenario_.model.workpiece.z_top : scenario_.machine.top_z;
+}
+
+double Instance::depth_of(double command_z_or_depth) const noexcept {
+  if (num_[vr_z_input_] == 0.0) return command_z_or_depth;
+  const double d = top_z() - command_z_or_depth;
+  return std::isfinite(d) && d < 0.0 ? 0.0 : d;  // above the top: no cut; non-finite: refused
+}
+
+// The placing call (t = 0 of the simulator): inputs the importer did not set before the end of
+// initialization take the scenario's values at t = 0; the tool is put there, not inside material.
+Status Instance::place() {
+  const Input start = scenario_.input_at(0.0);
+  const double from_scenario[5] = {start.u_x, start.u_y, top_z() - start.depth, start.spindle_rpm, start.depth};
+  for (int k = 0; k < 5; ++k) {
+    double& value = num_[in_vr_[k]];
+    if (!hold_.set_before_init[k]) value = from_scenario[k];
+    hold_.command[k] = value;
+  }
+  const bool z_input = num_[vr_z_input_] != 0.0;
+  Input in{input(In::u_x), input(In::u_y), input(In::spindle_rpm), depth_of(z_input ? input(In::u_z) : input(In::depth))};
+  const Result r = sim_->update(in, out_);
+  write_outputs(out_, r);
+  if (r == Result::invalid_input) {
+    log(Status::error,
+        "initial inputs u_x = %g m, u_y = %g m, spindle_rpm = %g, depth = %g m refused (non-finite or out of range: "
+        "|u| <= 1000 m, rpm in [0, 1e5], depth in [0, 1] m)", in.u_x, in.u_y, in.spindle_rpm, in.depth);
+    return Status::error;
+  }
+  if (sim_->placement_conflict(in.depth) != 0) {
+    log(Status::error,
+        "the initial position u_x = %g m, u_y = %g m at a depth of cut of %g m is inside the workpiece's material: the "
+        "tool must start beside or above it (set u_x, u_y, or %s, before initialization ends, or the scenario's "
+        "path.start)", in.u_x, in.u_y, in.depth, z_input ? "u_z" : "depth");
+    return Status::error;
+  }
+  return Status::ok;
 }
 
 void Instance::write_outputs(const Output& o, Result r) {
@@ -359,6 +473,15 @@ void Instance::write_outputs(const Output& o, Result r) {
   set(Out::result, static_cast<int>(r));
 }
 
+// The command of input k in cycle c of n (first-order hold; see do_step).
+double Instance::command(int k, int c, int n) const noexcept {
+  const double value = num_[in_vr_[k]];
+  if (!std::isfinite(value)) return value;  // refused by the simulator, the hold keeps its start
+  if (inputs_at_start_ && hold_.has_derivative[k]) return value + hold_.derivative[k] * (c * cycle_);
+  if (c == n) return value;
+  return hold_.command[k] + (static_cast<double>(c) / n) * (value - hold_.command[k]);
+}
+
 Status Instance::do_step(double t, double h) {
   if (mode_ != Mode::step) {
     log(Status::error, "doStep: initialize the FMU first (enter and exit initialization mode)");
@@ -368,39 +491,42 @@ Status Instance::do_step(double t, double h) {
     log(Status::error, "doStep: currentCommunicationPoint = %.17g s, but the FMU is at %.17g s", t, time_);
     return Status::error;
   }
-  // h = 0 only for the placing call.
-  const double n_real = h / cycle_;
-  const long long n = std::llround(n_real);
-  if (!(h >= 0.0) || (h > 0.0 && (n < 1 || std::abs(static_cast<double>(n) * cycle_ - h) > 1e-9 * h))) {
+  const long long n = std::llround(h / cycle_);
+  if (!(h > 0.0)) {
+    log(Status::error, "doStep: communicationStepSize = %.17g s, allowed > 0 (the FMI standard): nothing was advanced",
+        h);
+    return Status::error;
+  }
+  if (n < 1 || std::abs(static_cast<double>(n) * cycle_ - h) > 1e-9 * h) {
     log(Status::error,
         "doStep: communicationStepSize = %.17g s is not a whole multiple of the cycle time simulation.dt * "
         "simulation.substeps = %.17g s (allowed: n * %.17g s, n >= 1)",
         h, cycle_, cycle_);
     return Status::error;
   }
-  const long long cycles = h == 0.0 ? 1 : n;
-  const auto in_value = [&](In k) { return num_[in_vr_[static_cast<int>(k)]]; };
+  const bool z_input = num_[vr_z_input_] != 0.0;
+  const int cycles = static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()));
   Input in;
-  in.u_x = in_value(In::u_x);
-  in.u_y = in_value(In::u_y);
-  in.spindle_rpm = in_value(In::spindle_rpm);
-  if (num_[kZInput] != 0.0) {
-    const double top = scenario_.model.workpiece.layered ? scenario_.model.workpiece.z_top : scenario_.machine.top_z;
-    const double d = top - in_value(In::u_z);
-    in.depth = std::isfinite(d) && d < 0.0 ? 0.0 : d;  // above the top: no cut; non-finite: refused
-  } else {
-    in.depth = in_value(In::depth);
-  }
-  Status status = Status::ok;
   bool refused = false, halted = false;
-  for (long long c = 0; c < cycles; ++c) {
+  std::uint32_t flags = 0;
+  for (int c = 1; c <= cycles; ++c) {
+    in.u_x = command(0, c, cycles);
+    in.u_y = command(1, c, cycles);
+    in.spindle_rpm = command(3, c, cycles);
+    in.depth = depth_of(z_input ? command(2, c, cycles) : command(4, c, cycles));
     const Result r = sim_->update(in, out_);
     refused = refused || r == Result::invalid_input;
     halted = halted || r == Result::halted;
+    flags |= out_.flags;
     monitor_.observe(out_, std::abs(in.spindle_rpm));  // as the HAL component
     write_outputs(out_, r);
   }
-  if (h > 0.0) time_ = t + h;
+  for (int k = 0; k < 5; ++k) {
+    const double end = command(k, cycles, cycles);
+    if (std::isfinite(end)) hold_.command[k] = end;
+  }
+  time_ = t + h;
+  Status status = Status::ok;
   if (refused) {
     log(Status::warning,
         "t = %.9g s: inputs u_x = %g m, u_y = %g m, spindle_rpm = %g, depth = %g m refused (non-finite or out of "
@@ -411,6 +537,14 @@ Status Instance::do_step(double t, double h) {
   if (halted) {
     log(Status::warning, "t = %.9g s: the simulator halted the cut (flags 0x%x): see the flags output", time_,
         static_cast<unsigned>(out_.flags));
+    status = Status::warning;
+  }
+  if (flags & flag::unreliable_step) {
+    log(Status::warning,
+        "t = %.9g s: spindle_rpm = %g turns a process step by more than the smallest tooth pitch even with "
+        "simulation.max_substeps = %d substeps of the %g s cycle: the force is not reliable (within the pitch up to "
+        "%.6g rev/min; raise simulation.max_substeps or lower simulation.dt)",
+        time_, in.spindle_rpm, scenario_.model.max_substeps, cycle_, max_rpm_within_pitch(scenario_.model));
     status = Status::warning;
   }
   return status;
@@ -428,6 +562,9 @@ Status Instance::reset() {
   }
   sim_.reset();
   mode_ = Mode::instantiated;
+  hold_ = Hold{};
+  inputs_at_start_ = false;
+  out_ = Output{};
   time_ = 0.0;
   return Status::ok;
 }
@@ -441,6 +578,7 @@ struct StateHead {
   double time;
   ChatterMonitor monitor;
   Output out;
+  Instance::Hold hold;  // the ramps' start and the input derivatives
 };
 }  // namespace
 
@@ -464,6 +602,7 @@ Status Instance::save_state(std::uint8_t* buffer, std::size_t size) const {
   head.time = time_;
   head.monitor = monitor_;
   head.out = out_;
+  head.hold = hold_;
   std::uint8_t* p = buffer + sizeof head;
   std::memcpy(p, num_.data(), num_.size() * sizeof(double));
   p += num_.size() * sizeof(double);
@@ -502,6 +641,7 @@ Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
   time_ = head.time;
   monitor_ = head.monitor;
   out_ = head.out;
+  hold_ = head.hold;
   return Status::ok;
 }
 

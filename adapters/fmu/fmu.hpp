@@ -17,7 +17,7 @@
 namespace dexelmill::fmu {
 
 enum class Type { real, integer, boolean, string };
-enum class Causality { parameter, input, output };
+enum class Causality { parameter, input, output, independent };
 
 // FMI status codes (the same numbers in FMI 2 and 3).
 enum class Status { ok = 0, warning = 1, discard = 2, error = 3, fatal = 4 };
@@ -39,8 +39,9 @@ struct Variable {
   int in = -1, out = -1;     // In / Out index
 };
 
-// Every variable: inputs, outputs, then the parameters (scenario_file, z_input, then the table's
-// keys in its order). Value references are the indices.
+// Every variable: inputs, outputs, then the parameters (scenario_file, z_input, input_timing, then
+// the table's keys in its order), last the independent variable `time`. Value references are the
+// indices.
 const std::vector<Variable>& variables();
 // A fingerprint of the variable list, as FMI 2's guid and FMI 3's instantiationToken.
 const std::string& token();
@@ -63,12 +64,22 @@ class Instance {
   Status get_boolean(unsigned vr, bool& v) const;
   Status get_string(unsigned vr, const char*& v) const;
 
+  // FMI 2's fmi2SetRealInputDerivatives (canInterpolateInputs): the first time derivative of a
+  // real input at the step's start, used with input_timing = "step_start". Higher orders are
+  // ignored with a warning.
+  Status set_input_derivative(unsigned vr, int order, double value);
+
   void set_start_time(double t) noexcept { if (mode_ == Mode::instantiated) time_ = t; }
   Status enter_initialization();
   // Reads the scenario (scenario_file, else resources/default.toml, with the parameters that differ
-  // from their start values as overrides), builds the simulator and places the tool at the inputs.
+  // from their start values as overrides), builds the simulator and places the tool: at the inputs
+  // the importer set before, the others from the scenario at t = 0 (path.start, cutting.depth,
+  // spindle.rpm). A placement inside the material is an error.
   Status exit_initialization();
-  // Whole cycles only: h = n * dt * substeps, run as n cycles with the inputs held. No allocation.
+  // Whole cycles only: h = n * dt * substeps (h > 0), run as n cycles. The inputs are ramped from
+  // the last step's command to the values set (first-order hold, input_timing "step_end"; the same
+  // for "step_start" without derivatives, which reaches the value one step late), or follow
+  // value + derivative * (t - t_step) ("step_start" with input derivatives). No allocation.
   Status do_step(double t, double h);
   Status terminate();
   Status reset();
@@ -90,6 +101,26 @@ class Instance {
 
  private:
   enum class Mode { instantiated, initialization, step, terminated };
+
+ public:
+  // The command of each real input at the end of the last step (the ramp's start), and the
+  // importer's input derivatives: plain data, saved with the FMU state.
+  struct Hold {
+    double command[5] = {};
+    double derivative[5] = {};
+    bool has_derivative[5] = {};
+    bool set_before_init[5] = {};  // the importer set the input before initialization ended
+  };
+
+ private:
+  Status place();
+  double input(In k) const noexcept { return num_[in_vr_[static_cast<int>(k)]]; }
+  // Input k's command in cycle c of a step of n cycles.
+  double command(int k, int c, int n) const noexcept;
+  // The workpiece's top (m): workpiece.z[1] of a layered workpiece, else machine.top_z.
+  double top_z() const noexcept;
+  // The depth of cut for the command of u_z (z_input) or of depth.
+  double depth_of(double command_z_or_depth) const noexcept;
   Status check_vr(unsigned vr, Type type, const char* what) const;
   Status settable(const Variable& v) const;
   Status set_number(unsigned vr, Type type, double value);
@@ -108,6 +139,9 @@ class Instance {
   std::unique_ptr<Simulator> sim_;
   ChatterMonitor monitor_;
   Output out_;
+  Hold hold_;
+  std::size_t vr_scenario_file_ = 0, vr_z_input_ = 0, vr_input_timing_ = 0;
+  bool inputs_at_start_ = false;  // input_timing = "step_start"
   double time_ = 0.0;
   double cycle_ = 0.0;
   std::size_t in_vr_[5] = {};

@@ -30,21 +30,22 @@ const char* causality(const Variable& v) {
     case Causality::parameter: return "parameter";
     case Causality::input: return "input";
     case Causality::output: return "output";
+    case Causality::independent: return "independent";
   }
   return "";
 }
 
 // Inputs continuous (they change every step), outputs discrete (they change at communication
-// points only), parameters fixed.
+// points only), parameters fixed, the independent variable (time) continuous.
 const char* variability(const Variable& v) {
   if (v.causality == Causality::parameter) return "fixed";
-  if (v.causality == Causality::input) return "continuous";
+  if (v.causality == Causality::input || v.causality == Causality::independent) return "continuous";
   return v.type == Type::real ? "continuous" : "discrete";
 }
 
 const char* kDescription =
     "dexelmill: milling forces and regenerative chatter in the time domain (dexel workpiece, SI units); one "
-    "communication step runs whole cycles of simulation.dt * simulation.substeps";
+    "communication step runs whole cycles of simulation.dt * simulation.substeps, the inputs ramped over them";
 
 }  // namespace
 
@@ -63,7 +64,7 @@ std::string model_description(int version) {
                      token());
     s += "  <CoSimulation modelIdentifier=\"dexelmill\" canHandleVariableCommunicationStepSize=\"true\" "
          "canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" canNotUseMemoryManagementFunctions=\"true\" "
-         "canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\"/>\n";
+         "canInterpolateInputs=\"true\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\"/>\n";
   } else {
     s += fmt::format("<fmiModelDescription fmiVersion=\"3.0\" {} instantiationToken=\"{}\">\n", head_attrs, token());
     s += "  <CoSimulation modelIdentifier=\"dexelmill\" canHandleVariableCommunicationStepSize=\"true\" "
@@ -83,7 +84,8 @@ std::string model_description(int version) {
   for (const Variable& v : vars) {
     const std::string common = fmt::format("name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"",
                                            xml(v.name), v.vr, xml(v.description), causality(v), variability(v));
-    const bool has_start = v.causality != Causality::output;
+    // Outputs are calculated; the independent variable's start is the start time of initialization.
+    const bool has_start = v.causality != Causality::output && v.causality != Causality::independent;
     const std::string init = v.causality == Causality::parameter ? " initial=\"exact\"" : "";
     const std::string unit = v.type == Type::real && !v.unit.empty() ? fmt::format(" unit=\"{}\"", xml(v.unit)) : "";
     std::string start;

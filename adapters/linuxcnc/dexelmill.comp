@@ -38,6 +38,8 @@ pin out s32 exec_time_ns "time spent in this function (ns)";
 pin out s32 period_ns "measured time between calls (ns)";
 pin out bit overflow "the dexel capacity was reached this cycle (the run goes on)";
 pin out bit input_error "the inputs of this cycle were refused (non-finite or out of range); outputs held";
+pin out bit step_too_large "a process step turned by more than the smallest tooth pitch even with simulation.max_substeps substeps: the spindle is faster than max_rpm and this cycle's force is not reliable";
+pin out float max_rpm "the highest spindle speed (rev/min) whose process steps stay within the smallest tooth pitch (automatic substeps up to simulation.max_substeps)";
 pin out u32 flags "dexelmill flag bits of this cycle";
 pin out u32 bits_ux_hi "raw bits of the simulator's x input (m), high word, for bit-exact replay";
 pin out u32 bits_ux_lo;
@@ -132,6 +134,8 @@ FUNCTION(update) {
     force = o.ctl_force;
     overflow = o.capacity_hit;
     input_error = o.result == 2;
+    step_too_large = o.step_unreliable;
+    max_rpm = o.rpm_within_pitch;
     flags = o.flag_bits;
     split(o.sim_u_x, &bits_ux_hi, &bits_ux_lo);
     split(o.sim_u_y, &bits_uy_hi, &bits_uy_lo);

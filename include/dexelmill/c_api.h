@@ -1,7 +1,9 @@
 /* A C interface to dexelmill for adapters that cannot take C++ (the LinuxCNC HAL component, an FMU).
  * dexelmill_open allocates everything; dexelmill_update never allocates, locks, prints or throws.
  * Positions are in machine units and the scenario's [machine] table maps them to the workpiece
- * (metres inside). */
+ * (metres inside). The spindle speed comes from the CNC: where the scenario leaves automatic
+ * substeps off, they are on at the smallest tooth pitch, so that no process step passes a tooth
+ * (dexelmill::substep_within_pitch; `dexelmill replay` does the same). */
 #ifndef DEXELMILL_C_API_H
 #define DEXELMILL_C_API_H
 
@@ -40,7 +42,12 @@ typedef struct {
   uint32_t flag_bits;         /* dexelmill::flag bits */
   int chatter_on;             /* online indicator */
   int capacity_hit;           /* dexel capacity reached this cycle */
-  int result;                 /* dexelmill::Result */
+  int step_unreliable;        /* a process step turned by more than the smallest tooth pitch even
+                                 with simulation.max_substeps substeps (the spindle is faster than
+                                 rpm_within_pitch): this cycle's force is not reliable */
+  double rpm_within_pitch;    /* rev/min, the highest speed whose steps stay within the pitch */
+  int result;                 /* dexelmill::Result: 0 ok, 1 capacity_reached, 2 invalid_input,
+                                 3 halted (dexelmill/status.hpp, kResultTexts) */
   /* The chatter control (dexelmill::Controller): */
   double ctl_stable_rpm;      /* rev/min, the nearest stable speed at the present depth */
   double ctl_critical_depth;  /* m, at the present speed (0: no stability table) */

@@ -2,6 +2,12 @@
 // (paper Eq. 1-5).
 #pragma once
 
+// dexelmill is C++20 (std::numbers, std::span, designated initializers): say so at once to a build
+// that uses an older standard (an FMU importer's default).
+#if __cplusplus < 202002L
+#error "dexelmill needs C++20: compile with -std=c++20 (g++ 12 or later, clang 14 or later)"
+#endif
+
 #include <cmath>
 
 namespace dexelmill {

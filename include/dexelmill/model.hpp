@@ -71,4 +71,18 @@ struct Model {
   int steps_per_cycle_limit() const noexcept { return max_angle_per_step > 0.0 ? max_substeps : substeps; }
 };
 
+// Automatic substeps for runs whose spindle speed comes from outside the scenario (the FMU, the C
+// API and HAL component, and the replay of their runs). Where the scenario leaves them off
+// (simulation.max_angle_per_step_deg = 0), they are turned on at the smallest tooth pitch (at most
+// 90 deg, the key's range), so that no process step passes a tooth whatever speed the CNC or the
+// importer commands: a step that turns by more than a pitch hands a tooth's chip to the next one,
+// and the mean torque of a slot comes out 1.8-1.9 times the power balance's (10 teeth, 6600 and
+// 12000 rpm at 1 ms; up to 0.99 pitch it is within 0.1 %). A cycle the scenario's own setting
+// keeps within a pitch runs exactly as before; above simulation.max_substeps the step still
+// turns too far and flag::step_exceeds_pitch says so (the adapters warn with the speed).
+void substep_within_pitch(Model& m);
+// The highest spindle speed (rev/min) whose process steps stay within the smallest tooth pitch,
+// with the substeps the model allows.
+double max_rpm_within_pitch(const Model& m);
+
 }  // namespace dexelmill

@@ -14,6 +14,7 @@
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/spindle.hpp"
+#include "dexelmill/status.hpp"
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
 
@@ -48,48 +49,6 @@ inline constexpr double kMaxFeedPerToothOfRadius = 0.2;
 // A steeper entry is a plunge (flag::path_not_representable).
 inline constexpr double kMaxRampSlope = 0.1;
 
-enum class Result {
-  ok = 0,
-  capacity_reached = 1,  // a dexel could not be inserted: the field is full; the run goes on
-  invalid_input = 2,     // non-finite or out-of-range input: nothing advanced, last output held
-  // The tool went where the model cannot follow (see flag::path_not_representable and
-  // flag::spindle_stopped_in_material): from then on nothing is cut and the cutting force is zero
-  // until reset(); the tool and structure still follow the command. Every later cycle returns it.
-  halted = 3,
-};
-
-const char* to_string(Result result) noexcept;
-
-namespace flag {
-inline constexpr std::uint32_t capacity_reached = 1u << 0;  // an insertion was refused this cycle
-inline constexpr std::uint32_t invalid_input = 1u << 1;     // this cycle's input was refused
-inline constexpr std::uint32_t step_exceeds_pitch = 1u << 2;  // a step turned the spindle by more
-                                                              // than the smallest tooth pitch
-inline constexpr std::uint32_t substeps_limited = 1u << 3;  // automatic substeps hit max_substeps
-// The present material model has one interval per dexel, cut from the -x side: it can follow a
-// tool that, at a depth of cut, moves along +x only while it is over the workpiece, and that
-// starts cutting in front of the material (not inside it, not past it). Anything else sets this
-// flag and halts the cutting (Result::halted). Sticky until reset().
-inline constexpr std::uint32_t path_not_representable = 1u << 4;
-// The spindle stands (rpm = 0) while the tool, at a depth of cut, is in material: a real tool
-// would break; nothing is removed and no cutting force computed. Halts like the flag above.
-inline constexpr std::uint32_t spindle_stopped_in_material = 1u << 5;
-// The general workpiece (DexelGrid): a cut would split a line's material into more pieces than
-// workpiece.intervals holds. The material would be wrong from then on: halts like the flags above.
-inline constexpr std::uint32_t intervals_exhausted = 1u << 6;
-// Set by MachineSpindle (the CNC adapters), not by Simulator: the machine's spindle turned the
-// other way than the run's direction (the first one it turned in, or the scenario's
-// spindle.direction). From then on nothing is cut.
-inline constexpr std::uint32_t spindle_reversed = 1u << 7;
-// The general workpiece: the commanded feed per tooth (the smallest pitch) exceeds
-// kMaxFeedPerToothOfRadius of the tool radius over the workpiece at a depth of cut. Its removal
-// (the blade sweeping each chord between the tip's crossings) is validated to 0.2 R (the torque
-// balance within 0.1 %); at 0.3 R it is 25 % off. Halts.
-inline constexpr std::uint32_t feed_per_tooth_too_large = 1u << 8;
-// Flags that halt the cutting.
-inline constexpr std::uint32_t halting = path_not_representable | spindle_stopped_in_material |
-                                         intervals_exhausted | feed_per_tooth_too_large;
-}  // namespace flag
 
 // One process step, for callers that want the force history inside a cycle (see set_step_log).
 struct StepRecord {
@@ -137,6 +96,10 @@ class Simulator {
   }
 
   const Model& model() const noexcept { return model_; }
+  // After the placing call: flag::path_not_representable when a cut that started here, at
+  // `depth` (m), would start inside the material (the disc reaches into it by more than
+  // kEntryMarginOfRadius of the radius), else 0. Adapters check an initial placement with it.
+  std::uint32_t placement_conflict(double depth) const noexcept;
   // The workpiece in the simulator's frame: for a clockwise spindle mirrored at y = 0 (see
   // Model::clockwise); mirror_y() maps between the frames.
   // With slices or layers: the lowest one's (slice(k) for the others).

@@ -93,7 +93,10 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   ReplayResult r;
   // As the HAL component: the recorded speed is signed (> 0 counter-clockwise), the direction
   // decided exactly as in the loop.
-  MachineSpindle sim(sc.model, sc.direction_given);
+  // and with the automatic substeps of the C API (dexelmill_open).
+  Model model = sc.model;
+  substep_within_pitch(model);
+  MachineSpindle sim(model, sc.direction_given);
   const auto area = [&sim] { return sim.active().general() ? sim.active().grid().area() : sim.active().field().area(); };
   r.workpiece_area_initial_m2 = area();
   Output out;

@@ -433,48 +433,10 @@ Window steady_window(const Scenario& scenario, const std::vector<Sample>& sample
 }
 
 namespace {
-struct FlagText {
-  std::uint32_t bit;
-  const char* name;
-  const char* meaning;
-};
-// Every flag of the simulator, its name in summary.json and what it tells the user.
-constexpr FlagText kFlags[] = {
-    {flag::capacity_reached, "capacity_reached",
-     "the dexel field was full: dexels that should have been inserted were not, the surface is "
-     "coarser than the model's resolution (raise workpiece.capacity)"},
-    {flag::invalid_input, "invalid_input",
-     "some cycles' inputs were refused (non-finite or out of range); the last output was held"},
-    {flag::step_exceeds_pitch, "step_exceeds_pitch",
-     "a process step turned the spindle by more than the smallest tooth pitch: the forces are not "
-     "reliable (lower simulation.dt or set simulation.max_angle_per_step_deg)"},
-    {flag::substeps_limited, "substeps_limited",
-     "automatic substeps hit simulation.max_substeps: some steps turned by more than "
-     "simulation.max_angle_per_step_deg"},
-    {flag::path_not_representable, "path_not_representable",
-     "the tool moved over the workpiece in a way the material model cannot follow (with "
-     "workpiece.model = \"single\": not along x; with any model: it started to cut inside the "
-     "material, a plunge, or the depth of cut stepped up over it): cutting stopped there"},
-    {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
-     "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
-     "cut and no cutting force computed from there on (a real tool would break)"},
-    {flag::spindle_reversed, "spindle_reversed",
-     "the machine's spindle turned the other way than the run's direction (its first one, or "
-     "spindle.direction): nothing is cut from then on (the material model holds one direction per run)"},
-    {flag::feed_per_tooth_too_large, "feed_per_tooth_too_large",
-     "the feed per tooth exceeded 20 % of the tool radius over the workpiece: the general "
-     "workpiece follows cuts up to that (its removal is validated there); cutting stopped"},
-    {flag::intervals_exhausted, "intervals_exhausted",
-     "a cut would have split a dexel's material into more pieces than workpiece.intervals holds: "
-     "cutting stopped there (raise workpiece.intervals, at most 64)"},
-};
-}  // namespace
-
-namespace {
 template <class Text>
 std::vector<std::string> describe(std::uint32_t flags, Text text) {
   std::vector<std::string> out;
-  for (const FlagText& f : kFlags) {
+  for (const FlagText& f : flag_texts()) {
     if (flags & f.bit) out.push_back(text(f));
   }
   return out;

@@ -1,0 +1,135 @@
+// What the adapters promise beyond their own importers' checks: the FMU's `result` and `flags`
+// descriptions come from the code's tables, and the C API (the HAL component's) keeps every
+// process step within a tooth pitch whatever speed the CNC commands.
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include "dexelmill/c_api.h"
+#include "dexelmill/status.hpp"
+#include "fmu.hpp"
+
+using namespace dexelmill;
+
+namespace {
+
+// The description attribute of variable `name` in a modelDescription.xml.
+std::string description_of(const std::string& xml, const std::string& name) {
+  const std::size_t at = xml.find("name=\"" + name + "\"");
+  if (at == std::string::npos) return "";
+  const std::size_t d = xml.find("description=\"", at) + 13;
+  return xml.substr(d, xml.find('"', d) - d);
+}
+
+// A scenario file of its own (unique: tests run in parallel), removed at the end.
+struct TempScenario {
+  std::string path;
+  explicit TempScenario(const std::string& text) {
+    char name[] = "/tmp/dexelmill_adapters_XXXXXX.toml";
+    const int fd = mkstemps(name, 5);
+    if (fd >= 0) close(fd);
+    path = name;
+    std::ofstream(path) << text;
+  }
+  ~TempScenario() { std::remove(path.c_str()); }
+};
+
+}  // namespace
+
+TEST(Fmu, ResultAndFlagsAreDescribedFromTheCodesTables) {
+  for (int version : {2, 3}) {
+    const std::string xml = fmu::model_description(version);
+    const std::string result = description_of(xml, "result"), flags = description_of(xml, "flags");
+    for (const ResultText& r : result_texts()) {
+      EXPECT_NE(result.find(fmt::format(" {} {}", static_cast<int>(r.result), r.name)), std::string::npos) << result;
+    }
+    for (const FlagText& f : flag_texts()) {
+      EXPECT_NE(flags.find(fmt::format(" {} {}", f.bit, f.name)), std::string::npos) << flags;
+    }
+  }
+  // The tables hold every Result once, in order, and each flag bit once, by bit (bits 0 to 8).
+  int expected = 0;
+  for (const ResultText& r : result_texts()) EXPECT_EQ(static_cast<int>(r.result), expected++) << r.name;
+  EXPECT_EQ(expected, static_cast<int>(Result::halted) + 1);
+  EXPECT_STREQ(to_string(Result::halted), "halted");
+  std::uint32_t all = 0;
+  for (const FlagText& f : flag_texts()) {
+    EXPECT_EQ(std::popcount(f.bit), 1) << f.name;
+    EXPECT_GT(f.bit, all) << f.name;  // after every bit before it
+    all |= f.bit;
+  }
+  EXPECT_EQ(all, (1u << 9) - 1);
+}
+
+// At 97000 rpm a 0.2 ms cycle turns the spindle by 116.4 deg, 3.2 pitches of the ten-tooth tool:
+// the C API substeps (4 steps of 29.1 deg) and the full slot's mean torque is the power balance
+// k_t a (2 R v) / omega. Tolerance 1 %: the balance holds within 0.1 % up to 0.99 pitch per step
+// (`dexelmill run`, 5400-5900 rpm at 1 ms), and the 400 samples of the torque at quasi-random
+// phases of its tooth-period ripple (about 3 %) average it to better than 0.5 %. With
+// simulation.max_substeps = 1 the step passes 3.2 teeth: flagged, and max_rpm says from where.
+TEST(CApi, ASpindleFasterThanOneStepPerPitchIsSubstepped) {
+  const auto scenario = [](int max_substeps) {
+    return fmt::format(R"([tool]
+radius = 0.01
+teeth = 10
+[cutting]
+kt = 1.0e8
+kr = 0.6e8
+[workpiece]
+x = [0.0, 0.2]
+y = [-0.05, 0.05]
+dexels = 200
+[structure]
+model = "rigid"
+[simulation]
+dt = 2.0e-4
+max_substeps = {}
+[machine]
+units = "m"
+top_z = 0.0
+)",
+                       max_substeps);
+  };
+  const double rpm = 97000.0, v = 0.02, dt = 2e-4;
+  for (int max_substeps : {64, 1}) {
+    const TempScenario file(scenario(max_substeps));
+    char error[512] = "";
+    dexelmill_handle* h = dexelmill_open(file.path.c_str(), error, sizeof error);
+    ASSERT_NE(h, nullptr) << error;
+    dexelmill_input in{};
+    dexelmill_output o{};
+    in.rpm = rpm;  // LinuxCNC's sign: clockwise (M3); the full slot is symmetric
+    in.on = 1;
+    in.z_cmd = -0.01;  // 10 mm deep
+    double torque = 0.0;
+    int samples = 0, unreliable = 0;
+    for (int j = 0; j <= 3000; ++j) {
+      in.x_cmd = -0.01 + v * j * dt;
+      ASSERT_EQ(dexelmill_update(h, &in, &o), 0) << j;
+      unreliable += o.step_unreliable;
+      if (j * dt > 0.52) {  // the full slot from 0.5 s
+        torque += o.tq;
+        ++samples;
+      }
+    }
+    const double omega = rpm * 2.0 * M_PI / 60.0, expected = 1e8 * 0.01 * (2 * 0.01 * v) / omega;
+    // The highest speed within the pitch: 36 deg per step, max_substeps steps per 0.2 ms cycle.
+    EXPECT_NEAR(o.rpm_within_pitch, 0.1 * max_substeps / dt * 60.0, 1e-9 * o.rpm_within_pitch);
+    if (max_substeps == 64) {
+      EXPECT_NEAR(std::abs(torque / samples) / expected, 1.0, 0.01);
+      EXPECT_EQ(unreliable, 0);
+      EXPECT_EQ(o.flag_bits & flag::unreliable_step, 0u);
+    } else {
+      EXPECT_EQ(unreliable, 3000);  // every cycle after the placing one
+      EXPECT_NE(o.flag_bits & flag::step_exceeds_pitch, 0u);
+    }
+    dexelmill_close(h);
+  }
+}
