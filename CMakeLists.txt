@@ -105,6 +105,7 @@ add_executable(dexelmill_cli
   apps/dexelmill/cmd_realtime.cpp
   apps/dexelmill/cmd_replay.cpp
   apps/dexelmill/cmd_keys.cpp
+  apps/dexelmill/cmd_study.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
@@ -148,9 +149,12 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/dexelmill)
     target_compile_options(dexelmill_python PRIVATE ${DEXELMILL_WARNINGS})
     target_link_libraries(dexelmill_python PRIVATE dexelmill_analysis)
-    add_custom_command(TARGET dexelmill_python POST_BUILD
-      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/python/dexelmill/__init__.py
-              ${CMAKE_BINARY_DIR}/python/dexelmill/__init__.py)
+    # The package's Python files beside the module, at every build (they change without it).
+    file(GLOB DEXELMILL_PY_FILES ${CMAKE_SOURCE_DIR}/python/dexelmill/*.py)
+    add_custom_target(dexelmill_python_files ALL
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/dexelmill
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DEXELMILL_PY_FILES} ${CMAKE_BINARY_DIR}/python/dexelmill/
+      DEPENDS dexelmill_python)
     set(DEXELMILL_HAVE_PYTHON ON)
     message(STATUS "pybind11 found: building the Python module build/python/dexelmill")
   else()

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/run.hpp"
 #include "dexelmill/keys.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
@@ -151,6 +152,32 @@ PYBIND11_MODULE(_core, m) {
         "Runs the whole scenario (or the given inputs, shape (cycles, 4): u_x, u_y, rpm, depth) with the GIL "
         "released; returns a dict of numpy arrays, one value per cycle: t, u_x, u_y, x, y, fx, fy, fz, torque, "
         "chip_max, flags.");
+  m.def(
+      "run_summary",
+      [](const Scenario& sc, bool series) -> py::object {
+        std::string text;
+        analysis::RunResult r;
+        {
+          py::gil_scoped_release release;
+          r = analysis::run(sc);
+          text = analysis::to_json(r.summary, sc).dump();
+        }
+        if (!series) return py::str(text);
+        // The time series of the run, one value per cycle (samples[0] is the placing call at t = 0).
+        const char* names[] = {"t", "x", "y", "fx", "fy", "torque", "depth"};
+        std::vector<double> cols[7];
+        for (auto& c : cols) c.reserve(r.samples.size());
+        for (const analysis::Sample& q : r.samples) {
+          const double row[7] = {q.t, q.x, q.y, q.fx, q.fy, q.torque, q.depth};
+          for (int k = 0; k < 7; ++k) cols[k].push_back(row[k]);
+        }
+        py::dict d;
+        for (int k = 0; k < 7; ++k) d[names[k]] = py::array_t<double>(static_cast<py::ssize_t>(cols[k].size()), cols[k].data());
+        return py::make_tuple(text, d);
+      },
+      py::arg("scenario"), py::arg("series") = false,
+      "Runs the scenario as `dexelmill run` does (GIL released) and returns its summary.json as JSON text "
+      "(series: and a dict of its time series t, x, y, fx, fy, torque, depth); dexelmill.summary() parses it.");
   m.def(
       "lobes",
       [](const Scenario& sc, const std::vector<double>& rpms, const std::string& method, unsigned jobs) {

@@ -12,6 +12,8 @@ packages=(
   pybind11-dev python3-pybind11 python3-pytest python3-setuptools python3-pip python3-venv
   # the independent geometry reference of `dexelmill validate paths` (GEOS)
   python3-shapely
+  # parameter studies (dexelmill study, dexelmill.study): Dask's distributed scheduler, xarray, netCDF
+  python3-distributed python3-xarray python3-netcdf4 python3-tqdm
   # the FMU importer test unpacks the FMUs (they are packed with Python's zipfile)
   unzip
   # the fuzz targets (libFuzzer and the sanitizer runtimes come with clang's runtime package)

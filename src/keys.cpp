@@ -77,6 +77,12 @@ constexpr Key kKeys[] = {
     {.table = "path", .name = "gcode", .kind = K::text,
      .meaning = "a G-code file (relative to the scenario file) run instead of the straight path; "
                 "`run --gcode FILE` sets it"},
+    {.table = "path", .name = "feed_override", .value = 1, .lo = 0.01, .hi = 10,
+     .meaning = "factor on every programmed feed (path.feed, [[path.segment]] feeds, a G-code programme's F; not its "
+                "rapids or dwells), as a CNC's feed override"},
+    {.table = "path", .name = "spindle_override", .value = 1, .lo = 0.01, .hi = 10,
+     .meaning = "factor on every programmed spindle speed (spindle.rpm, [[path.segment]] rpm, a programme's S), as a "
+                "CNC's spindle override"},
     {.table = "path", .name = "segment", .kind = K::tables,
      .meaning = "`[[path.segment]]` tables, one per move, from path.start on (keys below)"},
     {.table = "path.segment", .name = "to", .optional = true, .kind = K::pair, .unit = "m", .lo = -1e3, .hi = 1e3,

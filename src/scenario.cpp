@@ -323,6 +323,34 @@ double largest_depth(const Scenario& sc) {
 // step rather than slice by slice; one for a straight tool.
 }  // namespace
 
+namespace {
+// path.feed_override and path.spindle_override: the programmed feeds (not rapids or dwells) and
+// spindle speeds times the factors, as a CNC's overrides apply them; the programme's times follow.
+void apply_overrides(Scenario& sc, double feed, double spindle) {
+  if (feed == 1.0 && spindle == 1.0) return;
+  const auto rpm_of = [&](double rpm, const std::string& where) {
+    const double r = rpm * spindle;
+    if (r > kMaxInputRpm) {
+      throw ConfigError(fmt::format("path.spindle_override = {:g} makes the spindle speed of {} {:g} rev/min: allowed "
+                                    "at most {:g} rev/min", spindle, where, r, kMaxInputRpm));
+    }
+    return r;
+  };
+  sc.feed *= feed;
+  sc.rpm = rpm_of(sc.rpm, "spindle.rpm");
+  if (sc.program.empty()) return;
+  Path scaled;
+  scaled.set_start(sc.program.start(), sc.program.start_depth(), rpm_of(sc.program.start_rpm(), "the start"));
+  for (std::size_t i = 0; i < sc.program.size(); ++i) {
+    PathSegment s = sc.program.segment(i);
+    if (s.kind == PathSegment::Kind::feed || s.kind == PathSegment::Kind::arc) s.speed *= feed;
+    s.rpm = rpm_of(s.rpm, fmt::format("{} line {}", sc.program_source, s.line));
+    scaled.add(s);
+  }
+  sc.program = std::move(scaled);
+}
+}  // namespace
+
 void resolve_slices(Scenario& sc) {
   const int given = sc.slices_given;
   Model& m = sc.model;
@@ -526,6 +554,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     const auto start = path.numbers("start");
     sc.start = start.empty() ? Vec2{key("path.start").value, key("path.start").value2} : Vec2{start[0], start[1]};
     sc.feed = path.number("feed");
+    const double path_feed_override = path.number("feed_override");
+    const double path_spindle_override = path.number("spindle_override");
     // Taken modulo 360 deg: 360 and -360 are +x, -90 is 270.
     double direction_deg = std::fmod(path.number("direction_deg"), 360.0);
     if (direction_deg < 0.0) direction_deg += 360.0;
@@ -709,6 +739,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
         sc.direction_given = true;
       }
     }
+    apply_overrides(sc, path_feed_override, path_spindle_override);
     if (!sc.program.empty()) {
       const toml::table* simulation_table = table("simulation");
       const bool explicit_duration = simulation_table != nullptr && simulation_table->contains("duration");

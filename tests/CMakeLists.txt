@@ -63,7 +63,7 @@ set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIME
 if(DEXELMILL_HAVE_PYTHON)
   add_test(NAME python.pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
   set_tests_properties(python.pytest PROPERTIES ENVIRONMENT
-    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEXELMILL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEXELMILL_SOURCE_DIR=${CMAKE_SOURCE_DIR};DEXELMILL_CLI=$<TARGET_FILE:dexelmill_cli>")
   # pip install --no-build-isolation . into a fresh venv (builds the module once more, ~1.5 min).
   add_test(NAME python.pip_install COMMAND bash ${CMAKE_SOURCE_DIR}/tests/pip_install_test.sh ${CMAKE_SOURCE_DIR})
   # Not beside the LinuxCNC test: its full build on both cores would load the realtime loop.

@@ -47,6 +47,8 @@ class Path {
   // Commanded tool centre, spindle speed and depth at time t (clamped to [0, duration]).
   Input at(double t) const noexcept;
   Vec2 start() const noexcept { return start_; }
+  double start_depth() const noexcept { return start_depth_; }
+  double start_rpm() const noexcept { return start_rpm_; }
   // Where segment i starts, its depth of cut there, and its start and end times (s).
   Vec2 from(std::size_t i) const noexcept { return geometry_[i].from; }
   double depth_from(std::size_t i) const noexcept { return geometry_[i].depth0; }

@@ -10,9 +10,19 @@ The same Scenario, Simulator.update, run and lobes as the command-line program, 
 
 Bad input raises dexelmill.ConfigError (a ValueError) naming the key and the allowed range.
 """
-from ._core import ConfigError, Scenario, Simulator, keys, lobes, run  # noqa: F401
+import json as _json
 
-__all__ = ["ConfigError", "Scenario", "Simulator", "keys", "lobes", "run", "scenario_from_dict"]
+from ._core import ConfigError, Scenario, Simulator, keys, lobes, run  # noqa: F401
+from ._core import run_summary as _run_summary
+
+__all__ = ["ConfigError", "Scenario", "Simulator", "keys", "lobes", "run", "scenario_from_dict", "summary", "study",
+           "Uniform", "Normal"]
+
+
+def summary(scenario):
+    """Runs the scenario as `dexelmill run` does and returns its summary.json as a dict (forces and torque
+    in N and N m, the chatter verdict, the online flag, the removed area or volume, RTF, flags)."""
+    return _json.loads(_run_summary(scenario))
 
 
 def _toml_value(v):
@@ -27,9 +37,8 @@ def _toml_value(v):
     raise ConfigError(f"scenario value {v!r}: allowed numbers, strings, booleans and lists of them")
 
 
-def scenario_from_dict(d, overrides=()):
-    """A Scenario from a dict of tables, e.g. {"tool": {"radius": 0.01, "teeth": 2}, "cutting": {...}};
-    [[path.segment]] as {"path": {"segment": [{"to": [x, y]}, ...]}}. Keys and ranges as in a scenario file."""
+def _dict_text(d):
+    """A dict of tables as a scenario file's TOML text."""
     lines = []
     for table, keys in d.items():
         if not isinstance(keys, dict):
@@ -45,7 +54,13 @@ def scenario_from_dict(d, overrides=()):
             for item in items:
                 lines.append(f"[[{table}.{k}]]")
                 lines.extend(f"{ik} = {_toml_value(iv)}" for ik, iv in item.items())
-    return Scenario.from_toml("\n".join(lines) + "\n", list(overrides))
+    return "\n".join(lines) + "\n"
+
+
+def scenario_from_dict(d, overrides=()):
+    """A Scenario from a dict of tables, e.g. {"tool": {"radius": 0.01, "teeth": 2}, "cutting": {...}};
+    [[path.segment]] as {"path": {"segment": [{"to": [x, y]}, ...]}}. Keys and ranges as in a scenario file."""
+    return Scenario.from_toml(_dict_text(d), list(overrides))
 
 
 def _keys_doc():
@@ -60,3 +75,5 @@ def _keys_doc():
 scenario_from_dict.__doc__ += "\n\n" + _keys_doc()
 Scenario.from_dict = staticmethod(scenario_from_dict)
 __doc__ += "\n" + _keys_doc()
+
+from .study import Normal, Uniform, study  # noqa: E402  (the study module uses the names above)
