@@ -227,6 +227,40 @@ TEST(Gcode, TheHilSlotProgrammeRunsOfflineWithTheHilForces) {
   EXPECT_NEAR(fx / n, -300.0, 1.5);
 }
 
+// path.feed_override and path.spindle_override act as a CNC's overrides: every feed move of the
+// programme runs at the factor times its F (its duration divided by it), rapids and dwells as
+// programmed, every spindle speed times its factor; a speed beyond the simulator's range is refused
+// naming the key.
+TEST(Gcode, FeedAndSpindleOverridesScaleTheProgrammesFeedsAndSpeeds) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string hil = std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/hil.toml";
+  const std::string prog = "path.gcode=\"" + std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/gcode/table2_slot.ngc\"";
+  const Scenario plain = load_scenario(hil, {prog});
+  const Scenario over = load_scenario(hil, {prog, "path.feed_override=0.5", "path.spindle_override=1.25"});
+  ASSERT_EQ(plain.program.size(), over.program.size());
+  int feeds = 0, rapids = 0;
+  for (std::size_t i = 0; i < plain.program.size(); ++i) {
+    const PathSegment& a = plain.program.segment(i);
+    const PathSegment& b = over.program.segment(i);
+    const bool feed = a.kind == PathSegment::Kind::feed || a.kind == PathSegment::Kind::arc;
+    EXPECT_EQ(b.speed, feed ? 0.5 * a.speed : a.speed) << i;
+    EXPECT_EQ(b.rpm, 1.25 * a.rpm) << i;
+    const double span_a = plain.program.t_end(i) - plain.program.t_begin(i);
+    const double span_b = over.program.t_end(i) - over.program.t_begin(i);
+    EXPECT_NEAR(span_b, feed ? 2.0 * span_a : span_a, 1e-12 * (1.0 + span_a)) << i;
+    feeds += feed;
+    rapids += a.kind == PathSegment::Kind::rapid;
+  }
+  EXPECT_GT(feeds, 0);
+  EXPECT_GT(rapids, 0);
+  try {
+    load_scenario(hil, {"spindle.rpm=20000", "path.spindle_override=10"});  // 2e5 rev/min
+    ADD_FAILURE() << "a spindle speed beyond 1e5 rev/min was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("path.spindle_override = 10"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Gcode, InterpreterErrorsNameTheLine) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   const std::string file = dexelmill::test::temp_dir("bad_arc.ngc");

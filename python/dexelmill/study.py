@@ -97,8 +97,9 @@ FIGURES = [
     ("simulated_time", "s", _get("simulated_time_s")),
     ("rtf", "", _get("rtf")),
 ]
-# stable: 1 stable, 0 chatter, -1 not evaluated (a rigid structure, no settled window) or failed.
-# online_rises, flags (comma-separated names), halted (0/1), error ("" when the run went through).
+# stable: 1 stable, 0 chatter, -1 not evaluated (a rigid structure, no settled window) or failed;
+# online_rises; chatter (the verdict, else the online flag); flags (comma-separated names); halted
+# (0/1); error ("" when the run went through).
 
 
 def _toml_literal(v):
@@ -264,6 +265,11 @@ def _dataset(dims, coords, draw_coords, layout, records, attrs):
         ds[name] = (dims, data[name], {"units": unit} if unit else {})
     ds["stable"] = (dims, stable, {"meaning": "1 stable, 0 chatter (the time-domain verdict), -1 not evaluated or failed"})
     ds["online_rises"] = (dims, rises, {"meaning": "how often the online chatter flag rose (-1: failed)"})
+    # One answer per point: the time-domain verdict where it is evaluated (a straight cut on a
+    # vibrating structure), else the online detector's (a programme): 1 chatter, 0 none, -1 failed.
+    chatter = np.where(stable >= 0, 1 - stable, np.where(rises > 0, 1, np.where(rises == 0, 0, -1))).astype(np.int8)
+    ds["chatter"] = (dims, chatter, {"meaning": "1 chatter, 0 none: the time-domain verdict (stable) where evaluated, "
+                                                "else the online flag (online_rises > 0); -1 failed"})
     ds["halted"] = (dims, halted, {"meaning": "1: the cut halted (summary.json's halted)"})
     ds["flags"] = (dims, flags, {"meaning": "the run's flags, comma-separated"})
     ds["error"] = (dims, error, {"meaning": "why the point has no result (a refused key, a failed run); empty when it ran"})
@@ -418,13 +424,13 @@ def plot(ds, path, scenario=None, sets=()):
             a, b = dims
             m = ax.pcolormesh(ds[b].values, ds[a].values, f.transpose(a, b).values, shading="nearest", cmap="magma")
             fig.colorbar(m, ax=ax, label="largest force (N)")
-            s = ds["stable"].transpose(a, b).values
+            c = ds["chatter"].transpose(a, b).values
             bb, aa = np.meshgrid(ds[b].values, ds[a].values)
-            ax.scatter(bb[s == 0], aa[s == 0], marker="x", color="c", label="chatter")
+            ax.scatter(bb[c == 1], aa[c == 1], marker="x", color="c", label="chatter")
+            ax.scatter(bb[c == 0], aa[c == 0], marker="o", facecolors="none", edgecolors="w", label="no chatter")
             ax.set_xlabel(b)
             ax.set_ylabel(a)
-            if (s == 0).any():
-                ax.legend(loc="upper right", fontsize=8)
+            ax.legend(loc="upper right", fontsize=8)
         else:
             d = dims[0]
             ax.plot(ds[d].values, f.values, "o-")
