@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Benchmark of dexelmill.study on this machine: the same study of RUNS points (Table 2 at 1 s of
-simulated time with a 1.5 us step: about 1 s of work per point, the spindle speed varied) on a local
+simulated time with a 1.4 us step: about 1 s of work per point, the spindle speed varied) on a local
 cluster of 1 and of 2 worker processes, side by side in one run:
 
   - wall time of each, and the speed-up of 2 workers over 1 (the target: 1.8x or more on 2 cores);
@@ -22,7 +22,7 @@ if __name__ == "__main__":
     from distributed import Client, LocalCluster
 
     runs = int(sys.argv[1]) if len(sys.argv) > 1 else 100
-    dt = float(sys.argv[2]) if len(sys.argv) > 2 else 1.5e-6
+    dt = float(sys.argv[2]) if len(sys.argv) > 2 else 1.4e-6
     scenario = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples", "table2.toml")
     vary = {"spindle.rpm": np.linspace(400.0, 800.0, runs)}
     sets = ["simulation.duration=1.0", f"simulation.dt={dt!r}"]

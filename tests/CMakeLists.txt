@@ -55,6 +55,14 @@ if(DEXELMILL_HAVE_LINUXCNC)
   set_tests_properties(hil.linuxcnc PROPERTIES TIMEOUT 600 RESOURCE_LOCK linuxcnc)
 endif()
 
+# The golden set (scripts/golden.py, tests/golden/manifest.json): forces, positions, material, the
+# control's twin and lobes of 20 cases, bit for bit as recorded (a refactoring changes none of them;
+# a change of behaviour records them again and says so). Not under the sanitizers (another build).
+if(NOT DEXELMILL_SANITIZE)
+  add_test(NAME golden.bit_identical COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/scripts/golden.py compare ${CMAKE_BINARY_DIR})
+  set_tests_properties(golden.bit_identical PROPERTIES TIMEOUT 600)
+endif()
+
 # The Makefile heals a failed or interrupted configure (configures a scratch directory, ~10 s).
 add_test(NAME build.make_recovers_from_a_failed_configure COMMAND bash ${CMAKE_SOURCE_DIR}/tests/make_recovery_test.sh)
 set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIMEOUT 300 LABELS slow)

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace dexelmill::test {
 
@@ -27,8 +28,11 @@ inline Command run_cli(const std::string& args) {
   return c;
 }
 
+// A path of this test process's own under the temporary directory (CTest runs tests in parallel,
+// each TEST in its process: the pid keeps two tests, or two builds' runs, from sharing one).
 inline std::string temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("dexelmill_cli_test_" + name);
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("dexelmill_test_" + std::to_string(static_cast<long>(getpid())) + "_" + name);
   std::filesystem::remove_all(d);
   return d.string();
 }

@@ -2,6 +2,8 @@
 // several intervals per dexel. Each test against an analytic or independent reference.
 #include <gtest/gtest.h>
 
+#include "cli_util.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -240,7 +242,7 @@ TEST(General, LargeFeedsPerToothKeepTheTorqueBalanceOrHalt) {
 
 // The CLI says why a general run stopped and exits 2.
 TEST(General, CliNamesTheHaltAndExitsTwo) {
-  const std::string out = std::filesystem::temp_directory_path() / "dexelmill_general_halt";
+  const std::string out = dexelmill::test::temp_dir("general_halt");
   const std::string cmd = std::string(DEXELMILL_CLI) + " run " + DEXELMILL_EXAMPLES +
                           "/table1.toml --set workpiece.model=general --set tool.teeth=2 --set spindle.rpm=200"
                           " --set path.feed=0.02 --no-plot --out " + out + " 2>&1";

@@ -215,7 +215,7 @@ class Hil(unittest.TestCase):
         out = tempfile.mkdtemp(prefix="hil-killed-")
         p = subprocess.Popen([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--out", out, "--module", MODULE,
                               "--no-plot"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(8)
+        self.assertTrue(wait_for(lambda: rtapi_running() or p.poll() is not None, 120), "LinuxCNC never came up")
         p.send_signal(signal.SIGTERM)
         self.assertNotEqual(p.wait(60), 0)
 
@@ -227,19 +227,41 @@ class Hil(unittest.TestCase):
         p = subprocess.Popen([HIL, os.path.join(GCODE, "table2_slot.ngc"), "--out", out, "--module", MODULE,
                               "--no-plot", "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                              text=True)
-        time.sleep(12)  # LinuxCNC is up and the first pass is being cut (it starts after ~5 s)
-        killed = False
-        for _ in range(20):
-            killed = subprocess.run(["pkill", "-9", "-x", "rtapi_app"]).returncode == 0
-            if killed:
-                break
-            time.sleep(1)
-        self.assertTrue(killed, "rtapi_app never ran")
+        # LinuxCNC is up and the servo thread runs dexelmill: the runner's servo record (servo.raw
+        # in its run directory) has grown past a second of servo periods.
+        started = time.time()
+        self.assertTrue(wait_for(lambda: rtapi_running() or p.poll() is not None, 120), "rtapi_app never ran")
+        self.assertTrue(wait_for(lambda: p.poll() is not None or servo_record_bytes(started) > 200_000, 90),
+                        "the servo thread never recorded")
+        killed = subprocess.run(["pkill", "-9", "-x", "rtapi_app"]).returncode == 0
+        self.assertTrue(killed, "rtapi_app was gone before it could be killed")
         output, _ = p.communicate(timeout=180)
         self.assertNotEqual(p.returncode, 0, output)
         self.assertIn("dexelmill-hil:", output)
         with open(os.path.join(out, "hil.json")) as f:
             self.assertNotEqual(json.load(f)["status"], 0)
+
+
+def rtapi_running():
+    return subprocess.run(["pgrep", "-x", "rtapi_app"], stdout=subprocess.DEVNULL).returncode == 0
+
+
+def servo_record_bytes(since):
+    """Size of the newest HIL runner's servo record (a run directory made after `since`)."""
+    import glob
+    sizes = [os.path.getsize(f) for f in glob.glob(os.path.join(tempfile.gettempdir(), "dexelmill-hil-*", "servo.raw"))
+             if os.path.getmtime(os.path.dirname(f)) >= since - 1]
+    return max(sizes, default=0)
+
+
+def wait_for(condition, timeout, every=0.2):
+    """Polls condition() until it holds (True) or timeout seconds have passed (False)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(every)
+    return condition()
 
 
 if __name__ == "__main__":

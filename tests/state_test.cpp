@@ -3,6 +3,8 @@
 // continuation after a restore must be bit-identical: forces compared with ==.
 #include <gtest/gtest.h>
 
+#include "cli_util.hpp"
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -58,13 +60,14 @@ void check_restore(const Scenario& sc, const char* what) {
   expect_identical(first, run(sim, sc, mid, end), what);
   expect_identical(first, run(fork, sc, mid, end), what);
   // A checkpoint file, read back into a new simulator of the same model.
-  const auto file = std::filesystem::temp_directory_path() / "dexelmill_state_test.bin";
+  const std::string file = dexelmill::test::temp_dir("state.bin");  // this process's own
   std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(buffer.data()), static_cast<std::streamsize>(bytes));
   std::vector<std::uint8_t> back(bytes);
   std::ifstream(file, std::ios::binary).read(reinterpret_cast<char*>(back.data()), static_cast<std::streamsize>(bytes));
   Simulator fresh(sc.model);
   ASSERT_EQ(fresh.load_state(back.data(), back.size()), Result::ok) << what;
   expect_identical(first, run(fresh, sc, mid, end), what);
+  std::filesystem::remove(file);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@ the vectorised run, a restored state against the uninterrupted run), with a publ
 checks a refusal."""
 import os
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -102,6 +103,33 @@ def test_runs_in_threads_release_the_gil():
     for t in threads:
         t.join()
     assert all(np.array_equal(o, ref) for o in out)
+
+
+def test_a_run_lets_other_python_threads_run():
+    # While a run is inside the simulator, this thread keeps executing Python: the longest pause
+    # between two of its loop iterations stays far below the run's length. A run that held the GIL
+    # would stop this thread for all of it (the pause would be the run's whole length).
+    sc = dexelmill.Scenario.load(TABLE2, ["simulation.duration=2.0", "simulation.dt=2.0e-5"])
+    started, done = threading.Event(), threading.Event()
+    span = {}
+
+    def work():
+        started.set()
+        t0 = time.perf_counter()
+        dexelmill.run(sc)
+        span["run"] = time.perf_counter() - t0
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    started.wait()
+    longest, last = 0.0, time.perf_counter()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest, last = max(longest, now - last), now
+    t.join()
+    assert span["run"] > 0.05, span  # long enough to tell the two apart
+    assert longest < 0.5 * span["run"], (longest, span["run"])
 
 
 def test_keys_are_the_readers_and_document_from_dict():
