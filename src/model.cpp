@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 #include <fmt/format.h>
 
 #include "dexelmill/dexel_grid.hpp"
@@ -211,6 +213,85 @@ void substep_within_pitch(Model& m) {
 double max_rpm_within_pitch(const Model& m) {
   const int steps = m.steps_per_cycle_limit();
   return Tool::compile(m.tool).min_pitch * steps / m.cycle_time() * 60.0 / (2.0 * kPi);
+}
+
+namespace {
+// FNV-1a over the bytes of values (never over a struct's bytes: padding is not a value).
+struct Hasher {
+  std::uint64_t h = 14695981039346656037ull;
+  template <class T>
+  void operator()(const T& v) noexcept {
+    static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>);
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+  }
+  void operator()(const Vec2& v) noexcept {
+    (*this)(v.x);
+    (*this)(v.y);
+  }
+  template <class T>
+  void operator()(const std::vector<T>& v) noexcept {
+    (*this)(v.size());
+    for (const T& x : v) (*this)(x);
+  }
+};
+}  // namespace
+
+std::uint64_t model_hash(const Model& m) noexcept {
+  // Every parameter, by hand; the sizes below fail to compile when a struct gains a field, so that
+  // it is added here too (the hash would otherwise let a state of a model differing in it load).
+  static_assert(sizeof(ToolParams) == 568 && sizeof(ForceLaw) == 56 && sizeof(Mode) == 32 &&
+                    sizeof(StructureParams) == 568 && sizeof(WorkpieceParams) == 160 && sizeof(Model) == 1400,
+                "a model parameter was added or removed: hash it in model_hash, then update these sizes");
+  Hasher h;
+  const ToolParams& t = m.tool;
+  h(t.radius);
+  h(t.teeth);
+  h(t.start_angle);
+  for (double p : t.pitch) h(p);
+  h(t.helix);
+  h(t.slices);
+  for (double r : t.runout) h(r);
+  h(t.runout_offset);
+  h(t.runout_angle);
+  const ForceLaw& f = m.cutting;
+  for (double v : {f.kt, f.kr, f.kte, f.kre, f.mt, f.mr, f.ka}) h(v);
+  const StructureParams& s = m.structure;
+  h(s.kind);
+  h(s.omega0);
+  h(s.damping);
+  h(s.stiffness);
+  h(s.damping_reference);
+  h(s.mode_count);
+  for (const Mode& mode : s.modes) {
+    h(mode.direction);
+    h(mode.frequency_hz);
+    h(mode.damping);
+    h(mode.stiffness);
+  }
+  h(s.integrator);
+  h(s.force_hold);
+  const WorkpieceParams& w = m.workpiece;
+  for (double v : {w.x_begin, w.x_end, w.y_begin, w.y_end, w.spacing, w.z_bottom, w.z_top}) h(v);
+  h(w.initial_dexels);
+  h(w.capacity);
+  h(w.general);
+  h(w.intervals);
+  h(w.layered);
+  h(w.layers);
+  h(w.outline.outer);
+  h(w.outline.holes.size());
+  for (const auto& hole : w.outline.holes) h(hole);
+  h(m.dt);
+  h(m.substeps);
+  h(m.max_angle_per_step);
+  h(m.max_substeps);
+  h(m.scheme);
+  h(m.resolve_contact);
+  h(m.clockwise);
+  h(m.tolerance);
+  return h.h;
 }
 
 }  // namespace dexelmill

@@ -64,11 +64,13 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
     }
   }
   s_ = &slices_[0];
-  // The layout a saved state must have: its size, the slices and teeth, the material model.
+  // What a saved state must match: every parameter of its model, the layout (its size, the slices
+  // and teeth, the material model) and the state's version.
   fingerprint_ = 0x44584d53u;  // "DXMS"
-  for (const std::uint64_t v : {static_cast<std::uint64_t>(state_capacity()), static_cast<std::uint64_t>(n),
-                                static_cast<std::uint64_t>(tool_.teeth), static_cast<std::uint64_t>(general_),
-                                static_cast<std::uint64_t>(layered_), static_cast<std::uint64_t>(kStateVersion)}) {
+  for (const std::uint64_t v : {model_hash(model_), static_cast<std::uint64_t>(state_capacity()),
+                                static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(tool_.teeth),
+                                static_cast<std::uint64_t>(general_), static_cast<std::uint64_t>(layered_),
+                                static_cast<std::uint64_t>(kStateVersion)}) {
     fingerprint_ = (fingerprint_ ^ v) * 0x100000001b3ull;  // FNV-1a style mixing
   }
   reset();

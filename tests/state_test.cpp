@@ -130,11 +130,30 @@ TEST(State, AForeignOrDamagedStateIsRefused) {
   const std::size_t bytes = sim.save_state(buffer.data(), buffer.size());
   ASSERT_GT(bytes, 0u);
   EXPECT_EQ(sim.save_state(buffer.data(), 16), 0u);  // too small
-  Model other = sc.model;
-  other.tool.teeth = 4;
-  Simulator foreign(other);
-  EXPECT_EQ(foreign.load_state(buffer.data(), bytes), Result::invalid_input);
-  EXPECT_EQ(foreign.copy_state_from(sim), Result::invalid_input);
+  // Another model, in its layout (teeth) or only in its parameters (k_t and the radius, the state's
+  // size the same; then each alone, and the structure's damping): refused, nothing changed.
+  const auto refused = [&](void (*change)(Model&), const char* what) {
+    Model other = sc.model;
+    change(other);
+    Simulator foreign(other);
+    EXPECT_EQ(foreign.load_state(buffer.data(), bytes), Result::invalid_input) << what;
+    EXPECT_EQ(foreign.copy_state_from(sim), Result::invalid_input) << what;
+  };
+  refused([](Model& m) { m.tool.teeth = 4; }, "teeth");
+  refused([](Model& m) {
+    m.cutting.kt = 2e8;
+    m.tool.radius = 0.012;
+  }, "k_t and radius");
+  refused([](Model& m) { m.cutting.kt = 2e8; }, "k_t");
+  refused([](Model& m) { m.tool.radius = 0.012; }, "radius");
+  refused([](Model& m) { m.structure.damping = 0.11; }, "damping");
+  {
+    Model other = sc.model;
+    other.cutting.kt = 2e8;
+    other.tool.radius = 0.012;
+    Simulator foreign(other);
+    EXPECT_EQ(foreign.state_capacity(), sim.state_capacity());  // the same layout: only the hash tells
+  }
   Simulator same(sc.model);
   EXPECT_EQ(same.load_state(buffer.data(), bytes - 1), Result::invalid_input);  // truncated: reset
   Output out;

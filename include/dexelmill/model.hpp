@@ -2,6 +2,8 @@
 // changed during a run (MuJoCo's mjModel). SI units throughout.
 #pragma once
 
+#include <cstdint>
+
 #include <stdexcept>
 #include <string>
 
@@ -81,6 +83,10 @@ struct Model {
 // keeps within a pitch runs exactly as before; above simulation.max_substeps the step still
 // turns too far and flag::step_exceeds_pitch says so (the adapters warn with the speed).
 void substep_within_pitch(Model& m);
+// A hash of every parameter of the model (FNV-1a over their values in a fixed order): a saved
+// state carries its model's, and a simulator refuses a state of another model (another k_t or
+// radius as much as another number of teeth).
+std::uint64_t model_hash(const Model& m) noexcept;
 // The highest spindle speed (rev/min) whose process steps stay within the smallest tooth pitch,
 // with the substeps the model allows.
 double max_rpm_within_pitch(const Model& m);
