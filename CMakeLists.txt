@@ -108,6 +108,11 @@ add_executable(dexelmill_cli
   apps/dexelmill/cmd_study.cpp
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
+
+# The numbered C++ examples (examples/cpp/): build/bin/example_01_table2, ...
+add_executable(example_01_table2 examples/cpp/01_table2.cpp)
+target_compile_options(example_01_table2 PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(example_01_table2 PRIVATE dexelmill_analysis)
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
 

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Writes the generated tables between their markers: README.md's scenario keys (dexelmill keys
+# Writes the generated tables between their markers: docs/keys.md's scenario keys (dexelmill keys
 # --format markdown) and docs/fmu.md's FMU variables, result values and flag bits
 # (dexelmill_fmu_describe markdown). Tests compare them.
 set -euo pipefail
@@ -9,7 +9,7 @@ keys=$("$build/bin/dexelmill" keys --format markdown)
 fmu=$("$build/bin/dexelmill_fmu_describe" markdown)
 /usr/bin/python3 - "$keys" "$fmu" <<'PY'
 import sys
-for path, name, table in (("README.md", "keys", sys.argv[1]), ("docs/fmu.md", "fmu", sys.argv[2])):
+for path, name, table in (("docs/keys.md", "keys", sys.argv[1]), ("docs/fmu.md", "fmu", sys.argv[2])):
     s = open(path).read()
     begin = s.index(f"<!-- {name}:begin")
     begin = s.index("-->\n", begin) + 4
@@ -17,4 +17,4 @@ for path, name, table in (("README.md", "keys", sys.argv[1]), ("docs/fmu.md", "f
     s = s[:begin] + table + "\n" + s[end:]
     open(path, "w").write(s)
 PY
-echo "README.md: key table; docs/fmu.md: FMU variables, result and flags written"
+echo "docs/keys.md: key table; docs/fmu.md: FMU variables, result and flags written"

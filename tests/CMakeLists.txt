@@ -55,6 +55,10 @@ if(DEXELMILL_HAVE_LINUXCNC)
   set_tests_properties(hil.linuxcnc PROPERTIES TIMEOUT 600 RESOURCE_LOCK linuxcnc)
 endif()
 
+# The C++ example gives the paper's Table 2 force: Fx = -300 N at a = 10 mm (Fig. 13), within 1 %.
+add_test(NAME examples.cpp_01_table2 COMMAND example_01_table2 ${CMAKE_SOURCE_DIR}/examples/table2.toml 0.01)
+set_tests_properties(examples.cpp_01_table2 PROPERTIES PASS_REGULAR_EXPRESSION "mean Fx -(29[7-9]|30[0-3])\\.[0-9] N")
+
 # The golden set (scripts/golden.py, tests/golden/manifest.json): forces, positions, material, the
 # control's twin and lobes of 20 cases, bit for bit as recorded (a refactoring changes none of them;
 # a change of behaviour records them again and says so). Not under the sanitizers (another build).

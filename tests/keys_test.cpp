@@ -1,6 +1,6 @@
-// The key table (keys.hpp) drives the reader, Model::validate and the README: every numeric key is
+// The key table (keys.hpp) drives the reader, Model::validate and docs/keys.md: every numeric key is
 // refused just outside the table's range by the reader with the table's words, Model::validate
-// refuses what the reader refuses, the built-in defaults are the table's, and the README's table
+// refuses what the reader refuses, the built-in defaults are the table's, and docs/keys.md's table
 // is the generated one.
 #include <gtest/gtest.h>
 
@@ -170,8 +170,8 @@ TEST(Keys, ModelValidateRefusesWhatTheReaderRefuses) {
   refused([](Model& m) { m.max_angle_per_step = -0.1; }, "simulation.max_angle_per_step_deg");
 }
 
-TEST(Keys, TheReadmeTableIsTheGeneratedOne) {
-  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/README.md");
+TEST(Keys, TheDocumentedTableIsTheGeneratedOne) {
+  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/docs/keys.md");
   std::stringstream buf;
   buf << in.rdbuf();
   const std::string readme = buf.str();
@@ -179,8 +179,8 @@ TEST(Keys, TheReadmeTableIsTheGeneratedOne) {
   const std::string end = "<!-- keys:end -->";
   const auto b = readme.find(begin);
   const auto e = readme.find(end);
-  ASSERT_NE(b, std::string::npos) << "README.md lacks " << begin;
+  ASSERT_NE(b, std::string::npos) << "docs/keys.md lacks " << begin;
   ASSERT_NE(e, std::string::npos);
   EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), keys_markdown())
-      << "README.md's key table is not the generated one: run\n  scripts/update_readme_tables.sh";
+      << "docs/keys.md's key table is not the generated one: run\n  scripts/update_readme_tables.sh";
 }

@@ -132,7 +132,7 @@ TEST(FixedCycle, DurationsParse) {
 TEST(Table3, TheWorstCellExampleIsTheBenchCell) {
   // examples/table3_worst.toml is offered to look at one run of the bench's hardest cell; it must
   // be that cell (same model inputs as table3_scenario), and it cuts about 16 dexels per step
-  // after full immersion (README), between 10 and 20 here: 10 teeth, half of them in the cut,
+  // after full immersion (docs/performance.md), between 10 and 20 here: 10 teeth, half of them in the cut,
   // each crossing some 3 dexels of 0.5 mm in its 2.1 mm of arc per step.
   const Scenario ex = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/table3_worst.toml");
   const Scenario cell = table3_scenario(10, 2e-4, 10000, 10.0);

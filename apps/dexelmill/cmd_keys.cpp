@@ -1,4 +1,4 @@
-// dexelmill keys: the scenario keys from the one key table (keys.hpp), as the README's Markdown
+// dexelmill keys: the scenario keys from the one key table (keys.hpp), as docs/keys.md's Markdown
 // table, as JSON (for tools: the FMU description, the Python docstrings) or as plain text.
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -29,7 +29,7 @@ const char* kind_name(KeyKind k) {
 void add_keys(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("keys", "List every scenario key: name, default, allowed range, unit, meaning");
   auto format = std::make_shared<std::string>("text");
-  cmd->add_option("--format", *format, "text, markdown (the README's table) or json")
+  cmd->add_option("--format", *format, "text, markdown (docs/keys.md's table) or json")
       ->check(CLI::IsMember({"text", "markdown", "json"}));
   cmd->callback([format, &exit_code] {
     if (*format == "markdown") {

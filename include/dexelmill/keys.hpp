@@ -1,6 +1,6 @@
 // The scenario keys, written once: name, kind, unit, default, allowed range and meaning of every key
 // of a scenario file. The TOML reader and Model::validate take their defaults and ranges from here,
-// and the README's key table (`dexelmill keys --markdown`), the FMU's modelDescription.xml and the
+// and docs/keys.md's key table (`dexelmill keys --format markdown`), the FMU's modelDescription.xml and the
 // Python docstrings are generated from it.
 #pragma once
 
@@ -54,11 +54,11 @@ struct Key {
   bool allows(std::string_view word) const noexcept;
   // "[1e-06, 1] m", "[0, 80) deg", "ccw | cw".
   std::string range_text() const;
-  // The default as the README shows it: "0.01", "[0, 0.2]", "\"arc\"", "tool.radius / 50".
+  // The default as docs/keys.md shows it: "0.01", "[0, 0.2]", "\"arc\"", "tool.radius / 50".
   std::string default_text() const;
 };
 
-// Every key, in the order of the README's table.
+// Every key, in the order of docs/keys.md's table.
 std::span<const Key> keys() noexcept;
 // The key "table.name" (e.g. "tool.radius", "structure.modes.damping"); a name not in the table is a
 // programming error (std::logic_error).
@@ -72,7 +72,7 @@ std::span<const std::string_view> key_tables() noexcept;
 // "structure.modes[2].damping" or "workpiece.x[1]").
 void check_key(const Key& k, double v, std::string_view shown = {}, std::string_view extra = {});
 
-// The README's table of keys (Markdown).
+// docs/keys.md's table of keys (Markdown).
 std::string keys_markdown();
 
 }  // namespace dexelmill

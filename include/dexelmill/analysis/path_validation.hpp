@@ -1,5 +1,5 @@
 // dexelmill validate paths: the general workpiece against exact and independent references, in
-// any direction, on arcs and on real programmes (docs/paper-notes.md has the model; README the
+// any direction, on arcs and on real programmes (docs/paper-notes.md has the model; docs/programmes.md the
 // table). Every case states its reference and its bound.
 #pragma once
 

@@ -1,6 +1,6 @@
 // dexelmill validate tool: the real end mill (helix and axial slices, runout, Kienzle's law, 2.5D
 // depth from a layered workpiece, stability with a helix) against exact references. Every case
-// states its reference and its bound (docs/paper-notes.md item 13 has the model; README the table).
+// states its reference and its bound (docs/paper-notes.md item 13 has the model; docs/model.md the table).
 #pragma once
 
 #include <functional>
