@@ -88,8 +88,6 @@ target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_analysis PUBLIC dexelmill tomlplusplus::tomlplusplus fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(dexelmill_analysis PUBLIC
-  DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # The C interface for adapters (LinuxCNC HAL component, FMU).
 add_library(dexelmill_c STATIC src/c_api.cpp)
@@ -109,12 +107,27 @@ add_executable(dexelmill_cli
 )
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 
+target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
+
+# The data the program reads beside itself (apps/dexelmill/common.hpp, data_dir()):
+# <bin>/../share/dexelmill. In the build tree, links into the checkout; `cmake --install` copies.
+set(DEXELMILL_SHARE ${CMAKE_BINARY_DIR}/share/dexelmill)
+file(MAKE_DIRECTORY ${DEXELMILL_SHARE}/adapters)
+foreach(d tools scripts examples adapters/linuxcnc)
+  file(REMOVE ${DEXELMILL_SHARE}/${d})
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${d} ${DEXELMILL_SHARE}/${d} SYMBOLIC)
+endforeach()
+install(TARGETS dexelmill_cli RUNTIME DESTINATION bin)
+install(DIRECTORY tools/ DESTINATION share/dexelmill/tools)
+install(PROGRAMS scripts/dexelmill-hil DESTINATION share/dexelmill/scripts)
+install(DIRECTORY examples/ DESTINATION share/dexelmill/examples)
+install(DIRECTORY adapters/linuxcnc/ DESTINATION share/dexelmill/adapters/linuxcnc)
+
 # The numbered C++ examples (examples/cpp/): build/bin/example_01_table2, ...
 add_executable(example_01_table2 examples/cpp/01_table2.cpp)
 target_compile_options(example_01_table2 PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(example_01_table2 PRIVATE dexelmill_analysis)
-target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
 
 # The LinuxCNC HAL component (realtime module for rtapi_app, uspace), when LinuxCNC's development
 # files are installed: build/lib/dexelmill.so.
@@ -139,6 +152,8 @@ if(HALCOMPILE AND EXISTS /usr/include/linuxcnc/hal.h AND NOT DEXELMILL_SANITIZE 
   target_link_options(dexelmill_hal PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
   set(DEXELMILL_HAVE_LINUXCNC ON)
   message(STATUS "LinuxCNC found: building the HAL component build/lib/dexelmill.so")
+  # <prefix>/lib/dexelmill.so: the HIL runner finds <prefix>/bin/dexelmill from it.
+  install(FILES ${CMAKE_BINARY_DIR}/lib/dexelmill.so DESTINATION lib)
 else()
   message(STATUS "LinuxCNC development files not found: no HAL component")
 endif()
@@ -161,6 +176,10 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DEXELMILL_PY_FILES} ${CMAKE_BINARY_DIR}/python/dexelmill/
       DEPENDS dexelmill_python)
     set(DEXELMILL_HAVE_PYTHON ON)
+    # Installed beside the data, for `dexelmill study` (pip install --no-build-isolation . puts it
+    # where Python finds it on its own).
+    install(DIRECTORY ${CMAKE_BINARY_DIR}/python/dexelmill DESTINATION share/dexelmill/python
+      PATTERN "__pycache__" EXCLUDE)
     message(STATUS "pybind11 found: building the Python module build/python/dexelmill")
   else()
     message(STATUS "pybind11 not found: no Python module")
@@ -204,6 +223,8 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
     COMMENT "Packing build/fmu/dexelmill-fmi2.fmu and dexelmill-fmi3.fmu")
   add_custom_target(fmu ALL DEPENDS ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi2.fmu ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi3.fmu)
   set(DEXELMILL_HAVE_FMU ON)
+  install(FILES ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi2.fmu ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi3.fmu
+    DESTINATION share/dexelmill/fmu)
 endif()
 
 if(DEXELMILL_TESTS)

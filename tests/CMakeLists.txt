@@ -24,6 +24,7 @@ add_executable(dexelmill_tests
 target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(dexelmill_tests PRIVATE
+  DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   DEXELMILL_CLI="$<TARGET_FILE:dexelmill_cli>"
   DEXELMILL_EXAMPLES="${CMAKE_SOURCE_DIR}/examples")
 add_dependencies(dexelmill_tests dexelmill_cli)
@@ -36,6 +37,7 @@ target_include_directories(dexelmill_alloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/ada
 # FMU's headers are included and warns about the (correct) pairing.
 target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS} -Wno-mismatched-new-delete)
 target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_compile_definitions(dexelmill_alloc_tests PRIVATE DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # The adapters' promises beyond their importers: the FMU's result/flags descriptions from the code's
@@ -54,6 +56,12 @@ if(DEXELMILL_HAVE_LINUXCNC)
   add_test(NAME hil.linuxcnc COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/hil_test.py ${CMAKE_BINARY_DIR})
   set_tests_properties(hil.linuxcnc PROPERTIES TIMEOUT 600 RESOURCE_LOCK linuxcnc)
 endif()
+
+# `cmake --install` into a prefix of its own: the installed program runs outside the checkout (its
+# validations, plots and programmes from <prefix>/share/dexelmill) and holds no path of it.
+add_test(NAME install.outside_the_checkout COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install_test.sh
+  ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(install.outside_the_checkout PROPERTIES TIMEOUT 300)
 
 # The C++ example gives the paper's Table 2 force: Fx = -300 N at a = 10 mm (Fig. 13), within 1 %.
 add_test(NAME examples.cpp_01_table2 COMMAND example_01_table2 ${CMAKE_SOURCE_DIR}/examples/table2.toml 0.01)

@@ -121,7 +121,7 @@ void add_hil(CLI::App& app, int& exit_code) {
   cmd->prefix_command();
   cmd->set_help_flag();  // --help goes to the script
   cmd->callback([cmd, &exit_code] {
-    const std::string script = std::string(DEXELMILL_SOURCE_DIR) + "/scripts/dexelmill-hil";
+    const std::string script = data_dir() + "/scripts/dexelmill-hil";
     std::vector<std::string> args = cmd->remaining();
     std::vector<char*> argv;
     std::string s0 = script;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "common.hpp"
 
 namespace dexelmill::cli {
 
@@ -27,8 +28,10 @@ void add_study(CLI::App& app, int& exit_code) {
     const std::string python = "/usr/bin/python3";
     std::error_code ec;
     const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-    const auto beside = exe.parent_path().parent_path() / "python";
-    if (!ec && std::filesystem::exists(beside / "dexelmill" / "study.py")) {
+    // The build tree's module (build/python), or the one installed beside the data.
+    auto beside = exe.parent_path().parent_path() / "python";
+    if (ec || !std::filesystem::exists(beside / "dexelmill" / "study.py")) beside = std::filesystem::path(data_dir()) / "python";
+    if (std::filesystem::exists(beside / "dexelmill" / "study.py")) {
       const char* old = std::getenv("PYTHONPATH");
       const std::string path = beside.string() + (old != nullptr && *old != 0 ? std::string(":") + old : "");
       setenv("PYTHONPATH", path.c_str(), 1);

@@ -115,7 +115,7 @@ void add_validate(CLI::App& app, int& exit_code) {
     Progress progress("validate paths");
     analysis::PathOptions opt;
     opt.out = pa->out;
-    opt.source_dir = DEXELMILL_SOURCE_DIR;
+    opt.source_dir = data_dir();
     opt.progress = [&progress](double f) { progress(f); };
     const auto rep = analysis::validate_paths(opt);
     analysis::write_paths_report(rep, pa->out);

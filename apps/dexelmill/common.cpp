@@ -69,9 +69,19 @@ static std::string quote(const std::string& s) {
   return q;
 }
 
+const std::string& data_dir() {
+  static const std::string dir = [] {
+    if (const char* env = std::getenv("DEXELMILL_DATA_DIR"); env != nullptr && *env != 0) return std::string(env);
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    return ec ? std::string("share/dexelmill") : (exe.parent_path().parent_path() / "share" / "dexelmill").string();
+  }();
+  return dir;
+}
+
 bool plot(const std::string& script, const std::vector<std::string>& args) {
   const std::string python = "/usr/bin/python3";
-  const std::string path = std::string(DEXELMILL_SOURCE_DIR) + "/tools/" + script;
+  const std::string path = data_dir() + "/tools/" + script;
   if (!std::filesystem::exists(python) || !std::filesystem::exists(path)) {
     fmt::print(stderr, "warning: plots skipped ({} or {} not found)\n", python, path);
     return false;

@@ -22,6 +22,12 @@ class Progress {
   double last_line_ = 0.0;   // s, when the last line was printed (no terminal)
 };
 
+// The data the program reads beside its own files (tools/ plotting scripts, scripts/dexelmill-hil,
+// adapters/linuxcnc/ scenario and programmes, examples/): DEXELMILL_DATA_DIR when set, else
+// <the program's directory>/../share/dexelmill, which `cmake --install` fills and the build tree
+// links to the checkout. Nothing of the checkout's path is compiled in.
+const std::string& data_dir();
+
 // Runs tools/<script> with Debian's python3 (which sees python3-matplotlib). Returns false, after
 // a warning, when plotting is not possible; plots are never a reason to fail a run.
 bool plot(const std::string& script, const std::vector<std::string>& args);

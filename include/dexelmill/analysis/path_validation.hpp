@@ -16,7 +16,7 @@ using PathCase = ValidationCase;
 
 struct PathOptions {
   std::string out = "out/validate-paths";
-  std::string source_dir;  // the repository (programmes, tools/shapely_reference.py)
+  std::string source_dir;  // the data directory (adapters/linuxcnc/ programmes, tools/shapely_reference.py)
   std::function<void(double)> progress;
 };
 
