@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""A programme study: the HIL's Table 2 slot programme (adapters/linuxcnc/gcode/table2_slot.ngc,
-through LinuxCNC's interpreter: a pass 10 mm deep, then one 30 mm deep, at S600) on its vibrating
-structure (adapters/linuxcnc/hil.toml: Table 2's mode) over spindle override x feed override, as an
-operator would try them at the machine: the largest cutting force and the chatter verdict of each run.
+"""A programme study: a pocket programme (examples/gcode/pocket_deep.ngc: a 60 x 40 mm pocket 20 mm
+deep out of a pre-drilled hole, through LinuxCNC's interpreter, at S600) on a tool with one mode in
+x and one in y (examples/pocket_modal.toml) over spindle override x feed override, as an operator
+would try them at the machine: the largest cutting force and whether the online chatter flag rose.
 
 Usage: PYTHONPATH=build/python /usr/bin/python3 examples/python/programme_study.py [OUT_DIR] [SCHEDULER]
 writes OUT_DIR/study.nc and OUT_DIR/programme_study.png (default out/programme_study).
@@ -15,10 +15,10 @@ import numpy as np
 import dexelmill
 from dexelmill.study import plot
 
-if __name__ == "__main__":
-    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-    scenario = os.path.join(root, "adapters", "linuxcnc", "hil.toml")
-    gcode = os.path.join(root, "adapters", "linuxcnc", "gcode", "table2_slot.ngc")
+if __name__ == "__main__":  # the local cluster's workers are processes that import this script
+    here = os.path.dirname(os.path.abspath(__file__))
+    scenario = os.path.join(here, "..", "pocket_modal.toml")
+    gcode = os.path.join(here, "..", "gcode", "pocket_deep.ngc")
     out = sys.argv[1] if len(sys.argv) > 1 else "out/programme_study"
     vary = {"path.spindle_override": np.round(np.arange(0.6, 1.61, 0.1), 2),
             "path.feed_override": np.round(np.arange(0.5, 1.51, 0.25), 2)}
