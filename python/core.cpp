@@ -5,11 +5,16 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
+#include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/control.hpp"
+#include "dexelmill/output_fields.hpp"
+#include "dexelmill/status.hpp"
 #include "dexelmill/keys.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
@@ -19,31 +24,22 @@ using namespace dexelmill;
 
 namespace {
 
-py::dict output_dict(const Output& o, int teeth) {
-  py::dict d;
-  d["t"] = o.t;
-  d["u_x"] = o.u_x;
-  d["u_y"] = o.u_y;
-  d["x"] = o.x;
-  d["y"] = o.y;
-  d["vx"] = o.vx;
-  d["vy"] = o.vy;
-  d["fx"] = o.fx;
-  d["fy"] = o.fy;
-  d["fz"] = o.fz;
-  d["torque"] = o.torque;
-  d["fx_mean"] = o.fx_mean;
-  d["fy_mean"] = o.fy_mean;
-  d["torque_mean"] = o.torque_mean;
-  d["spindle_angle"] = o.spindle_angle;
-  d["chip"] = std::vector<double>(o.chip.begin(), o.chip.begin() + teeth);
-  d["chip_max"] = o.chip_max;
-  d["dexels"] = o.dexels;
-  d["cutting_dexels"] = o.cutting_dexels;
-  d["flags"] = o.flags;
-  d["steps"] = o.steps;
-  return d;
-}
+// A cycle's Output as Python sees it: the fields of kOutputFields as attributes, the teeth's chips,
+// the cycle's Result.
+struct PyOutput {
+  Output o;
+  int teeth = 1;
+  int result = 0;
+};
+
+// What the online detector and the control keep between cycles, for Python.
+struct PyMonitor {
+  ChatterMonitor monitor;
+};
+struct PyController {
+  std::unique_ptr<Controller> control;
+  std::string note;
+};
 
 // The whole run: one row per cycle (the scenario's inputs, or inputs[n] = (u_x, u_y, rpm, depth)).
 py::dict run_arrays(const Scenario& sc, py::object inputs) {
@@ -88,6 +84,92 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "dexelmill: milling forces and regenerative chatter in the time domain (dexel model)";
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);
 
+  // The code's tables (status.hpp, output_fields.hpp): the package makes Result, Flag and
+  // OUTPUT_FIELDS of them.
+  m.def("result_table", [] {
+    py::list l;
+    for (const ResultText& r : result_texts()) l.append(py::make_tuple(static_cast<int>(r.result), r.name, r.meaning));
+    return l;
+  });
+  m.def("flag_table", [] {
+    py::list l;
+    for (const FlagText& f : flag_texts()) l.append(py::make_tuple(f.bit, f.name, f.meaning));
+    return l;
+  });
+  m.def("output_fields", [] {
+    py::list l;
+    for (const OutputField& f : kOutputFields) l.append(py::make_tuple(f.name, f.unit, f.meaning));
+    return l;
+  });
+
+  auto output = py::class_<PyOutput>(m, "Output", "One cycle's Output: the fields of dexelmill.OUTPUT_FIELDS as "
+                                                  "attributes (SI units), chip (m, one per tooth), result");
+  for (const OutputField& f : kOutputFields) {
+    const auto get = f.get;
+    output.def_property_readonly(f.name, [get](const PyOutput& p) { return get(p.o); },
+                                 (std::string(f.meaning) + (f.unit[0] != 0 ? std::string(" (") + f.unit + ")" : "")).c_str());
+  }
+  output.def_property_readonly("chip", [](const PyOutput& p) {
+    return py::array_t<double>(static_cast<py::ssize_t>(p.teeth), p.o.chip.data());
+  }, "chip thickness of each tooth in the last step, its largest over the slices (m)");
+  output.def_property_readonly("result_code", [](const PyOutput& p) { return p.result; });
+  output.def("__getitem__", [](const py::object& self, const std::string& name) -> py::object {
+    if (!py::hasattr(self, name.c_str())) throw py::key_error(name);
+    return py::getattr(self, name.c_str());
+  }, "out[\"fx\"]: the attribute of that name (the dict access of earlier versions)");
+
+  py::class_<PyMonitor>(m, "ChatterMonitor",
+                        "The online chatter detector of the HAL component, fed one Output per cycle")
+      .def(py::init([](const Simulator& sim) {
+             auto p = std::make_unique<PyMonitor>();
+             p->monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+             return p;
+           }),
+           py::arg("simulator"))
+      .def("observe", [](PyMonitor& p, const PyOutput& out, double rpm) { p.monitor.observe(out.o, std::abs(rpm)); },
+           py::arg("output"), py::arg("spindle_rpm"))
+      .def_property_readonly("chatter", [](const PyMonitor& p) { return p.monitor.chatter(); }, "the online flag")
+      .def_property_readonly("frequency_rad_s", [](const PyMonitor& p) { return p.monitor.frequency_rad_s(); })
+      .def_property_readonly("level_m", [](const PyMonitor& p) { return p.monitor.level_m(); })
+      .def_property_readonly("growth_per_s", [](const PyMonitor& p) { return p.monitor.growth_per_s(); });
+
+  py::class_<PyController>(m, "Controller",
+                           "The chatter control: the nearest stable speed of the scenario's stability table "
+                           "(machine.spindle_rpm, control.margin; sdm, computed here) and the adaptive feed "
+                           "(control.force_limit)")
+      .def(py::init([](const Scenario& sc, unsigned jobs) {
+             auto p = std::make_unique<PyController>();
+             StabilityTable table;
+             {
+               py::gil_scoped_release release;
+               table = analysis::stability_table(sc, &p->note, jobs);
+             }
+             p->control = std::make_unique<Controller>(sc.control, std::move(table), sc.model.tool.teeth);
+             return p;
+           }),
+           py::arg("scenario"), py::arg("jobs") = 2)
+      .def_property_readonly("note", [](const PyController& p) { return p.note; }, "what the set-up found")
+      .def(
+          "update",
+          [](PyController& p, double t, double programmed_rpm, double rpm, double depth, double fx, double fy,
+             bool chatter) {
+            Controller::Out o;
+            p.control->update({t, programmed_rpm, rpm, depth, fx, fy, chatter}, o);
+            py::dict d;
+            d["critical_depth"] = o.critical_depth;
+            d["stable_rpm"] = o.stable_rpm;
+            d["no_stable_speed"] = o.no_stable_speed;
+            d["spindle_override"] = o.spindle_override;
+            d["feed_scale"] = o.feed_scale;
+            d["force"] = o.force;
+            d["speed_changes"] = o.speed_changes;
+            return d;
+          },
+          py::arg("t"), py::arg("programmed_rpm"), py::arg("rpm"), py::arg("depth"), py::arg("fx"), py::arg("fy"),
+          py::arg("chatter"),
+          "One cycle: time (s), the programmed and present speeds (rev/min), depth (m), force (N), the online "
+          "flag; returns the critical depth (m), the stable speed (rev/min), the override and feed scale.");
+
   py::class_<Scenario>(m, "Scenario", "A scenario: the model and the run it describes (SI units)")
       .def_static(
           "load", [](const std::string& path, const std::vector<std::string>& overrides) { return load_scenario(path, overrides); },
@@ -107,6 +189,21 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("depth", [](const Scenario& s) { return s.depth; }, "m")
       .def_property_readonly("teeth", [](const Scenario& s) { return s.model.tool.teeth; })
       .def_property_readonly("slices", [](const Scenario& s) { return s.model.tool.slices; })
+      .def("inputs",
+           [](const Scenario& s) {
+             const std::size_t n = s.cycles() + 1;
+             py::array_t<double> a({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(4)});
+             double* d = a.mutable_data();
+             for (std::size_t k = 0; k < n; ++k) {
+               const Input in = s.input_at(static_cast<double>(k) * s.model.cycle_time());
+               d[4 * k] = in.u_x;
+               d[4 * k + 1] = in.u_y;
+               d[4 * k + 2] = in.spindle_rpm;
+               d[4 * k + 3] = in.depth;
+             }
+             return a;
+           },
+           "The commanded inputs of every cycle of the run, shape (cycles + 1, 4): u_x, u_y (m), spindle_rpm, depth (m).")
       .def("input_at",
            [](const Scenario& s, double t) {
              const Input in = s.input_at(t);
@@ -119,15 +216,45 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "update",
           [](Simulator& sim, double u_x, double u_y, double rpm, double depth) {
-            Output o;
-            const Result r = sim.update({u_x, u_y, rpm, depth}, o);
-            py::dict d = output_dict(o, sim.tool().teeth);
-            d["result"] = to_string(r);
-            return d;
+            PyOutput p;
+            p.result = static_cast<int>(sim.update({u_x, u_y, rpm, depth}, p.o));
+            p.teeth = sim.tool().teeth;
+            return p;
           },
           py::arg("u_x"), py::arg("u_y"), py::arg("spindle_rpm"), py::arg("depth"),
-          "Advances one cycle to the commanded position (m), speed (rev/min) and depth (m); returns the Output "
-          "as a dict (forces N, positions m, chip m, flags) with 'result'.")
+          "Advances one cycle to the commanded position (m), speed (rev/min) and depth (m); returns the cycle's "
+          "Output (attributes, or out[\"fx\"] as before; out.result is a dexelmill.Result).")
+      .def(
+          "update_into",
+          [](Simulator& sim, py::array_t<double, py::array::c_style> inputs, py::array_t<double, py::array::c_style> out) {
+            if (inputs.ndim() != 2 || inputs.shape(1) != 4) {
+              throw py::value_error("update_into: inputs must be a C-contiguous float64 array of shape (cycles, 4): "
+                                    "u_x (m), u_y (m), spindle_rpm, depth (m)");
+            }
+            const auto fields = static_cast<py::ssize_t>(kOutputFields.size());
+            if (out.ndim() != 2 || out.shape(0) != inputs.shape(0) || out.shape(1) != fields) {
+              throw py::value_error("update_into: out must be a C-contiguous float64 array of shape (cycles, " +
+                                    std::to_string(fields) + "), one column per dexelmill.OUTPUT_FIELDS");
+            }
+            const double* in = inputs.data();
+            double* o = out.mutable_data();
+            const auto n = static_cast<std::size_t>(inputs.shape(0));
+            Result last = Result::ok;
+            {
+              py::gil_scoped_release release;  // no Python object is made: the cycles write into `out`
+              Output cycle;
+              for (std::size_t k = 0; k < n; ++k) {
+                last = sim.update({in[4 * k], in[4 * k + 1], in[4 * k + 2], in[4 * k + 3]}, cycle);
+                double* row = o + k * kOutputFields.size();
+                for (std::size_t f = 0; f < kOutputFields.size(); ++f) row[f] = kOutputFields[f].get(cycle);
+              }
+            }
+            return static_cast<int>(last);
+          },
+          py::arg("inputs"), py::arg("out"),
+          "Runs len(inputs) cycles (rows u_x, u_y, spindle_rpm, depth) and writes each cycle's Output into the "
+          "preallocated out[k, :] (columns: dexelmill.OUTPUT_FIELDS), with the GIL released and no allocation; "
+          "returns the last cycle's Result code.")
       .def("reset", &Simulator::reset)
       .def("state",
            [](const Simulator& sim) {

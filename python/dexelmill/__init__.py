@@ -10,13 +10,54 @@ The same Scenario, Simulator.update, run and lobes as the command-line program, 
 
 Bad input raises dexelmill.ConfigError (a ValueError) naming the key and the allowed range.
 """
+import enum as _enum
 import json as _json
 
-from ._core import ConfigError, Scenario, Simulator, keys, lobes, run  # noqa: F401
-from ._core import run_summary as _run_summary
+import numpy as _np
 
-__all__ = ["ConfigError", "Scenario", "Simulator", "keys", "lobes", "run", "scenario_from_dict", "summary", "study",
-           "Uniform", "Normal"]
+from ._core import ChatterMonitor, ConfigError, Controller, Output, Scenario, Simulator, keys, lobes  # noqa: F401
+from ._core import run as _run
+from ._core import run_summary as _run_summary
+from . import _core
+
+__all__ = ["ConfigError", "Scenario", "Simulator", "Output", "Result", "Flag", "OUTPUT_FIELDS", "ChatterMonitor",
+           "Controller", "keys", "lobes", "run", "scenario_from_dict", "summary", "study", "Uniform", "Normal"]
+
+# The code's own tables (dexelmill/status.hpp, dexelmill/output_fields.hpp), as Python types.
+Result = _enum.IntEnum("Result", {name: code for code, name, _ in _core.result_table()})
+Result.__doc__ = "Simulator.update's result: " + "; ".join(f"{n} ({c}): {m}" for c, n, m in _core.result_table())
+Flag = _enum.IntFlag("Flag", {name: bit for bit, name, _ in _core.flag_table()})
+Flag.__doc__ = "Output.flags bits: " + "; ".join(f"{n} ({b}): {m}" for b, n, m in _core.flag_table())
+OUTPUT_FIELDS = tuple(name for name, _, _ in _core.output_fields())
+OUTPUT_UNITS = {name: unit for name, unit, _ in _core.output_fields()}
+Output.result = property(lambda self: Result(self.result_code), doc="the cycle's dexelmill.Result")
+
+
+def _output_dict(self):
+    """The Output as a dict of its fields (and chip, result)."""
+    d = {f: getattr(self, f) for f in OUTPUT_FIELDS}
+    d["chip"] = self.chip
+    d["result"] = self.result
+    return d
+
+
+Output.as_dict = _output_dict
+Output.__repr__ = lambda self: (f"Output(t={self.t:g} s, fx={self.fx:g} N, fy={self.fy:g} N, x={self.x:g} m, "
+                                f"flags={Flag(int(self.flags))!r}, result={self.result.name})")
+
+
+def run(scenario, inputs=None, structured=False):
+    """Runs the whole scenario (or the given inputs, shape (cycles, 4): u_x, u_y, rpm, depth) with the GIL
+    released. structured=False: a dict of numpy arrays, one value per cycle (t, u_x, u_y, x, y, fx, fy, fz,
+    torque, chip_max, flags); structured=True: one numpy structured array with a field per OUTPUT_FIELDS."""
+    if not structured:
+        return _run(scenario, inputs)
+    ins = scenario.inputs() if inputs is None else _np.ascontiguousarray(inputs, dtype=_np.float64)
+    if ins.ndim != 2 or ins.shape[1] != 4:
+        raise ValueError("inputs must be an array of shape (cycles, 4): u_x (m), u_y (m), spindle_rpm, depth (m)")
+    out = _np.zeros((ins.shape[0], len(OUTPUT_FIELDS)))
+    Simulator(scenario).update_into(ins, out)
+    return _np.rec.fromarrays(out.T, names=list(OUTPUT_FIELDS))
 
 
 def summary(scenario):

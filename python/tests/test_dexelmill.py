@@ -142,3 +142,80 @@ def test_keys_are_the_readers_and_document_from_dict():
     with pytest.raises(ValueError, match=r"tool.radius = 5e-07 is out of range: allowed \[1e-06, 1\] m"):
         dexelmill.Scenario.from_dict({"tool": {"radius": 5e-7}})
     assert dexelmill.Scenario.from_dict({"tool": {"radius": 1e-6}}).teeth == 1
+
+
+def test_result_and_flag_are_the_codes_tables():
+    assert dexelmill.Result.ok == 0 and dexelmill.Result.halted == 3
+    assert dexelmill.Flag.step_exceeds_pitch == 4 and dexelmill.Flag.intervals_exhausted == 64
+    assert [r.name for r in dexelmill.Result] == ["ok", "capacity_reached", "invalid_input", "halted"]
+    sc = dexelmill.Scenario.load(TABLE2, ["simulation.duration=0.1"])
+    sim = dexelmill.Simulator(sc)
+    sim.update(*sc.input_at(0.0))
+    out = sim.update(float("nan"), 0.0, 600.0, 0.01)
+    assert out.result is dexelmill.Result.invalid_input
+    assert dexelmill.Flag.invalid_input in dexelmill.Flag(int(out.flags))
+
+
+def test_output_is_a_class_with_the_fields_of_the_table():
+    sc = dexelmill.Scenario.load(TABLE2, ["simulation.duration=0.6"])
+    sim = dexelmill.Simulator(sc)
+    for n in range(sc.cycles + 1):
+        out = sim.update(*sc.input_at(n * sc.cycle_time))
+    assert isinstance(out, dexelmill.Output)
+    for name in dexelmill.OUTPUT_FIELDS:
+        assert out[name] == getattr(out, name)
+    assert len(out.chip) == sc.teeth and out.chip_max == max(out.chip)
+    assert out.deflection_x == out.x - out.u_x
+    assert out.fx == pytest.approx(-300.0, abs=3.0)  # Table 2 at 10 mm, full immersion (Fig. 13): 1 %
+
+
+def test_update_into_fills_preallocated_arrays_as_update_does():
+    import tracemalloc
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=0.6"])
+    inputs = sc.inputs()
+    assert inputs.shape == (sc.cycles + 1, 4)
+    out = np.zeros((len(inputs), len(dexelmill.OUTPUT_FIELDS)))
+    buffer = out.ctypes.data
+    sim = dexelmill.Simulator(sc)
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    code = sim.update_into(inputs, out)
+    grown = tracemalloc.get_traced_memory()[0] - before
+    tracemalloc.stop()
+    # No Python object per cycle: 3001 cycles would take far more than this (a float alone is 24 B).
+    assert grown < 4096, grown
+    assert out.ctypes.data == buffer and dexelmill.Result(code) is dexelmill.Result.ok
+    one = dexelmill.Simulator(sc)
+    cols = {n: i for i, n in enumerate(dexelmill.OUTPUT_FIELDS)}
+    for k, row in enumerate(inputs):  # the same cycles one call each: the same bits (chatter amplifies)
+        o = one.update(*row)
+        assert (o.fx, o.fy, o.x, o.flags) == (out[k, cols["fx"]], out[k, cols["fy"]], out[k, cols["x"]], out[k, cols["flags"]])
+    with pytest.raises(ValueError, match="shape"):
+        sim.update_into(inputs, np.zeros((3, 2)))
+    rec = dexelmill.run(sc, structured=True)
+    assert rec.dtype.names == dexelmill.OUTPUT_FIELDS
+    assert np.array_equal(rec["fx"], dexelmill.run(sc)["fx"])
+
+
+def test_the_online_monitor_and_the_controller_are_the_hal_components():
+    # Table 2 at 600 rpm: 30 mm chatters, 10 mm does not (the paper's Fig. 13/14); the monitor fed
+    # cycle by cycle flags as `dexelmill run`'s online detector does.
+    for depth in (0.01, 0.03):
+        sc = dexelmill.Scenario.load(TABLE2, [f"cutting.depth={depth}", "simulation.duration=1.0"])
+        sim = dexelmill.Simulator(sc)
+        mon = dexelmill.ChatterMonitor(sim)
+        rises, was = 0, False
+        for row in sc.inputs():
+            mon.observe(sim.update(*row), row[2])
+            rises += mon.chatter and not was
+            was = mon.chatter
+        assert rises == dexelmill.summary(sc)["online_chatter"]["rises"]
+        assert (rises > 0) == (depth == 0.03)
+    # The control asked at 30 mm with the flag up: a speed whose sdm critical depth is the present
+    # depth times (1 + control.margin), within the table's resolution (2 %).
+    sc = dexelmill.Scenario.load(TABLE2, ["machine.spindle_rpm=[300.0, 1000.0]"])
+    ctl = dexelmill.Controller(sc)
+    out = ctl.update(1.0, 600.0, 600.0, 0.03, -900.0, -1500.0, True)
+    assert out["stable_rpm"] != 600.0 and out["spindle_override"] == pytest.approx(out["stable_rpm"] / 600.0)
+    limit = dexelmill.lobes(sc, [out["stable_rpm"]], "sdm")["critical_depth"][0]
+    assert limit >= 0.98 * 0.03 * 1.2, (out, limit)
