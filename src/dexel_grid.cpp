@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <fmt/format.h>
 
-#include "dexelmill/model.hpp"
+#include "dexelmill/error.hpp"
 
 namespace dexelmill {
 

@@ -5,7 +5,8 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
-#include "dexelmill/model.hpp"
+#include "dexelmill/error.hpp"
+#include "dexelmill/tool.hpp"
 
 namespace dexelmill {
 

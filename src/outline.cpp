@@ -4,7 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "dexelmill/model.hpp"
+#include "dexelmill/error.hpp"
 
 namespace dexelmill {
 

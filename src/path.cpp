@@ -1,4 +1,5 @@
 #include "dexelmill/path.hpp"
+#include "dexelmill/error.hpp"
 
 #include <algorithm>
 #include <cmath>

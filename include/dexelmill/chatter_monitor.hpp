@@ -31,7 +31,7 @@
 #include <array>
 
 #include "dexelmill/geometry.hpp"
-#include "dexelmill/simulator.hpp"
+#include "dexelmill/io.hpp"
 
 namespace dexelmill {
 

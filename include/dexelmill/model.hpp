@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dexelmill/dexel_field.hpp"
+#include "dexelmill/error.hpp"
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
@@ -31,13 +32,6 @@ const char* to_string(Scheme scheme) noexcept;
 
 // Most memory the general workpiece (DexelGrid) may take, bytes.
 inline constexpr double kMaxGridBytes = 2.0e9;
-
-// Thrown by validate() and by the scenario reader; the message names the key, the value and the
-// allowed range.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct Model {
   ToolParams tool;

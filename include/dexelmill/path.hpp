@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "dexelmill/geometry.hpp"
-#include "dexelmill/simulator.hpp"
+#include "dexelmill/io.hpp"
 
 namespace dexelmill {
 
