@@ -82,7 +82,8 @@ set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIME
 # The Python module, with Debian's pytest.
 if(DEXELMILL_HAVE_PYTHON)
   add_test(NAME python.pytest COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/python/tests)
-  set_tests_properties(python.pytest PROPERTIES ENVIRONMENT
+  # The studies' Dask clusters use both cores: not beside the LinuxCNC test either.
+  set_tests_properties(python.pytest PROPERTIES RESOURCE_LOCK linuxcnc ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DEXELMILL_SOURCE_DIR=${CMAKE_SOURCE_DIR};DEXELMILL_CLI=$<TARGET_FILE:dexelmill_cli>")
   # pip install --no-build-isolation . into a fresh venv (builds the module once more, ~1.5 min).
   add_test(NAME python.pip_install COMMAND bash ${CMAKE_SOURCE_DIR}/tests/pip_install_test.sh ${CMAKE_SOURCE_DIR})
@@ -106,7 +107,9 @@ if(DEXELMILL_HAVE_FMU)
     add_test(NAME fmu.fmi${v} COMMAND fmu_importer ${CMAKE_BINARY_DIR}/fmu/dexelmill-fmi${v}.fmu ${v}
       $<TARGET_FILE:dexelmill_cli> ${CMAKE_SOURCE_DIR}/examples ${CMAKE_BINARY_DIR}/fmu_test${v}
       $<IF:$<EQUAL:${v},3>,--generic,--rebuild>)
-    set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow)
+    # Not beside the LinuxCNC test: a minute of compiling on both cores starves LinuxCNC's task and
+    # interpreter (not realtime), and a programme then outlasts the runner's timeout.
+    set_tests_properties(fmu.fmi${v} PROPERTIES TIMEOUT 900 LABELS slow RESOURCE_LOCK linuxcnc)
   endforeach()
   add_test(NAME fmu.docs_variables COMMAND bash ${CMAKE_SOURCE_DIR}/tests/fmu_readme_test.sh
     $<TARGET_FILE:dexelmill_fmu_describe> ${CMAKE_SOURCE_DIR}/docs/fmu.md)
