@@ -58,10 +58,13 @@ if(DEXELMILL_HAVE_LINUXCNC)
 endif()
 
 # `cmake --install` into a prefix of its own: the installed program runs outside the checkout (its
-# validations, plots and programmes from <prefix>/share/dexelmill) and holds no path of it.
-add_test(NAME install.outside_the_checkout COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install_test.sh
-  ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
-set_tests_properties(install.outside_the_checkout PROPERTIES TIMEOUT 300)
+# validations, plots and programmes from <prefix>/share/dexelmill) and holds no path of it. Not
+# for the sanitizer build, which is no install (its instrumentation records the source files).
+if(NOT DEXELMILL_SANITIZE)
+  add_test(NAME install.outside_the_checkout COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install_test.sh
+    ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(install.outside_the_checkout PROPERTIES TIMEOUT 300)
+endif()
 
 # The C++ example gives the paper's Table 2 force: Fx = -300 N at a = 10 mm (Fig. 13), within 1 %.
 add_test(NAME examples.cpp_01_table2 COMMAND example_01_table2 ${CMAKE_SOURCE_DIR}/examples/table2.toml 0.01)
