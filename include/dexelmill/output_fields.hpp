@@ -5,7 +5,7 @@
 
 #include <array>
 
-#include "dexelmill/simulator.hpp"
+#include "dexelmill/io.hpp"
 
 namespace dexelmill {
 

@@ -15,7 +15,6 @@
 #include "dexelmill/io.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/spindle.hpp"
-#include "dexelmill/status.hpp"
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
 
