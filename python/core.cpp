@@ -14,6 +14,7 @@
 #include "dexelmill/chatter_monitor.hpp"
 #include "dexelmill/control.hpp"
 #include "dexelmill/output_fields.hpp"
+#include "dexelmill/process.hpp"
 #include "dexelmill/status.hpp"
 #include "dexelmill/keys.hpp"
 #include "dexelmill/scenario.hpp"
@@ -40,6 +41,17 @@ struct PyController {
   std::unique_ptr<Controller> control;
   std::string note;
 };
+// The process loop (process.hpp) and the last cycle it ran.
+struct PyProcess {
+  std::unique_ptr<Process> process;
+  std::string note;
+  int teeth = 1;
+};
+struct PyCycle {
+  PyOutput output;
+  ChatterReading chatter;
+  Controller::Out control;
+};
 
 // The whole run: one row per cycle (the scenario's inputs, or inputs[n] = (u_x, u_y, rpm, depth)).
 py::dict run_arrays(const Scenario& sc, py::object inputs) {
@@ -53,21 +65,24 @@ py::dict run_arrays(const Scenario& sc, py::object inputs) {
     cycles = static_cast<std::size_t>(a.shape(0));
     in.assign(a.data(), a.data() + a.size());
   }
-  const char* names[] = {"t", "u_x", "u_y", "x", "y", "fx", "fy", "fz", "torque", "chip_max", "flags"};
-  constexpr int kColumns = 11;
+  const char* names[] = {"t", "u_x", "u_y", "x", "y", "fx", "fy", "fz", "torque", "chip_max", "flags", "chatter"};
+  constexpr int kColumns = 12;
   std::vector<double> cols[kColumns];
   for (auto& c : cols) c.resize(cycles);
   std::uint32_t all_flags = 0;
   {
     py::gil_scoped_release release;
-    Simulator sim(sc.model);
-    Output o;
+    // The process loop as `dexelmill run` runs it (the scenario's direction; speeds as magnitudes).
+    Process process(sc.model, Process::Direction::fixed);
+    const double direction = sc.model.clockwise ? -1.0 : 1.0;
+    ProcessOutput po;
+    const Output& o = po.sim;
     for (std::size_t n = 0; n < cycles; ++n) {
       const Input u = in.empty() ? sc.input_at(static_cast<double>(n) * sc.model.cycle_time())
                                  : Input{in[4 * n], in[4 * n + 1], in[4 * n + 2], in[4 * n + 3]};
-      sim.update(u, o);
+      process.update({u.u_x, u.u_y, direction * u.spindle_rpm, u.depth}, po);
       const double row[kColumns] = {o.t, o.u_x, o.u_y, o.x, o.y, o.fx, o.fy, o.fz, o.torque, o.chip_max,
-                                    static_cast<double>(o.flags)};
+                                    static_cast<double>(o.flags), po.chatter.on ? 1.0 : 0.0};
       for (int k = 0; k < kColumns; ++k) cols[k][n] = row[k];
       all_flags |= o.flags;
     }
@@ -169,6 +184,89 @@ PYBIND11_MODULE(_core, m) {
           py::arg("chatter"),
           "One cycle: time (s), the programmed and present speeds (rev/min), depth (m), force (N), the online "
           "flag; returns the critical depth (m), the stable speed (rev/min), the override and feed scale.");
+
+  py::class_<PyCycle>(m, "Cycle", "One cycle of the process loop: the simulator's Output, the online monitor's "
+                                  "reading and the controller's commands")
+      .def_property_readonly("output", [](const PyCycle& c) { return c.output; }, "the simulator's Output")
+      .def_property_readonly("result_code", [](const PyCycle& c) { return c.output.result; })
+      .def_property_readonly("chatter", [](const PyCycle& c) { return c.chatter.on; }, "the online chatter flag")
+      .def_property_readonly("chatter_frequency_rad_s", [](const PyCycle& c) { return c.chatter.frequency_rad_s; },
+                             "rad/s, 0 while the flag is down")
+      .def_property_readonly("chatter_level_m", [](const PyCycle& c) { return c.chatter.level_m; },
+                             "m, RMS of the tooth-period third differences, last block")
+      .def_property_readonly("chatter_growth_per_s", [](const PyCycle& c) { return c.chatter.growth_per_s; },
+                             "1/s, fitted growth rate of the non-synchronous vibration")
+      .def_property_readonly("critical_depth", [](const PyCycle& c) { return c.control.critical_depth; },
+                             "m, the stability table's limit at the present speed (0: no controller)")
+      .def_property_readonly("stable_rpm", [](const PyCycle& c) { return c.control.stable_rpm; }, "rev/min")
+      .def_property_readonly("no_stable_speed", [](const PyCycle& c) { return c.control.no_stable_speed; })
+      .def_property_readonly("spindle_override", [](const PyCycle& c) { return c.control.spindle_override; },
+                             "factor on the programmed speed")
+      .def_property_readonly("feed_scale", [](const PyCycle& c) { return c.control.feed_scale; },
+                             "factor on the programmed feed (the adaptive feed)")
+      .def_property_readonly("force", [](const PyCycle& c) { return c.control.force; },
+                             "N, the controller's filtered resultant force")
+      .def_property_readonly("speed_changes", [](const PyCycle& c) { return c.control.speed_changes; });
+
+  py::class_<PyProcess>(m, "Process",
+                        "The process loop every adapter runs (the HAL component, the FMU, `dexelmill run`): spindle "
+                        "direction, simulator, online chatter monitor and, with control=True, the controller "
+                        "(stable speed from the scenario's stability table, computed here by sdm; adaptive feed)")
+      .def(py::init([](const Scenario& sc, bool control, const std::string& direction, unsigned jobs) {
+             auto p = std::make_unique<PyProcess>();
+             Process::Direction d = Process::Direction::fixed;
+             if (direction == "machine") {
+               d = Process::Direction::from_machine;
+             } else if (direction != "scenario") {
+               throw ConfigError("Process: direction = \"" + direction + "\" is not allowed: use \"scenario\" "
+                                 "(the scenario's spindle.direction) or \"machine\" (the first turn decides)");
+             }
+             StabilityTable table;
+             if (control) {
+               py::gil_scoped_release release;
+               table = analysis::stability_table(sc, &p->note, jobs);
+             }
+             p->process = std::make_unique<Process>(sc.model, d, control ? &sc.control : nullptr, std::move(table));
+             p->teeth = sc.model.tool.teeth;
+             return p;
+           }),
+           py::arg("scenario"), py::arg("control") = false, py::arg("direction") = "scenario", py::arg("jobs") = 2)
+      .def(
+          "update",
+          [](PyProcess& p, double u_x, double u_y, double rpm, double depth, double programmed_rpm) {
+            ProcessOutput po;
+            PyCycle c;
+            c.output.result = static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm}, po));
+            c.output.o = po.sim;
+            c.output.teeth = p.teeth;
+            c.chatter = po.chatter;
+            c.control = po.control;
+            return c;
+          },
+          py::arg("u_x"), py::arg("u_y"), py::arg("spindle_rpm"), py::arg("depth"), py::arg("programmed_rpm") = -1.0,
+          "One cycle: commanded position (m), signed speed (rev/min, > 0 counter-clockwise seen from +z, < 0 "
+          "clockwise: a clockwise scenario takes negative speeds), depth (m), the programme's speed without the "
+          "override (rev/min; < 0: |spindle_rpm|). Returns a Cycle.")
+      .def("reset", [](PyProcess& p) { p.process->reset(); })
+      .def_property_readonly("direction", [](const PyProcess& p) { return p.process->direction(); },
+                             "+1 counter-clockwise, -1 clockwise, 0 not decided yet")
+      .def_property_readonly("note", [](const PyProcess& p) { return p.note; }, "what the controller's set-up found")
+      .def("state",
+           [](const PyProcess& p) {
+             std::string buf(p.process->state_capacity(), '\0');
+             buf.resize(p.process->save_state(buf.data(), buf.size()));
+             return py::bytes(buf);
+           },
+           "The loop's whole mutable state (simulator, monitor, controller, direction) as bytes.")
+      .def(
+          "restore",
+          [](PyProcess& p, const py::bytes& b) {
+            const std::string s = b;
+            if (p.process->load_state(s.data(), s.size()) != Result::ok) {
+              throw py::value_error("restore: not a state of a process of this model (or damaged); the process was reset");
+            }
+          },
+          py::arg("state"));
 
   py::class_<Scenario>(m, "Scenario", "A scenario: the model and the run it describes (SI units)")
       .def_static(

@@ -8,19 +8,14 @@
 #include <string>
 
 #include "dexelmill/analysis/lobes.hpp"
-#include "dexelmill/chatter_monitor.hpp"
-#include "dexelmill/control.hpp"
-#include "dexelmill/machine_spindle.hpp"
+#include "dexelmill/process.hpp"
 #include "dexelmill/scenario.hpp"
-#include "dexelmill/simulator.hpp"
 
 struct dexelmill_handle {
   dexelmill::Scenario scenario;
-  std::unique_ptr<dexelmill::MachineSpindle> sim;
-  dexelmill::ChatterMonitor monitor;
-  std::unique_ptr<dexelmill::Controller> control;
+  std::unique_ptr<dexelmill::Process> process;
   std::string control_note;
-  dexelmill::Output out;
+  dexelmill::ProcessOutput out;
   double max_rpm = 0.0;  // rev/min: within the smallest tooth pitch per step
 };
 
@@ -31,11 +26,11 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
     // The CNC commands the speed: no process step may pass a tooth (replay() does the same).
     dexelmill::substep_within_pitch(h->scenario.model);
     h->max_rpm = dexelmill::max_rpm_within_pitch(h->scenario.model);
-    h->sim = std::make_unique<dexelmill::MachineSpindle>(h->scenario.model, h->scenario.direction_given);
-    h->monitor.reset(h->sim->active().tool().period_angle, h->sim->active().tool().teeth);
     dexelmill::StabilityTable table = dexelmill::analysis::stability_table(h->scenario, &h->control_note, 2);
-    h->control = std::make_unique<dexelmill::Controller>(h->scenario.control, std::move(table),
-                                                         h->sim->active().tool().teeth);
+    h->process = std::make_unique<dexelmill::Process>(
+        h->scenario.model,
+        h->scenario.direction_given ? dexelmill::Process::Direction::fixed : dexelmill::Process::Direction::from_machine,
+        &h->scenario.control, std::move(table));
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
@@ -48,28 +43,20 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
 extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, dexelmill_output* o) {
   using namespace dexelmill;
   const MachineMap& m = h->scenario.machine;
-  Input sim_in;
+  ProcessInput sim_in;
   sim_in.u_x = in->x_cmd * m.units_to_m - m.origin.x;
   sim_in.u_y = in->y_cmd * m.units_to_m - m.origin.y;
   // LinuxCNC's sign (spindle.N.speed-out > 0 for M3, clockwise) into dexelmill's (> 0
-  // counter-clockwise); MachineSpindle takes the direction from it.
+  // counter-clockwise); the process takes the direction from it.
   sim_in.spindle_rpm = -in->rpm;
   const double depth = m.top_z - in->z_cmd * m.units_to_m;
   // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
-  const Result r = h->sim->update(sim_in, h->out);
-  const Output& out = h->out;
-  h->monitor.observe(out, std::abs(sim_in.spindle_rpm));
-  dexelmill::Controller::In ci;
-  ci.t = out.t;
-  ci.programmed_rpm = std::isfinite(in->rpm_programmed) ? std::abs(in->rpm_programmed) : 0.0;
-  ci.rpm = std::abs(sim_in.spindle_rpm);
-  ci.depth = sim_in.depth;
-  ci.fx = out.fx;
-  ci.fy = out.fy;
-  ci.chatter = h->monitor.chatter();
-  dexelmill::Controller::Out co;
-  h->control->update(ci, co);
+  sim_in.programmed_rpm = std::isfinite(in->rpm_programmed) ? std::abs(in->rpm_programmed) : 0.0;
+  const Result r = h->process->update(sim_in, h->out);
+  const Output& out = h->out.sim;
+  const ChatterReading& ch = h->out.chatter;
+  const Controller::Out& co = h->out.control;
 
   o->x_fb = (out.x + m.origin.x) / m.units_to_m;
   o->y_fb = (out.y + m.origin.y) / m.units_to_m;
@@ -78,10 +65,10 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->tq = out.torque;
   o->chip = out.chip_max;
   o->depth_used = sim_in.depth;
-  o->chatter_on = h->monitor.chatter() ? 1 : 0;
-  o->chatter_freq = h->monitor.frequency_rad_s();
-  o->chatter_lvl = h->monitor.level_m();
-  o->chatter_rate = h->monitor.growth_per_s();
+  o->chatter_on = ch.on ? 1 : 0;
+  o->chatter_freq = ch.frequency_rad_s;
+  o->chatter_lvl = ch.level_m;
+  o->chatter_rate = ch.growth_per_s;
   o->ctl_stable_rpm = co.stable_rpm;
   o->ctl_critical_depth = co.critical_depth;
   o->ctl_override = co.spindle_override;

@@ -12,13 +12,7 @@ Controller::Controller(const ControlParams& params, StabilityTable table, int te
 }
 
 void Controller::reset() noexcept {
-  last_t_ = -1.0;
-  force_ = 0.0;
-  integral_ = 1.0;
-  override_ = 1.0;
-  latched_programmed_ = 0.0;
-  last_chatter_ = false;
-  speed_changes_ = 0;
+  s_ = State{};
 }
 
 double Controller::critical_depth_at(double rpm) const noexcept {
@@ -49,8 +43,8 @@ double Controller::nearest_stable(double rpm, double depth, double away) const n
 }
 
 void Controller::update(const In& in, Out& out) noexcept {
-  const double dt = last_t_ >= 0.0 ? std::max(0.0, in.t - last_t_) : 0.0;
-  last_t_ = in.t;
+  const double dt = s_.last_t >= 0.0 ? std::max(0.0, in.t - s_.last_t) : 0.0;
+  s_.last_t = in.t;
 
   // Stable speed.
   const double found = stable_rpm_for(in.rpm, in.depth);
@@ -58,37 +52,37 @@ void Controller::update(const In& in, Out& out) noexcept {
   out.no_stable_speed = !table_.empty() && in.depth > 0.0 && found < 0.0;
   out.stable_rpm = found >= 0.0 ? found : in.rpm;
   // A new programmed speed gives the spindle back to the programme.
-  if (latched_programmed_ > 0.0 && std::abs(in.programmed_rpm - latched_programmed_) > 1e-9 * latched_programmed_) {
-    override_ = 1.0;
-    latched_programmed_ = 0.0;
+  if (s_.latched_programmed > 0.0 && std::abs(in.programmed_rpm - s_.latched_programmed) > 1e-9 * s_.latched_programmed) {
+    s_.override_factor = 1.0;
+    s_.latched_programmed = 0.0;
   }
-  if (params_.avoidance && in.chatter && !last_chatter_ && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
+  if (params_.avoidance && in.chatter && !s_.last_chatter && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
     // The table says the present speed is stable but the process chatters (another engagement
     // than the table's): take the nearest stable speed at least 2 % away.
     double target = found;
     if (target >= 0.0 && std::abs(target - in.rpm) <= 0.02 * in.rpm) target = nearest_stable(in.rpm, in.depth, 0.02 * in.rpm);
     if (target > 0.0) {
-      override_ = target / in.programmed_rpm;
-      latched_programmed_ = in.programmed_rpm;
-      ++speed_changes_;
+      s_.override_factor = target / in.programmed_rpm;
+      s_.latched_programmed = in.programmed_rpm;
+      ++s_.speed_changes;
     }
   }
-  last_chatter_ = in.chatter;
-  out.spindle_override = override_;
-  out.speed_changes = speed_changes_;
+  s_.last_chatter = in.chatter;
+  out.spindle_override = s_.override_factor;
+  out.speed_changes = s_.speed_changes;
 
   // Adaptive feed: the resultant force over about one tooth period, then PI with anti-windup.
   const double f = std::hypot(in.fx, in.fy);
   const double tooth_period = in.rpm > 0.0 ? 60.0 / (in.rpm * teeth_) : 0.0;
   const double alpha = dt > 0.0 && tooth_period > 0.0 ? dt / (tooth_period + dt) : 1.0;
-  force_ += alpha * (f - force_);
-  out.force = force_;
+  s_.force += alpha * (f - s_.force);
+  out.force = s_.force;
   if (params_.force_limit > 0.0) {
-    const double e = (params_.force_limit - force_) / params_.force_limit;
-    const double raw = params_.kp * e + integral_;
+    const double e = (params_.force_limit - s_.force) / params_.force_limit;
+    const double raw = params_.kp * e + s_.integral;
     const double scale = std::clamp(raw, params_.min_feed, 1.0);
     const bool pushing_out = (raw > 1.0 && e > 0.0) || (raw < params_.min_feed && e < 0.0);
-    if (!pushing_out) integral_ += params_.ki * e * dt;
+    if (!pushing_out) s_.integral += params_.ki * e * dt;
     out.feed_scale = scale;
   } else {
     out.feed_scale = 1.0;

@@ -20,6 +20,7 @@ add_executable(dexelmill_tests
   tool_test.cpp
   state_test.cpp
   control_test.cpp
+  process_test.cpp
 )
 target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "dexelmill/c_api.h"
-#include "dexelmill/machine_spindle.hpp"
+#include "dexelmill/process.hpp"
 #include "fmu.hpp"
 #include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
@@ -110,7 +110,8 @@ TEST(NoAllocation, UpdateNeverAllocatesAfterConstruction) {
   }
 }
 
-// The general workpiece and the CNC adapters' MachineSpindle: slots in x and y, an arc, a slot
+// The general workpiece in the CNC adapters' process loop (direction from the machine, monitor,
+// controller with a stability table): slots in x and y, an arc, a slot
 // along -x beside the first, a reversal of the spindle (which halts), an interval overflow with two
 // intervals per line (the hole takes both); no allocation after construction.
 TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
@@ -122,8 +123,12 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
       m.workpiece.intervals = intervals;
       m.workpiece.outline = Outline::rectangle(0.0, 0.2, -0.05, 0.05);
       m.workpiece.outline.holes = {{{0.15, 0.0}, {0.16, 0.0}, {0.155, 0.01}}};
-      MachineSpindle sim(m, false);
-      Output out;
+      ControlParams control;
+      control.force_limit = 200.0;  // the adaptive feed acts too
+      StabilityTable table{{1000.0, 3000.0}, {0.001, 0.004}};
+      Process sim(m, Process::Direction::from_machine, &control, table);
+      ProcessOutput po;
+      const Output& out = po.sim;
       const long before = g_allocations.load();
       std::uint32_t flags = 0;
       double x = -0.012, y = 0.0;
@@ -143,9 +148,9 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
           x -= v;  // along -x at y = 0.03: the lines along y now hold three pieces
         }
         const double rpm = n < 35000 ? 2000.0 : -2000.0;  // reversed: halts
-        Input in{x, y, rpm, 0.002};
+        ProcessInput in{x, y, rpm, 0.002};
         if (n % 9973 == 0) in.u_x = std::nan("");
-        sim.update(in, out);
+        sim.update(in, po);
         flags |= out.flags;
       }
       EXPECT_EQ(g_allocations.load() - before, 0) << to_string(kind) << " intervals " << intervals;
@@ -154,7 +159,7 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
       if (intervals == 2) {
         EXPECT_TRUE(flags & flag::intervals_exhausted);
       }
-      EXPECT_LT(sim.active().grid().area(), 0.02);  // it cut
+      EXPECT_LT(sim.simulator().grid().area(), 0.02);  // it cut
     }
   }
 }
@@ -344,8 +349,13 @@ TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {
 TEST(NoAllocation, TheCounterCounts) {
   // The replacement is active: a vector allocates and is counted (guards against a test that
   // cannot fail).
+  // The pointers escape through a volatile store, so that the compiler may not elide the
+  // new/delete pairs (C++14 allows it for new-expressions; g++ 12 did it for the outer one).
   const long before = g_allocations.load();
-  std::vector<int>* v = new std::vector<int>(100);
-  delete v;
+  static std::vector<int>* volatile escape = nullptr;
+  escape = new std::vector<int>(100);
+  static int* volatile data = nullptr;
+  data = escape->data();
+  delete escape;
   EXPECT_GE(g_allocations.load() - before, 2);
 }

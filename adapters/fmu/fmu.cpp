@@ -184,7 +184,7 @@ const std::string& token() {
 
 Instance::Instance(std::string name, std::string resources, LogFn fn, void* env)
     : name_(std::move(name)), resources_(std::move(resources)), log_(fn), env_(env) {
-  static_assert(std::is_trivially_copyable_v<ChatterMonitor> && std::is_trivially_copyable_v<Output>,
+  static_assert(std::is_trivially_copyable_v<ProcessOutput>,
                 "the FMU state copies these as bytes");
   if (!resources_.empty() && resources_.back() != '/') resources_ += '/';
   const auto& vars = variables();
@@ -396,14 +396,14 @@ Status Instance::exit_initialization() {
     scenario_ = load_scenario(file, overrides);
     // The importer commands the speed: no process step may pass a tooth (as the C API).
     substep_within_pitch(scenario_.model);
-    sim_ = std::make_unique<Simulator>(scenario_.model);
+    process_ = std::make_unique<Process>(scenario_.model, Process::Direction::fixed);
+    direction_ = scenario_.model.clockwise ? -1.0 : 1.0;
   } catch (const std::exception& e) {
     log(Status::error, "%s", e.what());
     return Status::error;
   }
   inputs_at_start_ = str_[vr_input_timing_] == "step_start";
   cycle_ = scenario_.model.cycle_time();
-  monitor_.reset(sim_->tool().period_angle, sim_->tool().teeth);
   const Status placed = place();
   if (placed != Status::ok) return placed;
   mode_ = Mode::step;
@@ -438,7 +438,7 @@ Status Instance::place() {
   }
   const bool z_input = num_[vr_z_input_] != 0.0;
   Input in{input(In::u_x), input(In::u_y), input(In::spindle_rpm), depth_of(z_input ? input(In::u_z) : input(In::depth))};
-  const Result r = sim_->update(in, out_);
+  const Result r = process_->update({in.u_x, in.u_y, direction_ * in.spindle_rpm, in.depth}, out_);
   write_outputs(out_, r);
   if (r == Result::invalid_input) {
     log(Status::error,
@@ -446,7 +446,7 @@ Status Instance::place() {
         "|u| <= 1000 m, rpm in [0, 1e5], depth in [0, 1] m)", in.u_x, in.u_y, in.spindle_rpm, in.depth);
     return Status::error;
   }
-  if (sim_->placement_conflict(in.depth) != 0) {
+  if (process_->simulator().placement_conflict(in.depth) != 0) {
     log(Status::error,
         "the initial position u_x = %g m, u_y = %g m at a depth of cut of %g m is inside the workpiece's material: the "
         "tool must start beside or above it (set u_x, u_y, or %s, before initialization ends, or the scenario's "
@@ -456,7 +456,8 @@ Status Instance::place() {
   return Status::ok;
 }
 
-void Instance::write_outputs(const Output& o, Result r) {
+void Instance::write_outputs(const ProcessOutput& po, Result r) {
+  const Output& o = po.sim;
   const auto set = [&](Out k, double v) { num_[out_vr_[static_cast<int>(k)]] = v; };
   set(Out::x, o.x);
   set(Out::y, o.y);
@@ -466,9 +467,9 @@ void Instance::write_outputs(const Output& o, Result r) {
   set(Out::torque, o.torque);
   set(Out::chip_max, o.chip_max);
   set(Out::dexels, o.dexels);
-  set(Out::chatter, monitor_.chatter() ? 1.0 : 0.0);
-  set(Out::chatter_frequency, monitor_.frequency_rad_s() / (2.0 * kPi));
-  set(Out::chatter_level, monitor_.level_m());
+  set(Out::chatter, po.chatter.on ? 1.0 : 0.0);
+  set(Out::chatter_frequency, po.chatter.frequency_rad_s / (2.0 * kPi));
+  set(Out::chatter_level, po.chatter.level_m);
   set(Out::flags, o.flags);
   set(Out::result, static_cast<int>(r));
 }
@@ -514,11 +515,10 @@ Status Instance::do_step(double t, double h) {
     in.u_y = command(1, c, cycles);
     in.spindle_rpm = command(3, c, cycles);
     in.depth = depth_of(z_input ? command(2, c, cycles) : command(4, c, cycles));
-    const Result r = sim_->update(in, out_);
+    const Result r = process_->update({in.u_x, in.u_y, direction_ * in.spindle_rpm, in.depth}, out_);
     refused = refused || r == Result::invalid_input;
     halted = halted || r == Result::halted;
-    flags |= out_.flags;
-    monitor_.observe(out_, std::abs(in.spindle_rpm));  // as the HAL component
+    flags |= out_.sim.flags;
     write_outputs(out_, r);
   }
   for (int k = 0; k < 5; ++k) {
@@ -536,7 +536,7 @@ Status Instance::do_step(double t, double h) {
   }
   if (halted) {
     log(Status::warning, "t = %.9g s: the simulator halted the cut (flags 0x%x): see the flags output", time_,
-        static_cast<unsigned>(out_.flags));
+        static_cast<unsigned>(out_.sim.flags));
     status = Status::warning;
   }
   if (flags & flag::unreliable_step) {
@@ -560,11 +560,11 @@ Status Instance::reset() {
     num_[v.vr] = v.start;
     str_[v.vr] = v.start_text;
   }
-  sim_.reset();
+  process_.reset();
   mode_ = Mode::instantiated;
   hold_ = Hold{};
   inputs_at_start_ = false;
-  out_ = Output{};
+  out_ = ProcessOutput{};
   time_ = 0.0;
   return Status::ok;
 }
@@ -574,21 +574,20 @@ namespace {
 struct StateHead {
   char magic[8];
   std::uint64_t values;     // num_.size()
-  std::uint64_t sim_bytes;  // the simulator's state that follows
+  std::uint64_t sim_bytes;  // the process's state that follows (simulator, monitor)
   double time;
-  ChatterMonitor monitor;
-  Output out;
+  ProcessOutput out;
   Instance::Hold hold;  // the ramps' start and the input derivatives
 };
 }  // namespace
 
 std::size_t Instance::state_size() const noexcept {
-  if (!sim_) return 0;
-  return sizeof(StateHead) + num_.size() * sizeof(double) + sim_->state_capacity();
+  if (!process_) return 0;
+  return sizeof(StateHead) + num_.size() * sizeof(double) + process_->state_capacity();
 }
 
 Status Instance::save_state(std::uint8_t* buffer, std::size_t size) const {
-  if (!sim_) {
+  if (!process_) {
     log(Status::error, "FMU state: initialize the FMU first");
     return Status::error;
   }
@@ -600,19 +599,18 @@ Status Instance::save_state(std::uint8_t* buffer, std::size_t size) const {
   std::memcpy(head.magic, kStateMagic, sizeof head.magic);
   head.values = num_.size();
   head.time = time_;
-  head.monitor = monitor_;
   head.out = out_;
   head.hold = hold_;
   std::uint8_t* p = buffer + sizeof head;
   std::memcpy(p, num_.data(), num_.size() * sizeof(double));
   p += num_.size() * sizeof(double);
-  head.sim_bytes = sim_->save_state(p, sim_->state_capacity());
+  head.sim_bytes = process_->save_state(p, process_->state_capacity());
   std::memcpy(buffer, &head, sizeof head);
   return head.sim_bytes > 0 ? Status::ok : Status::error;
 }
 
 Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
-  if (!sim_) {
+  if (!process_) {
     log(Status::error, "FMU state: initialize the FMU first");
     return Status::error;
   }
@@ -629,7 +627,7 @@ Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
   }
   const std::uint8_t* p = buffer + sizeof head;
   const std::uint8_t* sim_bytes = p + num_.size() * sizeof(double);
-  if (sim_->load_state(sim_bytes, head.sim_bytes) != Result::ok) {
+  if (process_->load_state(sim_bytes, head.sim_bytes) != Result::ok) {
     log(Status::error, "FMU state: saved by an instance with another scenario (model) or damaged; the simulator was reset");
     return Status::error;
   }
@@ -639,7 +637,6 @@ Status Instance::load_state(const std::uint8_t* buffer, std::size_t size) {
     std::memcpy(&num_[i], p + i * sizeof(double), sizeof(double));
   }
   time_ = head.time;
-  monitor_ = head.monitor;
   out_ = head.out;
   hold_ = head.hold;
   return Status::ok;

@@ -9,10 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/chatter_monitor.hpp"
+#include "dexelmill/process.hpp"
 #include "dexelmill/keys.hpp"
 #include "dexelmill/scenario.hpp"
-#include "dexelmill/simulator.hpp"
 
 namespace dexelmill::fmu {
 
@@ -124,7 +123,7 @@ class Instance {
   Status check_vr(unsigned vr, Type type, const char* what) const;
   Status settable(const Variable& v) const;
   Status set_number(unsigned vr, Type type, double value);
-  void write_outputs(const Output& o, Result r);
+  void write_outputs(const ProcessOutput& o, Result r);
   std::string override_of(const Variable& v, std::size_t i) const;
 
   std::string name_;
@@ -136,9 +135,9 @@ class Instance {
   std::vector<double> num_;        // real, integer, boolean values, by value reference
   std::vector<std::string> str_;   // string values
   Scenario scenario_;
-  std::unique_ptr<Simulator> sim_;
-  ChatterMonitor monitor_;
-  Output out_;
+  std::unique_ptr<Process> process_;
+  ProcessOutput out_;
+  double direction_ = 1.0;  // the process's sign of the speed: -1 for a clockwise scenario
   Hold hold_;
   std::size_t vr_scenario_file_ = 0, vr_z_input_ = 0, vr_input_timing_ = 0;
   bool inputs_at_start_ = false;  // input_timing = "step_start"

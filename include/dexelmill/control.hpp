@@ -74,6 +74,19 @@ class Controller {
   const StabilityTable& table() const noexcept { return table_; }
   const ControlParams& params() const noexcept { return params_; }
 
+  // Everything update() changes: plain data, copied as one value (a process's saved state).
+  struct State {
+    double last_t = -1.0;
+    double force = 0.0;
+    double integral = 1.0;
+    double override_factor = 1.0;
+    double latched_programmed = 0.0;  // the programmed speed the override was chosen for
+    bool last_chatter = false;
+    int speed_changes = 0;
+  };
+  const State& state() const noexcept { return s_; }
+  void set_state(const State& s) noexcept { s_ = s; }
+
  private:
   // The nearest speed with a critical depth >= depth (1 + margin) more than `away` rev/min from
   // rpm; < 0 when there is none.
@@ -81,14 +94,7 @@ class Controller {
   ControlParams params_;
   StabilityTable table_;
   int teeth_ = 1;
-  // state
-  double last_t_ = -1.0;
-  double force_ = 0.0;
-  double integral_ = 1.0;
-  double override_ = 1.0;
-  double latched_programmed_ = 0.0;  // the programmed speed the override was chosen for
-  bool last_chatter_ = false;
-  int speed_changes_ = 0;
+  State s_;
 };
 
 }  // namespace dexelmill

@@ -15,12 +15,12 @@ import json as _json
 
 import numpy as _np
 
-from ._core import ChatterMonitor, ConfigError, Controller, Output, Scenario, Simulator, keys, lobes  # noqa: F401
+from ._core import ChatterMonitor, ConfigError, Controller, Cycle, Output, Process, Scenario, Simulator, keys, lobes  # noqa: F401
 from ._core import run as _run
 from ._core import run_summary as _run_summary
 from . import _core
 
-__all__ = ["ConfigError", "Scenario", "Simulator", "Output", "Result", "Flag", "OUTPUT_FIELDS", "ChatterMonitor",
+__all__ = ["ConfigError", "Scenario", "Simulator", "Process", "Cycle", "Output", "Result", "Flag", "OUTPUT_FIELDS", "ChatterMonitor",
            "Controller", "keys", "lobes", "run", "scenario_from_dict", "summary", "study", "Uniform", "Normal"]
 
 # The code's own tables (dexelmill/status.hpp, dexelmill/output_fields.hpp), as Python types.

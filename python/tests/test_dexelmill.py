@@ -219,3 +219,40 @@ def test_the_online_monitor_and_the_controller_are_the_hal_components():
     assert out["stable_rpm"] != 600.0 and out["spindle_override"] == pytest.approx(out["stable_rpm"] / 600.0)
     limit = dexelmill.lobes(sc, [out["stable_rpm"]], "sdm")["critical_depth"][0]
     assert limit >= 0.98 * 0.03 * 1.2, (out, limit)
+
+
+def test_the_process_loop_is_the_one_dexelmill_run_runs():
+    # Table 2 at 600 rpm, 30 mm (chatter): dexelmill.Process fed cycle by cycle gives the forces of
+    # the vectorised run bit for bit, and its online flag rises as often as `dexelmill run`'s.
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0"])
+    p = dexelmill.Process(sc)
+    fx, rises, was = [], 0, False
+    for row in sc.inputs():
+        c = p.update(*row)
+        fx.append(c.output.fx)
+        rises += c.chatter and not was
+        was = c.chatter
+    r = dexelmill.run(sc)
+    assert np.array_equal(np.array(fx), r["fx"])
+    assert rises == dexelmill.summary(sc)["online_chatter"]["rises"] and rises > 0
+    assert p.direction == 1
+    # Its state is one value: restored, the same continuation.
+    p.reset()
+    rows = sc.inputs()
+    for row in rows[:300]:
+        p.update(*row)
+    saved = p.state()
+    after = [p.update(*row).output.fx for row in rows[300:400]]
+    p.restore(saved)
+    assert [p.update(*row).output.fx for row in rows[300:400]] == after
+    with pytest.raises(ValueError):
+        p.restore(saved[:-1])
+    # One signed convention: the spindle turning the other way from the scenario's halts the cut.
+    q = dexelmill.Process(sc)
+    flags = 0
+    for row in rows[:200]:
+        u_x, u_y, rpm, depth = row
+        flags |= int(q.update(u_x, u_y, -rpm, depth).output.flags)
+    assert flags & dexelmill.Flag.spindle_reversed
+    with pytest.raises(ValueError, match="direction"):
+        dexelmill.Process(sc, direction="sideways")

@@ -1,6 +1,6 @@
 #include "dexelmill/analysis/replay.hpp"
 
-#include "dexelmill/machine_spindle.hpp"
+#include "dexelmill/process.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -96,19 +96,21 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   // and with the automatic substeps of the C API (dexelmill_open).
   Model model = sc.model;
   substep_within_pitch(model);
-  MachineSpindle sim(model, sc.direction_given);
-  const auto area = [&sim] { return sim.active().general() ? sim.active().grid().area() : sim.active().field().area(); };
+  Process process(model, sc.direction_given ? Process::Direction::fixed : Process::Direction::from_machine);
+  const auto area = [&process] {
+    const Simulator& sim = process.simulator();
+    return sim.general() ? sim.grid().area() : sim.field().area();
+  };
   r.workpiece_area_initial_m2 = area();
-  Output out;
-  ChatterMonitor monitor;  // as the HAL component's (c_api.cpp)
-  monitor.reset(sim.active().tool().period_angle, sim.active().tool().teeth);
+  ProcessOutput po;  // the monitor as the HAL component's (c_api.cpp)
+  const Output& out = po.sim;
   r.samples.reserve(rec.inputs.size());
   for (std::size_t i = 0; i < rec.inputs.size(); ++i) {
-    sim.update(rec.inputs[i], out);
-    const bool was = monitor.chatter();
-    monitor.observe(out, std::abs(rec.inputs[i].spindle_rpm));
-    if (monitor.chatter() != (rec.chatter[i] != 0)) ++r.online_mismatches;
-    if (monitor.chatter()) {
+    const Input& in = rec.inputs[i];
+    const bool was = po.chatter.on;
+    process.update({in.u_x, in.u_y, in.spindle_rpm, in.depth}, po);
+    if (po.chatter.on != (rec.chatter[i] != 0)) ++r.online_mismatches;
+    if (po.chatter.on) {
       r.online.flagged_s += sc.model.cycle_time();
       if (!was) {
         ++r.online.rises;
@@ -122,10 +124,10 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
     }
     r.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                          out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels, out.flags,
-                         monitor.chatter(), monitor.growth_per_s(), rec.inputs[i].depth});
+                         po.chatter.on, po.chatter.growth_per_s, rec.inputs[i].depth});
   }
   r.periods = rec.inputs.size();
-  r.direction = sim.direction();
+  r.direction = process.direction();
   r.workpiece_area_final_m2 = area();
   bool adaptive_feed_acted = false;
   if (!rec.spindle_override.empty()) {

@@ -2,9 +2,7 @@
 
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/analysis/lobes.hpp"
-#include "dexelmill/chatter_monitor.hpp"
-#include "dexelmill/control.hpp"
-#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/process.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -158,8 +156,15 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
         scenario.model.cycle_time(), sizeof(Sample), DexelField::bytes_per_dexel(),
         scenario.model.workpiece.capacity, scenario.model.material_layers(), bytes_text(static_cast<double>(budget))));
   }
-  Simulator sim(scenario.model);
   RunResult result;
+  ControlSummary& cs = result.control_summary;
+  StabilityTable table;
+  if (options.control) table = stability_table(scenario, &cs.note, options.jobs);
+  Process process(scenario.model, Process::Direction::fixed, options.control ? &scenario.control : nullptr,
+                  std::move(table));
+  const Simulator& sim = process.simulator();
+  const double direction = scenario.model.clockwise ? -1.0 : 1.0;  // the process's signed speed
+  const bool control = options.control;
   const std::size_t cycles = scenario.cycles();
   if (options.record) result.samples.reserve(cycles + 1);
   const double cycle = scenario.model.cycle_time();
@@ -174,19 +179,14 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.fy = s.fx;
   s.torque = s.fx;
 
-  Output out;
-  ChatterMonitor monitor;
-  monitor.reset(sim.tool().period_angle, sim.tool().teeth);
-  std::unique_ptr<Controller> control;
-  ControlSummary& cs = result.control_summary;
-  if (options.control) {
-    StabilityTable table = stability_table(scenario, &cs.note, options.jobs);
-    control = std::make_unique<Controller>(scenario.control, std::move(table), sim.tool().teeth);
+  ProcessOutput po;
+  const Output& out = po.sim;
+  if (control) {
     cs.on = true;
     cs.force_limit = scenario.control.force_limit;
     if (options.record) result.control.reserve(cycles + 1);
   }
-  Controller::Out co;
+  const Controller::Out& co = po.control;
   double path_t = 0.0, spindle = -1.0;
   const std::size_t cap = 50 * cycles + 1;
   const std::size_t report_every = std::max<std::size_t>(1, cycles / 100);
@@ -202,19 +202,9 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       spindle = spindle < 0.0 ? target : std::clamp(target, spindle - step, spindle + step);
       in.spindle_rpm = spindle;
     }
-    const Result r = sim.update(in, out);
-    const bool was_flagged = monitor.chatter();
-    monitor.observe(out, std::abs(in.spindle_rpm));
+    const bool was_flagged = po.chatter.on;
+    const Result r = process.update({in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm}, po);
     if (control) {
-      Controller::In ci;
-      ci.t = out.t;
-      ci.programmed_rpm = programmed_rpm;
-      ci.rpm = in.spindle_rpm;
-      ci.depth = in.depth;
-      ci.fx = out.fx;
-      ci.fy = out.fy;
-      ci.chatter = monitor.chatter();
-      control->update(ci, co);
       // As LinuxCNC: the adaptive feed scales the moves after M52 P1 only (a straight-path
       // scenario has no M-codes: always).
       const bool scaled = scenario.straight() ||
@@ -224,10 +214,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
         result.control.push_back({programmed_rpm, in.spindle_rpm, co.spindle_override, applied, path_t, co.force,
                                   co.critical_depth, co.stable_rpm, in.depth});
       }
-      if (monitor.chatter() && co.no_stable_speed) cs.no_stable_speed = true;
+      if (po.chatter.on && co.no_stable_speed) cs.no_stable_speed = true;
       path_t += applied * cycle;
     }
-    if (monitor.chatter()) {
+    if (po.chatter.on) {
       s.online.flagged_s += cycle;
       if (!was_flagged) {
         ++s.online.rises;
@@ -251,7 +241,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                                 out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels,
-                                out.flags, monitor.chatter(), monitor.growth_per_s(), in.depth});
+                                out.flags, po.chatter.on, po.chatter.growth_per_s, in.depth});
     }
     auto acc = [](Stats& st, double v) {
       st.min = std::min(st.min, v);

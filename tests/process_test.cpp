@@ -1,0 +1,169 @@
+// The process loop (process.hpp): the one update() the HAL component, the FMU, Python, `run` and
+// `replay` call. Its parts are checked elsewhere; here, that the loop is exactly its parts wired
+// as before (compared with == against a simulator, monitor and controller assembled by hand), that
+// the direction is decided once with one signed convention, and that its state is one value.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/process.hpp"
+#include "dexelmill/scenario.hpp"
+
+using namespace dexelmill;
+
+namespace {
+
+// Table 2 (N = 10, one 80 Hz mode) at 650 rpm and 30 mm: chatter, so that the monitor's flag
+// rises and the controller moves the spindle.
+Scenario chattering() {
+  Scenario sc = analysis::table2_scenario();
+  sc.rpm = 650.0;
+  sc.depth = 0.03;
+  sc.duration = 3.0;
+  return sc;
+}
+
+ControlParams control_of(const Scenario& sc) {
+  ControlParams c = sc.control;
+  c.force_limit = 400.0;  // N: the adaptive feed acts as well
+  return c;
+}
+
+// A small stability table: the controller's code path, independent of the lobe solver.
+StabilityTable table() { return {{400.0, 600.0, 800.0, 1000.0}, {0.01, 0.05, 0.02, 0.04}}; }
+
+}  // namespace
+
+// The loop = Simulator -> ChatterMonitor -> Controller, as c_api.cpp wired them by hand before.
+TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
+  const Scenario sc = chattering();
+  const ControlParams params = control_of(sc);
+  Process process(sc.model, Process::Direction::fixed, &params, table());
+  Simulator sim(sc.model);
+  ChatterMonitor monitor;
+  monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+  Controller control(params, table(), sim.tool().teeth);
+  ProcessOutput po;
+  Output out;
+  bool flagged = false, moved = false;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    const Result a = process.update({in.u_x, in.u_y, in.spindle_rpm, in.depth, 650.0}, po);
+    const Result b = sim.update(in, out);
+    monitor.observe(out, in.spindle_rpm);
+    Controller::Out co;
+    control.update({out.t, 650.0, in.spindle_rpm, in.depth, out.fx, out.fy, monitor.chatter()}, co);
+    ASSERT_EQ(a, b) << n;
+    ASSERT_EQ(po.sim.fx, out.fx) << n;
+    ASSERT_EQ(po.sim.fy, out.fy) << n;
+    ASSERT_EQ(po.sim.x, out.x) << n;
+    ASSERT_EQ(po.chatter.on, monitor.chatter()) << n;
+    ASSERT_EQ(po.chatter.growth_per_s, monitor.growth_per_s()) << n;
+    ASSERT_EQ(po.control.feed_scale, co.feed_scale) << n;
+    ASSERT_EQ(po.control.spindle_override, co.spindle_override) << n;
+    ASSERT_EQ(po.control.critical_depth, co.critical_depth) << n;
+    flagged = flagged || po.chatter.on;
+    moved = moved || po.control.spindle_override != 1.0;
+  }
+  // The comparison covered a flag and a move of the spindle (not only a quiet cut).
+  EXPECT_TRUE(flagged);
+  EXPECT_TRUE(moved);
+}
+
+// Direction from the machine: the first turn decides; the run is the one of a model built for that
+// direction (bit for bit); a later reversal halts and cuts nothing more.
+TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
+  Scenario sc = analysis::table2_scenario();
+  sc.duration = 1.0;
+  Model cw = sc.model;
+  cw.clockwise = true;
+  Process process(sc.model, Process::Direction::from_machine);
+  Simulator reference(cw);
+  EXPECT_EQ(process.direction(), 0);
+  ProcessOutput po;
+  Output out;
+  const std::size_t half = sc.cycles() / 2;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    const bool reversed = n > half;
+    const Result r = process.update({in.u_x, in.u_y, reversed ? in.spindle_rpm : -in.spindle_rpm, in.depth}, po);
+    if (!reversed) {
+      ASSERT_EQ(r, reference.update(in, out)) << n;
+      ASSERT_EQ(po.sim.fx, out.fx) << n;
+      ASSERT_EQ(po.sim.fy, out.fy) << n;
+    } else {
+      EXPECT_EQ(r, Result::halted) << n;
+      EXPECT_TRUE(po.sim.flags & flag::spindle_reversed) << n;
+      EXPECT_EQ(po.sim.cutting_dexels, 0u) << n;
+    }
+  }
+  EXPECT_EQ(process.direction(), -1);
+  process.reset();
+  EXPECT_EQ(process.direction(), 0);
+}
+
+// One signed convention: a process fixed to a clockwise scenario takes negative speeds; a positive
+// one is the spindle turning the wrong way (halted, nothing cut), never a mirrored cut.
+TEST(Process, AFixedDirectionRefusesTheOtherSign) {
+  Scenario sc = analysis::table2_scenario();
+  sc.model.clockwise = true;
+  sc.duration = 0.5;
+  Process wrong(sc.model, Process::Direction::fixed), right(sc.model, Process::Direction::fixed);
+  ProcessOutput a, b;
+  std::uint32_t flags = 0;
+  double peak = 0.0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    wrong.update({in.u_x, in.u_y, in.spindle_rpm, in.depth}, a);
+    right.update({in.u_x, in.u_y, -in.spindle_rpm, in.depth}, b);
+    flags |= a.sim.flags;
+    EXPECT_EQ(a.sim.cutting_dexels, 0u);
+    peak = std::max(peak, std::hypot(b.sim.fx, b.sim.fy));
+  }
+  EXPECT_TRUE(flags & flag::spindle_reversed);
+  EXPECT_GT(peak, 100.0);  // N: the right sign cuts (Table 2's slot, hundreds of newtons)
+}
+
+// The loop's state is one value: saved mid-run (chatter flagged, spindle overridden), run on,
+// restored into the same and into a fresh process: the same continuation (==). A state of another
+// model (k_t and radius changed, same layout) is refused.
+TEST(Process, ItsStateIsOneValueAndAnotherModelsIsRefused) {
+  const Scenario sc = chattering();
+  const ControlParams params = control_of(sc);
+  const auto drive = [&](Process& p, std::size_t from, std::size_t to) {
+    std::vector<double> trace;
+    ProcessOutput po;
+    for (std::size_t n = from; n < to; ++n) {
+      const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+      p.update({in.u_x, in.u_y, -in.spindle_rpm, in.depth, 650.0}, po);
+      trace.push_back(po.sim.fx);
+      trace.push_back(po.chatter.on ? 1.0 : 0.0);
+      trace.push_back(po.control.feed_scale);
+      trace.push_back(po.control.spindle_override);
+    }
+    return trace;
+  };
+  Process p(sc.model, Process::Direction::from_machine, &params, table());
+  const std::size_t mid = sc.cycles() * 2 / 3, end = sc.cycles();
+  drive(p, 0, mid);
+  std::vector<std::uint8_t> buffer(p.state_capacity());
+  const std::size_t bytes = p.save_state(buffer.data(), buffer.size());
+  ASSERT_GT(bytes, 0u);
+  const std::vector<double> first = drive(p, mid, end);
+  ASSERT_EQ(p.load_state(buffer.data(), bytes), Result::ok);
+  EXPECT_EQ(drive(p, mid, end), first);
+  Process fresh(sc.model, Process::Direction::from_machine, &params, table());
+  ASSERT_EQ(fresh.load_state(buffer.data(), bytes), Result::ok);
+  EXPECT_EQ(fresh.direction(), -1);
+  EXPECT_EQ(drive(fresh, mid, end), first);
+  EXPECT_EQ(p.save_state(buffer.data(), 16), 0u);  // too small: nothing written
+  Model other = sc.model;
+  other.cutting.kt *= 2.0;
+  other.tool.radius *= 1.2;
+  Process foreign(other, Process::Direction::from_machine, &params, table());
+  EXPECT_EQ(foreign.load_state(buffer.data(), bytes), Result::invalid_input);
+  EXPECT_EQ(p.load_state(buffer.data(), bytes - 1), Result::invalid_input);  // truncated
+}
