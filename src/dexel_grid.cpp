@@ -7,8 +7,11 @@
 
 namespace dexelmill {
 
-void DexelGrid::setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth) {
+void DexelGrid::setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth,
+                      double tolerance) {
   r2_ = tool_radius * tool_radius;
+  radius_ = tool_radius;
+  tolerance_ = tolerance;
   k_ = intervals;
   teeth_ = teeth;
   min_piece_ = kMinPieceOfSpacing * spacing;

@@ -8,6 +8,7 @@
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/geometry.hpp"
 #include "fast_math.hpp"
+#include "parallel_dexels_sweep.hpp"
 
 namespace dexelmill {
 
@@ -43,27 +44,20 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   const WorkpieceParams& w = frame_.workpiece;
   const int n = layered_ ? static_cast<int>(w.layers.size()) - 1 : frame_.tool.slices;
   slices_.resize(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) {
-    Slice& sl = slices_[static_cast<std::size_t>(k)];
-    if (general_) {
-      WorkpieceParams box = w;  // the single field only answers questions on the box
-      box.initial_dexels = 1;
-      box.capacity = 1;
-      sl.field.setup(box, frame_.tool.radius);
-      if (k == 0) {
-        sl.grid.setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth);
-      } else {
-        sl.grid = slices_[0].grid;  // the same initial material, copied (set-up only)
-      }
-    } else {
-      sl.field.setup(w, frame_.tool.radius);
-    }
-    if (layered_) {
-      sl.z_lo = w.layers[static_cast<std::size_t>(k)];
-      sl.z_hi = w.layers[static_cast<std::size_t>(k) + 1];
+  if (general_) {
+    grids_.resize(static_cast<std::size_t>(n));
+    grids_[0].setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth, frame_.tolerance);
+    for (int k = 1; k < n; ++k) grids_[static_cast<std::size_t>(k)] = grids_[0];  // the same material (set-up only)
+  } else {
+    fields_.resize(static_cast<std::size_t>(n));
+    for (ParallelDexels& m : fields_) m.setup(w, frame_.tool.radius, frame_.tolerance, frame_.scheme);
+  }
+  if (layered_) {
+    for (int k = 0; k < n; ++k) {
+      slices_[static_cast<std::size_t>(k)].z_lo = w.layers[static_cast<std::size_t>(k)];
+      slices_[static_cast<std::size_t>(k)].z_hi = w.layers[static_cast<std::size_t>(k) + 1];
     }
   }
-  s_ = &slices_[0];
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
   fingerprint_ = 0x44584d53u;  // "DXMS"
@@ -79,7 +73,7 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
 // The state's plain values, listed once: saved, loaded, copied and counted from these lists (the
 // slices' materials and the structure have their own save/load/copy).
 constexpr auto Simulator::slice_values() noexcept {
-  return std::make_tuple(&Slice::edge_prev, &Slice::dir_prev, &Slice::hint, &Slice::chip, &Slice::lag, &Slice::width);
+  return std::make_tuple(&Slice::edge_prev, &Slice::dir_prev, &Slice::chip, &Slice::lag, &Slice::width);
 }
 
 constexpr auto Simulator::state_values() noexcept {
@@ -91,8 +85,9 @@ constexpr auto Simulator::state_values() noexcept {
 std::size_t Simulator::state_capacity() const noexcept {
   std::size_t n = sizeof(fingerprint_) + Structure::max_state_bytes();
   std::apply([&](auto... m) { n += (sizeof(this->*m) + ...); }, state_values());
+  for (const ParallelDexels& m : fields_) n += m.max_state_bytes();
+  for (const DexelGrid& m : grids_) n += m.max_state_bytes();
   for (const Slice& sl : slices_) {
-    n += sl.field.max_state_bytes() + sl.grid.max_state_bytes();
     std::apply([&](auto... m) { n += (sizeof(sl.*m) + ...); }, slice_values());
   }
   return n;
@@ -101,16 +96,16 @@ std::size_t Simulator::state_capacity() const noexcept {
 // Saving and loading walk the same lists (Io: StateWriter or StateReader).
 template <class Io, class Self>
 void Simulator::state_io(Io& io, Self& sim) noexcept {
-  for (auto& sl : sim.slices_) {
+  const auto material = [&](auto& m) {
     if constexpr (std::is_same_v<Io, StateWriter>) {
-      sl.field.save(io);
-      sl.grid.save(io);
+      m.save(io);
     } else {
-      sl.field.load(io);
-      sl.grid.load(io);
+      m.load(io);
     }
-    std::apply([&](auto... m) { (io.value(sl.*m), ...); }, slice_values());
-  }
+  };
+  for (auto& m : sim.fields_) material(m);
+  for (auto& m : sim.grids_) material(m);
+  for (auto& sl : sim.slices_) std::apply([&](auto... m) { (io.value(sl.*m), ...); }, slice_values());
   if constexpr (std::is_same_v<Io, StateWriter>) {
     sim.structure_.save(io);
   } else {
@@ -141,11 +136,11 @@ Result Simulator::load_state(const void* buffer, std::size_t size) noexcept {
 
 Result Simulator::copy_state_from(const Simulator& o) noexcept {
   if (o.fingerprint_ != fingerprint_) return Result::invalid_input;
+  for (std::size_t k = 0; k < fields_.size(); ++k) fields_[k].copy_state_from(o.fields_[k]);
+  for (std::size_t k = 0; k < grids_.size(); ++k) grids_[k].copy_state_from(o.grids_[k]);
   for (std::size_t k = 0; k < slices_.size(); ++k) {
     Slice& a = slices_[k];
     const Slice& b = o.slices_[k];
-    a.field.copy_state_from(b.field);
-    a.grid.copy_state_from(b.grid);
     std::apply([&](auto... m) { ((a.*m = b.*m), ...); }, slice_values());
   }
   structure_.copy_state_from(o.structure_);
@@ -154,9 +149,9 @@ Result Simulator::copy_state_from(const Simulator& o) noexcept {
 }
 
 void Simulator::reset() noexcept {
+  for (ParallelDexels& m : fields_) m.reset();
+  for (DexelGrid& m : grids_) m.reset();
   for (Slice& sl : slices_) {
-    sl.field.reset();
-    sl.grid.reset();
     sl.chip.fill(0.0);
     sl.width = 0.0;
     sl.lag = 0.0;
@@ -173,14 +168,16 @@ void Simulator::reset() noexcept {
 }
 
 std::size_t Simulator::state_bytes() const noexcept {
-  std::size_t bytes = sizeof(*this) + slices_.size() * sizeof(Slice);
-  for (const Slice& sl : slices_) bytes += sl.field.bytes() + sl.grid.bytes();
+  std::size_t bytes = sizeof(*this) + slices_.size() * sizeof(Slice) + fields_.size() * sizeof(ParallelDexels) +
+                      grids_.size() * sizeof(DexelGrid);
+  for (const ParallelDexels& m : fields_) bytes += m.bytes();
+  for (const DexelGrid& m : grids_) bytes += m.bytes();
   return bytes;
 }
 
 double Simulator::volume() const noexcept {
   double v = 0.0;
-  for (const Slice& sl : slices_) v += sl.grid.area() * (sl.z_hi - sl.z_lo);
+  for (std::size_t k = 0; k < grids_.size(); ++k) v += grids_[k].area() * (slices_[k].z_hi - slices_[k].z_lo);
   return v;
 }
 
@@ -214,12 +211,12 @@ void Simulator::place(Vec2 u, double depth) noexcept {
       sl.dir_prev[j] = tool_.direction(j, c, sn);
       const Vec2 o = tool_.runout ? tool_.offset(j, sl.dir_prev[j], 1.0, 0.0) : Vec2{};
       sl.edge_prev[j] = tcp + o + tool_.radius * sl.dir_prev[j];
-      sl.hint[j] = 0;
     }
     sl.chip.fill(0.0);
     sl.lag = lag;
     sl.width = 0.0;  // layered: enter_layers() checks where the tip starts
   }
+  for (ParallelDexels& m : fields_) m.place();
   chip_.fill(0.0);
   placed_ = true;
 }
@@ -333,8 +330,7 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   if (entering) {
     // The cut starts here (first cycle, or the depth rose from zero): the disc must stand in
     // front of the material it covers, not in it or past it.
-    const DexelField::DiscContact k = field().contact(tcp_prev_.x, tcp_prev_.y, r);
-    if (k.ahead_by > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
+    if (fields_[0].entry_reach(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
   }
   return 0;
 }
@@ -349,8 +345,7 @@ std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
     double width = 0.0, lag = 0.0;
     slice_geometry(k, depth, &width, &lag);
     if (width <= 0.0) continue;
-    reach = std::max(reach, general() ? grid(k).overlap(tcp_prev_, r)
-                                      : field(k).contact(tcp_prev_.x, tcp_prev_.y, r).ahead_by);
+    reach = std::max(reach, entry_reach(k, tcp_prev_, r));
   }
   return reach > kEntryMarginOfRadius * r + model_.tolerance ? flag::path_not_representable : 0;
 }
@@ -359,9 +354,9 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
   // The disc swept from u_prev_ to u meets the workpiece's extent.
   const double r = tool_.radius;
   const Vec2 a = u_prev_;
-  const DexelField& box = field();
-  return std::max(a.x, u.x) + r > box.x_begin() && std::min(a.x, u.x) - r < box.x_end() &&
-         std::max(a.y, u.y) + r > box.y_begin() && std::min(a.y, u.y) - r < box.y_end();
+  const WorkpieceParams& box = frame_.workpiece;  // the outline's bounding box for the general workpiece
+  return std::max(a.x, u.x) + r > box.x_begin && std::min(a.x, u.x) - r < box.x_end &&
+         std::max(a.y, u.y) + r > box.y_begin && std::min(a.y, u.y) - r < box.y_end;
 }
 
 std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
@@ -377,10 +372,11 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
     const bool entering = width > 0.0 && sl.width <= 0.0;
     sl.width = width;
     if (!entering || !over_workpiece(u)) continue;
-    if (sl.grid.overlap(tcp_prev_, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
+    DexelGrid& grid = grids_[static_cast<std::size_t>(k)];  // layers are general workpieces
+    if (grid.overlap(tcp_prev_, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
     if (descent > kMaxRampSlope * run + tol) return flag::path_not_representable;  // a plunge
     bool overflow = false;
-    sl.grid.clear_disc(tcp_prev_, r, Observer{-1, spindle_.total()}, &overflow);
+    grid.clear_disc(tcp_prev_, r, Observer{-1, spindle_.total()}, &overflow);
     if (overflow) return flag::intervals_exhausted;
   }
   return 0;
@@ -393,8 +389,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
     double width = 0.0, lag = 0.0;
     slice_geometry(k, depth, &width, &lag);
     if (width <= 0.0) continue;
-    overlap = std::max(overlap, general() ? grid(k).overlap(tcp_prev_, tool_.radius)
-                                          : field(k).contact(tcp_prev_.x, tcp_prev_.y, tool_.radius).overlap);
+    overlap = std::max(overlap, this->overlap(k, tcp_prev_, tool_.radius));
   }
   return overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
@@ -438,15 +433,19 @@ void Simulator::write_output(Output& out) const noexcept {
 
 Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
                                      int steps_in_cycle) noexcept {
-  return plain_ ? step_pipeline<false>(u, omega, depth, h, steps_in_cycle)
-                : step_pipeline<true>(u, omega, depth, h, steps_in_cycle);
+  if (general_) {
+    return plain_ ? step_pipeline<false>(grids_, u, omega, depth, h, steps_in_cycle)
+                  : step_pipeline<true>(grids_, u, omega, depth, h, steps_in_cycle);
+  }
+  return plain_ ? step_pipeline<false>(fields_, u, omega, depth, h, steps_in_cycle)
+                : step_pipeline<true>(fields_, u, omega, depth, h, steps_in_cycle);
 }
 
 // kTool: the tool of a real end mill (slices, helix, runout, layers, Kienzle's law); false is the
 // paper's straight-fluted disc, one layer and the linear law, compiled without any of it.
-template <bool kTool>
-Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth, double h,
-                                              int steps_in_cycle) noexcept {
+template <bool kTool, class W>
+Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, double omega, double depth,
+                                              double h, int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
@@ -473,25 +472,25 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
   // After an interval overflow (flag::intervals_exhausted) the material is no longer right: the
   // rest of the cycle cuts nothing, and update() halts.
   const bool cutting = depth > 0.0 && dphi > 0.0 && (step_flags_ & flag::intervals_exhausted) == 0;
+  const double total = spindle_.total();
+  CutReport report;
   if constexpr (!kTool) {
     Slice& sl = slices_[0];
-    s_ = &sl;
+    W& m = material[0];
     for (int j = 0; j < tool_.teeth; ++j) {
       const Vec2 dir1 = tool_.direction(j, c1, s1);
       const Vec2 e1 = tcp1 + radius * dir1;
       double chip = 0.0;
       if (cutting) {
-        chip = general_ ? cut_tooth_grid(ctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j],
-                                         &sf.cutting_dexels)
-                        : cut_tooth(ctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j],
-                                    &sf.cutting_dexels);
+        chip = m.cut(ctx, {j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j], {j, total}},
+                     sl.chip[j], &report);
       }
       const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
       const Vec2 fxy = to_xy(dir1, f);                                // Eq. (8)
       if (resolve_contact_ && cutting && (chip > 0.0) != (sl.chip[j] > 0.0)) {
         const Vec2 f_contact =
             chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(model_.cutting, depth, sl.chip[j]));
-        resolve_contact(ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
+        resolve_contact(m, ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
       }
       sl.chip[j] = chip;
       chip_[j] = chip;
@@ -510,7 +509,7 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
     for (int j = 0; j < tool_.teeth; ++j) chip_[j] = 0.0;
     for (int k = 0, nk = slices(); k < nk; ++k) {
       Slice& sl = slices_[static_cast<std::size_t>(k)];
-      s_ = &sl;
+      W& m = material[static_cast<std::size_t>(k)];
       double width = 0.0, lag = 0.0;
       slice_geometry(k, depth, &width, &lag);
       // The slice's teeth lag the tip's by `lag`: its spindle angle is theta - lag. Where the lag
@@ -550,8 +549,12 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
         double chip = 0.0;
         if (slice_cuts) {
           const double phi0 = theta0 - lag + tool_.angle[j];
-          chip = general_ ? cut_tooth_grid(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels)
-                          : cut_tooth_wide(tctx, j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, &sf.cutting_dexels);
+          const ToothSweep t{j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, phi0, {j, total}};
+          if constexpr (std::is_same_v<W, ParallelDexels>) {
+            chip = m.cut_wide(tctx, t, sl.chip[j], &report);
+          } else {
+            chip = m.cut(tctx, t, sl.chip[j], &report);
+          }
         }
         // Eq. (7), or Kienzle's law
         const auto force_of = [&](double c) {
@@ -561,7 +564,7 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
         const Vec2 fxy = to_xy(dir1, f);  // Eq. (8)
         if (resolve_contact_ && slice_cuts && (chip > 0.0) != (sl.chip[j] > 0.0)) {
           const Vec2 f_contact = chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], force_of(sl.chip[j]));
-          resolve_contact(tctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
+          resolve_contact(m, tctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
         }
         sl.chip[j] = chip;
         chip_[j] = std::max(chip_[j], chip);
@@ -573,6 +576,8 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
       }
     }
   }
+  sf.cutting_dexels = report.cutting;
+  step_flags_ |= report.flags;
   tcp_prev_ = tcp1;
 
   // Structure: the force moves the tool for the next step.
@@ -582,8 +587,9 @@ Simulator::StepForce Simulator::step_pipeline(Vec2 u, double omega, double depth
   return sf;
 }
 
-void Simulator::resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip, Vec2 f,
-                                double h, Vec2* jump) noexcept {
+template <class W>
+void Simulator::resolve_contact(const W& material, const StepContext& ctx, int j, Vec2 dir0, bool entering,
+                                double chip, Vec2 f, double h, Vec2* jump) noexcept {
   // docs/paper-notes.md item 16. The edge on its arc at the fraction s of the step: the centre
   // moves along the step's chord, the direction turns by s dphi from dir0; the chip there as the
   // tooth saw the material before its pass. Bisection keeps `in` on the side of the material and
@@ -595,7 +601,7 @@ void Simulator::resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool e
     const double ca = std::cos(a), sa = std::sin(a);
     const Vec2 dir{dir0.x * ca - dir0.y * sa, dir0.x * sa + dir0.y * ca};
     const Vec2 tcp = ctx.tcp0 + s * ctx.dT;
-    return chip_before(tcp, e0, tcp + tool_.radius * dir, dir, me);
+    return material.chip_before(tcp, e0, tcp + tool_.radius * dir, dir, me);
   };
   double in = entering ? 1.0 : 0.0, out = entering ? 0.0 : 1.0;
   // Where the material seen before the pass does not show the change between the step's ends
@@ -622,231 +628,6 @@ void Simulator::resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool e
   // continuously and the step's samples follow it as before.
   structure_.add_force_since(ratio * f, tau);
   *jump = *jump + ratio * f;
-}
-
-double Simulator::chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept {
-  if (general_) return grid_chip(tcp, e0, e, dir, me, true);
-  // As cut_tooth decides it (the arc scheme): the boundary as this tooth saw it before its pass.
-  const double boundary = s_->field.boundary_at(e.y, me).x_start;
-  return single_in_material(boundary, e.x) ? (e.x - boundary) * std::abs(dir.x) : 0.0;
-}
-
-// The single field's tooth for the end-mill pipeline: cut_tooth, called rather than inlined once
-// more.
-double Simulator::cut_tooth_wide(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
-                                 std::uint32_t* cutting) noexcept {
-  return cut_tooth(ctx, j, e0, e1, dir0, dir1, phi0, cutting);
-}
-
-double Simulator::cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
-                            double phi0, std::uint32_t* cutting) noexcept {
-  const double tol = model_.tolerance;
-  const Observer me{j, spindle_.total()};
-  std::size_t& hint = s_->hint[j];  // lower_bound of the previous edge position, e0
-  double chip_sum = 0.0;
-  std::uint32_t cut = 0;
-  SurfacePoint before;
-  if (ctx.arc && ctx.dphi < 0.5 * kPi) {
-    // The usual arc step. The searches start from the previous edge's dexel index and walk over
-    // the swept dexels only; they end at the new edge's index, where the material boundary is
-    // taken as this tooth sees it. The removal does not change that boundary: the dexels it cuts
-    // are then this tooth's own current pass, seen as they were before.
-    if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-      // One piece, on which the edge moves monotonically in y.
-      const DexelRange r = s_->field.sweep(e0.y, e1.y, tol, &hint);
-      before = s_->field.boundary_from(hint, e1.y, me);
-      cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
-    } else {
-      // The edge passes phi = +-pi/2 (dir.x changes sign), where it turns in y: two pieces, split
-      // at the apex, each crossing each dexel once. The angle to the apex has sine |dir0.x|.
-      const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // the top or the bottom
-      const double sin_apex = std::min(std::abs(dir0.x), 1.0);
-      const double to_apex = step_asin(sin_apex, ctx.short_asin);
-      const double s_apex = std::min(to_apex * ctx.inv_dphi, 1.0);
-      const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * tool_.radius;
-      const Vec2 apex{0.0, side};
-      const DexelRange r0 = s_->field.sweep(e0.y, y_apex, tol, &hint);
-      const DexelRange r1 = s_->field.sweep(y_apex, e1.y, tol, &hint);
-      before = s_->field.boundary_from(hint, e1.y, me);
-      cut = arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, r0) +
-            arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, r1);
-    }
-  } else {
-    before = s_->field.boundary_at(e1.y, me, &hint);
-    if (ctx.arc) {
-      cut = remove_along_arc_general(ctx, phi0, me);
-    } else {
-      cut = remove_along_chord(ctx, e0, e1, me, hint, &chip_sum);
-    }
-  }
-  const double boundary = before.x_start;
-  const bool in_material = single_in_material(boundary, e1.x);
-  *cutting += cut;
-
-  // Adaptive resolution: the edge is in material but no dexel lost any, so the path ran between
-  // two dexels. Insert one at the edge, unless one is already there (docs/paper-notes.md item 2).
-  if (cut == 0 && in_material) {
-    const std::size_t n = s_->field.size();
-    const bool near_lower = hint > 0 && hint - 1 < n && e1.y - s_->field.y(hint - 1) <= tol;
-    const bool near_upper = hint < n && s_->field.y(hint) - e1.y <= tol;
-    if (!near_lower && !near_upper) {
-      if (!s_->field.insert(e1.y, {e1.x, ctx.tcp1.y, ctx.drift}, before, me)) {
-        step_flags_ |= flag::capacity_reached;
-      }
-    }
-  }
-
-  if (model_.scheme == Scheme::paper) {
-    // Eq. (6) as a mean over the cutting dexels; a step that cut none holds the previous chip
-    // while the edge is in material (docs/paper-notes.md items 1 and 3).
-    if (cut > 0) return chip_sum / cut;
-    return in_material ? s_->chip[j] : 0.0;
-  }
-  // Chip at the edge's current position: the truncated length of a dexel there, projected on
-  // the direction from the tool centre to the edge (Eq. 6 evaluated at e_{j,n}).
-  return in_material ? (e1.x - boundary) * std::abs(dir1.x) : 0.0;
-}
-
-std::uint32_t Simulator::remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
-                                            std::size_t hint, double* chip_sum) noexcept {
-  const Vec2 tcp0 = ctx.tcp0, tcp1 = ctx.tcp1;
-  const double tol = model_.tolerance;
-  const double x_end = s_->field.x_end();
-  const DexelRange r = s_->field.range(std::min(e0.y, e1.y) - tol, std::max(e0.y, e1.y) + tol, &hint);
-  const double path_length = norm(e1 - e0);
-  const double tol_mu = path_length > 0.0 ? tol / path_length : 0.0;
-  std::uint32_t count = 0;
-  for (std::size_t i = r.begin; i < r.end; ++i) {
-    if (s_->field.empty(i)) continue;
-    const double yi = s_->field.y(i);
-    const double xb = s_->field.x_start(i);
-    const LineIntersection hit = intersect_lines({xb, yi}, {x_end, yi}, e0, e1, tol);  // Eq. (4)
-    if (hit.kind == LineIntersection::Kind::parallel) continue;
-    if (hit.mu < -tol_mu || hit.mu > 1.0 + tol_mu) continue;  // Eq. (5), path side
-    const double cx = xb + hit.lambda * (x_end - xb);
-    if (cx <= xb + tol) continue;  // lambda < 0: the edge is in front of the material
-    // lambda > 1 (beyond the dexel's end) removes the rest of the dexel.
-    const double mu = std::clamp(hit.mu, 0.0, 1.0);
-    const Vec2 c{cx, yi};
-    const Vec2 radial = c - tcp1;
-    const double rn = norm(radial);
-    if (rn > 0.0) *chip_sum += std::abs(radial.x * (std::min(cx, x_end) - xb)) / rn;  // Eq. (6)
-    s_->field.cut(i, cx, tcp0.y + mu * (tcp1.y - tcp0.y), ctx.drift, me);
-    ++count;
-  }
-  return count;
-}
-
-std::uint32_t Simulator::arc_piece(const StepContext& ctx, double sa, double sb, double ya,
-                                   double yb, Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
-                                   DexelRange r) noexcept {
-  const double tol = model_.tolerance;
-  const double radius = tool_.radius;
-  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
-  // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
-  // starting beyond it cannot be reached and are passed over before any square root. An empty
-  // dexel starts at x_end: one comparison with the smaller limit passes over both.
-  const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
-  const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
-                         radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
-  const double x_limit = std::min(x_reach, s_->field.x_end());
-  const double sign = 2.0 * static_cast<double>(front) - 1.0;  // front branch: cos(phi) >= 0
-  const double inv_radius = 1.0 / radius;
-
-  // The crossing of dexel i: sin(phi) = (y_i - T_y(s)) / R on this branch, and s from the angle
-  // turned since dir_a. When the centre moves in y, T_y depends on s: start from the linear
-  // estimate and iterate once more.
-  const auto crossings = [&](auto moving_y) __attribute__((always_inline)) {
-    constexpr bool kMovingY = decltype(moving_y)::value;
-    const double dy_piece = yb - ya;
-    const double s_per_y = (kMovingY && dy_piece != 0.0) ? (sb - sa) / dy_piece : 0.0;
-    std::uint32_t count = 0;
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      const double xs = s_->field.x_start(i);
-      if (xs >= x_limit) continue;
-      const double yi = s_->field.y(i);
-      double s = kMovingY ? clamp_to(sa + (yi - ya) * s_per_y, sa, sb) : sa;
-      double c = 0.0;
-      bool reachable = true;
-      for (int it = 0; it < (kMovingY ? 2 : 1); ++it) {
-        const double q = (yi - (tcp0.y + s * dT.y)) * inv_radius;
-        if (std::abs(q) > 1.0 + 1e-12) {
-          reachable = false;
-          break;
-        }
-        const double qc = clamp_to(q, -1.0, 1.0);
-        c = sign * std::sqrt(1.0 - qc * qc);
-        const double sin_d = clamp_to(dir_a.x * qc - dir_a.y * c, -1.0, 1.0);  // from dir_a
-        s = clamp_to(sa + step_asin(sin_d, ctx.short_asin) * ctx.inv_dphi, sa, sb);
-      }
-      if (!reachable) continue;
-      const double cx = tcp0.x + s * dT.x + radius * c;
-      if (cx <= xs + tol) continue;
-      if constexpr (kMovingY) {
-        // The last iteration moved s: the recorded arc's offset is recomputed for the centre at s.
-        s_->field.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
-      } else {
-        // With the centre fixed in y, R |c| is exactly the recorded arc's offset R cos(psi_i).
-        s_->field.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
-      }
-      ++count;
-    }
-    return count;
-  };
-  return dT.y != 0.0 ? crossings(std::true_type{}) : crossings(std::false_type{});
-}
-
-std::uint32_t Simulator::remove_along_arc_general(const StepContext& ctx, double phi0,
-                                                  Observer me) noexcept {
-  // Steps that turn the spindle by pi / 2 or more: split at every phi = pi/2 + k pi.
-  const double tol = model_.tolerance;
-  const double radius = tool_.radius;
-  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  const double dphi = ctx.dphi;
-  const int iterations = dT.y != 0.0 ? 2 : 1;
-  const double a0 = phi0 - kTwoPi * std::floor((phi0 + kPi) / kTwoPi);  // [-pi, pi)
-  const double a1 = a0 + dphi;
-  double split = 0.5 * kPi + kPi * (std::floor((a0 - 0.5 * kPi) / kPi) + 1.0);
-  std::uint32_t count = 0;
-  for (double pa = a0; pa < a1; split += kPi) {
-    const double pb = std::min(split, a1);
-    const double sa = (pa - a0) / dphi;
-    const double sb = (pb - a0) / dphi;
-    const double ya = tcp0.y + sa * dT.y + radius * std::sin(pa);
-    const double yb = tcp0.y + sb * dT.y + radius * std::sin(pb);
-    const double mid = 0.5 * (pa + pb);
-    const bool front = std::cos(mid) >= 0.0;
-    const double dy_piece = yb - ya;
-    const DexelRange r = s_->field.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol);
-    for (std::size_t i = r.begin; i < r.end; ++i) {
-      if (s_->field.empty(i)) continue;
-      const double yi = s_->field.y(i);
-      double s = std::abs(dy_piece) > 0.0 ? sa + (yi - ya) / dy_piece * (sb - sa) : sa;
-      s = std::clamp(s, sa, sb);
-      double phi = pa;
-      bool reachable = true;
-      for (int it = 0; it < iterations; ++it) {
-        const double q = (yi - (tcp0.y + s * dT.y)) / radius;
-        if (std::abs(q) > 1.0 + 1e-12) {
-          reachable = false;
-          break;
-        }
-        phi = std::asin(std::clamp(q, -1.0, 1.0));
-        if (!front) phi = kPi - phi;
-        phi += kTwoPi * std::round((mid - phi) / kTwoPi);
-        phi = std::clamp(phi, pa, pb);
-        s = (phi - a0) / dphi;
-      }
-      if (!reachable) continue;
-      const double cx = tcp0.x + s * dT.x + radius * std::cos(phi);
-      if (cx <= s_->field.x_start(i) + tol) continue;
-      s_->field.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
-      ++count;
-    }
-    pa = pb;
-  }
-  return count;
 }
 
 }  // namespace dexelmill

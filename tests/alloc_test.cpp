@@ -354,8 +354,7 @@ TEST(NoAllocation, TheCounterCounts) {
   const long before = g_allocations.load();
   static std::vector<int>* volatile escape = nullptr;
   escape = new std::vector<int>(100);
-  static int* volatile data = nullptr;
-  data = escape->data();
+  EXPECT_EQ(escape->size(), 100u);
   delete escape;
   EXPECT_GE(g_allocations.load() - before, 2);
 }

@@ -25,6 +25,7 @@
 #include "dexelmill/dexel_field.hpp"
 #include "dexelmill/geometry.hpp"
 #include "dexelmill/outline.hpp"
+#include "dexelmill/workpiece.hpp"
 
 namespace dexelmill {
 
@@ -83,8 +84,22 @@ class DexelGrid {
   };
 
   // Lines at `spacing` (m) over the outline's bounding box, `intervals` slots per line. Throws
-  // ConfigError when a line of the outline needs more intervals than that.
-  void setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth = 1);
+  // ConfigError when a line of the outline needs more intervals than that. tolerance: the
+  // model's (m), for the cutting kernels.
+  void setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth = 1,
+             double tolerance = 1e-9);
+
+  // ---- as a Workpiece (workpiece.hpp); the kernels are in src/dexel_grid_sweep.cpp ----
+  // The tooth's tip removes material where it crosses a line of either family; returns the chip
+  // at the tip (flag::intervals_exhausted in the report when a split found no free slot).
+  double cut(const StepContext& ctx, const ToothSweep& t, double held_chip, CutReport* report) noexcept;
+  double chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept {
+    return chip(tcp, e0, e, dir, me, true);
+  }
+  double entry_reach(Vec2 c, double r) const noexcept { return overlap(c, r); }
+  double overlap(Vec2 c, double r) const noexcept;
+  std::size_t dexel_count() const noexcept { return lines(); }
+  void place() noexcept {}  // nothing kept between placements beyond the material
   void reset() noexcept;
   // The material into / from a state buffer (Simulator::save_state); the same set-up on both sides.
   void save(StateWriter& w) const noexcept {
@@ -171,10 +186,27 @@ class DexelGrid {
   // other's).
   double area() const noexcept;
   double area(int f) const noexcept;
-  // The longest piece of material of a family-0 line inside the disc (centre c, radius r), m.
-  double overlap(Vec2 c, double r) const noexcept;
+  // overlap(): the longest piece of material of a family-0 line inside the disc (centre c,
+  // radius r), m.
 
  private:
+  // The chip of an edge at e (direction dir from the centre at tcp, coming from e0) as tooth `me`
+  // sees it; ahead_as_before: the line ahead too as it was before this tooth's pass (the edge at
+  // a time within the step, when this step's cuts were still ahead).
+  double chip(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me, bool ahead_as_before) const noexcept;
+  std::uint32_t remove_crossings(const StepContext& ctx, int family, Vec2 dir0, Vec2 dir1, double phi0,
+                                 Observer me) noexcept;
+  // One piece of the tip's path, between sa and sb (fractions of the step), on which its
+  // across-coordinate is monotone; side: the sign of the direction's along component there.
+  std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
+                             double side, Observer me) noexcept;
+  // Removes what the tip's crossing of line k takes, the tool centre at t, the tip's direction
+  // (along, across) = (cu, q) there, `side` the sign of cu, drift the centre's motion per radian;
+  // whether material went.
+  bool cut_at_crossing(int family, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
+                       Observer me) noexcept;
+  std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
+
   static bool own_pass(const GridOwner& o, Observer who) noexcept {
     return o.tooth == who.tooth && who.angle - o.angle < std::numbers::pi;
   }
@@ -184,6 +216,8 @@ class DexelGrid {
   Family family_[2];
   int k_ = 0;
   double r2_ = 0.0;
+  double radius_ = 0.0, tolerance_ = 0.0;
+  bool overflow_ = false;  // within one cut(): a split found no free slot
   std::vector<std::uint8_t> count_[2];
   std::vector<Interval> slot_[2];
   int teeth_ = 1;
@@ -192,5 +226,7 @@ class DexelGrid {
   std::vector<std::uint8_t> count0_[2];  // the initial workpiece, for reset()
   std::vector<Interval> slot0_[2];
 };
+
+static_assert(Workpiece<DexelGrid>);
 
 }  // namespace dexelmill

@@ -2,7 +2,9 @@
 // cycle of `substeps` process steps. After construction nothing here allocates, throws, locks or
 // prints; problems come back as a Result and as flags in the Output.
 //
-// A step is the pipeline   kinematics -> cutting (dexel field) -> forces -> structure.
+// A step is the pipeline   kinematics -> cutting (the workpiece) -> forces -> structure,
+// written once over the Workpiece concept (workpiece.hpp): the paper's parallel dexels or the
+// general grid, chosen at set-up.
 #pragma once
 
 #include <array>
@@ -14,9 +16,11 @@
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/io.hpp"
 #include "dexelmill/model.hpp"
+#include "dexelmill/parallel_dexels.hpp"
 #include "dexelmill/spindle.hpp"
 #include "dexelmill/structure.hpp"
 #include "dexelmill/tool.hpp"
+#include "dexelmill/workpiece.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define DEXELMILL_HOT_CLONES [[gnu::target_clones("arch=x86-64-v3", "default")]]
@@ -63,14 +67,17 @@ class Simulator {
   std::uint32_t placement_conflict(double depth) const noexcept;
   // The workpiece in the simulator's frame: for a clockwise spindle mirrored at y = 0 (see
   // Model::clockwise); mirror_y() maps between the frames.
-  // With slices or layers: the lowest one's (slice(k) for the others).
-  const DexelField& field() const noexcept { return slices_[0].field; }
-  // The general workpiece (Model::workpiece.general), in the same frame.
-  const DexelGrid& grid() const noexcept { return slices_[0].grid; }
+  // With slices or layers: the lowest one's (field(k), grid(k) for the others).
+  // The paper's field (not general()):
+  const DexelField& field() const noexcept { return fields_[0].field(); }
+  const DexelField& field(int k) const noexcept { return fields_[static_cast<std::size_t>(k)].field(); }
+  // The general workpiece (general()), in the same frame.
+  const DexelGrid& grid() const noexcept { return grids_[0]; }
+  const DexelGrid& grid(int k) const noexcept { return grids_[static_cast<std::size_t>(k)]; }
+  // The lowest slice's material area (m^2), either model.
+  double area() const noexcept { return general_ ? grids_[0].area() : fields_[0].area(); }
   // Axial slices (a helical tool) or workpiece layers (2.5D): each with its own material.
   int slices() const noexcept { return static_cast<int>(slices_.size()); }
-  const DexelField& field(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].field; }
-  const DexelGrid& grid(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].grid; }
   // Layered (2.5D) workpiece: layer k spans [layer_bottom(k), layer_top(k)] (m).
   double layer_bottom(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_lo; }
   double layer_top(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_hi; }
@@ -122,93 +129,57 @@ class Simulator {
   // Dexel lines (general) or dexels (single) over all slices.
   std::uint32_t dexel_count() const noexcept {
     std::size_t n = 0;
-    for (const Slice& sl : slices_) n += general_ ? sl.grid.lines() : sl.field.size();
+    for (const ParallelDexels& m : fields_) n += m.dexel_count();
+    for (const DexelGrid& m : grids_) n += m.dexel_count();
     return static_cast<std::uint32_t>(n);
   }
 
  private:
-  // The usual per-tooth path (cut_tooth, arc_piece and the field's sweep and boundary) is inlined
-  // into the tooth loop: as calls, their prologues and argument passing cost a fifth of a step.
-  // On x86-64 it is also compiled for x86-64-v3 (AVX2, FMA), chosen at load time where the CPU
-  // has it: ~10 % faster; fused multiply-adds round differently in the last bit.
+  // The single field's per-tooth path (ParallelDexels::cut) is inlined into the tooth loop.
+  // On x86-64 the step is also compiled for x86-64-v3 (AVX2, FMA), chosen at load time where the
+  // CPU has it: ~10 % faster; fused multiply-adds round differently in the last bit.
   DEXELMILL_HOT_CLONES StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
-  template <bool kTool>
-  [[gnu::always_inline]] inline StepForce step_pipeline(Vec2 u, double omega, double depth, double h,
-                                                        int steps_in_cycle) noexcept;
-  // What every tooth of one step shares.
-  struct StepContext {
-    Vec2 tcp0{}, tcp1{}, dT{};  // tool centre at the start and end of the step
-    double dphi = 0.0, inv_dphi = 0.0;
-    double drift = 0.0;         // m/rad, advance of the centre in x per radian of spindle turn
-    bool arc = false;           // edges move on arcs (scheme arc with a turning spindle)
-    bool short_asin = false;    // the turn is small enough for the short arcsine series
-  };
-  [[gnu::always_inline]] inline double cut_tooth(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
-                   double phi0, std::uint32_t* cutting) noexcept;
-  double cut_tooth_wide(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
-                        std::uint32_t* cutting) noexcept;
-  std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me,
-                                   std::size_t hint, double* chip_sum) noexcept;
-  [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
-                          Vec2 dir_a, Vec2 dir_b, bool front, Observer me, DexelRange r) noexcept;
-  std::uint32_t remove_along_arc_general(const StepContext& ctx, double phi0, Observer me) noexcept;
+  // The pipeline over the workpiece W (fields_ or grids_, one per slice).
+  template <bool kTool, class W>
+  [[gnu::always_inline]] inline StepForce step_pipeline(std::vector<W>& material, Vec2 u, double omega,
+                                                        double depth, double h, int steps_in_cycle) noexcept;
   // Contact within the step (simulation.contact = "resolved"): tooth j entered the material
   // (entering: its chip was zero at the step's start and is not now) or left it within the step
   // just taken. The time of the contact is found on the edge's arc; the tooth's force `f` (N, its
   // force now for the chip `chip`, or minus its force at the step's start for the chip then)
   // acts on the structure from then to the step's end, in the part the chip at the contact makes
   // a jump (structure: add_force_since, and `jump` for the next step's hold).
-  void resolve_contact(const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip, Vec2 f, double h,
-                       Vec2* jump) noexcept;
-  // The chip of an edge at e (direction dir from the centre at tcp, coming from e0) as the
-  // general workpiece's tooth `me` sees it; ahead_as_before: the line ahead too as it was before
-  // this tooth's pass (the edge at a time within the step, when this step's cuts were still ahead).
-  double grid_chip(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me, bool ahead_as_before) const noexcept;
-  // The single field: is an edge at x in material, the boundary (start of the material) on its
-  // dexel being `boundary`? One interval per dexel: material lies between the boundary and the
-  // workpiece's end, and an edge past the end is in air whatever the boundary behind it says.
-  bool single_in_material(double boundary, double x) const noexcept {
-    const double x_end = s_->field.x_end();
-    return boundary < x_end && x > boundary + model_.tolerance && x < x_end;
+  template <class W>
+  void resolve_contact(const W& material, const StepContext& ctx, int j, Vec2 dir0, bool entering, double chip,
+                       Vec2 f, double h, Vec2* jump) noexcept;
+  // The material a check asks about: slice k's, either model.
+  double entry_reach(int k, Vec2 c, double r) const noexcept {
+    return general_ ? grids_[static_cast<std::size_t>(k)].entry_reach(c, r)
+                    : fields_[static_cast<std::size_t>(k)].entry_reach(c, r);
   }
-  // The chip at e as tooth `me` saw the material before its pass (either workpiece).
-  double chip_before(Vec2 tcp, Vec2 e0, Vec2 e, Vec2 dir, Observer me) const noexcept;
-  // The general workpiece (src/simulator_grid.cpp): the tip of tooth j removes material where it
-  // crosses a line of either family, and meets the chip it returns.
-  double cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1, double phi0,
-                        std::uint32_t* cutting) noexcept;
-  std::uint32_t remove_crossings(const StepContext& ctx, int family, Vec2 dir0, Vec2 dir1, double phi0,
-                                 Observer me) noexcept;
-  // One piece of the tip's path, between sa and sb (fractions of the step), on which its
-  // across-coordinate is monotone; side: the sign of the direction's along component there.
-  std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
-                             double side, Observer me) noexcept;
-  // Removes what the tip's crossing of line k takes, the tool centre at t, the tip's direction
-  // (along, across) = (cu, q) there, `side` the sign of cu, drift the centre's motion per radian;
-  // whether material went.
-  bool cut_at_crossing(int family, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
-                       Observer me) noexcept;
-  std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
+  double overlap(int k, Vec2 c, double r) const noexcept {
+    return general_ ? grids_[static_cast<std::size_t>(k)].overlap(c, r)
+                    : fields_[static_cast<std::size_t>(k)].overlap(c, r);
+  }
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
   static Model frame_of(const Model& model);
   Model model_;   // as given
   Model frame_;   // in the simulator's frame
   Tool tool_;
-  // One material per axial slice of the tool (or per workpiece layer), with the edges' state.
+  // One material per axial slice of the tool (or per workpiece layer): fields_ for the paper's
+  // workpiece, grids_ for the general one (the other is empty), and each slice's edges.
+  std::vector<ParallelDexels> fields_;
+  std::vector<DexelGrid> grids_;
   struct Slice {
-    DexelField field;
-    DexelGrid grid;
     std::array<Vec2, kMaxTeeth> edge_prev{};
     std::array<Vec2, kMaxTeeth> dir_prev{};     // unit vector to each edge at the previous step
-    std::array<std::size_t, kMaxTeeth> hint{};  // dexel index near each edge, for O(1) searches
     std::array<double, kMaxTeeth> chip{};
     double lag = 0.0;    // rad, the lag behind the tip at the previous step
     double width = 0.0;  // m, the thickness cut at the previous cycle
     double z_lo = 0.0, z_hi = 0.0;  // layered: the layer's extent (m)
   };
   std::vector<Slice> slices_;
-  Slice* s_ = nullptr;    // the slice being cut
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;
@@ -241,7 +212,7 @@ class Simulator {
   StepRecord* step_log_ = nullptr;
   std::size_t step_log_capacity_ = 0;
   std::uint64_t fingerprint_ = 0;  // the state's layout: a saved state must match it
-  static constexpr int kStateVersion = 1;  // raise when the saved state's contents change
+  static constexpr int kStateVersion = 2;  // raise when the saved state's contents change
   template <class Io, class Self>
   static void state_io(Io& io, Self& sim) noexcept;
   // The state's plain values as member pointers: of the simulator, and of each slice.

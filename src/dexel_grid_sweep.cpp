@@ -1,4 +1,4 @@
-// The cutting step on the general workpiece (DexelGrid), tooth by tooth:
+// The general workpiece's kernels (DexelGrid::cut and chip_before), tooth by tooth:
 //  1. removal: where the tip crosses a line of either family, the material of that line between
 //     the crossing and the foot of the perpendicular from the tool centre is removed. The tooth
 //     is a blade from the centre to the tip; once its tip has crossed a line it sweeps the chord
@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dexelmill/force_law.hpp"
-#include "dexelmill/simulator.hpp"
+#include "dexelmill/dexel_grid.hpp"
+#include "dexelmill/status.hpp"
 #include "fast_math.hpp"
 
 namespace dexelmill {
@@ -30,10 +30,10 @@ inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; 
 inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
 }  // namespace
 
-bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
+bool DexelGrid::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
                                 Observer me) noexcept {
-  const double vk = s_->grid.family(f).v(k);
-  const double radius = tool_.radius;
+  const double vk = family(f).v(k);
+  const double radius = radius_;
   const double tu = along(t, f), tv = across(t, f);
   const double uc = tu + radius * cu;
   // Slope of the trochoid against the circle at the crossing: the tip moves along
@@ -51,7 +51,7 @@ bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, doubl
   // turn ago, entering it) takes everything between the two crossings: the blade has passed
   // over all of it while the centre moved. The half-chords alone would leave a sliver as wide
   // as the centre's advance between them.
-  DexelGrid::Crossing& last = s_->grid.last_crossing(f, k, me.tooth);
+  DexelGrid::Crossing& last = last_crossing(f, k, me.tooth);
   const bool ends_sweep = me.angle - last.angle < kPi;
   double a = std::min(uc, tu), b = std::max(uc, tu);
   GridBound at_a = uc > tu ? foot : arc, at_b = uc > tu ? arc : foot;
@@ -68,15 +68,15 @@ bool Simulator::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, doubl
   last.bound = arc;
   last.angle = me.angle;
   bool overflow = false;
-  const bool cut = s_->grid.remove(f, k, a, b, at_a, at_b, me, &overflow);
-  if (overflow) step_flags_ |= flag::intervals_exhausted;
+  const bool cut = remove(f, k, a, b, at_a, at_b, me, &overflow);
+  if (overflow) overflow_ = true;
   return cut;
 }
 
 // Steps of a quarter turn or more (several apexes): the angles of the piece ends from sin/cos.
-std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
-  const DexelGrid::Family& fam = s_->grid.family(f);
-  const double radius = tool_.radius;
+std::uint32_t DexelGrid::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
+  const DexelGrid::Family& fam = family(f);
+  const double radius = radius_;
   const double dphi = ctx.dphi;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
@@ -127,7 +127,7 @@ std::uint32_t Simulator::remove_crossings_wide(const StepContext& ctx, int f, do
   return count;
 }
 
-std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, Vec2 dir0, Vec2 dir1, double phi0,
+std::uint32_t DexelGrid::remove_crossings(const StepContext& ctx, int f, Vec2 dir0, Vec2 dir1, double phi0,
                                           Observer me) noexcept {
   const double dphi = ctx.dphi;
   if (!(dphi < 0.5 * kPi)) return remove_crossings_wide(ctx, f, phi0, me);
@@ -144,10 +144,10 @@ std::uint32_t Simulator::remove_crossings(const StepContext& ctx, int f, Vec2 di
          remove_piece(ctx, f, s_apex, 1.0, apex, dir1, a1 >= 0.0 ? 1.0 : -1.0, me);
 }
 
-std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
+std::uint32_t DexelGrid::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
                                       double side, Observer me) noexcept {
-  const DexelGrid::Family& fam = s_->grid.family(f);
-  const double radius = tool_.radius, inv_radius = 1.0 / radius, r2 = radius * radius;
+  const DexelGrid::Family& fam = family(f);
+  const double radius = radius_, inv_radius = 1.0 / radius, r2 = radius * radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const double va = across(tcp0, f) + sa * across(dT, f) + radius * across(da, f);
   const double vb = across(tcp0, f) + sb * across(dT, f) + radius * across(db, f);
@@ -158,7 +158,7 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
   const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
   const bool moving = across(dT, f) != 0.0;
   std::uint32_t count = 0;
-  const double slack = norm(dT) + model_.tolerance;  // the centre's motion in the step bounds the estimate's error
+  const double slack = norm(dT) + tolerance_;  // the centre's motion in the step bounds the estimate's error
   for (int k = k0; k <= k1; ++k) {
     const double vk = fam.v(k);
     double s = vb != va ? clamp_to(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
@@ -172,12 +172,12 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
       const double w = std::sqrt(std::max(0.0, r2 - d * d));
       double lo_u = along(t, f) + std::min(0.0, side * w) - slack;
       double hi_u = along(t, f) + std::max(0.0, side * w) + slack;
-      const DexelGrid::Crossing& last = s_->grid.last_crossing(f, k, me.tooth);
+      const DexelGrid::Crossing& last = last_crossing(f, k, me.tooth);
       if (me.angle - last.angle < kPi) {
         lo_u = std::min(lo_u, last.bound.u - slack);
         hi_u = std::max(hi_u, last.bound.u + slack);
       }
-      if (!s_->grid.material_between(f, k, lo_u, hi_u)) continue;
+      if (!material_between(f, k, lo_u, hi_u)) continue;
     }
     // The tip meets the line where across(T(s)) + R across(dir) = vk, on this piece's branch
     // (along(dir) of sign `side`); s follows from the angle turned since da (its sine is
@@ -207,16 +207,17 @@ std::uint32_t Simulator::remove_piece(const StepContext& ctx, int f, double sa, 
   return count;
 }
 
-double Simulator::cut_tooth_grid(const StepContext& ctx, int j, Vec2 e0, Vec2 e1, Vec2 dir0, Vec2 dir1,
-                                 double phi0, std::uint32_t* cutting) noexcept {
-  const Observer me{j, spindle_.total()};
-  *cutting += remove_crossings(ctx, 0, dir0, dir1, phi0, me) + remove_crossings(ctx, 1, dir0, dir1, phi0, me);
-  return grid_chip(ctx.tcp1, e0, e1, dir1, me, false);
+double DexelGrid::cut(const StepContext& ctx, const ToothSweep& t, double /*held_chip*/, CutReport* report) noexcept {
+  overflow_ = false;
+  report->cutting += remove_crossings(ctx, 0, t.dir0, t.dir1, t.phi0, t.me) +
+                     remove_crossings(ctx, 1, t.dir0, t.dir1, t.phi0, t.me);
+  if (overflow_) report->flags |= flag::intervals_exhausted;
+  return chip(ctx.tcp1, t.e0, t.e1, t.dir1, t.me, false);
 }
 
-double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me, bool ahead_as_before) const noexcept {
+double DexelGrid::chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me, bool ahead_as_before) const noexcept {
   const int f = std::abs(dir1.x) >= std::abs(dir1.y) ? 0 : 1;
-  const DexelGrid::Family& fam = s_->grid.family(f);
+  const DexelGrid::Family& fam = family(f);
   const double u = along(e1, f), v = across(e1, f);
   const double du = along(dir1, f), dv = across(dir1, f);
   const double kf = (v - fam.v0) * fam.inv_dv - 0.5;  // fractional line index of the tip
@@ -228,11 +229,10 @@ double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me,
   // bounds a region the teeth have swept). A line missing (beyond the outermost) or split by this
   // pass says nothing.
   const int behind = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
-  using Seen = DexelGrid::Seen;
   DexelGrid::Span sa, sb;
-  const Seen a = (ahead >= 0 && ahead < fam.lines) ? s_->grid.material_at(f, ahead, u, v, me, ahead_as_before, &sa) : Seen::unknown;
+  const Seen a = (ahead >= 0 && ahead < fam.lines) ? material_at(f, ahead, u, v, me, ahead_as_before, &sa) : Seen::unknown;
   const Seen bh = (behind >= 0 && behind < fam.lines && behind != ahead)
-                      ? s_->grid.material_at(f, behind, u, v, me, true, &sb)
+                      ? material_at(f, behind, u, v, me, true, &sb)
                       : Seen::unknown;
   if (a == Seen::air || bh == Seen::air || (a == Seen::unknown && bh == Seen::unknown)) return 0.0;
   DexelGrid::Span span = a == Seen::material ? sa : sb;
@@ -257,7 +257,7 @@ double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me,
     const double lv = fam.v(on_line);
     const Vec2 rec = f == 0 ? Vec2{b.u - b.centre_u, lv - b.centre} : Vec2{lv - b.centre, b.u - b.centre_u};
     // The recorded crossing lies on its circle: rec / R is a unit vector.
-    const Vec2 rec_dir = (1.0 / tool_.radius) * rec;
+    const Vec2 rec_dir = (1.0 / radius_) * rec;
     *turn = dot(rec_dir, dir1) > 0.7 ? asin_fast(clamp_to(cross(rec_dir, dir1), -1.0, 1.0))
                                      : std::remainder(std::atan2(dir1.y, dir1.x) - std::atan2(rec.y, rec.x), kTwoPi);
     *centre = f == 0 ? Vec2{b.centre_u, b.centre} : Vec2{b.centre, b.centre_u};
@@ -300,8 +300,8 @@ double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me,
     const Vec2 advance = tcp1 - earlier;
     // An arc of a cut far from here (an earlier pass, another slot) is not the tooth before this
     // one: its distance is measured as for any other surface, below.
-    if (norm(advance) < kLinearChipReach * tool_.radius) {
-      return std::clamp(dot(advance, dir1), 0.0, tool_.radius);
+    if (norm(advance) < kLinearChipReach * radius_) {
+      return std::clamp(dot(advance, dir1), 0.0, radius_);
     }
   }
   // Any other surface (the outline, an arc far away): from the tip inwards along the blade
@@ -311,7 +311,7 @@ double Simulator::grid_chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me,
   const double slope = du > 0.0 ? span.lo_slope : span.hi_slope;
   const double denom = std::abs(du) - (du > 0.0 ? 1.0 : -1.0) * slope * dv;
   const double chip = denom > 0.1 ? gap / denom : gap * std::abs(du);  // grazing: the projection
-  return std::min(chip, tool_.radius);
+  return std::min(chip, radius_);
 }
 
 }  // namespace dexelmill
