@@ -15,19 +15,21 @@
 
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/status.hpp"
+#include "edge_sweep.hpp"
 #include "fast_math.hpp"
 
 namespace dexelmill {
 
 namespace {
 constexpr double kTwoPi = 2.0 * kPi;
+using edge::across;
+using edge::along;
 // The linear chip is taken from a recorded arc whose cut's centre (at this tooth's angle) lies
 // within this fraction of the radius: one feed per tooth (or several, for a tooth after missing
 // ones) is far below it, an earlier pass elsewhere far above.
 constexpr double kLinearChipReach = 0.25;
-// Components in a family's coordinates: (along, across) = (x, y) for family 0, (y, x) for 1.
-inline double along(const Vec2& p, int f) noexcept { return f == 0 ? p.x : p.y; }
-inline double across(const Vec2& p, int f) noexcept { return f == 0 ? p.y : p.x; }
+// Components in a family's coordinates (edge::along, edge::across): (along, across) = (x, y) for
+// family 0, (y, x) for 1: a family's lines are edge_sweep.hpp's axis f.
 }  // namespace
 
 bool DexelGrid::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, double side, Vec2 drift,
@@ -73,85 +75,47 @@ bool DexelGrid::cut_at_crossing(int f, int k, Vec2 t, double q, double cu, doubl
   return cut;
 }
 
-// Steps of a quarter turn or more (several apexes): the angles of the piece ends from sin/cos.
+// Steps of a quarter turn or more (several apexes): edge_sweep.hpp's wide pieces.
 std::uint32_t DexelGrid::remove_crossings_wide(const StepContext& ctx, int f, double phi0, Observer me) noexcept {
-  const DexelGrid::Family& fam = family(f);
-  const double radius = radius_;
-  const double dphi = ctx.dphi;
-  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
-  // The tip's across-coordinate turns where the direction's across component is +-1: at
-  // phi = pi/2 + k pi for family 0 (sin), at k pi for family 1 (cos). Pieces between such apexes
-  // cross each line at most once.
-  const double apex0 = f == 0 ? 0.5 * kPi : 0.0;
-  const double a1 = phi0 + dphi;
-  double split = apex0 + kPi * (std::floor((phi0 - apex0) / kPi) + 1.0);
-  std::uint32_t count = 0;
-  for (double pa = phi0; pa < a1; split += kPi) {
-    const double pb = std::min(split, a1);
-    const double sa = (pa - phi0) * ctx.inv_dphi, sb = (pb - phi0) * ctx.inv_dphi;
-    const Vec2 da{std::cos(pa), std::sin(pa)}, db{std::cos(pb), std::sin(pb)};
-    const double va = across(tcp0 + sa * dT, f) + radius * across(da, f);
-    const double vb = across(tcp0 + sb * dT, f) + radius * across(db, f);
-    const double mid = 0.5 * (pa + pb);
-    const double side = (f == 0 ? std::cos(mid) : std::sin(mid)) >= 0.0 ? 1.0 : -1.0;
-    const double lo = std::min(va, vb), hi = std::max(va, vb);
+  const Family& fam = family(f);
+  const Vec2 drift = ctx.inv_dphi * ctx.dT;  // m/rad, the centre's motion per radian of spindle turn
+  return edge::for_each_wide_piece(ctx, phi0, radius_, f, [&](const edge::Piece& p, double pa, double pb, double mid) {
+    const double lo = std::min(p.va, p.vb), hi = std::max(p.va, p.vb);
     const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
     const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
+    std::uint32_t count = 0;
     for (int k = k0; k <= k1; ++k) {
-      const double vk = fam.v(k);
-      double s = vb != va ? std::clamp(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
-      // The tip meets the line where across(T(s)) + R across(dir(phi(s))) = vk: solve for the
-      // angle on this piece's branch with T at s, then move s to that angle; twice.
-      bool reachable = true;
-      for (int it = 0; it < 2 && reachable; ++it) {
-        const double q = (vk - across(tcp0 + s * dT, f)) / radius;
-        if (std::abs(q) > 1.0 + 1e-12) {
-          reachable = false;
-          break;
-        }
-        const double qc = std::clamp(q, -1.0, 1.0);
-        const double cu = side * std::sqrt(1.0 - qc * qc);
-        double phi = f == 0 ? std::atan2(qc, cu) : std::atan2(cu, qc);
-        phi += kTwoPi * std::round((mid - phi) / kTwoPi);
-        phi = std::clamp(phi, pa, pb);
-        s = dphi > 0.0 ? (phi - phi0) * ctx.inv_dphi : sa;
-      }
-      if (!reachable) continue;
-      const Vec2 t = tcp0 + s * dT;
-      const double q = std::clamp((vk - across(t, f)) / radius, -1.0, 1.0);
-      count += cut_at_crossing(f, k, t, q, side * std::sqrt(1.0 - q * q), side, drift, me) ? 1u : 0u;
+      edge::Crossing c;
+      if (!edge::wide_crossing(ctx, p, pa, pb, mid, phi0, fam.v(k), radius_, f, &c)) continue;
+      count += cut_at_crossing(f, k, c.centre, c.q, c.cu, p.side, drift, me) ? 1u : 0u;
     }
-    pa = pb;
-  }
-  return count;
+    return count;
+  });
 }
 
 std::uint32_t DexelGrid::remove_crossings(const StepContext& ctx, int f, Vec2 dir0, Vec2 dir1, double phi0,
                                           Observer me) noexcept {
-  const double dphi = ctx.dphi;
-  if (!(dphi < 0.5 * kPi)) return remove_crossings_wide(ctx, f, phi0, me);
-  // The tip's across-coordinate turns where the direction's across component is +-1 (its along
-  // component changes sign): at most once in a step of less than a quarter turn. The pieces
-  // on either side cross each line at most once.
-  const double a0 = along(dir0, f), a1 = along(dir1, f);
-  if ((a0 >= 0.0) == (a1 >= 0.0)) return remove_piece(ctx, f, 0.0, 1.0, dir0, dir1, a0 + a1 >= 0.0 ? 1.0 : -1.0, me);
-  const double turn_side = across(dir0, f) + across(dir1, f) >= 0.0 ? 1.0 : -1.0;
-  const Vec2 apex = f == 0 ? Vec2{0.0, turn_side} : Vec2{turn_side, 0.0};
-  // The angle from dir0 to the apex has the sine |along(dir0)|.
-  const double s_apex = std::min(step_asin(std::min(std::abs(a0), 1.0), ctx.short_asin) * ctx.inv_dphi, 1.0);
-  return remove_piece(ctx, f, 0.0, s_apex, dir0, apex, a0 >= 0.0 ? 1.0 : -1.0, me) +
-         remove_piece(ctx, f, s_apex, 1.0, apex, dir1, a1 >= 0.0 ? 1.0 : -1.0, me);
+  if (!(ctx.dphi < 0.5 * kPi)) return remove_crossings_wide(ctx, f, phi0, me);
+  // One piece, or two split at the apex (edge_sweep.hpp); the ends' across-coordinates from the
+  // step's centre and directions.
+  const double t0 = across(ctx.tcp0, f), dt = across(ctx.dT, f);
+  edge::Piece pieces[2];
+  const int n = edge::split(ctx, dir0, dir1, t0 + radius_ * across(dir0, f), t0 + dt + radius_ * across(dir1, f),
+                            radius_, f, pieces);
+  std::uint32_t count = 0;
+  for (int k = 0; k < n; ++k) count += remove_piece(ctx, f, pieces[k], me);
+  return count;
 }
 
-std::uint32_t DexelGrid::remove_piece(const StepContext& ctx, int f, double sa, double sb, Vec2 da, Vec2 db,
-                                      double side, Observer me) noexcept {
-  const DexelGrid::Family& fam = family(f);
+std::uint32_t DexelGrid::remove_piece(const StepContext& step, int f, const edge::Piece& piece, Observer me) noexcept {
+  // Local copies: the cuts below write material through pointers, which the compiler cannot tell
+  // from these (it would reload them on every line).
+  const StepContext ctx = step;
+  const edge::Piece p = piece;
+  const Family fam = family(f);
   const double radius = radius_, inv_radius = 1.0 / radius, r2 = radius * radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  const double va = across(tcp0, f) + sa * across(dT, f) + radius * across(da, f);
-  const double vb = across(tcp0, f) + sb * across(dT, f) + radius * across(db, f);
-  const double lo = std::min(va, vb), hi = std::max(va, vb);
+  const double lo = std::min(p.va, p.vb), hi = std::max(p.va, p.vb);
   const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
   const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
   if (k1 < k0) return 0;
@@ -161,7 +125,7 @@ std::uint32_t DexelGrid::remove_piece(const StepContext& ctx, int f, double sa, 
   const double slack = norm(dT) + tolerance_;  // the centre's motion in the step bounds the estimate's error
   for (int k = k0; k <= k1; ++k) {
     const double vk = fam.v(k);
-    double s = vb != va ? clamp_to(sa + (vk - va) / (vb - va) * (sb - sa), sa, sb) : sa;
+    const double s = p.vb != p.va ? clamp_to(p.sa + (vk - p.va) / (p.vb - p.va) * (p.sb - p.sa), p.sa, p.sb) : p.sa;
     {
       // What the crossing can take, from the estimate s: its half-chord (and, ending a sweep,
       // back to the crossing that began it). Nothing to do on a line without material there (in a
@@ -170,39 +134,18 @@ std::uint32_t DexelGrid::remove_piece(const StepContext& ctx, int f, double sa, 
       const Vec2 t = tcp0 + s * dT;
       const double d = vk - across(t, f);
       const double w = std::sqrt(std::max(0.0, r2 - d * d));
-      double lo_u = along(t, f) + std::min(0.0, side * w) - slack;
-      double hi_u = along(t, f) + std::max(0.0, side * w) + slack;
-      const DexelGrid::Crossing& last = last_crossing(f, k, me.tooth);
+      double lo_u = along(t, f) + std::min(0.0, p.side * w) - slack;
+      double hi_u = along(t, f) + std::max(0.0, p.side * w) + slack;
+      const Crossing& last = last_crossing(f, k, me.tooth);
       if (me.angle - last.angle < kPi) {
         lo_u = std::min(lo_u, last.bound.u - slack);
         hi_u = std::max(hi_u, last.bound.u + slack);
       }
       if (!material_between(f, k, lo_u, hi_u)) continue;
     }
-    // The tip meets the line where across(T(s)) + R across(dir) = vk, on this piece's branch
-    // (along(dir) of sign `side`); s follows from the angle turned since da (its sine is
-    // cross(da, dir)). With the centre fixed across the line one pass is exact; moving, twice.
-    double q = 0.0, cu = 0.0;
-    bool reachable = true;
-    for (int it = 0; it < (moving ? 2 : 1); ++it) {
-      const double qq = (vk - across(tcp0 + s * dT, f)) * inv_radius;
-      if (std::abs(qq) > 1.0 + 1e-12) {
-        reachable = false;
-        break;
-      }
-      q = clamp_to(qq, -1.0, 1.0);
-      cu = side * std::sqrt(1.0 - q * q);
-      const Vec2 d = f == 0 ? Vec2{cu, q} : Vec2{q, cu};
-      const double sin_turn = clamp_to(cross(da, d), -1.0, 1.0);
-      s = clamp_to(sa + step_asin(sin_turn, ctx.short_asin) * ctx.inv_dphi, sa, sb);
-    }
-    if (!reachable) continue;
-    const Vec2 t = tcp0 + s * dT;
-    if (moving) {  // the crossing for the centre at the final s
-      q = clamp_to((vk - across(t, f)) * inv_radius, -1.0, 1.0);
-      cu = side * std::sqrt(1.0 - q * q);
-    }
-    count += cut_at_crossing(f, k, t, q, cu, side, drift, me) ? 1u : 0u;
+    edge::Crossing c;
+    if (!edge::crossing(ctx, p, vk, s, inv_radius, f, moving, &c)) continue;
+    count += cut_at_crossing(f, k, c.centre, c.q, c.cu, p.side, drift, me) ? 1u : 0u;
   }
   return count;
 }

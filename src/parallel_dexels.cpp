@@ -4,10 +4,6 @@
 
 namespace dexelmill {
 
-namespace {
-constexpr double kTwoPi = 2.0 * kPi;
-}  // namespace
-
 void ParallelDexels::setup(const WorkpieceParams& params, double tool_radius, double tolerance, Scheme scheme) {
   field_.setup(params, tool_radius);
   radius_ = tool_radius;
@@ -58,54 +54,22 @@ std::uint32_t ParallelDexels::remove_along_chord(const StepContext& ctx, Vec2 e0
 }
 
 std::uint32_t ParallelDexels::remove_along_arc_wide(const StepContext& ctx, double phi0, Observer me) noexcept {
-  // Steps that turn the spindle by pi / 2 or more: split at every phi = pi/2 + k pi.
+  // Steps that turn the spindle by pi / 2 or more: pieces between the apexes (edge_sweep.hpp).
   const double tol = tolerance_;
-  const double radius = radius_;
-  const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
-  const double dphi = ctx.dphi;
-  const int iterations = dT.y != 0.0 ? 2 : 1;
-  const double a0 = phi0 - kTwoPi * std::floor((phi0 + kPi) / kTwoPi);  // [-pi, pi)
-  const double a1 = a0 + dphi;
-  double split = 0.5 * kPi + kPi * (std::floor((a0 - 0.5 * kPi) / kPi) + 1.0);
-  std::uint32_t count = 0;
-  for (double pa = a0; pa < a1; split += kPi) {
-    const double pb = std::min(split, a1);
-    const double sa = (pa - a0) / dphi;
-    const double sb = (pb - a0) / dphi;
-    const double ya = tcp0.y + sa * dT.y + radius * std::sin(pa);
-    const double yb = tcp0.y + sb * dT.y + radius * std::sin(pb);
-    const double mid = 0.5 * (pa + pb);
-    const bool front = std::cos(mid) >= 0.0;
-    const double dy_piece = yb - ya;
-    const DexelRange r = field_.range(std::min(ya, yb) - tol, std::max(ya, yb) + tol);
+  return edge::for_each_wide_piece(ctx, phi0, radius_, 0, [&](const edge::Piece& p, double pa, double pb, double mid) {
+    const DexelRange r = field_.range(std::min(p.va, p.vb) - tol, std::max(p.va, p.vb) + tol);
+    std::uint32_t count = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       if (field_.empty(i)) continue;
-      const double yi = field_.y(i);
-      double s = std::abs(dy_piece) > 0.0 ? sa + (yi - ya) / dy_piece * (sb - sa) : sa;
-      s = std::clamp(s, sa, sb);
-      double phi = pa;
-      bool reachable = true;
-      for (int it = 0; it < iterations; ++it) {
-        const double q = (yi - (tcp0.y + s * dT.y)) / radius;
-        if (std::abs(q) > 1.0 + 1e-12) {
-          reachable = false;
-          break;
-        }
-        phi = std::asin(std::clamp(q, -1.0, 1.0));
-        if (!front) phi = kPi - phi;
-        phi += kTwoPi * std::round((mid - phi) / kTwoPi);
-        phi = std::clamp(phi, pa, pb);
-        s = (phi - a0) / dphi;
-      }
-      if (!reachable) continue;
-      const double cx = tcp0.x + s * dT.x + radius * std::cos(phi);
+      edge::Crossing c;
+      if (!edge::wide_crossing(ctx, p, pa, pb, mid, phi0, field_.y(i), radius_, 0, &c)) continue;
+      const double cx = c.centre.x + radius_ * c.cu;
       if (cx <= field_.x_start(i) + tol) continue;
-      field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+      field_.cut(i, cx, c.centre.y, ctx.drift, me);
       ++count;
     }
-    pa = pb;
-  }
-  return count;
+    return count;
+  });
 }
 
 }  // namespace dexelmill

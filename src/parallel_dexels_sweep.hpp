@@ -9,6 +9,7 @@
 
 #include "dexelmill/parallel_dexels.hpp"
 #include "dexelmill/status.hpp"
+#include "edge_sweep.hpp"
 #include "fast_math.hpp"
 
 namespace dexelmill {
@@ -27,25 +28,18 @@ inline double ParallelDexels::cut(const StepContext& ctx, const ToothSweep& t, d
     // the swept dexels only; they end at the new edge's index, where the material boundary is
     // taken as this tooth sees it. The removal does not change that boundary: the dexels it cuts
     // are then this tooth's own current pass, seen as they were before.
-    if ((dir0.x >= 0.0) == (dir1.x >= 0.0)) {
-      // One piece, on which the edge moves monotonically in y.
-      const DexelRange r = field_.sweep(e0.y, e1.y, tol, &hint);
+    // One piece on which the edge moves monotonically in y, or two split at the apex
+    // (edge_sweep.hpp), each crossing each dexel once.
+    edge::Piece p[2];
+    if (edge::split(ctx, dir0, dir1, e0.y, e1.y, radius_, 0, p) == 1) {
+      const DexelRange r = field_.sweep(p[0].va, p[0].vb, tol, &hint);
       before = field_.boundary_from(hint, e1.y, me);
-      cut = arc_piece(ctx, 0.0, 1.0, e0.y, e1.y, dir0, dir1, dir0.x + dir1.x >= 0.0, me, r);
+      cut = arc_piece(ctx, p[0], me, r);
     } else {
-      // The edge passes phi = +-pi/2 (dir.x changes sign), where it turns in y: two pieces, split
-      // at the apex, each crossing each dexel once. The angle to the apex has sine |dir0.x|.
-      const double side = dir0.y + dir1.y >= 0.0 ? 1.0 : -1.0;  // the top or the bottom
-      const double sin_apex = std::min(std::abs(dir0.x), 1.0);
-      const double to_apex = step_asin(sin_apex, ctx.short_asin);
-      const double s_apex = std::min(to_apex * ctx.inv_dphi, 1.0);
-      const double y_apex = ctx.tcp0.y + s_apex * ctx.dT.y + side * radius_;
-      const Vec2 apex{0.0, side};
-      const DexelRange r0 = field_.sweep(e0.y, y_apex, tol, &hint);
-      const DexelRange r1 = field_.sweep(y_apex, e1.y, tol, &hint);
+      const DexelRange r0 = field_.sweep(p[0].va, p[0].vb, tol, &hint);
+      const DexelRange r1 = field_.sweep(p[1].va, p[1].vb, tol, &hint);
       before = field_.boundary_from(hint, e1.y, me);
-      cut = arc_piece(ctx, 0.0, s_apex, e0.y, y_apex, dir0, apex, dir0.x >= 0.0, me, r0) +
-            arc_piece(ctx, s_apex, 1.0, y_apex, e1.y, apex, dir1, dir1.x >= 0.0, me, r1);
+      cut = arc_piece(ctx, p[0], me, r0) + arc_piece(ctx, p[1], me, r1);
     }
   } else {
     before = field_.boundary_at(e1.y, me, &hint);
@@ -83,58 +77,48 @@ inline double ParallelDexels::cut(const StepContext& ctx, const ToothSweep& t, d
   return material ? (e1.x - boundary) * std::abs(dir1.x) : 0.0;
 }
 
-inline std::uint32_t ParallelDexels::arc_piece(const StepContext& ctx, double sa, double sb, double ya, double yb,
-                                               Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
+inline std::uint32_t ParallelDexels::arc_piece(const StepContext& step, const edge::Piece& piece, Observer me,
                                                DexelRange r) noexcept {
+  // Local copies: the cuts below write dexels through pointers, which the compiler cannot tell
+  // from these (it would reload them on every dexel).
+  const StepContext ctx = step;
+  const edge::Piece p = piece;
   const double tol = tolerance_;
   const double radius = radius_;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
+  const bool front = p.side > 0.0;  // front branch: cos(phi) >= 0
   // Upper bound of the edge's x on this piece: cos(phi) is monotone on a piece unless a front
   // piece passes phi = 0, so x is at most T_x,max + R max(cos at the ends), or T_x,max + R. Dexels
   // starting beyond it cannot be reached and are passed over before any square root. An empty
   // dexel starts at x_end: one comparison with the smaller limit passes over both.
-  const bool passes_zero = front & (dir_a.y < 0.0) & (dir_b.y > 0.0);
-  const double x_reach = tcp0.x + std::max(sa * dT.x, sb * dT.x) +
-                         radius * (passes_zero ? 1.0 : std::max(dir_a.x, dir_b.x)) + tol;
+  const bool passes_zero = front & (p.da.y < 0.0) & (p.db.y > 0.0);
+  const double x_reach = tcp0.x + std::max(p.sa * dT.x, p.sb * dT.x) +
+                         radius * (passes_zero ? 1.0 : std::max(p.da.x, p.db.x)) + tol;
   const double x_limit = std::min(x_reach, field_.x_end());
-  const double sign = 2.0 * static_cast<double>(front) - 1.0;  // front branch: cos(phi) >= 0
   const double inv_radius = 1.0 / radius;
 
-  // The crossing of dexel i: sin(phi) = (y_i - T_y(s)) / R on this branch, and s from the angle
-  // turned since dir_a. When the centre moves in y, T_y depends on s: start from the linear
-  // estimate and iterate once more.
+  // The crossing of dexel i (edge::crossing); when the centre moves in y, from the linear
+  // estimate in y on the piece.
   const auto crossings = [&](auto moving_y) __attribute__((always_inline)) {
     constexpr bool kMovingY = decltype(moving_y)::value;
-    const double dy_piece = yb - ya;
-    const double s_per_y = (kMovingY && dy_piece != 0.0) ? (sb - sa) / dy_piece : 0.0;
+    const double dy_piece = p.vb - p.va;
+    const double s_per_y = (kMovingY && dy_piece != 0.0) ? (p.sb - p.sa) / dy_piece : 0.0;
     std::uint32_t count = 0;
     for (std::size_t i = r.begin; i < r.end; ++i) {
       const double xs = field_.x_start(i);
       if (xs >= x_limit) continue;
       const double yi = field_.y(i);
-      double s = kMovingY ? clamp_to(sa + (yi - ya) * s_per_y, sa, sb) : sa;
-      double c = 0.0;
-      bool reachable = true;
-      for (int it = 0; it < (kMovingY ? 2 : 1); ++it) {
-        const double q = (yi - (tcp0.y + s * dT.y)) * inv_radius;
-        if (std::abs(q) > 1.0 + 1e-12) {
-          reachable = false;
-          break;
-        }
-        const double qc = clamp_to(q, -1.0, 1.0);
-        c = sign * std::sqrt(1.0 - qc * qc);
-        const double sin_d = clamp_to(dir_a.x * qc - dir_a.y * c, -1.0, 1.0);  // from dir_a
-        s = clamp_to(sa + step_asin(sin_d, ctx.short_asin) * ctx.inv_dphi, sa, sb);
-      }
-      if (!reachable) continue;
-      const double cx = tcp0.x + s * dT.x + radius * c;
+      const double s0 = kMovingY ? clamp_to(p.sa + (yi - p.va) * s_per_y, p.sa, p.sb) : p.sa;
+      edge::Crossing c;
+      if (!edge::crossing(ctx, p, yi, s0, inv_radius, 0, kMovingY, &c)) continue;
+      const double cx = c.centre.x + radius * c.cu;
       if (cx <= xs + tol) continue;
       if constexpr (kMovingY) {
-        // The last iteration moved s: the recorded arc's offset is recomputed for the centre at s.
-        field_.cut(i, cx, tcp0.y + s * dT.y, ctx.drift, me);
+        // The recorded arc's offset is recomputed for the centre at the crossing.
+        field_.cut(i, cx, c.centre.y, ctx.drift, me);
       } else {
-        // With the centre fixed in y, R |c| is exactly the recorded arc's offset R cos(psi_i).
-        field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c), me);
+        // With the centre fixed in y, R |cu| is exactly the recorded arc's offset R cos(psi_i).
+        field_.cut(i, cx, tcp0.y, ctx.drift, radius * std::abs(c.cu), me);
       }
       ++count;
     }

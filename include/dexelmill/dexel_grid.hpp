@@ -29,6 +29,10 @@
 
 namespace dexelmill {
 
+namespace edge {
+struct Piece;  // src/edge_sweep.hpp
+}
+
 struct GridBound {
   double u = 0.0;  // on its line
   double base = 0.0, slope = 0.0, side = 0.0, centre = 0.0;
@@ -198,8 +202,7 @@ class DexelGrid {
                                  Observer me) noexcept;
   // One piece of the tip's path, between sa and sb (fractions of the step), on which its
   // across-coordinate is monotone; side: the sign of the direction's along component there.
-  std::uint32_t remove_piece(const StepContext& ctx, int family, double sa, double sb, Vec2 da, Vec2 db,
-                             double side, Observer me) noexcept;
+  std::uint32_t remove_piece(const StepContext& ctx, int family, const edge::Piece& piece, Observer me) noexcept;
   // Removes what the tip's crossing of line k takes, the tool centre at t, the tip's direction
   // (along, across) = (cu, q) there, `side` the sign of cu, drift the centre's motion per radian;
   // whether material went.

@@ -16,6 +16,10 @@
 
 namespace dexelmill {
 
+namespace edge {
+struct Piece;  // src/edge_sweep.hpp
+}
+
 class ParallelDexels {
  public:
   // Allocates all memory (the field's capacity).
@@ -64,8 +68,7 @@ class ParallelDexels {
   }
   std::uint32_t remove_along_chord(const StepContext& ctx, Vec2 e0, Vec2 e1, Observer me, std::size_t hint,
                                    double* chip_sum) noexcept;
-  [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, double sa, double sb, double ya,
-                                                        double yb, Vec2 dir_a, Vec2 dir_b, bool front, Observer me,
+  [[gnu::always_inline]] inline std::uint32_t arc_piece(const StepContext& ctx, const edge::Piece& piece, Observer me,
                                                         DexelRange r) noexcept;
   std::uint32_t remove_along_arc_wide(const StepContext& ctx, double phi0, Observer me) noexcept;
 
