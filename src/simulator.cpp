@@ -52,12 +52,7 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
     fields_.resize(static_cast<std::size_t>(n));
     for (ParallelDexels& m : fields_) m.setup(w, frame_.tool.radius, frame_.tolerance, frame_.scheme);
   }
-  if (layered_) {
-    for (int k = 0; k < n; ++k) {
-      slices_[static_cast<std::size_t>(k)].z_lo = w.layers[static_cast<std::size_t>(k)];
-      slices_[static_cast<std::size_t>(k)].z_hi = w.layers[static_cast<std::size_t>(k) + 1];
-    }
-  }
+  if (layered_) layer_z_ = w.layers;
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
   fingerprint_ = 0x44584d53u;  // "DXMS"
@@ -70,48 +65,36 @@ Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)
   reset();
 }
 
-// The state's plain values, listed once: saved, loaded, copied and counted from these lists (the
-// slices' materials and the structure have their own save/load/copy).
-constexpr auto Simulator::slice_values() noexcept {
-  return std::make_tuple(&Slice::edge_prev, &Slice::dir_prev, &Slice::chip, &Slice::lag, &Slice::width);
-}
-
-constexpr auto Simulator::state_values() noexcept {
-  return std::make_tuple(&Simulator::placed_, &Simulator::spindle_, &Simulator::u_prev_, &Simulator::tcp_prev_,
-                         &Simulator::chip_, &Simulator::steps_, &Simulator::cycles_, &Simulator::step_flags_,
-                         &Simulator::halted_, &Simulator::depth_prev_, &Simulator::cut_any_, &Simulator::held_);
-}
+// The state in a buffer: the fingerprint, then the plain parts whole (State, Structure::State,
+// the slices' edges) and the materials' buffers; no list of members to keep.
+static_assert(std::is_trivially_copyable_v<Structure::State>);
 
 std::size_t Simulator::state_capacity() const noexcept {
-  std::size_t n = sizeof(fingerprint_) + Structure::max_state_bytes();
-  std::apply([&](auto... m) { n += (sizeof(this->*m) + ...); }, state_values());
+  std::size_t n = sizeof(fingerprint_) + sizeof(State) + sizeof(Structure::State) + sizeof(std::uint64_t) +
+                  slices_.size() * sizeof(Slice);
   for (const ParallelDexels& m : fields_) n += m.max_state_bytes();
   for (const DexelGrid& m : grids_) n += m.max_state_bytes();
-  for (const Slice& sl : slices_) {
-    std::apply([&](auto... m) { n += (sizeof(sl.*m) + ...); }, slice_values());
-  }
   return n;
 }
 
-// Saving and loading walk the same lists (Io: StateWriter or StateReader).
+// Saving and loading walk the same parts (Io: StateWriter or StateReader).
 template <class Io, class Self>
 void Simulator::state_io(Io& io, Self& sim) noexcept {
-  const auto material = [&](auto& m) {
-    if constexpr (std::is_same_v<Io, StateWriter>) {
-      m.save(io);
-    } else {
-      m.load(io);
-    }
-  };
-  for (auto& m : sim.fields_) material(m);
-  for (auto& m : sim.grids_) material(m);
-  for (auto& sl : sim.slices_) std::apply([&](auto... m) { (io.value(sl.*m), ...); }, slice_values());
+  static_assert(std::is_trivially_copyable_v<State> && std::is_trivially_copyable_v<Slice>);
+  io.value(sim.st_);
   if constexpr (std::is_same_v<Io, StateWriter>) {
-    sim.structure_.save(io);
+    io.value(sim.structure_.state());
+    io.vector(sim.slices_);
+    for (const auto& m : sim.fields_) m.save(io);
+    for (const auto& m : sim.grids_) m.save(io);
   } else {
-    sim.structure_.load(io);
+    Structure::State structure;
+    io.value(structure);
+    sim.structure_.set_state(structure);
+    io.vector(sim.slices_);
+    for (auto& m : sim.fields_) m.load(io);
+    for (auto& m : sim.grids_) m.load(io);
   }
-  std::apply([&](auto... m) { (io.value(sim.*m), ...); }, state_values());
 }
 
 std::size_t Simulator::save_state(void* buffer, std::size_t size) const noexcept {
@@ -127,7 +110,8 @@ Result Simulator::load_state(const void* buffer, std::size_t size) noexcept {
   r.value(fingerprint);
   if (!r.ok() || fingerprint != fingerprint_) return Result::invalid_input;  // nothing changed
   state_io(r, *this);
-  if (!r.ok() || r.size() != size) {
+  // A damaged buffer could claim fewer slices than the set-up has (the materials are one per slice).
+  if (!r.ok() || r.size() != size || slices_.size() != fields_.size() + grids_.size()) {
     reset();
     return Result::invalid_input;
   }
@@ -136,19 +120,16 @@ Result Simulator::load_state(const void* buffer, std::size_t size) noexcept {
 
 Result Simulator::copy_state_from(const Simulator& o) noexcept {
   if (o.fingerprint_ != fingerprint_) return Result::invalid_input;
+  st_ = o.st_;  // the plain parts by assignment; the buffers within their fixed capacity
+  structure_.set_state(o.structure_.state());
+  for (std::size_t k = 0; k < slices_.size(); ++k) slices_[k] = o.slices_[k];
   for (std::size_t k = 0; k < fields_.size(); ++k) fields_[k].copy_state_from(o.fields_[k]);
   for (std::size_t k = 0; k < grids_.size(); ++k) grids_[k].copy_state_from(o.grids_[k]);
-  for (std::size_t k = 0; k < slices_.size(); ++k) {
-    Slice& a = slices_[k];
-    const Slice& b = o.slices_[k];
-    std::apply([&](auto... m) { ((a.*m = b.*m), ...); }, slice_values());
-  }
-  structure_.copy_state_from(o.structure_);
-  std::apply([&](auto... m) { ((this->*m = o.*m), ...); }, state_values());
   return Result::ok;
 }
 
 void Simulator::reset() noexcept {
+  slices_.resize(fields_.size() + grids_.size());  // one per material (a refused load may have shrunk it)
   for (ParallelDexels& m : fields_) m.reset();
   for (DexelGrid& m : grids_) m.reset();
   for (Slice& sl : slices_) {
@@ -156,15 +137,15 @@ void Simulator::reset() noexcept {
     sl.width = 0.0;
     sl.lag = 0.0;
   }
-  placed_ = false;
-  spindle_.reset();
-  steps_ = 0;
-  cycles_ = 0;
-  chip_.fill(0.0);
-  held_ = {};
-  halted_ = 0;
-  depth_prev_ = 0.0;
-  cut_any_ = false;
+  st_.placed = false;
+  st_.spindle.reset();
+  st_.steps = 0;
+  st_.cycles = 0;
+  st_.chip.fill(0.0);
+  st_.held = {};
+  st_.halted = 0;
+  st_.depth_prev = 0.0;
+  st_.cut_any = false;
 }
 
 std::size_t Simulator::state_bytes() const noexcept {
@@ -177,18 +158,19 @@ std::size_t Simulator::state_bytes() const noexcept {
 
 double Simulator::volume() const noexcept {
   double v = 0.0;
-  for (std::size_t k = 0; k < grids_.size(); ++k) v += grids_[k].area() * (slices_[k].z_hi - slices_[k].z_lo);
+  if (!layered_) return 0.0;
+  for (std::size_t k = 0; k < grids_.size(); ++k) v += grids_[k].area() * (layer_z_[k + 1] - layer_z_[k]);
   return v;
 }
 
 void Simulator::slice_geometry(int k, double depth, double* width, double* lag) const noexcept {
   if (layered_) {
-    const Slice& sl = slices_[static_cast<std::size_t>(k)];
+    const double z_lo = layer_z_[static_cast<std::size_t>(k)], z_hi = layer_z_[static_cast<std::size_t>(k) + 1];
     const double tip = frame_.workpiece.z_top - depth;
-    const double lo = std::max(sl.z_lo, tip);
-    *width = std::max(0.0, sl.z_hi - lo);
+    const double lo = std::max(z_lo, tip);
+    *width = std::max(0.0, z_hi - lo);
     // The middle of the part in cut (or of the layer, not in cut) above the tip.
-    const double mid = *width > 0.0 ? 0.5 * (lo + sl.z_hi) : 0.5 * (sl.z_lo + sl.z_hi);
+    const double mid = *width > 0.0 ? 0.5 * (lo + z_hi) : 0.5 * (z_lo + z_hi);
     *lag = std::max(0.0, mid - tip) * tool_.tan_helix_over_radius;
     return;
   }
@@ -200,8 +182,8 @@ void Simulator::slice_geometry(int k, double depth, double* width, double* lag) 
 void Simulator::place(Vec2 u, double depth) noexcept {
   structure_.reset(u);
   const Vec2 tcp = structure_.position(u);
-  tcp_prev_ = tcp;
-  u_prev_ = u;
+  st_.tcp_prev = tcp;
+  st_.u_prev = u;
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -217,8 +199,8 @@ void Simulator::place(Vec2 u, double depth) noexcept {
     sl.width = 0.0;  // layered: enter_layers() checks where the tip starts
   }
   for (ParallelDexels& m : fields_) m.place();
-  chip_.fill(0.0);
-  placed_ = true;
+  st_.chip.fill(0.0);
+  st_.placed = true;
 }
 
 Result Simulator::update(const Input& in, Output& out) noexcept {
@@ -232,47 +214,47 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     return Result::invalid_input;
   }
   const Vec2 u{in.u_x, mirror_y() * in.u_y};  // into the simulator's frame
-  step_flags_ = 0;
+  st_.step_flags = 0;
   Vec2 force_sum{};
   double torque_sum = 0.0, fz_sum = 0.0;
   StepForce last{};
   int n = 0;
-  if (!placed_) {
+  if (!st_.placed) {
     place(u, in.depth);
-    if (halted_ == 0) halted_ |= check_motion(u, in.depth, true);
-    if (layered_ && halted_ == 0) halted_ |= enter_layers(u, in.depth);  // placed at a depth
+    if (st_.halted == 0) st_.halted |= check_motion(u, in.depth, true);
+    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth);  // placed at a depth
   } else {
-    if (halted_ == 0) halted_ |= check_motion(u, in.depth, depth_prev_ <= 0.0);
+    if (st_.halted == 0) st_.halted |= check_motion(u, in.depth, st_.depth_prev <= 0.0);
     // Layers of a 2.5D workpiece: a depth that rises brings the tip into the layers below.
-    if (layered_ && halted_ == 0) halted_ |= enter_layers(u, in.depth);
+    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth);
     // One planar layer: a depth of cut that steps up over the workpiece would put the new, deeper
     // layer under material the model already counts as cut. A ramp (LinuxCNC's depth_ramp.ngc
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
     // The general workpiece has its one layer only once something is cut: before that the tool
     // may go down anywhere its disc meets no material (a pre-drilled hole, beside the block).
-    if (!layered_ && halted_ == 0 && depth_prev_ > 0.0 && in.depth > 1.01 * depth_prev_ + model_.tolerance &&
+    if (!layered_ && st_.halted == 0 && st_.depth_prev > 0.0 && in.depth > 1.01 * st_.depth_prev + model_.tolerance &&
         over_workpiece(u)) {
-      const bool down_in_air = general_ && !cut_any_ && grid().overlap(tcp_prev_, tool_.radius) <=
+      const bool down_in_air = general_ && !st_.cut_any && grid().overlap(st_.tcp_prev, tool_.radius) <=
                                                             kEntryMarginOfRadius * tool_.radius + model_.tolerance;
-      if (!down_in_air) halted_ |= flag::path_not_representable;
+      if (!down_in_air) st_.halted |= flag::path_not_representable;
     }
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
     const double cycle = model_.cycle_time();
     // The general workpiece's removal holds up to kMaxFeedPerToothOfRadius: the commanded advance
     // over the smallest pitch (a whole turn for one tooth).
-    if (halted_ == 0 && general_ && in.depth > 0.0 && omega > 0.0 && over_workpiece(u) &&
-        norm(u - u_prev_) * tool_.min_pitch / (omega * cycle) >
+    if (st_.halted == 0 && general_ && in.depth > 0.0 && omega > 0.0 && over_workpiece(u) &&
+        norm(u - st_.u_prev) * tool_.min_pitch / (omega * cycle) >
             (1.0 + 1e-6) * kMaxFeedPerToothOfRadius * tool_.radius) {
-      halted_ |= flag::feed_per_tooth_too_large;
+      st_.halted |= flag::feed_per_tooth_too_large;
     }
     // Halted: the tool follows the command, but nothing is cut.
-    const double depth = halted_ != 0 ? 0.0 : in.depth;
+    const double depth = st_.halted != 0 ? 0.0 : in.depth;
     n = model_.substeps;
     if (model_.max_angle_per_step > 0.0) {
       const double wanted = std::ceil(omega * cycle / model_.max_angle_per_step);
       if (wanted > model_.max_substeps) {
         n = model_.max_substeps;
-        step_flags_ |= flag::substeps_limited;
+        st_.step_flags |= flag::substeps_limited;
       } else if (wanted > n) {
         n = static_cast<int>(wanted);
       }
@@ -280,46 +262,46 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     const double h = cycle / n;
     for (int k = 1; k <= n; ++k) {
       const double w = static_cast<double>(k) / n;
-      const Vec2 uk = (k == n) ? u : u_prev_ + w * (u - u_prev_);
+      const Vec2 uk = (k == n) ? u : st_.u_prev + w * (u - st_.u_prev);
       last = step(uk, omega, depth, h, n);
-      cut_any_ = cut_any_ || last.cutting_dexels > 0;
+      st_.cut_any = st_.cut_any || last.cutting_dexels > 0;
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
       fz_sum += last.fz;
       if (step_log_ != nullptr && static_cast<std::size_t>(k - 1) < step_log_capacity_) {
-        step_log_[k - 1] = {(static_cast<double>(cycles_) + w) * cycle, last.force.x,
-                            mirror_y() * last.force.y, last.torque, spindle_.angle()};
+        step_log_[k - 1] = {(static_cast<double>(st_.cycles) + w) * cycle, last.force.x,
+                            mirror_y() * last.force.y, last.torque, st_.spindle.angle()};
       }
     }
     force_sum = (1.0 / n) * force_sum;
     torque_sum /= n;
     fz_sum /= n;
-    u_prev_ = u;
-    ++cycles_;
-    if (halted_ == 0 && omega == 0.0) halted_ |= check_standing(in.depth);
-    halted_ |= step_flags_ & flag::intervals_exhausted;
+    st_.u_prev = u;
+    ++st_.cycles;
+    if (st_.halted == 0 && omega == 0.0) st_.halted |= check_standing(in.depth);
+    st_.halted |= st_.step_flags & flag::intervals_exhausted;
   }
-  depth_prev_ = in.depth;
+  st_.depth_prev = in.depth;
 
-  step_flags_ |= halted_;
-  held_ = {last, force_sum, torque_sum, fz_sum, step_flags_, static_cast<std::uint32_t>(n)};
+  st_.step_flags |= st_.halted;
+  st_.held = {last, force_sum, torque_sum, fz_sum, st_.step_flags, static_cast<std::uint32_t>(n)};
   write_output(out);
-  if (halted_ != 0) return Result::halted;
-  return (step_flags_ & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
+  if (st_.halted != 0) return Result::halted;
+  return (st_.step_flags & flag::capacity_reached) ? Result::capacity_reached : Result::ok;
 }
 
 std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const noexcept {
   if (!(depth > 0.0)) return 0;  // nothing is cut without a depth of cut
   const double r = tool_.radius;
   const double tol = model_.tolerance;
-  const Vec2 a = u_prev_;  // place() has set it on the first cycle
+  const Vec2 a = st_.u_prev;  // place() has set it on the first cycle
   if (!over_workpiece(u)) return 0;
   if (general()) {
     // Layered: each layer's entry is checked by enter_layers().
     if (layered_) return 0;
     // Any planar motion; the cut must start beside the material, not in it (a plunge is not a
     // planar cut).
-    if (entering && grid().overlap(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) {
+    if (entering && grid().overlap(st_.tcp_prev, r) > kEntryMarginOfRadius * r + tol) {
       return flag::path_not_representable;
     }
     return 0;
@@ -330,13 +312,13 @@ std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const
   if (entering) {
     // The cut starts here (first cycle, or the depth rose from zero): the disc must stand in
     // front of the material it covers, not in it or past it.
-    if (fields_[0].entry_reach(tcp_prev_, r) > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
+    if (fields_[0].entry_reach(st_.tcp_prev, r) > kEntryMarginOfRadius * r + tol) return flag::path_not_representable;
   }
   return 0;
 }
 
 std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
-  if (!placed_ || !(depth > 0.0) || !over_workpiece(u_prev_)) return 0;
+  if (!st_.placed || !(depth > 0.0) || !over_workpiece(st_.u_prev)) return 0;
   // The rule a cut's first cycle applies (check_motion, enter_layers): the disc, at the depth,
   // may reach into material by at most kEntryMarginOfRadius of its radius.
   const double r = tool_.radius;
@@ -345,15 +327,15 @@ std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
     double width = 0.0, lag = 0.0;
     slice_geometry(k, depth, &width, &lag);
     if (width <= 0.0) continue;
-    reach = std::max(reach, entry_reach(k, tcp_prev_, r));
+    reach = std::max(reach, entry_reach(k, st_.tcp_prev, r));
   }
   return reach > kEntryMarginOfRadius * r + model_.tolerance ? flag::path_not_representable : 0;
 }
 
 bool Simulator::over_workpiece(Vec2 u) const noexcept {
-  // The disc swept from u_prev_ to u meets the workpiece's extent.
+  // The disc swept from st_.u_prev to u meets the workpiece's extent.
   const double r = tool_.radius;
-  const Vec2 a = u_prev_;
+  const Vec2 a = st_.u_prev;
   const WorkpieceParams& box = frame_.workpiece;  // the outline's bounding box for the general workpiece
   return std::max(a.x, u.x) + r > box.x_begin && std::min(a.x, u.x) - r < box.x_end &&
          std::max(a.y, u.y) + r > box.y_begin && std::min(a.y, u.y) - r < box.y_end;
@@ -363,8 +345,8 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
   const double r = tool_.radius;
   const double tol = model_.tolerance;
   // The steepest ramp whose end face the model clears without a force (rise over run per cycle).
-  const double descent = depth - depth_prev_;
-  const double run = norm(u - u_prev_);
+  const double descent = depth - st_.depth_prev;
+  const double run = norm(u - st_.u_prev);
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -373,10 +355,10 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
     sl.width = width;
     if (!entering || !over_workpiece(u)) continue;
     DexelGrid& grid = grids_[static_cast<std::size_t>(k)];  // layers are general workpieces
-    if (grid.overlap(tcp_prev_, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
+    if (grid.overlap(st_.tcp_prev, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
     if (descent > kMaxRampSlope * run + tol) return flag::path_not_representable;  // a plunge
     bool overflow = false;
-    grid.clear_disc(tcp_prev_, r, Observer{-1, spindle_.total()}, &overflow);
+    grid.clear_disc(st_.tcp_prev, r, Observer{-1, st_.spindle.total()}, &overflow);
     if (overflow) return flag::intervals_exhausted;
   }
   return 0;
@@ -389,7 +371,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
     double width = 0.0, lag = 0.0;
     slice_geometry(k, depth, &width, &lag);
     if (width <= 0.0) continue;
-    overlap = std::max(overlap, this->overlap(k, tcp_prev_, tool_.radius));
+    overlap = std::max(overlap, this->overlap(k, st_.tcp_prev, tool_.radius));
   }
   return overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
@@ -397,38 +379,38 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
 // Everything in an Output is the state after the last valid cycle, so a refused input can be
 // answered with the same output without keeping a copy of it.
 void Simulator::write_output(Output& out) const noexcept {
-  if (!placed_) {  // nothing accepted since reset
+  if (!st_.placed) {  // nothing accepted since reset
     out = Output{};
     out.dexels = dexel_count();
     return;
   }
   // Back from the simulator's frame (mirrored for a clockwise spindle).
   const double m = mirror_y();
-  out.t = static_cast<double>(cycles_) * model_.cycle_time();
-  out.u_x = u_prev_.x;
-  out.u_y = m * u_prev_.y;
-  out.x = tcp_prev_.x;
-  out.y = m * tcp_prev_.y;
+  out.t = static_cast<double>(st_.cycles) * model_.cycle_time();
+  out.u_x = st_.u_prev.x;
+  out.u_y = m * st_.u_prev.y;
+  out.x = st_.tcp_prev.x;
+  out.y = m * st_.tcp_prev.y;
   const Vec2 v = structure_.velocity();
   out.vx = v.x;
   out.vy = m * v.y;
-  out.fx = held_.last.force.x;
-  out.fy = m * held_.last.force.y;
-  out.torque = held_.last.torque;
-  out.fz = held_.last.fz;
-  out.fx_mean = held_.force_mean.x;
-  out.fy_mean = m * held_.force_mean.y;
-  out.torque_mean = held_.torque_mean;
-  out.spindle_angle = spindle_.angle();
-  out.chip = chip_;
+  out.fx = st_.held.last.force.x;
+  out.fy = m * st_.held.last.force.y;
+  out.torque = st_.held.last.torque;
+  out.fz = st_.held.last.fz;
+  out.fx_mean = st_.held.force_mean.x;
+  out.fy_mean = m * st_.held.force_mean.y;
+  out.torque_mean = st_.held.torque_mean;
+  out.spindle_angle = st_.spindle.angle();
+  out.chip = st_.chip;
   double chip_max = 0.0;
-  for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, chip_[j]);
+  for (int j = 0; j < tool_.teeth; ++j) chip_max = std::max(chip_max, st_.chip[j]);
   out.chip_max = chip_max;
   out.dexels = dexel_count();
-  out.cutting_dexels = held_.last.cutting_dexels;
-  out.flags = held_.flags;
-  out.steps = steps_;
-  out.steps_in_cycle = held_.steps_in_cycle;
+  out.cutting_dexels = st_.held.last.cutting_dexels;
+  out.flags = st_.held.flags;
+  out.steps = st_.steps;
+  out.steps_in_cycle = st_.held.steps_in_cycle;
 }
 
 Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
@@ -448,20 +430,20 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
                                               double h, int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
-  if (tool_.teeth > 1 && dphi > tool_.min_pitch) step_flags_ |= flag::step_exceeds_pitch;
-  const double theta0 = spindle_.angle();
-  spindle_.turn(dphi);
-  const double c1 = spindle_.cos();
-  const double s1 = spindle_.sin();
+  if (tool_.teeth > 1 && dphi > tool_.min_pitch) st_.step_flags |= flag::step_exceeds_pitch;
+  const double theta0 = st_.spindle.angle();
+  st_.spindle.turn(dphi);
+  const double c1 = st_.spindle.cos();
+  const double s1 = st_.spindle.sin();
   const Vec2 tcp1 = structure_.position(u);
 
   // Cutting and forces, tooth by tooth. What all teeth share is computed once.
   StepForce sf;
   const double radius = tool_.radius;
   StepContext ctx;
-  ctx.tcp0 = tcp_prev_;
+  ctx.tcp0 = st_.tcp_prev;
   ctx.tcp1 = tcp1;
-  ctx.dT = tcp1 - tcp_prev_;
+  ctx.dT = tcp1 - st_.tcp_prev;
   ctx.dphi = dphi;
   ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
@@ -471,8 +453,8 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
   // a standing spindle removes nothing either (update() flags it when the tool is in material).
   // After an interval overflow (flag::intervals_exhausted) the material is no longer right: the
   // rest of the cycle cuts nothing, and update() halts.
-  const bool cutting = depth > 0.0 && dphi > 0.0 && (step_flags_ & flag::intervals_exhausted) == 0;
-  const double total = spindle_.total();
+  const bool cutting = depth > 0.0 && dphi > 0.0 && (st_.step_flags & flag::intervals_exhausted) == 0;
+  const double total = st_.spindle.total();
   CutReport report;
   if constexpr (!kTool) {
     Slice& sl = slices_[0];
@@ -493,7 +475,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         resolve_contact(m, ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
       }
       sl.chip[j] = chip;
-      chip_[j] = chip;
+      st_.chip[j] = chip;
       sl.edge_prev[j] = e1;
       sl.dir_prev[j] = dir1;
       sf.force = sf.force + fxy;
@@ -506,7 +488,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
       c0 = std::cos(theta0);
       s0 = std::sin(theta0);
     }
-    for (int j = 0; j < tool_.teeth; ++j) chip_[j] = 0.0;
+    for (int j = 0; j < tool_.teeth; ++j) st_.chip[j] = 0.0;
     for (int k = 0, nk = slices(); k < nk; ++k) {
       Slice& sl = slices_[static_cast<std::size_t>(k)];
       W& m = material[static_cast<std::size_t>(k)];
@@ -567,7 +549,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
           resolve_contact(m, tctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
         }
         sl.chip[j] = chip;
-        chip_[j] = std::max(chip_[j], chip);
+        st_.chip[j] = std::max(st_.chip[j], chip);
         sl.edge_prev[j] = e1;
         sl.dir_prev[j] = dir1;
         sf.force = sf.force + fxy;
@@ -577,13 +559,13 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
     }
   }
   sf.cutting_dexels = report.cutting;
-  step_flags_ |= report.flags;
-  tcp_prev_ = tcp1;
+  st_.step_flags |= report.flags;
+  st_.tcp_prev = tcp1;
 
   // Structure: the force moves the tool for the next step.
   structure_.advance(u, sf.force, steps_in_cycle, sf.jump);
 
-  ++steps_;
+  ++st_.steps;
   return sf;
 }
 
@@ -594,7 +576,7 @@ void Simulator::resolve_contact(const W& material, const StepContext& ctx, int j
   // moves along the step's chord, the direction turns by s dphi from dir0; the chip there as the
   // tooth saw the material before its pass. Bisection keeps `in` on the side of the material and
   // `out` on the other.
-  const Observer me{j, spindle_.total()};
+  const Observer me{j, st_.spindle.total()};
   const Vec2 e0 = ctx.tcp0 + tool_.radius * dir0;
   const auto chip_at = [&](double s) {
     const double a = s * ctx.dphi;

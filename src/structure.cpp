@@ -122,33 +122,33 @@ double Structure::input(const Oscillator& o, Vec2 u, Vec2 force) const noexcept 
   const double wf = force_input(o, force);
   if (params_.kind == StructureKind::sdof_x) {
     double w = w2 * u.x + wf;
-    if (params_.damping_reference == DampingReference::relative) w += 2.0 * o.zeta * o.omega * u_dot_.x;
+    if (params_.damping_reference == DampingReference::relative) w += 2.0 * o.zeta * o.omega * s_.u_dot.x;
     return w;
   }
-  return wf - (o.direction == 0 ? u_ddot_.x : u_ddot_.y);
+  return wf - (o.direction == 0 ? s_.u_ddot.x : s_.u_ddot.y);
 }
 
 void Structure::reset(Vec2 u) noexcept {
-  u_prev_ = u;
-  u_dot_ = {};
-  u_ddot_ = {};
+  s_.u_prev = u;
+  s_.u_dot = {};
+  s_.u_ddot = {};
   for (int i = 0; i < count_; ++i) {
-    Oscillator& o = osc_[i];
-    o.x = params_.kind == StructureKind::sdof_x ? u.x : 0.0;
-    o.v = 0.0;
-    o.w_prev = input(o, u, {});
+    OscillatorState& z = s_.osc[i];
+    z.x = params_.kind == StructureKind::sdof_x ? u.x : 0.0;
+    z.v = 0.0;
+    z.w_prev = input(osc_[i], u, {});
   }
 }
 
-Vec2 Structure::combine(Vec2 base, double Oscillator::*field) const noexcept {
-  if (params_.kind == StructureKind::sdof_x) return {osc_[0].*field, base.y};  // absolute x
-  for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? base.x : base.y) += osc_[i].*field;
+Vec2 Structure::combine(Vec2 base, double OscillatorState::*field) const noexcept {
+  if (params_.kind == StructureKind::sdof_x) return {s_.osc[0].*field, base.y};  // absolute x
+  for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? base.x : base.y) += s_.osc[i].*field;
   return base;  // rigid: no oscillators
 }
 
-Vec2 Structure::position(Vec2 u) const noexcept { return combine(u, &Oscillator::x); }
+Vec2 Structure::position(Vec2 u) const noexcept { return combine(u, &OscillatorState::x); }
 
-Vec2 Structure::velocity() const noexcept { return combine(u_dot_, &Oscillator::v); }
+Vec2 Structure::velocity() const noexcept { return combine(s_.u_dot, &OscillatorState::v); }
 
 namespace {
 
@@ -191,33 +191,35 @@ void unit_step_response(double omega, double zeta, double tau, double* x, double
 void Structure::add_force_since(Vec2 force, double tau) noexcept {
   if (!(tau > 0.0)) return;
   for (int i = 0; i < count_; ++i) {
-    Oscillator& o = osc_[i];
+    const Oscillator& o = osc_[i];
+    OscillatorState& z = s_.osc[i];
     const double w = force_input(o, force);
     double x = 0.0, v = 0.0;
     unit_step_response(o.omega, o.zeta, tau, &x, &v);
-    o.x += w * x;
-    o.v += w * v;
+    z.x += w * x;
+    z.v += w * v;
   }
 }
 
 void Structure::advance(Vec2 u, Vec2 force, int n, Vec2 jump) noexcept {
   n = n < 1 ? 1 : (n > max_steps_ ? max_steps_ : n);  // callers pass 1 .. max: guard only
   const double inv_h = n / cycle_;
-  const Vec2 u_dot = inv_h * (u - u_prev_);
-  u_ddot_ = inv_h * (u_dot - u_dot_);
-  u_dot_ = u_dot;
-  u_prev_ = u;
+  const Vec2 u_dot = inv_h * (u - s_.u_prev);
+  s_.u_ddot = inv_h * (u_dot - s_.u_dot);
+  s_.u_dot = u_dot;
+  s_.u_prev = u;
   const Discrete* d = count_ > 0 ? &table_[static_cast<std::size_t>(n - 1) * count_] : nullptr;
   for (int i = 0; i < count_; ++i) {
-    Oscillator& o = osc_[i];
+    const Oscillator& o = osc_[i];
+    OscillatorState& z = s_.osc[i];
     const Discrete& m = d[i];
     const double w = input(o, u, force);
-    const double dw = w - o.w_prev - force_input(o, jump);
-    const double x = m.phi[0][0] * o.x + m.phi[0][1] * o.v + m.g0[0] * w + m.g1[0] * dw;
-    const double v = m.phi[1][0] * o.x + m.phi[1][1] * o.v + m.g0[1] * w + m.g1[1] * dw;
-    o.x = x;
-    o.v = v;
-    o.w_prev = w;
+    const double dw = w - z.w_prev - force_input(o, jump);
+    const double x = m.phi[0][0] * z.x + m.phi[0][1] * z.v + m.g0[0] * w + m.g1[0] * dw;
+    const double v = m.phi[1][0] * z.x + m.phi[1][1] * z.v + m.g0[1] * w + m.g1[1] * dw;
+    z.x = x;
+    z.v = v;
+    z.w_prev = w;
   }
 }
 

@@ -160,8 +160,24 @@ TEST(State, AForeignOrDamagedStateIsRefused) {
   EXPECT_EQ(same.update(sc.input_at(0.0), out), Result::ok);
   EXPECT_EQ(out.t, 0.0);  // placed anew
   std::vector<std::uint8_t> damaged(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(bytes));
-  // A vector's size field beyond its capacity (the first slice's dexel count, after the fingerprint).
+  // A vector's size field beyond its capacity: the dexel field's count (the first 8-byte word after
+  // the plain parts that holds the field's dexel count; the plain parts are doubles, flags and
+  // counters, none of them equal to it by chance here, which the search checks by finding it once
+  // after the slices' edges).
+  const std::uint64_t count = sim.field().size();
+  std::size_t at = 0;
+  for (std::size_t k = sizeof(std::uint64_t); k + sizeof count <= bytes; k += sizeof count) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, damaged.data() + k, sizeof v);
+    if (v == count) {
+      at = k;
+      break;
+    }
+  }
+  ASSERT_GT(at, 0u) << "the dexel count " << count << " is in the saved state";
   const std::uint64_t huge = ~0ull;
-  std::memcpy(damaged.data() + sizeof(std::uint64_t), &huge, sizeof huge);
+  std::memcpy(damaged.data() + at, &huge, sizeof huge);
   EXPECT_EQ(same.load_state(damaged.data(), damaged.size()), Result::invalid_input);
+  EXPECT_EQ(same.update(sc.input_at(0.0), out), Result::ok);  // reset, usable
+  EXPECT_EQ(out.t, 0.0);
 }

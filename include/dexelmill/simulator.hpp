@@ -79,8 +79,8 @@ class Simulator {
   // Axial slices (a helical tool) or workpiece layers (2.5D): each with its own material.
   int slices() const noexcept { return static_cast<int>(slices_.size()); }
   // Layered (2.5D) workpiece: layer k spans [layer_bottom(k), layer_top(k)] (m).
-  double layer_bottom(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_lo; }
-  double layer_top(int k) const noexcept { return slices_[static_cast<std::size_t>(k)].z_hi; }
+  double layer_bottom(int k) const noexcept { return layer_z_[static_cast<std::size_t>(k)]; }
+  double layer_top(int k) const noexcept { return layer_z_[static_cast<std::size_t>(k) + 1]; }
   // Material volume of a layered workpiece (m^3): the layers' areas times their thickness.
   double volume() const noexcept;
   bool general() const noexcept { return frame_.workpiece.general; }
@@ -171,35 +171,24 @@ class Simulator {
   // workpiece, grids_ for the general one (the other is empty), and each slice's edges.
   std::vector<ParallelDexels> fields_;
   std::vector<DexelGrid> grids_;
-  struct Slice {
-    std::array<Vec2, kMaxTeeth> edge_prev{};
-    std::array<Vec2, kMaxTeeth> dir_prev{};     // unit vector to each edge at the previous step
-    std::array<double, kMaxTeeth> chip{};
-    double lag = 0.0;    // rad, the lag behind the tip at the previous step
-    double width = 0.0;  // m, the thickness cut at the previous cycle
-    double z_lo = 0.0, z_hi = 0.0;  // layered: the layer's extent (m)
-  };
-  std::vector<Slice> slices_;
+  // Layered: the layers' z boundaries, layer k from layer_z_[k] to layer_z_[k + 1] (m).
+  std::vector<double> layer_z_;
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;
   bool resolve_contact_ = false;  // simulation.contact = "resolved" on a vibrating exact structure
   // The paper's tool: one slice, no helix, no runout, the linear law, no layers (step_pipeline).
   bool plain_ = true;
-  Structure structure_;
+  Structure structure_;  // compiled at set-up; its state is Structure::State
+  StepRecord* step_log_ = nullptr;
+  std::size_t step_log_capacity_ = 0;
+  std::uint64_t fingerprint_ = 0;  // the model and the state's layout: a saved state must match it
+  static constexpr int kStateVersion = 3;  // raise when the saved state's contents change
 
-  // State (MuJoCo's mjData): everything that changes.
-  bool placed_ = false;
-  Spindle spindle_;
-  Vec2 u_prev_{};       // commanded position at the end of the previous cycle
-  Vec2 tcp_prev_{};     // tool centre at the previous step
-  std::array<double, kMaxTeeth> chip_{};  // each tooth's largest over the slices
-  std::uint64_t steps_ = 0;
-  std::uint64_t cycles_ = 0;
-  std::uint32_t step_flags_ = 0;
-  std::uint32_t halted_ = 0;  // the halting flags raised since reset (sticky)
-  double depth_prev_ = 0.0;   // depth of the previous cycle
-  bool cut_any_ = false;      // material removed since reset
+  // ---- The state (MuJoCo's mjData): everything update() changes. ----
+  // Plain data, each part one trivially copyable value (saved, loaded and copied whole: a member
+  // added here is saved with the rest), beside the preallocated material buffers (fields_ or
+  // grids_) and the structure's state (Structure::State).
   struct Held {  // what an Output needs from the last valid cycle beyond the state
     StepForce last{};
     Vec2 force_mean{};
@@ -208,16 +197,32 @@ class Simulator {
     std::uint32_t flags = 0;
     std::uint32_t steps_in_cycle = 0;
   };
-  Held held_{};
-  StepRecord* step_log_ = nullptr;
-  std::size_t step_log_capacity_ = 0;
-  std::uint64_t fingerprint_ = 0;  // the state's layout: a saved state must match it
-  static constexpr int kStateVersion = 2;  // raise when the saved state's contents change
+  struct State {
+    bool placed = false;
+    Spindle spindle;
+    Vec2 u_prev{};       // commanded position at the end of the previous cycle
+    Vec2 tcp_prev{};     // tool centre at the previous step
+    std::array<double, kMaxTeeth> chip{};  // each tooth's largest over the slices
+    std::uint64_t steps = 0;
+    std::uint64_t cycles = 0;
+    std::uint32_t step_flags = 0;
+    std::uint32_t halted = 0;  // the halting flags raised since reset (sticky)
+    double depth_prev = 0.0;   // depth of the previous cycle
+    bool cut_any = false;      // material removed since reset
+    Held held{};
+  };
+  // Each slice's edges.
+  struct Slice {
+    std::array<Vec2, kMaxTeeth> edge_prev{};
+    std::array<Vec2, kMaxTeeth> dir_prev{};     // unit vector to each edge at the previous step
+    std::array<double, kMaxTeeth> chip{};
+    double lag = 0.0;    // rad, the lag behind the tip at the previous step
+    double width = 0.0;  // m, the thickness cut at the previous cycle
+  };
+  State st_;
+  std::vector<Slice> slices_;  // sized at set-up
   template <class Io, class Self>
   static void state_io(Io& io, Self& sim) noexcept;
-  // The state's plain values as member pointers: of the simulator, and of each slice.
-  static constexpr auto state_values() noexcept;
-  static constexpr auto slice_values() noexcept;
 };
 
 }  // namespace dexelmill

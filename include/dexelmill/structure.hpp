@@ -84,35 +84,22 @@ class Structure {
   void add_force_since(Vec2 force, double tau) noexcept;
   // Tool-centre velocity.
   Vec2 velocity() const noexcept;
-  // The oscillators' state into / from a state buffer (Simulator::save_state).
-  void save(StateWriter& w) const noexcept {
-    w.value(osc_);
-    w.value(u_prev_);
-    w.value(u_dot_);
-    w.value(u_ddot_);
-  }
-  static constexpr std::size_t max_state_bytes() noexcept {
-    return sizeof(osc_) + 3 * sizeof(Vec2);
-  }
-  void copy_state_from(const Structure& o) noexcept {
-    osc_ = o.osc_;
-    u_prev_ = o.u_prev_;
-    u_dot_ = o.u_dot_;
-    u_ddot_ = o.u_ddot_;
-  }
-  void load(StateReader& r) noexcept {
-    r.value(osc_);
-    r.value(u_prev_);
-    r.value(u_dot_);
-    r.value(u_ddot_);
-  }
+  // Everything advance() changes: plain data, one value (the simulator's state holds it).
+  struct OscillatorState {
+    double x = 0.0, v = 0.0;  // absolute (sdof-x) or deflection (modal)
+    double w_prev = 0.0;      // the input at the previous step
+  };
+  struct State {
+    std::array<OscillatorState, kMaxModes> osc{};
+    Vec2 u_prev{}, u_dot{}, u_ddot{};  // the commanded position and its rates (relative damping, modes)
+  };
+  const State& state() const noexcept { return s_; }
+  void set_state(const State& s) noexcept { s_ = s; }
 
  private:
-  struct Oscillator {
+  struct Oscillator {  // compiled at set-up
     int direction = 0;
     double omega = 0.0, zeta = 0.0, stiffness = 0.0;
-    double x = 0.0, v = 0.0;  // state: absolute (sdof-x) or deflection (modal)
-    double w_prev = 0.0;
   };
   // z_{n+1} = phi z_n + g0 w_n + g1 (w_n - w_{n-1}) for one oscillator and one step size.
   struct Discrete {
@@ -123,7 +110,7 @@ class Structure {
   // The force's part of the input: omega^2 f / k in the oscillator's direction.
   static double force_input(const Oscillator& o, Vec2 force) noexcept;
   // base plus each oscillator's `field` (x or v) in its direction; sdof-x replaces base.x.
-  Vec2 combine(Vec2 base, double Oscillator::*field) const noexcept;
+  Vec2 combine(Vec2 base, double OscillatorState::*field) const noexcept;
   static Discrete discretise(const StructureParams& params, double omega, double zeta, double h);
 
   StructureParams params_;
@@ -132,7 +119,7 @@ class Structure {
   int count_ = 0;
   std::array<Oscillator, kMaxModes> osc_{};
   std::vector<Discrete> table_;  // [(n - 1) * count_ + i]
-  Vec2 u_prev_{}, u_dot_{}, u_ddot_{};
+  State s_;
 };
 
 }  // namespace dexelmill
