@@ -409,18 +409,11 @@ PYBIND11_MODULE(_core, m) {
         analysis::LobeOptions opt;
         opt.rpms = rpms;
         opt.jobs = jobs;
+        const analysis::LobeMethod solver = analysis::parse_lobe_method(method, "lobes: method");
         std::vector<analysis::LobePoint> pts;
         {
           py::gil_scoped_release release;
-          if (method == "zoa") {
-            pts = analysis::lobes_zoa(sc, rpms);
-          } else if (method == "sdm") {
-            pts = analysis::lobes_sdm(sc, opt);
-          } else if (method == "time-domain") {
-            pts = analysis::lobes_time_domain(sc, opt);
-          } else {
-            throw ConfigError("lobes: method = \"" + method + "\" is not allowed: use zoa, sdm or time-domain");
-          }
+          pts = analysis::lobes(sc, solver, opt);
         }
         std::vector<double> depth, freq;
         for (const auto& p : pts) {

@@ -29,7 +29,8 @@ void add_lobes(CLI::App& app, int& exit_code) {
   cmd->add_option("--set", args->sets, "Override a key: table.key=value, repeatable");
   cmd->add_option("--rpm", args->rpm, "Spindle speeds FROM:TO:STEP (rev/min)")->capture_default_str();
   cmd->add_option("--method", args->method, "zoa, sdm or time-domain")
-      ->check(CLI::IsMember({"zoa", "sdm", "time-domain"}))->capture_default_str();
+      ->check(CLI::IsMember(std::vector<std::string>(analysis::kLobeMethodNames.begin(), analysis::kLobeMethodNames.end())))
+      ->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Threads (sdm, time-domain)")->check(CLI::Range(1u, 256u))->capture_default_str();
   cmd->add_option("--sdm-intervals", args->intervals, "Semi-discretization intervals per tooth period (0: automatic)")
       ->check(CLI::Range(0, analysis::kMaxSdmIntervals))->capture_default_str();
@@ -43,7 +44,8 @@ void add_lobes(CLI::App& app, int& exit_code) {
     opt.rpms = analysis::parse_rpm_range(args->rpm);
     opt.jobs = args->jobs;
     opt.sdm_intervals = args->intervals;
-    const double estimate = analysis::lobes_estimated_seconds(sc, opt, args->method);
+    const analysis::LobeMethod method = analysis::parse_lobe_method(args->method, "--method");
+    const double estimate = analysis::lobes_estimated_seconds(sc, opt, method);
     if (estimate > 60.0 * args->max_minutes) {
       throw ConfigError(fmt::format(
           "lobes --method {} over {} speeds is estimated to take about {:.0f} min on {} threads, more "
@@ -59,9 +61,7 @@ void add_lobes(CLI::App& app, int& exit_code) {
     const analysis::OutputDir out(args->out);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<analysis::LobePoint> lobes;
-    if (args->method == "zoa") lobes = analysis::lobes_zoa(sc, opt.rpms);
-    else if (args->method == "sdm") lobes = analysis::lobes_sdm(sc, opt);
-    else lobes = analysis::lobes_time_domain(sc, opt);
+    lobes = analysis::lobes(sc, method, opt);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::string csv = "rpm,critical_depth_m,chatter_frequency_rad_s,method\n";
     for (const auto& p : lobes) {
@@ -77,7 +77,7 @@ void add_lobes(CLI::App& app, int& exit_code) {
       plot("plot_lobes.py", {args->out + "/lobes.png", args->out + "/lobes.csv", "--title",
                              fmt::format("{} ({})", sc.source, args->method)});
     }
-    const auto notes = analysis::lobe_model_notes(sc, args->method);
+    const auto notes = analysis::lobe_model_notes(sc, method);
     std::string md;
     for (const auto& n : notes) {
       fmt::print("note: {}\n", n);

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <Eigen/Dense>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <limits>
 #include <sstream>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -621,10 +622,26 @@ double growth_zero_depth(const Scenario& base, double rpm, const std::vector<dou
   return line.mean_x - line.mean_y / line.slope;
 }
 
-double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const std::string& method) {
+LobeMethod parse_lobe_method(const std::string& name, const char* what) {
+  for (std::size_t k = 0; k < kLobeMethodNames.size(); ++k) {
+    if (name == kLobeMethodNames[k]) return static_cast<LobeMethod>(k);
+  }
+  throw ConfigError(fmt::format("{} = \"{}\" is not allowed: use {}", what, name, fmt::join(kLobeMethodNames, ", ")));
+}
+
+std::vector<LobePoint> lobes(const Scenario& sc, LobeMethod method, const LobeOptions& opt) {
+  switch (method) {
+    case LobeMethod::zoa: return lobes_zoa(sc, opt.rpms);
+    case LobeMethod::sdm: return lobes_sdm(sc, opt);
+    case LobeMethod::time_domain: return lobes_time_domain(sc, opt);
+  }
+  return {};
+}
+
+double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, LobeMethod method) {
   constexpr double kEvaluations = 20.0;  // the scan up and the bisection to 0.4 %, per speed
   double total = 0.0;
-  if (method == "sdm") {
+  if (method == LobeMethod::sdm) {
     const double M = static_cast<double>(oscillators(sc.model.structure).size());
     const double teeth = sc.model.tool.uniform_pitch() ? 1.0 : sc.model.tool.teeth;
     for (double rpm : opt.rpms) {
@@ -634,7 +651,7 @@ double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, const
       // Calibrated here: Table 2 at 800 intervals (n = 802) takes 9.5 s per speed on one core.
       total += kEvaluations * (intervals * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
     }
-  } else if (method == "time-domain") {
+  } else if (method == LobeMethod::time_domain) {
     for (double rpm : opt.rpms) {
       const Scenario run_sc = time_domain_scenario(sc, rpm, 0.01);
       const double steps = static_cast<double>(run_sc.cycles()) * run_sc.model.substeps;
@@ -664,17 +681,17 @@ std::vector<double> parse_rpm_range(const std::string& spec) {
   return out;
 }
 
-std::vector<std::string> lobe_model_notes(const Scenario& sc, const std::string& method) {
+std::vector<std::string> lobe_model_notes(const Scenario& sc, LobeMethod method) {
   std::vector<std::string> notes;
   const ToolParams& t = sc.model.tool;
   const double helix_deg = t.helix * 180.0 / kPi;
   if (t.helix > 0.0) {
-    if (method == "sdm") {
+    if (method == LobeMethod::sdm) {
       notes.push_back(fmt::format(
           "helix {:g} deg: the directional matrix is averaged over axial slices (axial discretisation; at the "
           "scenario's speed and the zeroth-order minimum depth: {} slices)",
           helix_deg, sdm_axial_slices(sc, sc.rpm, zoa_minimum_depth(sc), sdm_default_intervals(sc, sc.rpm))));
-    } else if (method == "zoa") {
+    } else if (method == LobeMethod::zoa) {
       notes.push_back(fmt::format(
           "helix {:g} deg: zoa is helix-free (the tooth period's mean directional matrix does not depend on it); "
           "at partial immersion or with few teeth the helix changes the lobes: use --method sdm or time-domain",
@@ -685,8 +702,8 @@ std::vector<std::string> lobe_model_notes(const Scenario& sc, const std::string&
                                   helix_deg, t.slices));
     }
   }
-  if (t.has_runout() && method != "time-domain") {
-    notes.push_back(fmt::format("runout: not in {}'s linear model (the time domain has it)", method));
+  if (t.has_runout() && method != LobeMethod::time_domain) {
+    notes.push_back(fmt::format("runout: not in {}'s linear model (the time domain has it)", to_string(method)));
   }
   return notes;
 }

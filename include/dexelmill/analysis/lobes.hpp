@@ -110,12 +110,21 @@ inline constexpr int kMaxLengthenings = 2;
 
 std::vector<double> parse_rpm_range(const std::string& spec);  // "FROM:TO:STEP"
 
+// The three solvers by name, in one place (the CLI's --method, Python's lobes(), the reports).
+enum class LobeMethod { zoa, sdm, time_domain };
+inline constexpr std::array<const char*, 3> kLobeMethodNames = {"zoa", "sdm", "time-domain"};
+inline const char* to_string(LobeMethod m) noexcept { return kLobeMethodNames[static_cast<std::size_t>(m)]; }
+// ConfigError naming `what` and the allowed names for anything else.
+LobeMethod parse_lobe_method(const std::string& name, const char* what);
+// The lobes by that method (zoa uses options.rpms only).
+std::vector<LobePoint> lobes(const Scenario& scenario, LobeMethod method, const LobeOptions& options);
+
 // What a method makes of the scenario's tool (helix, runout), one sentence each, for the report.
-std::vector<std::string> lobe_model_notes(const Scenario& scenario, const std::string& method);
+std::vector<std::string> lobe_model_notes(const Scenario& scenario, LobeMethod method);
 
 // A rough estimate of the wall time (s) a lobe computation will take on options.jobs threads, from
 // its size: for sdm the matrix work of ~20 evaluations per speed, for the time domain ~20 runs per
 // speed at about 40 ns per tooth and step. Within a factor of a few; for refusing runs of hours.
-double lobes_estimated_seconds(const Scenario& scenario, const LobeOptions& options, const std::string& method);
+double lobes_estimated_seconds(const Scenario& scenario, const LobeOptions& options, LobeMethod method);
 
 }  // namespace dexelmill::analysis
