@@ -57,6 +57,11 @@ void timed_updates(benchmark::State& state, Simulator& sim, const Scenario& sc, 
     for (n = 0; n <= settle; ++n) sim.update(sc.input_at(static_cast<double>(n) * dt), out);
   };
   start();
+  if (out.flags & flag::halting) {
+    // A halted run cuts nothing: its time would say nothing about the model's speed.
+    state.SkipWithError("the run halts (a halting flag after 2 s): not timed");
+    return;
+  }
   for (auto _ : state) {
     if (last > 0 && n >= last) {
       state.PauseTiming();
@@ -80,7 +85,7 @@ void Table3General(benchmark::State& state) {
   Scenario sc = table3(teeth, dt, rpm, Scheme::arc);
   sc.model.workpiece.x_end = 0.5;
   sc.model.workpiece.general = true;
-  sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;  // the default
+  sc.model.workpiece.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;  // the default
   Simulator sim(sc.model);
   timed_updates(state, sim, sc, dt, static_cast<std::size_t>(20.0 / dt));  // x = 0.39 m
 }
@@ -165,7 +170,7 @@ void Slices(benchmark::State& state) {
   if (general) {
     sc.model.workpiece.x_end = 0.5;
     sc.model.workpiece.general = true;
-    sc.model.workpiece.spacing = sc.model.tool.radius / 50.0;
+    sc.model.workpiece.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;
   }
   Simulator sim(sc.model);
   timed_updates(state, sim, sc, dt, general ? static_cast<std::size_t>(20.0 / dt) : 0);

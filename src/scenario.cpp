@@ -17,8 +17,6 @@ namespace dexelmill {
 namespace {
 
 constexpr double kDeg = kPi / 180.0;
-// Default spacing of the general workpiece's lines: the tool radius over this.
-constexpr double kDefaultSpacingPerRadius = 50.0;
 
 
 std::string join(const std::vector<std::string>& items) {

@@ -13,6 +13,8 @@
 #include <string>
 
 #include "cli_util.hpp"
+#include "dexelmill/scenario.hpp"
+#include "dexelmill/simulator.hpp"
 
 using namespace dexelmill::test;
 
@@ -133,7 +135,30 @@ TEST(Cli, BenchRtfWritesEveryCell) {
   ASSERT_EQ(c.status, 0) << c.output;
   const auto j = nlohmann::json::parse(read(out + "/rtf.json"));
   EXPECT_EQ(j["cells"].size(), 28u);
-  EXPECT_NE(read(out + "/report.md").find("| 10 | 0.2 | 100 |"), std::string::npos);
+  const std::string report = read(out + "/report.md");
+  EXPECT_NE(report.find("| 10 | 0.2 | 100 |"), std::string::npos);
+  // Each cell also on the general workpiece: timed where the feed per tooth (0.02 m/s at the
+  // cell's speed and teeth) is within its 20 % of the radius (kMaxFeedPerToothOfRadius), refused
+  // as halting (and not timed) where it is not: N = 2 at 100 and 200 rpm, 6 and 3 mm of a 10 mm tool.
+  const double radius = dexelmill::table1_scenario().model.tool.radius;
+  int halted = 0;
+  for (const auto& cell : j["cells"]) {
+    const double fz = 0.02 * 60.0 / (cell["rpm"].get<double>() * cell["teeth"].get<int>());
+    if (fz > dexelmill::kMaxFeedPerToothOfRadius * radius) {
+      ++halted;
+      EXPECT_EQ(cell["general_halted"], "feed_per_tooth_too_large") << cell.dump();
+      EXPECT_EQ(cell["general_rtf"], 0.0) << cell.dump();
+    } else {
+      EXPECT_EQ(cell["general_halted"], "") << cell.dump();
+      EXPECT_GT(cell["general_rtf"].get<double>(), 0.0) << cell.dump();
+      EXPECT_DOUBLE_EQ(cell["general_ratio"].get<double>(), cell["general_rtf"].get<double>() / cell["rtf"].get<double>());
+    }
+  }
+  EXPECT_EQ(halted, 4);
+  // docs/performance.md's table is the one the command prints: the same columns.
+  const std::string header = report.substr(report.find("| N | dt (ms)"), report.find('\n', report.find("| N | dt (ms)")) -
+                                                                            report.find("| N | dt (ms)"));
+  EXPECT_NE(read(std::string(DEXELMILL_SOURCE_DIR) + "/docs/performance.md").find(header), std::string::npos) << header;
 }
 
 TEST(Cli, RtRunsAndReports) {

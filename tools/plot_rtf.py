@@ -23,6 +23,10 @@ def main(out_dir):
         label = f"N={n}, dt={dt * 1e3:g} ms"
         ax.plot(rpm, [c["rtf"] for c in cells], color=f"C{i}", marker="o", label=f"dexelmill, {label}")
         ax.plot(rpm, [c["paper_rtf"] for c in cells], color=f"C{i}", ls="--", marker="x", label=f"paper, {label}")
+        if any(c.get("general_rtf", 0) > 0 for c in cells):
+            timed = [c for c in cells if c.get("general_rtf", 0) > 0]
+            ax.plot([c["rpm"] for c in timed], [c["general_rtf"] for c in timed], color=f"C{i}", ls="-.", marker="s",
+                    ms=3, lw=1, label=f"general workpiece, {label}")
         if any(c["baseline_rtf"] > 0 for c in cells):
             ax.plot(rpm, [c["baseline_rtf"] for c in cells], color=f"C{i}", ls=":", lw=1,
                     label=f"sorted-array baseline, {label}")

@@ -1,5 +1,7 @@
 // dexelmill bench rtf | dexelmill rt SCENARIO --cycle 1ms --duration 10s
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -18,6 +20,7 @@ void add_bench(CLI::App& app, int& exit_code) {
     std::string out = "out/bench-rtf";
     double duration = 10.0;
     bool no_baseline = false;
+    bool no_general = false;
     bool no_plot = false;
   };
   auto a = std::make_shared<Args>();
@@ -25,20 +28,35 @@ void add_bench(CLI::App& app, int& exit_code) {
   rtf->add_option("--duration", a->duration, "Simulated seconds per cell (the paper: 10)")
       ->check(CLI::Range(0.01, 100.0))->capture_default_str();
   rtf->add_flag("--no-baseline", a->no_baseline, "Skip the straightforward sorted-array implementation");
+  rtf->add_flag("--no-general", a->no_general, "Skip the general workpiece's run of each cell");
   rtf->add_flag("--no-plot", a->no_plot, "Do not draw rtf.png");
   rtf->callback([a, &exit_code] {
     const analysis::OutputDir out(a->out);
     Progress progress("bench rtf");
-    const auto cells = analysis::bench_rtf(a->duration, !a->no_baseline, [&](double f) { progress(f); });
+    const auto cells =
+        analysis::bench_rtf(a->duration, !a->no_baseline, [&](double f) { progress(f); }, !a->no_general);
     analysis::write_rtf_report(cells, a->duration, a->out);
     double worst = 0.0;
+    std::vector<double> ratios;
     for (const auto& c : cells) {
       worst = std::max(worst, c.rtf);
-      fmt::print("N={:2d} dt={:4g} ms {:5g} rpm: RTF {:.5f} (paper {:4g}), dexels {:4d} (paper {:4d}), median step {:.2f} us{}\n",
+      std::string general;
+      if (c.general_halted != 0) {
+        general = ", general: halts (not timed)";
+      } else if (c.general_rtf > 0.0) {
+        general = fmt::format(", general RTF {:.5f} ({:.2f}x)", c.general_rtf, c.general_ratio());
+        ratios.push_back(c.general_ratio());
+      }
+      fmt::print("N={:2d} dt={:4g} ms {:5g} rpm: RTF {:.5f} (paper {:4g}), dexels {:4d} (paper {:4d}), median step {:.2f} us{}{}\n",
                  c.teeth, c.dt * 1e3, c.rpm, c.rtf, c.paper_rtf, c.dexels, c.paper_dexels, c.median_step_s * 1e6,
-                 c.baseline_rtf > 0 ? fmt::format(", baseline RTF {:.5f}", c.baseline_rtf) : std::string());
+                 c.baseline_rtf > 0 ? fmt::format(", baseline RTF {:.5f}", c.baseline_rtf) : std::string(), general);
     }
     fmt::print("worst cell RTF {:.5f}\n", worst);
+    if (!ratios.empty()) {
+      std::sort(ratios.begin(), ratios.end());
+      fmt::print("general / single over {} timed cells: median {:.2f}, {:.2f} to {:.2f}\n", ratios.size(),
+                 ratios[ratios.size() / 2], ratios.front(), ratios.back());
+    }
     if (!a->no_plot) plot("plot_rtf.py", {a->out});
     fmt::print("wrote {}/rtf.json, {}/report.md\n", a->out, a->out);
     exit_code = 0;

@@ -29,6 +29,9 @@
 
 namespace dexelmill {
 
+// The default spacing of the lines (workpiece.spacing): the tool radius over this.
+inline constexpr double kDefaultSpacingPerRadius = 50.0;
+
 namespace edge {
 struct Piece;  // src/edge_sweep.hpp
 }

@@ -20,7 +20,9 @@
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/run.hpp"
+#include "dexelmill/scenario.hpp"
 #include "dexelmill/simulator.hpp"
+#include "dexelmill/status.hpp"
 
 namespace dexelmill::analysis {
 
@@ -55,6 +57,16 @@ Scenario table3_scenario(int teeth, double dt, double rpm, double duration) {
   return sc;
 }
 
+Scenario table3_general_scenario(int teeth, double dt, double rpm, double duration) {
+  Scenario sc = table3_scenario(teeth, dt, rpm, duration);
+  sc.source = fmt::format("<Table 3, general workpiece: N={}, dt={:g} s, {:g} rpm>", teeth, dt, rpm);
+  WorkpieceParams& w = sc.model.workpiece;  // its rectangle, as lines
+  w.general = true;
+  w.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;
+  sc.validate();
+  return sc;
+}
+
 std::vector<RtfCell> table3_cells() {
   // The paper's Table 3 (Intel i7-8750H): RTF and dexel count after 10 s.
   const double speeds[7] = {100, 200, 500, 1000, 2000, 5000, 10000};
@@ -81,41 +93,78 @@ std::vector<RtfCell> table3_cells() {
   return cells;
 }
 
-std::vector<RtfCell> bench_rtf(double duration, bool with_baseline, const std::function<void(double)>& progress) {
+namespace {
+
+// RTF of a scenario's plain loop: thread CPU time over simulated time, the median of kRtfRuns
+// runs (the machine is shared; the runs are short), its range, and the last run's output. Halting
+// flags of the first run in *halted.
+struct TimedRuns {
+  double median = 0.0, min = 0.0, max = 0.0;
+  Output out;
+  std::uint32_t halted = 0;
+};
+TimedRuns timed_runs(const Scenario& sc) {
+  TimedRuns t;
+  Simulator sim(sc.model);
+  std::vector<double> runs;
+  const std::size_t n = sc.cycles();
+  const double dt = sc.model.cycle_time();
+  for (int run = 0; run < kRtfRuns; ++run) {
+    sim.reset();
+    const double cpu0 = thread_cpu_seconds();
+    for (std::size_t i = 0; i <= n; ++i) sim.update(sc.input_at(static_cast<double>(i) * dt), t.out);
+    runs.push_back((thread_cpu_seconds() - cpu0) / t.out.t);
+    if (run == 0) t.halted = t.out.flags & flag::halting;
+  }
+  t.median = quantile(runs, 0.5);
+  t.min = *std::min_element(runs.begin(), runs.end());
+  t.max = *std::max_element(runs.begin(), runs.end());
+  return t;
+}
+
+// Wall time of each update (a second run with a clock reading around every call): the median.
+std::vector<double> step_times(const Scenario& sc) {
+  Simulator sim(sc.model);
+  Output out;
+  const std::size_t n = sc.cycles();
+  std::vector<double> step_time(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    const Input in = sc.input_at(static_cast<double>(i) * sc.model.cycle_time());
+    const double t0 = now_s();
+    sim.update(in, out);
+    step_time[i] = now_s() - t0;
+  }
+  return step_time;
+}
+
+}  // namespace
+
+std::vector<RtfCell> bench_rtf(double duration, bool with_baseline, const std::function<void(double)>& progress,
+                               bool with_general) {
   auto cells = table3_cells();
   for (std::size_t k = 0; k < cells.size(); ++k) {
     RtfCell& c = cells[k];
     const Scenario sc = table3_scenario(c.teeth, c.dt, c.rpm, duration);
     const std::size_t n = sc.cycles();
-    Output out;
-    {
-      // RTF: CPU time of the plain loop, no timers inside; the median of kRtfRuns runs, since the
-      // machine is shared (the runs are short: 10 s simulated take some 20 ms).
-      Simulator sim(sc.model);
-      std::vector<double> runs;
-      for (int run = 0; run < kRtfRuns; ++run) {
-        sim.reset();
-        const double cpu0 = thread_cpu_seconds();
-        for (std::size_t i = 0; i <= n; ++i) sim.update(sc.input_at(static_cast<double>(i) * c.dt), out);
-        runs.push_back((thread_cpu_seconds() - cpu0) / out.t);
-      }
-      c.rtf = quantile(runs, 0.5);
-      c.rtf_min = *std::min_element(runs.begin(), runs.end());
-      c.rtf_max = *std::max_element(runs.begin(), runs.end());
-      c.dexels = out.dexels;
-    }
-    // Step times: a second run with a wall-clock reading around every update.
-    Simulator sim(sc.model);
-    std::vector<double> step_time(n + 1);
-    for (std::size_t i = 0; i <= n; ++i) {
-      const Input in = sc.input_at(static_cast<double>(i) * c.dt);
-      const double t0 = now_s();
-      sim.update(in, out);
-      step_time[i] = now_s() - t0;
-    }
+    const TimedRuns single = timed_runs(sc);
+    c.rtf = single.median;
+    c.rtf_min = single.min;
+    c.rtf_max = single.max;
+    c.dexels = single.out.dexels;
+    const std::vector<double> step_time = step_times(sc);
     c.median_step_s = quantile(step_time, 0.5);
     c.p99_step_s = quantile(step_time, 0.99);
     c.max_step_s = *std::max_element(step_time.begin(), step_time.end());
+    if (with_general) {
+      const Scenario gsc = table3_general_scenario(c.teeth, c.dt, c.rpm, duration);
+      const TimedRuns general = timed_runs(gsc);
+      c.general_halted = general.halted;
+      c.general_lines = general.out.dexels;
+      if (general.halted == 0) {
+        c.general_rtf = general.median;
+        c.general_median_step_s = quantile(step_times(gsc), 0.5);
+      }
+    }
     if (with_baseline) {
       BaselineSimulator base(sc);
       const double b0 = thread_cpu_seconds();
@@ -123,12 +172,36 @@ std::vector<RtfCell> bench_rtf(double duration, bool with_baseline, const std::f
         const Input in = sc.input_at(static_cast<double>(i) * c.dt);
         base.step({in.u_x, in.u_y});
       }
-      c.baseline_rtf = (thread_cpu_seconds() - b0) / out.t;
+      c.baseline_rtf = (thread_cpu_seconds() - b0) / single.out.t;
       c.baseline_dexels = static_cast<unsigned>(base.dexels());
     }
     if (progress) progress(static_cast<double>(k + 1) / cells.size());
   }
   return cells;
+}
+
+static std::string halting_names(std::uint32_t flags) {
+  std::string s;
+  for (const FlagText& f : flag_texts()) {
+    if (flags & f.bit) s += (s.empty() ? "" : ", ") + std::string(f.name);
+  }
+  return s;
+}
+
+std::string rtf_table(const std::vector<RtfCell>& cells) {
+  std::string md =
+      "| N | dt (ms) | rpm | dexels (paper) | RTF | paper RTF | median step (us) | baseline RTF | general RTF | "
+      "general / single |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : cells) {
+    md += fmt::format("| {} | {:g} | {:g} | {} ({}) | {:.5f} | {:g} | {:.2f} | {} | {} | {} |\n", c.teeth, c.dt * 1e3,
+                      c.rpm, c.dexels, c.paper_dexels, c.rtf, c.paper_rtf, c.median_step_s * 1e6,
+                      c.baseline_rtf > 0 ? fmt::format("{:.5f}", c.baseline_rtf) : std::string("-"),
+                      c.general_halted != 0 ? "halts: " + halting_names(c.general_halted)
+                      : c.general_rtf > 0   ? fmt::format("{:.5f}", c.general_rtf)
+                                            : std::string("-"),
+                      c.general_ratio() > 0 ? fmt::format("{:.2f}", c.general_ratio()) : std::string("-"));
+  }
+  return md;
 }
 
 void write_rtf_report(const std::vector<RtfCell>& cells, double duration, const std::string& dir) {
@@ -143,7 +216,11 @@ void write_rtf_report(const std::vector<RtfCell>& cells, double duration, const 
                           {"dexels", c.dexels}, {"median_step_s", c.median_step_s},
                           {"p99_step_s", c.p99_step_s}, {"max_step_s", c.max_step_s},
                           {"paper_rtf", c.paper_rtf}, {"paper_dexels", c.paper_dexels},
-                          {"baseline_rtf", c.baseline_rtf}, {"baseline_dexels", c.baseline_dexels}});
+                          {"baseline_rtf", c.baseline_rtf}, {"baseline_dexels", c.baseline_dexels},
+                          {"general_rtf", c.general_rtf}, {"general_lines", c.general_lines},
+                          {"general_median_step_s", c.general_median_step_s},
+                          {"general_halted", halting_names(c.general_halted)},
+                          {"general_ratio", c.general_ratio()}});
   }
   j["worst_rtf"] = worst;
   write_file(dir + "/rtf.json", j.dump(1) + "\n");
@@ -157,13 +234,15 @@ void write_rtf_report(const std::vector<RtfCell>& cells, double duration, const 
                     "`baseline` is a straightforward sorted-array implementation of the paper "
                     "(fresh binary searches, chords, Eq. 4 per dexel). Worst cell: RTF {:.4f}.\n\n",
                     duration, kRtfRuns, worst);
-  md << "| N | dt (ms) | rpm | dexels (paper) | RTF | paper RTF | speed-up | median step (us) | p99 (us) | max (us) | baseline RTF |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "`general RTF` is the same cell on the general workpiece (workpiece.model = \"general\": lines "
+        "along x and along y at R / 50, several intervals each), `general / single` the ratio of the two "
+        "RTFs; a cell whose general run halts (the flag named) is not timed.\n\n";
+  md << rtf_table(cells);
+  md << "\nStep times of the paper's field, 99th percentile and maximum (us):\n\n| N | dt (ms) | rpm | p99 | max |\n"
+        "|---|---|---|---|---|\n";
   for (const auto& c : cells) {
-    md << fmt::format("| {} | {:g} | {:g} | {} ({}) | {:.5f} | {:g} | {:.0f}x | {:.2f} | {:.2f} | {:.1f} | {} |\n",
-                      c.teeth, c.dt * 1e3, c.rpm, c.dexels, c.paper_dexels, c.rtf, c.paper_rtf,
-                      c.paper_rtf / c.rtf, c.median_step_s * 1e6, c.p99_step_s * 1e6, c.max_step_s * 1e6,
-                      c.baseline_rtf > 0 ? fmt::format("{:.5f}", c.baseline_rtf) : std::string("-"));
+    md << fmt::format("| {} | {:g} | {:g} | {:.2f} | {:.1f} |\n", c.teeth, c.dt * 1e3, c.rpm, c.p99_step_s * 1e6,
+                      c.max_step_s * 1e6);
   }
   md << "\nWhere the time goes (cachegrind and perf, N = 10, 0.2 ms, 10000 rpm, the worst cell): "
         "per tooth and step, the sweep over the dexels the edge passed (one walk from the dexel "

@@ -2,6 +2,7 @@
 // fixed CNC cycle, and a wall-clock-paced fixed-cycle runner.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,14 +28,28 @@ struct RtfCell {
   double max_step_s = 0.0;
   double baseline_rtf = 0.0;    // the straightforward sorted-array implementation
   unsigned baseline_dexels = 0;
+  // The same cell on the general workpiece (workpiece.model = "general", lines at the default
+  // spacing): RTF as above, its lines, and the halting flags when the run halts (then no RTF: a
+  // halted run cuts nothing and its time says nothing).
+  double general_rtf = 0.0;
+  double general_median_step_s = 0.0;
+  unsigned general_lines = 0;
+  std::uint32_t general_halted = 0;
+  double general_ratio() const noexcept { return general_halted == 0 && rtf > 0.0 ? general_rtf / rtf : 0.0; }
 };
 
 // The scenario of a Table 3 cell (docs/paper-notes.md: full slot, v_x = 0.02 m/s, 200 initial dexels over
 // 0.1 m, the arc scheme by default).
 Scenario table3_scenario(int teeth, double dt, double rpm, double duration);
+// The same on the general workpiece (its default spacing, R / 50).
+Scenario table3_general_scenario(int teeth, double dt, double rpm, double duration);
 std::vector<RtfCell> table3_cells();
-// Runs every cell for `duration` simulated seconds (10 s: the paper's).
-std::vector<RtfCell> bench_rtf(double duration, bool with_baseline, const std::function<void(double)>& progress);
+// Runs every cell for `duration` simulated seconds (10 s: the paper's), on the paper's field and,
+// with_general, on the general workpiece.
+std::vector<RtfCell> bench_rtf(double duration, bool with_baseline, const std::function<void(double)>& progress,
+                               bool with_general = true);
+// The markdown table of the cells (docs/performance.md holds what it printed).
+std::string rtf_table(const std::vector<RtfCell>& cells);
 void write_rtf_report(const std::vector<RtfCell>& cells, double duration, const std::string& dir);
 
 // ---- substeps ----
