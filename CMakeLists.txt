@@ -171,7 +171,8 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
     target_compile_options(dexelmill_python PRIVATE ${DEXELMILL_WARNINGS})
     target_link_libraries(dexelmill_python PRIVATE dexelmill_analysis)
     # The package's Python files beside the module, at every build (they change without it).
-    file(GLOB DEXELMILL_PY_FILES ${CMAKE_SOURCE_DIR}/python/dexelmill/*.py)
+    file(GLOB DEXELMILL_PY_FILES ${CMAKE_SOURCE_DIR}/python/dexelmill/*.py ${CMAKE_SOURCE_DIR}/python/dexelmill/*.pyi
+      ${CMAKE_SOURCE_DIR}/python/dexelmill/py.typed)
     add_custom_target(dexelmill_python_files ALL
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/python/dexelmill
       COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DEXELMILL_PY_FILES} ${CMAKE_BINARY_DIR}/python/dexelmill/

@@ -30,6 +30,7 @@ class CMakeBuild(build_ext):
 setup(
     packages=["dexelmill"],
     package_dir={"": "python"},
+    package_data={"dexelmill": ["_core.pyi", "py.typed"]},
     ext_modules=[Extension("dexelmill._core", sources=[])],
     cmdclass={"build_ext": CMakeBuild},
 )

@@ -256,3 +256,23 @@ def test_the_process_loop_is_the_one_dexelmill_run_runs():
     assert flags & dexelmill.Flag.spindle_reversed
     with pytest.raises(ValueError, match="direction"):
         dexelmill.Process(sc, direction="sideways")
+
+
+def test_the_type_stubs_are_the_modules():
+    # python/dexelmill/_core.pyi is generated from the compiled module (scripts/python_stubs.py);
+    # regenerated here, it must be the committed file, and it must name every public member.
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("python_stubs", os.path.join(SOURCE, "scripts", "python_stubs.py"))
+    stubs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(stubs)
+    text = stubs.stub(dexelmill._core)
+    with open(os.path.join(SOURCE, "python", "dexelmill", "_core.pyi")) as f:
+        assert f.read() == text, "run scripts/python_stubs.py build --write"
+    import ast
+    tree = ast.parse(text)
+    names = {n.name for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    public = {n for n in vars(dexelmill._core) if not n.startswith("_")}
+    assert public <= names, public - names
+    process = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Process")
+    update = next(f for f in process.body if isinstance(f, ast.FunctionDef) and f.name == "update")
+    assert [a.arg for a in update.args.args] == ["self", "u_x", "u_y", "spindle_rpm", "depth", "programmed_rpm"]
