@@ -56,7 +56,6 @@ add_library(dexelmill
   src/outline.cpp
   src/chatter_monitor.cpp
   src/control.cpp
-  src/path.cpp
   src/keys.cpp
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
@@ -64,11 +63,22 @@ target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
 # The core never reads errno: without it, a square root is one instruction rather than one plus a
 # test and a branch to the library for negative arguments. Results are unchanged (IEEE sqrt).
 target_compile_options(dexelmill PRIVATE -fno-math-errno)
-target_link_libraries(dexelmill PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+# It links nothing but Eigen: fmt (the set-up's error messages) is used header-only.
+target_link_libraries(dexelmill PUBLIC Eigen3::Eigen PRIVATE fmt::fmt-header-only)
+
+# Configuration: the scenario reader (TOML), the programmes (paths) and the G-code import
+# (LinuxCNC's interpreter) - everything that turns files into a Model and its inputs.
+add_library(dexelmill_config
+  src/config/scenario.cpp
+  src/config/path.cpp
+  src/config/gcode.cpp
+)
+target_include_directories(dexelmill_config PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_options(dexelmill_config PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_config PUBLIC dexelmill PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
 
 # Everything offline: scenario files, analytic references, error metrics, validations.
 add_library(dexelmill_analysis
-  src/scenario.cpp
   src/analysis/exact.cpp
   src/analysis/error_metrics.cpp
   src/analysis/run.cpp
@@ -80,14 +90,13 @@ add_library(dexelmill_analysis
   src/analysis/realtime.cpp
   src/analysis/replay.cpp
   src/analysis/output.cpp
-  src/analysis/gcode.cpp
   src/analysis/path_validation.cpp
   src/analysis/tool_validation.cpp
   src/analysis/validation_cases.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_analysis PUBLIC dexelmill tomlplusplus::tomlplusplus fmt::fmt
+target_link_libraries(dexelmill_analysis PUBLIC dexelmill dexelmill_config tomlplusplus::tomlplusplus fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
 
 # The C interface for adapters (LinuxCNC HAL component, FMU).
@@ -196,7 +205,7 @@ if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   set(DEXELMILL_FMU_SOURCES
     src/geometry.cpp src/dexel_field.cpp src/tool.cpp src/structure.cpp src/model.cpp src/simulator.cpp
     src/parallel_dexels.cpp src/dexel_grid_sweep.cpp src/process.cpp src/control.cpp src/dexel_grid.cpp src/outline.cpp src/chatter_monitor.cpp
-    src/path.cpp src/keys.cpp src/scenario.cpp src/analysis/gcode.cpp adapters/fmu/fmu.cpp)
+    src/keys.cpp src/config/path.cpp src/config/scenario.cpp src/config/gcode.cpp adapters/fmu/fmu.cpp)
   set(DEXELMILL_FMU_FLAGS -fvisibility=hidden -fvisibility-inlines-hidden -fno-math-errno)
   add_library(dexelmill_fmu_core OBJECT ${DEXELMILL_FMU_SOURCES} adapters/fmu/model_description.cpp)
   target_include_directories(dexelmill_fmu_core PRIVATE ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/adapters/fmu

@@ -6,7 +6,7 @@
 #include <unistd.h>
 
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;

@@ -5,13 +5,13 @@
 #include <cstdlib>
 #include <string>
 
-#include "dexelmill/analysis/gcode.hpp"
+#include "dexelmill/config/gcode.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  dexelmill::analysis::GcodeProgram g;
+  dexelmill::config::GcodeProgram g;
   try {
-    g = dexelmill::analysis::parse_canonical(text, "fuzz.ngc", dexelmill::MachineMap{});
+    g = dexelmill::config::parse_canonical(text, "fuzz.ngc", dexelmill::MachineMap{});
   } catch (const dexelmill::ConfigError&) {
     return 0;
   }

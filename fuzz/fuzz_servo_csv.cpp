@@ -5,7 +5,7 @@
 #include <string>
 
 #include "dexelmill/analysis/replay.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const dexelmill::Scenario sc = [] {

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <memory>
 
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace {

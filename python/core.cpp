@@ -17,7 +17,7 @@
 #include "dexelmill/process.hpp"
 #include "dexelmill/status.hpp"
 #include "dexelmill/keys.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace py = pybind11;

@@ -9,7 +9,7 @@
 
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/process.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 struct dexelmill_handle {
   dexelmill::Scenario scenario;

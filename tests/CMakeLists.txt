@@ -68,6 +68,8 @@ if(NOT DEXELMILL_SANITIZE)
 endif()
 
 # The C++ example gives the paper's Table 2 force: Fx = -300 N at a = 10 mm (Fig. 13), within 1 %.
+# The libraries' direction: the core needs only Eigen, config only the core (tests/layers_test.sh).
+add_test(NAME build.layers COMMAND bash ${CMAKE_SOURCE_DIR}/tests/layers_test.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 add_test(NAME examples.cpp_01_table2 COMMAND example_01_table2 ${CMAKE_SOURCE_DIR}/examples/table2.toml 0.01)
 set_tests_properties(examples.cpp_01_table2 PROPERTIES PASS_REGULAR_EXPRESSION "mean Fx -(29[7-9]|30[0-3])\\.[0-9] N")
 

@@ -16,7 +16,7 @@
 #include "dexelmill/c_api.h"
 #include "dexelmill/process.hpp"
 #include "fmu.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "cli_util.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill::test;

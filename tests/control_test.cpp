@@ -14,7 +14,7 @@
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/chatter_monitor.hpp"
 #include "dexelmill/control.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill {
 namespace {

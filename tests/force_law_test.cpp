@@ -5,7 +5,7 @@
 
 #include "dexelmill/analysis/exact.hpp"
 #include "dexelmill/force_law.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 using namespace dexelmill;
 

@@ -15,7 +15,7 @@
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/outline.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;

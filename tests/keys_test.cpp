@@ -11,7 +11,7 @@
 #include <string>
 
 #include "dexelmill/keys.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 using namespace dexelmill;
 

@@ -7,10 +7,10 @@
 #include <unistd.h>
 
 #include "cli_util.hpp"
-#include "dexelmill/analysis/gcode.hpp"
+#include "dexelmill/config/gcode.hpp"
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/path.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/path.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 using namespace dexelmill;
 
@@ -166,7 +166,7 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
       "   11 N4     ARC_FEED(20.0000, 0.0000, 15.0000, 0.0000, -1, -5.0000, 0.0000, 0.0000, 0.0000)\n"
       "   12 N5     STRAIGHT_TRAVERSE(20.0000, 0.0000, 5.0000, 0.0000, 0.0000, 0.0000)\n";
   MachineMap m;  // origin 0, top 0, mm
-  const analysis::GcodeProgram g = analysis::parse_canonical(canonical, "p.ngc", m);
+  const config::GcodeProgram g = config::parse_canonical(canonical, "p.ngc", m);
   ASSERT_EQ(g.path.size(), 3u);
   EXPECT_EQ(g.path.segment(0).line, 3);
   EXPECT_NEAR(g.path.segment(0).speed, 0.01, 1e-15);  // 600 mm/min
@@ -182,12 +182,12 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
   // Inches (G20) and a machine origin.
   MachineMap o;
   o.origin = {0.1, 0.0};
-  const analysis::GcodeProgram in = analysis::parse_canonical(
+  const config::GcodeProgram in = config::parse_canonical(
       "1 N..... USE_LENGTH_UNITS(CANON_UNITS_INCHES)\n2 N1 SET_FEED_RATE(10.0)\n3 N2 STRAIGHT_FEED(4.0, 1.0, 0.0, 0, 0, 0)\n", "i.ngc", o);
   EXPECT_NEAR(in.path.segment(0).to.x, 4.0 * 0.0254 - 0.1, 1e-15);
   EXPECT_NEAR(in.path.segment(0).to.y, 0.0254, 1e-15);
   EXPECT_NEAR(in.path.segment(0).speed, 10.0 * 0.0254 / 60.0, 1e-15);
-  EXPECT_THROW(analysis::parse_canonical("1 N7 SELECT_PLANE(CANON_PLANE_XZ)\n2 N7 SET_FEED_RATE(100)\n"
+  EXPECT_THROW(config::parse_canonical("1 N7 SELECT_PLANE(CANON_PLANE_XZ)\n2 N7 SET_FEED_RATE(100)\n"
                                          "3 N8 ARC_FEED(1, 0, 0.5, 0, 1, 0, 0, 0, 0)\n", "xz.ngc", m),
                ConfigError);
 }
@@ -199,7 +199,7 @@ TEST(Gcode, FuzzFindingsAreRefusedNotUndefined) {
   for (const char* text : {"1 N3 SET_FEED_RATE(100)\n2 N4 ARC_FEED(20, 0, 15, 0, 1e300, 0, 0, 0, 0)\n",
                            "1 N3 SET_FEED_RATE(100)\n2 N4 ARC_FEED(20, 0, 15, 0, nan, 0, 0, 0, 0)\n",
                            "1 N3 SET_FEED_RATE()\n", "1 N3 DWELL()\n"}) {
-    EXPECT_THROW(analysis::parse_canonical(text, "f.ngc", m), ConfigError) << text;
+    EXPECT_THROW(config::parse_canonical(text, "f.ngc", m), ConfigError) << text;
   }
 }
 
@@ -266,12 +266,12 @@ TEST(Gcode, InterpreterErrorsNameTheLine) {
   const std::string file = dexelmill::test::temp_dir("bad_arc.ngc");
   std::ofstream(file) << "G21 G90\nG1 X10 F100\n(a comment)\nG2 X20 Y0 R-1\nM2\n";
   try {
-    analysis::import_gcode(file, MachineMap{});
+    config::import_gcode(file, MachineMap{});
     FAIL() << "an impossible arc was accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find(file + ":4: G-code error"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(analysis::import_gcode(file + ".missing", MachineMap{}), ConfigError);
+  EXPECT_THROW(config::import_gcode(file + ".missing", MachineMap{}), ConfigError);
 }
 
 TEST(Gcode, CliRefusesWhatTheModelCannotFollowAndFlagsRapidsInMaterial) {

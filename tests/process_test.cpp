@@ -10,7 +10,7 @@
 
 #include "dexelmill/analysis/dynamic_validation.hpp"
 #include "dexelmill/process.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 using namespace dexelmill;
 

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "dexelmill/analysis/realtime.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;

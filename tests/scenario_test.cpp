@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 using namespace dexelmill;
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "dexelmill/analysis/dynamic_validation.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;

@@ -17,7 +17,7 @@
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/tool_validation.hpp"
 #include "dexelmill/force_law.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 using namespace dexelmill;

@@ -11,7 +11,7 @@
 
 #include "dexelmill/process.hpp"
 #include "dexelmill/keys.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::fmu {
 

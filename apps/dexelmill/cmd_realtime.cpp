@@ -8,7 +8,7 @@
 #include "common.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/realtime.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::cli {
 

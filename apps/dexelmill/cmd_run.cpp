@@ -9,7 +9,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::cli {
 

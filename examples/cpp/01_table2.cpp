@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 int main(int argc, char** argv) {

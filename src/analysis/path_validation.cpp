@@ -10,7 +10,7 @@
 
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace dexelmill::analysis {

@@ -20,7 +20,7 @@
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 #include "dexelmill/status.hpp"
 

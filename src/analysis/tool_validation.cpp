@@ -9,7 +9,7 @@
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/force_law.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace dexelmill::analysis {

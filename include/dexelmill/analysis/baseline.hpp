@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "dexelmill/geometry.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::analysis {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::analysis {
 

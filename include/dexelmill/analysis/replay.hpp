@@ -7,7 +7,7 @@
 
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/analysis/run.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::analysis {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace dexelmill::analysis {

@@ -8,7 +8,7 @@
 
 #include "dexelmill/analysis/error_metrics.hpp"
 #include "dexelmill/model.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::analysis {
 

@@ -10,7 +10,7 @@
 
 #include "dexelmill/control.hpp"
 #include "dexelmill/model.hpp"
-#include "dexelmill/path.hpp"
+#include "dexelmill/config/path.hpp"
 #include "dexelmill/simulator.hpp"
 
 namespace dexelmill {

@@ -1,4 +1,4 @@
-#include "dexelmill/path.hpp"
+#include "dexelmill/config/path.hpp"
 #include "dexelmill/error.hpp"
 
 #include <algorithm>

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/path.hpp"
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/path.hpp"
+#include "dexelmill/config/scenario.hpp"
 
-namespace dexelmill::analysis {
+namespace dexelmill::config {
 
 struct GcodeProgram {
   Path path;
@@ -32,4 +32,4 @@ GcodeProgram import_gcode(const std::string& file, const MachineMap& machine);
 // The canonical commands, for a caller that ran rs274 itself; `source` names the programme.
 GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& machine);
 
-}  // namespace dexelmill::analysis
+}  // namespace dexelmill::config

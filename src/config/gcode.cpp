@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/gcode.hpp"
+#include "dexelmill/config/gcode.hpp"
 
 #include <cctype>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-namespace dexelmill::analysis {
+namespace dexelmill::config {
 
 namespace {
 
@@ -249,4 +249,4 @@ GcodeProgram import_gcode(const std::string& file, const MachineMap& machine) {
   return parse_canonical(canonical, file, machine);
 }
 
-}  // namespace dexelmill::analysis
+}  // namespace dexelmill::config

@@ -1,4 +1,4 @@
-#include "dexelmill/scenario.hpp"
+#include "dexelmill/config/scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "dexelmill/analysis/gcode.hpp"
+#include "dexelmill/config/gcode.hpp"
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/keys.hpp"
 
@@ -723,7 +723,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       std::string file = gcode;
       const auto slash = source.find_last_of('/');
       if (file[0] != '/' && slash != std::string::npos) file = source.substr(0, slash + 1) + file;
-      analysis::GcodeProgram g = analysis::import_gcode(file, sc.machine);
+      config::GcodeProgram g = config::import_gcode(file, sc.machine);
       sc.program = std::move(g.path);
       sc.program_source = file;
       sc.program_warnings = std::move(g.warnings);

@@ -1,0 +1,38 @@
+#!/bin/bash
+# The libraries' direction (issue 22 item 4), checked on the built archives and the sources:
+#  - the real-time core (libdexelmill.a) needs nothing but Eigen and the C++ library: no undefined
+#    reference to fmt (used header-only), toml++ or nlohmann::json, nor to the configuration or
+#    the offline analysis;
+#  - the core's sources include no header of config/ or analysis/, config's none of analysis/.
+# usage: layers_test.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src=$1
+build=$2
+fail=0
+bad=$(nm -C -u "$build/libdexelmill.a" | grep -E 'fmt::|toml::|nlohmann::|dexelmill::config::|dexelmill::analysis::' | sort -u || true)
+if [ -n "$bad" ]; then
+  echo "libdexelmill.a (the core) refers to symbols outside it:"
+  echo "$bad"
+  fail=1
+fi
+bad=$(nm -C -u "$build/libdexelmill_config.a" | grep -E 'dexelmill::analysis::' | sort -u || true)
+if [ -n "$bad" ]; then
+  echo "libdexelmill_config.a refers to the analysis:"
+  echo "$bad"
+  fail=1
+fi
+core_sources=$(cd "$src" && ls src/*.cpp src/*.hpp include/dexelmill/*.hpp | grep -v '^src/c_api.cpp$')
+bad=$(cd "$src" && grep -ln '#include "dexelmill/\(config\|analysis\)/' $core_sources || true)
+if [ -n "$bad" ]; then
+  echo "core sources that include config/ or analysis/ headers:"
+  echo "$bad"
+  fail=1
+fi
+bad=$(cd "$src" && grep -ln '#include "dexelmill/analysis/' src/config/*.cpp include/dexelmill/config/*.hpp || true)
+if [ -n "$bad" ]; then
+  echo "config sources that include analysis/ headers:"
+  echo "$bad"
+  fail=1
+fi
+[ $fail -eq 0 ] && echo "layers: the core needs only Eigen; config needs only the core"
+exit $fail
