@@ -1,11 +1,16 @@
 #include "dexelmill/c_api.h"
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <memory>
 #include <string>
+#include <thread>
+
+#include <fmt/format.h>
 
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/process.hpp"
@@ -14,9 +19,20 @@
 struct dexelmill_handle {
   dexelmill::Scenario scenario;
   std::unique_ptr<dexelmill::Process> process;
-  std::string control_note;
   dexelmill::ProcessOutput out;
   double max_rpm = 0.0;  // rev/min: within the smallest tooth pitch per step
+  // The stability table, computed by `worker` from dexelmill_open on (sdm over the machine's
+  // speeds takes seconds, minutes with many modes): the servo thread adopts it once `ready` is
+  // set, the note is written before that and read after it.
+  dexelmill::StabilityTable table;
+  std::string control_note;
+  std::atomic<bool> ready{false}, cancel{false};
+  bool adopted = false;  // the servo thread's
+  std::thread worker;
+  ~dexelmill_handle() {
+    cancel.store(true);
+    if (worker.joinable()) worker.join();
+  }
 };
 
 extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_t error_size) {
@@ -26,11 +42,27 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
     // The CNC commands the speed: no process step may pass a tooth (replay() does the same).
     dexelmill::substep_within_pitch(h->scenario.model);
     h->max_rpm = dexelmill::max_rpm_within_pitch(h->scenario.model);
-    dexelmill::StabilityTable table = dexelmill::analysis::stability_table(h->scenario, &h->control_note, 2);
     h->process = std::make_unique<dexelmill::Process>(
         h->scenario.model,
         h->scenario.direction_given ? dexelmill::Process::Direction::fixed : dexelmill::Process::Direction::from_machine,
-        &h->scenario.control, std::move(table));
+        &h->scenario.control);
+    dexelmill_handle* raw = h.get();
+    raw->worker = std::thread([raw] {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::string note;
+      try {
+        raw->table = dexelmill::analysis::stability_table(raw->scenario, &note, 2, &raw->cancel);
+      } catch (const dexelmill::analysis::LobesCancelled&) {
+        note = "stability table: cancelled (closed before it was ready)";
+      } catch (const std::exception& e) {
+        raw->table = {};
+        note = std::string("stability table failed: ") + e.what() + "; the chatter control does not move the spindle";
+      }
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      raw->control_note = fmt::format("{} (computed in {:.2f} s on 2 threads, beside the servo thread, from load)",
+                                      note, seconds);
+      raw->ready.store(true, std::memory_order_release);
+    });
     return h.release();
   } catch (const std::exception& e) {
     if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", e.what());
@@ -53,6 +85,10 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
   sim_in.programmed_rpm = std::isfinite(in->rpm_programmed) ? std::abs(in->rpm_programmed) : 0.0;
+  if (!h->adopted && h->ready.load(std::memory_order_acquire)) {
+    h->process->adopt_table(&h->table);  // a pointer swap: the table was computed beside this loop
+    h->adopted = true;
+  }
   const Result r = h->process->update(sim_in, h->out);
   const Output& out = h->out.sim;
   const ChatterReading& ch = h->out.chatter;
@@ -76,6 +112,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->ctl_force = co.force;
   o->ctl_no_stable = co.no_stable_speed ? 1 : 0;
   o->ctl_changes = co.speed_changes;
+  o->ctl_table_ready = h->adopted ? 1 : 0;
   o->n_dexels = out.dexels;
   o->flag_bits = out.flags;
   o->capacity_hit = (out.flags & flag::capacity_reached) ? 1 : 0;
@@ -91,6 +128,16 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
 
 extern "C" double dexelmill_cycle_time(const dexelmill_handle* h) { return h->scenario.model.cycle_time(); }
 
-extern "C" const char* dexelmill_control_note(const dexelmill_handle* h) { return h->control_note.c_str(); }
+extern "C" const char* dexelmill_control_note(const dexelmill_handle* h) {
+  if (!h->ready.load(std::memory_order_acquire)) {
+    return "stability table: being computed beside the servo thread (HAL pin dexelmill.table-ready rises when it is "
+           "in use; until then the chatter control has no stable speed)";
+  }
+  return h->control_note.c_str();
+}
+
+extern "C" int dexelmill_control_ready(const dexelmill_handle* h) {
+  return h->ready.load(std::memory_order_acquire) ? 1 : 0;
+}
 
 extern "C" void dexelmill_close(dexelmill_handle* h) { delete h; }

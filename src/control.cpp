@@ -7,7 +7,7 @@
 namespace dexelmill {
 
 Controller::Controller(const ControlParams& params, StabilityTable table, int teeth)
-    : params_(params), table_(std::move(table)), teeth_(std::max(1, teeth)) {
+    : params_(params), own_(std::move(table)), teeth_(std::max(1, teeth)) {
   reset();
 }
 
@@ -16,14 +16,14 @@ void Controller::reset() noexcept {
 }
 
 double Controller::critical_depth_at(double rpm) const noexcept {
-  const std::vector<double>& r = table_.rpm;
+  const std::vector<double>& r = table_->rpm;
   if (r.empty()) return 0.0;
-  if (rpm <= r.front()) return table_.depth.front();
-  if (rpm >= r.back()) return table_.depth.back();
+  if (rpm <= r.front()) return table_->depth.front();
+  if (rpm >= r.back()) return table_->depth.back();
   const auto it = std::upper_bound(r.begin(), r.end(), rpm);
   const std::size_t k = static_cast<std::size_t>(it - r.begin());
   const double w = (rpm - r[k - 1]) / (r[k] - r[k - 1]);
-  return table_.depth[k - 1] + w * (table_.depth[k] - table_.depth[k - 1]);
+  return table_->depth[k - 1] + w * (table_->depth[k] - table_->depth[k - 1]);
 }
 
 double Controller::stable_rpm_for(double rpm, double depth) const noexcept { return nearest_stable(rpm, depth, -1.0); }
@@ -31,11 +31,11 @@ double Controller::stable_rpm_for(double rpm, double depth) const noexcept { ret
 double Controller::nearest_stable(double rpm, double depth, double away) const noexcept {
   const double need = depth * (1.0 + params_.margin);
   double best = -1.0, best_distance = 0.0;
-  for (std::size_t k = 0; k < table_.rpm.size(); ++k) {
-    const double d = std::abs(table_.rpm[k] - rpm);
-    if (!(table_.depth[k] >= need) || d <= away) continue;
+  for (std::size_t k = 0; k < table_->rpm.size(); ++k) {
+    const double d = std::abs(table_->rpm[k] - rpm);
+    if (!(table_->depth[k] >= need) || d <= away) continue;
     if (best < 0.0 || d < best_distance) {
-      best = table_.rpm[k];
+      best = table_->rpm[k];
       best_distance = d;
     }
   }
@@ -49,14 +49,14 @@ void Controller::update(const In& in, Out& out) noexcept {
   // Stable speed.
   const double found = stable_rpm_for(in.rpm, in.depth);
   out.critical_depth = critical_depth_at(in.rpm);
-  out.no_stable_speed = !table_.empty() && in.depth > 0.0 && found < 0.0;
+  out.no_stable_speed = !table_->empty() && in.depth > 0.0 && found < 0.0;
   out.stable_rpm = found >= 0.0 ? found : in.rpm;
   // A new programmed speed gives the spindle back to the programme.
   if (s_.latched_programmed > 0.0 && std::abs(in.programmed_rpm - s_.latched_programmed) > 1e-9 * s_.latched_programmed) {
     s_.override_factor = 1.0;
     s_.latched_programmed = 0.0;
   }
-  if (params_.avoidance && in.chatter && !s_.last_chatter && !table_.empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
+  if (params_.avoidance && in.chatter && !s_.last_chatter && !table_->empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
     // The table says the present speed is stable but the process chatters (another engagement
     // than the table's): take the nearest stable speed at least 2 % away.
     double target = found;

@@ -42,12 +42,13 @@ target_compile_definitions(dexelmill_alloc_tests PRIVATE DEXELMILL_SOURCE_DIR="$
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
 # The adapters' promises beyond their importers: the FMU's result/flags descriptions from the code's
-# tables, the C API's automatic substeps within a tooth pitch.
+# tables, the C API's automatic substeps within a tooth pitch and its stability table beside the loop.
 add_executable(dexelmill_adapters_tests adapters_test.cpp ${CMAKE_SOURCE_DIR}/adapters/fmu/fmu.cpp
   ${CMAKE_SOURCE_DIR}/adapters/fmu/model_description.cpp)
 target_include_directories(dexelmill_adapters_tests PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
 target_compile_options(dexelmill_adapters_tests PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_adapters_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_compile_definitions(dexelmill_adapters_tests PRIVATE DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(dexelmill_adapters_tests DISCOVERY_TIMEOUT 60)
 
 # Hardware-in-the-loop with LinuxCNC: needs the HAL component and root (the module is linked into

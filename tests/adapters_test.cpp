@@ -4,15 +4,20 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <unistd.h>
 
+#include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/c_api.h"
+#include "dexelmill/config/scenario.hpp"
+#include "dexelmill/control.hpp"
 #include "dexelmill/status.hpp"
 #include "fmu.hpp"
 
@@ -133,3 +138,41 @@ top_z = 0.0
     dexelmill_close(h);
   }
 }
+
+// The HAL component's stability table is computed beside the servo loop from dexelmill_open on:
+// the loop runs without it (no table: critical depth 0) until it is ready, then adopts it; the
+// table is the one stability_table gives (the controller's critical depth equal, ==), and the note
+// says how long it took. Closing before it is ready cancels it.
+TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
+  const std::string file = DEXELMILL_SOURCE_DIR "/adapters/linuxcnc/hil.toml";
+  char error[512] = "";
+  dexelmill_handle* h = dexelmill_open(file.c_str(), error, sizeof error);
+  ASSERT_NE(h, nullptr) << error;
+  dexelmill_input in{};
+  dexelmill_output o{};
+  in.x_cmd = -50.0;  // mm: beside the block, not cutting
+  in.rpm = 600.0;
+  in.rpm_programmed = 600.0;
+  in.on = 1;
+  for (int n = 0; n < 600000 && !o.ctl_table_ready; ++n) {  // 600 s of 1 ms cycles at the most
+    ASSERT_EQ(dexelmill_update(h, &in, &o), 0);
+    if (!o.ctl_table_ready) {
+      EXPECT_EQ(o.ctl_critical_depth, 0.0) << "no table yet";
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  ASSERT_EQ(o.ctl_table_ready, 1);
+  EXPECT_EQ(dexelmill_control_ready(h), 1);
+  const std::string note = dexelmill_control_note(h);
+  EXPECT_NE(note.find("computed in"), std::string::npos) << note;
+  Scenario sc = load_scenario(file);
+  Controller reference(sc.control, analysis::stability_table(sc, nullptr, 2), sc.model.tool.teeth);
+  EXPECT_GT(o.ctl_critical_depth, 0.0);
+  EXPECT_EQ(o.ctl_critical_depth, reference.critical_depth_at(600.0));
+  dexelmill_close(h);
+  // Opened and closed at once: the computation is cancelled, the close returns.
+  dexelmill_handle* quick = dexelmill_open(file.c_str(), error, sizeof error);
+  ASSERT_NE(quick, nullptr) << error;
+  dexelmill_close(quick);
+}
+

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <chrono>
+#include <thread>
 #include <vector>
 
 #include "dexelmill/c_api.h"
@@ -307,6 +309,9 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
   char error[512];
   dexelmill_handle* h = dexelmill_open(DEXELMILL_SOURCE_DIR "/adapters/linuxcnc/hil.toml", error, sizeof error);
   ASSERT_NE(h, nullptr) << error;
+  // The stability table is computed on a thread of its own (which allocates): wait for it, as the
+  // HIL driver waits for dexelmill.table-ready before it starts the programme.
+  while (dexelmill_control_ready(h) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   dexelmill_input in{};
   dexelmill_output o{};
   double override_seen = 1.0, feed_seen = 1.0;

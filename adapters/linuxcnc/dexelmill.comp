@@ -34,6 +34,7 @@ pin out s32 spindle_override_counts "the same in thousandths (e.g. for halui.spi
 pin out s32 speed_changes "how often the chatter control changed the spindle speed";
 pin out float adaptive_feed "feed scale holding [control] force_limit, for motion.adaptive-feed (M52 P1); 1 without a limit";
 pin out float force "resultant cutting force over about one tooth period (N)";
+pin out bit table_ready "the chatter control's stability table (sdm over [machine] spindle_rpm, computed beside the servo thread from load on) is in use; before it rises the control has no stable speed and critical_depth is 0";
 pin out s32 exec_time_ns "time spent in this function (ns)";
 pin out s32 period_ns "measured time between calls (ns)";
 pin out bit overflow "the dexel capacity was reached this cycle (the run goes on)";
@@ -132,6 +133,11 @@ FUNCTION(update) {
     speed_changes = o.ctl_changes;
     adaptive_feed = o.ctl_feed_scale;
     force = o.ctl_force;
+    if (o.ctl_table_ready && !table_ready) {
+        /* Once, the cycle the table comes into use: what it found and how long it took. */
+        rtapi_print("dexelmill: %s\n", dexelmill_control_note(sim));
+    }
+    table_ready = o.ctl_table_ready;
     overflow = o.capacity_hit;
     input_error = o.result == 2;
     step_too_large = o.step_unreliable;

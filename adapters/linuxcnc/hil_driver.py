@@ -27,6 +27,10 @@ def main():
     program = ini_value(ini, "DEXELMILL", "PROGRAM")
     raw = ini_value(ini, "DEXELMILL", "RECORD")
     timeout = float(ini_value(ini, "DEXELMILL", "TIMEOUT"))
+    try:
+        table_timeout = float(ini_value(ini, "DEXELMILL", "TABLE_TIMEOUT"))
+    except (configparser.Error, ValueError):
+        table_timeout = 600.0  # s: the stability table of the most modes and speeds the keys allow
     status_file = ini_value(ini, "DEXELMILL", "STATUS")
 
     c = linuxcnc.command()
@@ -68,6 +72,23 @@ def main():
         wait(lambda: all(s.homed[j] for j in range(s.joints)), 20, "homing")
         c.mode(linuxcnc.MODE_AUTO)
         wait(lambda: s.task_mode == linuxcnc.MODE_AUTO, 5, "switching to auto")
+        # The chatter control's stability table is computed beside the servo thread from load on
+        # (seconds; minutes with many modes and speeds): the programme starts once it is in use,
+        # so that the control acts from the first cut (dexelmill.table-ready).
+        def table_ready():
+            r = subprocess.run(["halcmd", "-s", "getp", "dexelmill.table-ready"], capture_output=True, text=True)
+            return r.returncode == 0 and r.stdout.strip() == "TRUE"
+        started = time.time()
+        next_note = started + 10.0
+        while not table_ready():
+            if time.time() > started + table_timeout:
+                raise TimeoutError(f"the stability table was not ready after {table_timeout:g} s "
+                                   "([DEXELMILL]TABLE_TIMEOUT): fewer [control] speeds or modes")
+            if time.time() > next_note:
+                print(f"dexelmill-hil: waiting for the stability table ({time.time() - started:.0f} s)", flush=True)
+                next_note += 10.0
+            time.sleep(0.05)
+        print(f"dexelmill-hil: stability table ready after {time.time() - started:.1f} s of waiting", flush=True)
         recorder = subprocess.Popen(["halsampler", "-t"], stdout=open(raw, "w"))
         time.sleep(0.2)
         c.program_open(program)

@@ -56,6 +56,8 @@ typedef struct {
   double ctl_force;           /* N, resultant cutting force over about a tooth period */
   int ctl_no_stable;          /* no speed of machine.spindle_rpm is stable at the present depth */
   int ctl_changes;            /* how often the control set the override */
+  int ctl_table_ready;        /* the stability table (computed in the background from
+                                 dexelmill_open) is in use; 0 before: no stable speed, no critical depth */
   /* The exact inputs given to Simulator::update (metres, rev/min), for bit-exact replay. */
   double sim_u_x, sim_u_y, sim_rpm, sim_depth;  /* sim_rpm signed: > 0 counter-clockwise */
 } dexelmill_output;
@@ -64,8 +66,13 @@ typedef struct {
 dexelmill_handle* dexelmill_open(const char* scenario_path, char* error, size_t error_size);
 int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, dexelmill_output* out);
 double dexelmill_cycle_time(const dexelmill_handle* h); /* s, dt * substeps of the scenario */
-/* What the set-up found about the chatter control (the stability table, or why there is none). */
+/* What the set-up found about the chatter control (the stability table, or why there is none), and
+ * how long the table took. The table is computed on a thread of its own from dexelmill_open on (it
+ * takes seconds to minutes with many modes and speeds); until it is ready the note says so and
+ * the control has no table (ctl_table_ready = 0). */
 const char* dexelmill_control_note(const dexelmill_handle* h);
+/* 1 once the stability table's computation has ended (its note is final), else 0. */
+int dexelmill_control_ready(const dexelmill_handle* h);
 void dexelmill_close(dexelmill_handle* h);
 
 #ifdef __cplusplus

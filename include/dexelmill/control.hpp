@@ -47,6 +47,8 @@ class Controller {
   // teeth: for the tooth period of the force filter. An empty table: no stable speed (the
   // spindle is never moved; critical_depth is 0).
   Controller(const ControlParams& params, StabilityTable table, int teeth);
+  Controller(const Controller&) = delete;  // it may point at a table it does not own
+  Controller& operator=(const Controller&) = delete;
 
   struct In {
     double t = 0.0;               // s
@@ -71,7 +73,10 @@ class Controller {
   double critical_depth_at(double rpm) const noexcept;
   // The nearest speed with a critical depth >= depth (1 + margin); < 0 when there is none.
   double stable_rpm_for(double rpm, double depth) const noexcept;
-  const StabilityTable& table() const noexcept { return table_; }
+  const StabilityTable& table() const noexcept { return *table_; }
+  // From now on the stability table is *table (owned by the caller, alive while this is used):
+  // a table computed after set-up, outside the real-time loop. A pointer swap: no allocation.
+  void adopt(const StabilityTable* table) noexcept { table_ = table != nullptr ? table : &own_; }
   const ControlParams& params() const noexcept { return params_; }
 
   // Everything update() changes: plain data, copied as one value (a process's saved state).
@@ -92,7 +97,8 @@ class Controller {
   // rpm; < 0 when there is none.
   double nearest_stable(double rpm, double depth, double away) const noexcept;
   ControlParams params_;
-  StabilityTable table_;
+  StabilityTable own_;
+  const StabilityTable* table_ = &own_;
   int teeth_ = 1;
   State s_;
 };

@@ -72,6 +72,11 @@ class Process {
   Simulator& simulator() noexcept { return *sim_[active_]; }
   const ChatterMonitor& monitor() const noexcept { return monitor_; }
   const Controller* controller() const noexcept { return control_.get(); }
+  // The controller's stability table from now on (Controller::adopt): one computed outside the
+  // real-time loop after set-up. A pointer swap; *table must outlive the process's use of it.
+  void adopt_table(const StabilityTable* table) noexcept {
+    if (control_) control_->adopt(table);
+  }
   // The run's direction once the spindle has turned: +1 counter-clockwise, -1 clockwise; 0 before
   // (and under Direction::fixed while it has only turned the wrong way).
   int direction() const noexcept { return chosen_; }

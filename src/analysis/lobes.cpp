@@ -489,8 +489,10 @@ LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unst
 template <class PerSpeed>
 std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
   std::vector<LobePoint> out(opt.rpms.size());
-  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) { out[i] = per_speed(i); },
-               opt.progress);
+  parallel_for(opt.rpms.size(), opt.jobs, [&](std::size_t i) {
+    if (opt.cancel != nullptr && opt.cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
+    out[i] = per_speed(i);
+  }, opt.progress);
   return out;
 }
 
@@ -712,7 +714,8 @@ std::vector<std::string> lobe_model_notes(const Scenario& sc, LobeMethod method)
 
 namespace dexelmill::analysis {
 
-StabilityTable stability_table(const Scenario& scenario, std::string* note, unsigned jobs) {
+StabilityTable stability_table(const Scenario& scenario, std::string* note, unsigned jobs,
+                               const std::atomic<bool>* cancel) {
   StabilityTable t;
   // The lobes of the scenario's straight cut (path.start and path.feed into the workpiece: the
   // engagement the table is for), also when a programme drives the run.
@@ -737,6 +740,7 @@ StabilityTable stability_table(const Scenario& scenario, std::string* note, unsi
   }
   LobeOptions opt;
   opt.jobs = std::max(1u, jobs);
+  opt.cancel = cancel;
   for (int k = 0; k < c.speeds; ++k) opt.rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
   const std::vector<LobePoint> pts = lobes_sdm(sc, opt);
   double deepest = 0.0, at = 0.0;

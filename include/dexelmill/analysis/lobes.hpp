@@ -11,6 +11,8 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <stdexcept>
 #include <complex>
 #include <functional>
 #include <optional>
@@ -68,6 +70,12 @@ struct LobeOptions {
   std::function<void(double)> progress;
   // sdm: this engagement instead of the workpiece's geometry (e.g. cut_engagement's).
   std::optional<Engagement> engagement;
+  // Set from another thread to stop the sweep (LobesCancelled is thrown); may be null.
+  const std::atomic<bool>* cancel = nullptr;
+};
+// What a cancelled sweep throws.
+struct LobesCancelled : std::runtime_error {
+  LobesCancelled() : std::runtime_error("the lobe computation was cancelled") {}
 };
 
 std::vector<LobePoint> lobes_zoa(const Scenario& scenario, const std::vector<double>& rpms);
@@ -78,7 +86,9 @@ std::vector<LobePoint> lobes_time_domain(const Scenario& scenario, const LobeOpt
 // equally spaced speeds; critical depths beyond the search range stand as kMaxInputDepth). Empty,
 // with the reason in *note, when the range is not given, the structure is rigid or the force law
 // is not linear; otherwise *note says the deepest stable cut of the range.
-StabilityTable stability_table(const Scenario& scenario, std::string* note = nullptr, unsigned jobs = 1);
+// cancel: as LobeOptions::cancel.
+StabilityTable stability_table(const Scenario& scenario, std::string* note = nullptr, unsigned jobs = 1,
+                               const std::atomic<bool>* cancel = nullptr);
 
 // Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L).
 double zoa_minimum_depth(const Scenario& scenario);
