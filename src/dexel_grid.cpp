@@ -14,38 +14,71 @@ void DexelGrid::setup(const Outline& outline, double spacing, int intervals, dou
   tolerance_ = tolerance;
   k_ = intervals;
   teeth_ = teeth;
+  spacing_ = spacing;
   min_piece_ = kMinPieceOfSpacing * spacing;
-  double x0 = outline.outer[0].x, x1 = x0, y0 = outline.outer[0].y, y1 = y0;
-  for (const Vec2& p : outline.outer) {
-    x0 = std::min(x0, p.x);
-    x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y);
-    y1 = std::max(y1, p.y);
-  }
-  std::vector<LineCrossing> cross;
+  std::size_t vertices = outline.outer.size();
+  for (const auto& h : outline.holes) vertices += h.size();
+  cross_.reserve(vertices + 2);  // a line meets each edge at most once
+  const Box box = bounding_box(outline);
   for (int f = 0; f < 2; ++f) {
-    const double lo = f == 0 ? y0 : x0, hi = f == 0 ? y1 : x1;
+    const int lines = lines_over(f == 0 ? box.y1 - box.y0 : box.x1 - box.x0);
+    count0_[f].assign(static_cast<std::size_t>(lines), 0);
+    slot0_[f].assign(static_cast<std::size_t>(lines) * k_, Interval{});
+    count_[f] = count0_[f];
+    slot_[f] = slot0_[f];
+    crossing_[f].assign(static_cast<std::size_t>(lines) * teeth_, Crossing{});
+  }
+  int f = 0, line = 0;
+  std::size_t pieces = 0;
+  if (!fill(outline, &f, &line, &pieces)) {
+    throw ConfigError(fmt::format(
+        "workpiece.outline: the line {} = {:g} m meets {} pieces of material, more than "
+        "workpiece.intervals = {} per dexel; raise workpiece.intervals (at most 64)",
+        f == 0 ? "y" : "x", family_[f].v(line), pieces, k_));
+  }
+}
+
+DexelGrid::Box DexelGrid::bounding_box(const Outline& outline) noexcept {
+  Box b{outline.outer[0].x, outline.outer[0].x, outline.outer[0].y, outline.outer[0].y};
+  for (const Vec2& p : outline.outer) {
+    b.x0 = std::min(b.x0, p.x);
+    b.x1 = std::max(b.x1, p.x);
+    b.y0 = std::min(b.y0, p.y);
+    b.y1 = std::max(b.y1, p.y);
+  }
+  return b;
+}
+
+int DexelGrid::lines_over(double extent) const noexcept {
+  return std::max(1, static_cast<int>(std::ceil(extent / spacing_ - 1e-9)));
+}
+
+bool DexelGrid::fill(const Outline& outline, int* bad_family, int* bad_line, std::size_t* bad_pieces) noexcept {
+  const Box box = bounding_box(outline);
+  for (int f = 0; f < 2; ++f) {
+    const double lo = f == 0 ? box.y0 : box.x0, hi = f == 0 ? box.y1 : box.x1;
     Family& fam = family_[f];
-    fam.lines = std::max(1, static_cast<int>(std::ceil((hi - lo) / spacing - 1e-9)));
+    fam.lines = lines_over(hi - lo);
+    if (static_cast<std::size_t>(fam.lines) != count0_[f].size()) return false;  // another extent: not this set-up
     fam.dv = (hi - lo) / fam.lines;  // the bounding box exactly, at most `spacing`
     fam.inv_dv = 1.0 / fam.dv;
     fam.v0 = lo;
-    count0_[f].assign(static_cast<std::size_t>(fam.lines), 0);
-    slot0_[f].assign(static_cast<std::size_t>(fam.lines) * k_, Interval{});
+    std::fill(count0_[f].begin(), count0_[f].end(), 0);
+    std::fill(slot0_[f].begin(), slot0_[f].end(), Interval{});
     for (int k = 0; k < fam.lines; ++k) {
       const double v = fam.v(k);
-      line_crossings(outline, f, v, &cross);
-      const std::size_t pairs = cross.size() / 2;
+      line_crossings(outline, f, v, &cross_);  // within cross_'s capacity: no allocation
+      const std::size_t pairs = cross_.size() / 2;
       if (pairs > static_cast<std::size_t>(k_)) {
-        throw ConfigError(fmt::format(
-            "workpiece.outline: the line {} = {:g} m meets {} pieces of material, more than "
-            "workpiece.intervals = {} per dexel; raise workpiece.intervals (at most 64)",
-            f == 0 ? "y" : "x", v, pairs, k_));
+        *bad_family = f;
+        *bad_line = k;
+        *bad_pieces = pairs;
+        return false;
       }
       for (std::size_t p = 0; p < pairs; ++p) {
         Interval s;
-        s.lo = GridBound::straight(cross[2 * p].u, v, cross[2 * p].slope);
-        s.hi = GridBound::straight(cross[2 * p + 1].u, v, cross[2 * p + 1].slope);
+        s.lo = GridBound::straight(cross_[2 * p].u, v, cross_[2 * p].slope);
+        s.hi = GridBound::straight(cross_[2 * p + 1].u, v, cross_[2 * p + 1].slope);
         s.lo_prev = s.lo;
         s.hi_prev = s.hi;
         slot0_[f][k * k_ + p] = s;
@@ -53,11 +86,14 @@ void DexelGrid::setup(const Outline& outline, double spacing, int intervals, dou
       count0_[f][k] = static_cast<std::uint8_t>(pairs);
     }
   }
-  for (int f = 0; f < 2; ++f) {
-    count_[f] = count0_[f];
-    slot_[f] = slot0_[f];
-    crossing_[f].assign(static_cast<std::size_t>(family_[f].lines) * teeth_, Crossing{});
-  }
+  reset();
+  return true;
+}
+
+bool DexelGrid::rebuild(const Outline& outline) noexcept {
+  int f = 0, line = 0;
+  std::size_t pieces = 0;
+  return fill(outline, &f, &line, &pieces);
 }
 
 void DexelGrid::reset() noexcept {

@@ -14,28 +14,19 @@ constexpr std::uint64_t kProcessMagic = 0x44584d50726f6331ull;  // "DXMProc1"
 
 Process::Process(const Model& model, Direction direction, const ControlParams* control, StabilityTable table)
     : model_(model), fixed_(direction == Direction::fixed) {
-  if (fixed_) {
-    fixed_direction_ = model.clockwise ? -1 : 1;
-    sim_[model.clockwise ? 1 : 0] = std::make_unique<Simulator>(model);
-  } else {
-    Model ccw = model, cw = model;
-    ccw.clockwise = false;
-    cw.clockwise = true;
-    sim_[0] = std::make_unique<Simulator>(ccw);
-    sim_[1] = std::make_unique<Simulator>(cw);
-  }
-  const Tool& tool = (sim_[0] ? *sim_[0] : *sim_[1]).tool();
-  if (control != nullptr) control_ = std::make_unique<Controller>(*control, std::move(table), tool.teeth);
+  fixed_direction_ = model.clockwise ? -1 : 1;
+  Model m = model;
+  if (!fixed_) m.clockwise = false;  // until the first turn says otherwise
+  sim_ = std::make_unique<Simulator>(m);
+  if (control != nullptr) control_ = std::make_unique<Controller>(*control, std::move(table), sim_->tool().teeth);
   reset();
 }
 
 void Process::reset() noexcept {
-  for (auto& s : sim_) {
-    if (s) s->reset();
-  }
+  sim_->reset();
+  if (!fixed_) sim_->set_clockwise(false);  // undecided again (reset: nothing is cut)
   chosen_ = 0;
   reversed_ = false;
-  active_ = fixed_ ? (fixed_direction_ < 0 ? 1 : 0) : 0;
   monitor_.reset(simulator().tool().period_angle, simulator().tool().teeth);
   if (control_) control_->reset();
 }
@@ -50,21 +41,15 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
       if (chosen_ == 0 && !reversed_) chosen_ = dir;
     } else if (chosen_ == 0) {
       chosen_ = dir;
-      active_ = dir > 0 ? 0 : 1;
+      // The first turn, clockwise: the simulator takes that frame (nothing can have been cut while
+      // the spindle stood); where it cannot, the cut stops as for a reversal.
+      if (dir < 0 && !sim_->set_clockwise(true)) reversed_ = true;
     } else {
       reversed_ = reversed_ || dir != chosen_;
     }
   }
   if (reversed_) in.depth = 0.0;  // the tool follows the command, nothing is cut
-  Result r = Result::ok;
-  if (!fixed_ && chosen_ == 0) {
-    // Not decided: both follow (the spindle stands; neither cuts).
-    Output other;
-    sim_[1]->update(in, other);
-    r = sim_[0]->update(in, out.sim);
-  } else {
-    r = sim_[active_]->update(in, out.sim);
-  }
+  Result r = sim_->update(in, out.sim);
   if (reversed_) {
     out.sim.flags |= flag::spindle_reversed;
     if (r == Result::ok || r == Result::capacity_reached) r = Result::halted;
@@ -88,12 +73,8 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
 }
 
 std::size_t Process::state_capacity() const noexcept {
-  std::size_t n = sizeof(kProcessMagic) + sizeof(ChatterMonitor) + sizeof(Controller::State) + 3 * sizeof(int) +
-                  2 * sizeof(std::uint64_t);
-  for (const auto& s : sim_) {
-    if (s) n += s->state_capacity();
-  }
-  return n;
+  return sizeof(kProcessMagic) + sizeof(ChatterMonitor) + sizeof(Controller::State) + 2 * sizeof(int) +
+         sim_->state_capacity();
 }
 
 std::size_t Process::save_state(void* buffer, std::size_t size) const noexcept {
@@ -102,63 +83,43 @@ std::size_t Process::save_state(void* buffer, std::size_t size) const noexcept {
   w.value(kProcessMagic);
   w.value(monitor_);
   w.value(control_ ? control_->state() : Controller::State{});
-  const int values[3] = {chosen_, active_, reversed_ ? 1 : 0};
-  for (int v : values) w.value(v);
+  w.value(chosen_);
+  w.value(static_cast<int>(reversed_ ? 1 : 0));
   if (!w.ok()) return 0;
-  std::size_t used = w.size();
-  auto* p = static_cast<std::uint8_t*>(buffer);
-  for (const auto& s : sim_) {
-    if (!s) continue;
-    // Each simulator's bytes behind their count.
-    if (size - used < sizeof(std::uint64_t)) return 0;
-    const std::size_t k = s->save_state(p + used + sizeof(std::uint64_t), size - used - sizeof(std::uint64_t));
-    if (k == 0) return 0;
-    const std::uint64_t count = k;
-    std::memcpy(p + used, &count, sizeof count);
-    used += sizeof count + k;
-  }
-  return used;
+  const std::size_t used = w.size();
+  const std::size_t k = sim_->save_state(static_cast<std::uint8_t*>(buffer) + used, size - used);
+  return k == 0 ? 0 : used + k;
 }
 
 Result Process::load_state(const void* buffer, std::size_t size) noexcept {
   StateReader r(buffer, size);
   std::uint64_t magic = 0;
-  r.value(magic);
   ChatterMonitor monitor;
   Controller::State cs;
-  int values[3] = {0, 0, 0};
+  int chosen = 0, reversed = 0;
+  r.value(magic);
   r.value(monitor);
   r.value(cs);
-  for (int& v : values) r.value(v);
-  if (!r.ok() || magic != kProcessMagic || values[1] < 0 || values[1] > 1 || !sim_[values[1]]) {
+  r.value(chosen);
+  r.value(reversed);
+  if (!r.ok() || magic != kProcessMagic || chosen < -1 || chosen > 1 || (fixed_ && chosen == -fixed_direction_)) {
     return Result::invalid_input;  // nothing changed
   }
-  std::size_t used = r.size();
-  const auto* p = static_cast<const std::uint8_t*>(buffer);
-  for (auto& s : sim_) {
-    if (!s) continue;
-    std::uint64_t count = 0;
-    if (size - used < sizeof count) {
-      reset();
-      return Result::invalid_input;
-    }
-    std::memcpy(&count, p + used, sizeof count);
-    used += sizeof count;
-    if (count > size - used || s->load_state(p + used, static_cast<std::size_t>(count)) != Result::ok) {
-      reset();
-      return Result::invalid_input;
-    }
-    used += static_cast<std::size_t>(count);
+  // The simulator in the saved run's frame before its state is read (a fresh process is still
+  // counter-clockwise): its fingerprint covers the frame.
+  if (!fixed_) {
+    sim_->reset();
+    sim_->set_clockwise(chosen < 0);
   }
-  if (used != size) {
+  const std::size_t used = r.size();
+  if (sim_->load_state(static_cast<const std::uint8_t*>(buffer) + used, size - used) != Result::ok) {
     reset();
     return Result::invalid_input;
   }
   monitor_ = monitor;
   if (control_) control_->set_state(cs);
-  chosen_ = values[0];
-  active_ = values[1];
-  reversed_ = values[2] != 0;
+  chosen_ = chosen;
+  reversed_ = reversed != 0;
   return Result::ok;
 }
 

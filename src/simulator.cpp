@@ -30,39 +30,99 @@ Model Simulator::frame_of(const Model& model) {
   return m;
 }
 
-Simulator::Simulator(const Model& model) : model_(model), frame_(frame_of(model)) {
+Simulator::Simulator(const Model& model) : model_(model) {
   model_.validate();
-  structure_.setup(frame_.structure, frame_.cycle_time(), frame_.steps_per_cycle_limit());
-  tool_ = Tool::compile(frame_.tool);
-  general_ = frame_.workpiece.general;
-  layered_ = frame_.workpiece.layered;
-  linear_law_ = frame_.cutting.linear();
-  resolve_contact_ = frame_.resolve_contact && frame_.structure.kind != StructureKind::rigid &&
-                     frame_.structure.integrator == Integrator::exact;
-  plain_ = linear_law_ && !layered_ && frame_.tool.slices == 1 && frame_.tool.helix == 0.0 && !tool_.runout &&
-           frame_.cutting.ka == 0.0;
-  const WorkpieceParams& w = frame_.workpiece;
-  const int n = layered_ ? static_cast<int>(w.layers.size()) - 1 : frame_.tool.slices;
+  // Both frames, so that the direction can still be decided at the spindle's first turn
+  // (set_clockwise): [0] counter-clockwise (the model as it is), [1] mirrored at y = 0.
+  for (int cw = 0; cw < 2; ++cw) {
+    Model m = model_;
+    m.clockwise = cw != 0;
+    frames_[static_cast<std::size_t>(cw)] = frame_of(m);
+    tools_[static_cast<std::size_t>(cw)] = Tool::compile(frames_[static_cast<std::size_t>(cw)].tool);
+    shapes_[static_cast<std::size_t>(cw)] = frames_[static_cast<std::size_t>(cw)].workpiece.shape();
+  }
+  frame_ = &frames_[model_.clockwise ? 1 : 0];
+  structure_.setup(frame_->structure, frame_->cycle_time(), frame_->steps_per_cycle_limit());
+  tool_ = tools_[model_.clockwise ? 1 : 0];
+  general_ = frame_->workpiece.general;
+  layered_ = frame_->workpiece.layered;
+  linear_law_ = frame_->cutting.linear();
+  resolve_contact_ = frame_->resolve_contact && frame_->structure.kind != StructureKind::rigid &&
+                     frame_->structure.integrator == Integrator::exact;
+  plain_ = linear_law_ && !layered_ && frame_->tool.slices == 1 && frame_->tool.helix == 0.0 && !tool_.runout &&
+           frame_->cutting.ka == 0.0;
+  const WorkpieceParams& w = frame_->workpiece;
+  const int n = layered_ ? static_cast<int>(w.layers.size()) - 1 : frame_->tool.slices;
   slices_.resize(static_cast<std::size_t>(n));
   if (general_) {
     grids_.resize(static_cast<std::size_t>(n));
-    grids_[0].setup(w.shape(), w.spacing, w.intervals, frame_.tool.radius, frame_.tool.teeth, frame_.tolerance);
+    grids_[0].setup(shapes_[model_.clockwise ? 1 : 0], w.spacing, w.intervals, frame_->tool.radius, frame_->tool.teeth, frame_->tolerance);
     for (int k = 1; k < n; ++k) grids_[static_cast<std::size_t>(k)] = grids_[0];  // the same material (set-up only)
   } else {
     fields_.resize(static_cast<std::size_t>(n));
-    for (ParallelDexels& m : fields_) m.setup(w, frame_.tool.radius, frame_.tolerance, frame_.scheme);
+    for (ParallelDexels& m : fields_) m.setup(w, frame_->tool.radius, frame_->tolerance, frame_->scheme);
   }
   if (layered_) layer_z_ = w.layers;
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
-  fingerprint_ = 0x44584d53u;  // "DXMS"
-  for (const std::uint64_t v : {model_hash(model_), static_cast<std::uint64_t>(state_capacity()),
-                                static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(tool_.teeth),
-                                static_cast<std::uint64_t>(general_), static_cast<std::uint64_t>(layered_),
-                                static_cast<std::uint64_t>(kStateVersion)}) {
-    fingerprint_ = (fingerprint_ ^ v) * 0x100000001b3ull;  // FNV-1a style mixing
+  for (int cw = 0; cw < 2; ++cw) {
+    Model m = model_;
+    m.clockwise = cw != 0;
+    std::uint64_t f = 0x44584d53u;  // "DXMS"
+    for (const std::uint64_t v : {model_hash(m), static_cast<std::uint64_t>(state_capacity()),
+                                  static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(tool_.teeth),
+                                  static_cast<std::uint64_t>(general_), static_cast<std::uint64_t>(layered_),
+                                  static_cast<std::uint64_t>(kStateVersion)}) {
+      f = (f ^ v) * 0x100000001b3ull;  // FNV-1a style mixing
+    }
+    fingerprints_[static_cast<std::size_t>(cw)] = f;
   }
+  fingerprint_ = fingerprints_[model_.clockwise ? 1 : 0];
   reset();
+}
+
+bool Simulator::set_clockwise(bool cw) noexcept {
+  if (cw == model_.clockwise) return true;
+  if (st_.cut_any || st_.material_changed) return false;  // the material is no longer the initial one
+  const std::size_t k = cw ? 1 : 0;
+  // The initial material in the other frame, into the buffers of this set-up (same sizes).
+  if (general_) {
+    if (!grids_[0].rebuild(shapes_[k])) return false;
+    for (std::size_t i = 1; i < grids_.size(); ++i) grids_[i].copy_state_from(grids_[0]);
+  } else {
+    for (ParallelDexels& m : fields_) m.rebuild(frames_[k].workpiece);
+  }
+  model_.clockwise = cw;
+  frame_ = &frames_[k];
+  tool_ = tools_[k];
+  fingerprint_ = fingerprints_[k];
+  // The state, mirrored at y = 0: nothing was cut and the spindle has not turned, so the position,
+  // the structure's state and the last output are all there is.
+  const auto mirror = [](Vec2& v) { v.y = -v.y; };
+  mirror(st_.u_prev);
+  mirror(st_.tcp_prev);
+  mirror(st_.held.last.force);
+  mirror(st_.held.last.jump);
+  mirror(st_.held.force_mean);
+  structure_.mirror_y();
+  // The edges where this frame's tool has them, as the steps since the placing call would have
+  // left them (the spindle at its start, the centre at tcp_prev).
+  const double c1 = st_.spindle.cos(), s1 = st_.spindle.sin();
+  for (Slice& sl : slices_) {
+    double cs = c1, sn = s1;
+    if (sl.lag != 0.0) {
+      const double cl = std::cos(sl.lag), sl_ = std::sin(sl.lag);
+      cs = c1 * cl + s1 * sl_;
+      sn = s1 * cl - c1 * sl_;
+    }
+    for (int j = 0; j < tool_.teeth; ++j) {
+      const Vec2 dir = tool_.direction(j, cs, sn);
+      sl.dir_prev[j] = dir;
+      sl.edge_prev[j] = st_.tcp_prev + tool_.radius * dir;
+      if (tool_.runout) sl.edge_prev[j] = sl.edge_prev[j] + tool_.offset(j, dir, c1, s1);
+    }
+  }
+  return true;
 }
 
 // The state in a buffer: the fingerprint, then the plain parts whole (State, Structure::State,
@@ -146,6 +206,7 @@ void Simulator::reset() noexcept {
   st_.halted = 0;
   st_.depth_prev = 0.0;
   st_.cut_any = false;
+  st_.material_changed = false;
 }
 
 std::size_t Simulator::state_bytes() const noexcept {
@@ -166,7 +227,7 @@ double Simulator::volume() const noexcept {
 void Simulator::slice_geometry(int k, double depth, double* width, double* lag) const noexcept {
   if (layered_) {
     const double z_lo = layer_z_[static_cast<std::size_t>(k)], z_hi = layer_z_[static_cast<std::size_t>(k) + 1];
-    const double tip = frame_.workpiece.z_top - depth;
+    const double tip = frame_->workpiece.z_top - depth;
     const double lo = std::max(z_lo, tip);
     *width = std::max(0.0, z_hi - lo);
     // The middle of the part in cut (or of the layer, not in cut) above the tip.
@@ -336,7 +397,7 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
   // The disc swept from st_.u_prev to u meets the workpiece's extent.
   const double r = tool_.radius;
   const Vec2 a = st_.u_prev;
-  const WorkpieceParams& box = frame_.workpiece;  // the outline's bounding box for the general workpiece
+  const WorkpieceParams& box = frame_->workpiece;  // the outline's bounding box for the general workpiece
   return std::max(a.x, u.x) + r > box.x_begin && std::min(a.x, u.x) - r < box.x_end &&
          std::max(a.y, u.y) + r > box.y_begin && std::min(a.y, u.y) - r < box.y_end;
 }
@@ -359,6 +420,7 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
     if (descent > kMaxRampSlope * run + tol) return flag::path_not_representable;  // a plunge
     bool overflow = false;
     grid.clear_disc(st_.tcp_prev, r, Observer{-1, st_.spindle.total()}, &overflow);
+    st_.material_changed = true;
     if (overflow) return flag::intervals_exhausted;
   }
   return 0;

@@ -140,6 +140,19 @@ void Structure::reset(Vec2 u) noexcept {
   }
 }
 
+void Structure::mirror_y() noexcept {
+  s_.u_prev.y = -s_.u_prev.y;
+  s_.u_dot.y = -s_.u_dot.y;
+  s_.u_ddot.y = -s_.u_ddot.y;
+  for (int i = 0; i < count_; ++i) {
+    if (osc_[i].direction != 1) continue;
+    OscillatorState& z = s_.osc[i];
+    z.x = -z.x;
+    z.v = -z.v;
+    z.w_prev = -z.w_prev;
+  }
+}
+
 Vec2 Structure::combine(Vec2 base, double OscillatorState::*field) const noexcept {
   if (params_.kind == StructureKind::sdof_x) return {s_.osc[0].*field, base.y};  // absolute x
   for (int i = 0; i < count_; ++i) (osc_[i].direction == 0 ? base.x : base.y) += s_.osc[i].*field;

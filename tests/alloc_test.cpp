@@ -117,8 +117,11 @@ TEST(NoAllocation, UpdateNeverAllocatesAfterConstruction) {
 // along -x beside the first, a reversal of the spindle (which halts), an interval overflow with two
 // intervals per line (the hole takes both); no allocation after construction.
 TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
+  // first: the spindle's first turn, counter-clockwise (+1) or clockwise (-1: the process's one
+  // simulator turns into the clockwise one then, its material rebuilt in place).
   for (StructureKind kind : {StructureKind::rigid, StructureKind::sdof_x, StructureKind::modal}) {
     for (int intervals : {8, 2}) {
+     for (double first : {1.0, -1.0}) {
       Model m = model_for(Scheme::arc, kind, 1024, 5);
       m.workpiece.general = true;
       m.workpiece.spacing = 2e-4;
@@ -149,7 +152,7 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
         } else {
           x -= v;  // along -x at y = 0.03: the lines along y now hold three pieces
         }
-        const double rpm = n < 35000 ? 2000.0 : -2000.0;  // reversed: halts
+        const double rpm = n < 20 ? 0.0 : n < 35000 ? first * 2000.0 : -first * 2000.0;  // standing, turning, reversed: halts
         ProcessInput in{x, y, rpm, 0.002};
         if (n % 9973 == 0) in.u_x = std::nan("");
         sim.update(in, po);
@@ -162,6 +165,8 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
         EXPECT_TRUE(flags & flag::intervals_exhausted);
       }
       EXPECT_LT(sim.simulator().grid().area(), 0.02);  // it cut
+      EXPECT_EQ(sim.direction(), first > 0 ? 1 : -1);
+     }
     }
   }
 }

@@ -76,8 +76,17 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
 // Direction from the machine: the first turn decides; the run is the one of a model built for that
 // direction (bit for bit); a later reversal halts and cuts nothing more.
 TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
+ // One simulator, built counter-clockwise: at the clockwise first turn it becomes the clockwise one
+ // (its material rebuilt in that frame), the paper's field and the general workpiece alike; the
+ // spindle stands for the first 50 cycles (the tool follows the command, the structure with it).
+ for (bool general : {false, true}) {
   Scenario sc = analysis::table2_scenario();
   sc.duration = 1.0;
+  sc.start = {-0.012, 0.0};  // m: 2 mm in front of the face, where the spindle may stand
+  if (general) {
+    sc.model.workpiece.general = true;
+    sc.model.workpiece.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;
+  }
   Model cw = sc.model;
   cw.clockwise = true;
   Process process(sc.model, Process::Direction::from_machine);
@@ -89,11 +98,13 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
   for (std::size_t n = 0; n <= sc.cycles(); ++n) {
     Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
     const bool reversed = n > half;
+    if (n < 50) in.spindle_rpm = 0.0;
     const Result r = process.update({in.u_x, in.u_y, reversed ? in.spindle_rpm : -in.spindle_rpm, in.depth}, po);
     if (!reversed) {
-      ASSERT_EQ(r, reference.update(in, out)) << n;
-      ASSERT_EQ(po.sim.fx, out.fx) << n;
+      ASSERT_EQ(r, reference.update(in, out)) << n << (general ? " general" : " single");
+      ASSERT_EQ(po.sim.fx, out.fx) << n << (general ? " general" : " single");
       ASSERT_EQ(po.sim.fy, out.fy) << n;
+      ASSERT_EQ(po.sim.y, out.y) << n;
     } else {
       EXPECT_EQ(r, Result::halted) << n;
       EXPECT_TRUE(po.sim.flags & flag::spindle_reversed) << n;
@@ -101,8 +112,11 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
     }
   }
   EXPECT_EQ(process.direction(), -1);
+  EXPECT_EQ(process.simulator().area(), reference.area());  // the same material: nothing after the reversal
+  EXPECT_LT(reference.area(), Simulator(cw).area());       // and it cut before it
   process.reset();
   EXPECT_EQ(process.direction(), 0);
+ }
 }
 
 // One signed convention: a process fixed to a clockwise scenario takes negative speeds; a positive

@@ -95,6 +95,10 @@ class DexelGrid {
   // model's (m), for the cutting kernels.
   void setup(const Outline& outline, double spacing, int intervals, double tool_radius, int teeth = 1,
              double tolerance = 1e-9);
+  // The initial material of another outline of the same extent (the mirrored one, when the
+  // spindle's first turn decides the frame) into the buffers set up, and reset() to it; no
+  // allocation. false (nothing usable) when the outline needs other sizes than the set-up's.
+  bool rebuild(const Outline& outline) noexcept;
 
   // ---- as a Workpiece (workpiece.hpp); the kernels are in src/dexel_grid_sweep.cpp ----
   // The tooth's tip removes material where it crosses a line of either family; returns the chip
@@ -213,6 +217,15 @@ class DexelGrid {
                        Observer me) noexcept;
   std::uint32_t remove_crossings_wide(const StepContext& ctx, int family, double phi0, Observer me) noexcept;
 
+  struct Box {
+    double x0, x1, y0, y1;
+  };
+  static Box bounding_box(const Outline& outline) noexcept;
+  int lines_over(double extent) const noexcept;
+  // The initial material of the outline into count0_ / slot0_ (sized by setup), then reset(); false
+  // with the first line that needs more than k_ intervals, or when the sizes differ.
+  bool fill(const Outline& outline, int* bad_family, int* bad_line, std::size_t* bad_pieces) noexcept;
+
   static bool own_pass(const GridOwner& o, Observer who) noexcept {
     return o.tooth == who.tooth && who.angle - o.angle < std::numbers::pi;
   }
@@ -222,7 +235,8 @@ class DexelGrid {
   Family family_[2];
   int k_ = 0;
   double r2_ = 0.0;
-  double radius_ = 0.0, tolerance_ = 0.0;
+  double radius_ = 0.0, tolerance_ = 0.0, spacing_ = 0.0;
+  std::vector<LineCrossing> cross_;  // scratch of fill(), reserved at set-up
   bool overflow_ = false;  // within one cut(): a split found no free slot
   std::vector<std::uint8_t> count_[2];
   std::vector<Interval> slot_[2];

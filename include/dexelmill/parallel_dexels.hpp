@@ -25,6 +25,9 @@ class ParallelDexels {
   // Allocates all memory (the field's capacity).
   void setup(const WorkpieceParams& params, double tool_radius, double tolerance, Scheme scheme);
   void reset() noexcept { field_.reset(); }
+  // The initial dexels of other parameters of the same capacity (the mirrored extent), reset to
+  // them; no allocation.
+  void rebuild(const WorkpieceParams& params) noexcept { field_.setup(params, radius_); }
   // The tool was (re)placed: the searches start afresh.
   void place() noexcept { hint_.fill(0); }
 

@@ -11,10 +11,11 @@
 // Spindle direction, one convention in every API: ProcessInput::spindle_rpm is signed, > 0
 // counter-clockwise seen from +z (M4 on a usual machine), < 0 clockwise (M3). The direction is
 // decided once per run: by the model (Model::clockwise) when the scenario gives it
-// (Direction::fixed), or by the spindle's first turn (Direction::from_machine). A spindle that
-// turns the other way afterwards stops the cut (flag::spindle_reversed, Result::halted): the
-// material model holds one direction per run. Before the spindle first turns, the tool follows
-// the command and nothing is cut.
+// (Direction::fixed), or by the spindle's first turn (Direction::from_machine: one simulator,
+// built counter-clockwise and turned into the clockwise one at a clockwise first turn,
+// Simulator::set_clockwise). A spindle that turns the other way afterwards stops the cut
+// (flag::spindle_reversed, Result::halted): the material model holds one direction per run.
+// Before the spindle first turns, the tool follows the command and nothing is cut.
 //
 // After construction nothing here allocates, throws, locks or prints.
 #pragma once
@@ -66,10 +67,10 @@ class Process {
   // Back to the initial workpiece, an undecided direction, a fresh monitor and controller.
   void reset() noexcept;
 
-  // The simulator that cuts (before the spindle has turned under Direction::from_machine: the
-  // counter-clockwise one).
-  const Simulator& simulator() const noexcept { return *sim_[active_]; }
-  Simulator& simulator() noexcept { return *sim_[active_]; }
+  // The simulator (before the spindle has turned under Direction::from_machine: in the
+  // counter-clockwise frame).
+  const Simulator& simulator() const noexcept { return *sim_; }
+  Simulator& simulator() noexcept { return *sim_; }
   const ChatterMonitor& monitor() const noexcept { return monitor_; }
   const Controller* controller() const noexcept { return control_.get(); }
   // The controller's stability table from now on (Controller::adopt): one computed outside the
@@ -90,14 +91,13 @@ class Process {
 
  private:
   Model model_;
-  std::unique_ptr<Simulator> sim_[2];  // [0] counter-clockwise, [1] clockwise (one null when fixed)
+  std::unique_ptr<Simulator> sim_;
   ChatterMonitor monitor_;
   std::unique_ptr<Controller> control_;
   bool fixed_ = false;
   int fixed_direction_ = 1;
   // state
   int chosen_ = 0;
-  int active_ = 0;
   bool reversed_ = false;
 };
 

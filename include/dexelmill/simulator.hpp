@@ -83,12 +83,19 @@ class Simulator {
   double layer_top(int k) const noexcept { return layer_z_[static_cast<std::size_t>(k) + 1]; }
   // Material volume of a layered workpiece (m^3): the layers' areas times their thickness.
   double volume() const noexcept;
-  bool general() const noexcept { return frame_.workpiece.general; }
+  bool general() const noexcept { return frame_->workpiece.general; }
   bool layered() const noexcept { return layered_; }
   double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
   // Memory held by the state, fixed at construction.
   std::size_t state_bytes() const noexcept;
+
+  // The spindle's direction decided after construction (Process: the machine's first turn): the
+  // simulator becomes the one a model with Model::clockwise = cw builds (its frame, its initial
+  // material rebuilt into the buffers of the set-up, the position and the structure's state
+  // mirrored), bit for bit. Only while nothing was cut and the spindle has not turned; false
+  // otherwise (nothing changed). No allocation.
+  bool set_clockwise(bool cw) noexcept;
 
   // The mutable state (MuJoCo's mjData): everything update() changes, so that a run can be forked,
   // rolled back (an FMU's get/set state) and checkpointed. None of these allocates or throws.
@@ -164,8 +171,14 @@ class Simulator {
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
   static Model frame_of(const Model& model);
-  Model model_;   // as given
-  Model frame_;   // in the simulator's frame
+  Model model_;   // as given (clockwise: the direction decided)
+  // Both frames, counter-clockwise [0] and clockwise [1], compiled at set-up: the model in the
+  // simulator's frame, its tool, its outline; frame_ points at the one in use.
+  std::array<Model, 2> frames_;
+  std::array<Tool, 2> tools_;
+  std::array<Outline, 2> shapes_;
+  std::array<std::uint64_t, 2> fingerprints_{};
+  const Model* frame_ = nullptr;
   Tool tool_;
   // One material per axial slice of the tool (or per workpiece layer): fields_ for the paper's
   // workpiece, grids_ for the general one (the other is empty), and each slice's edges.
@@ -209,6 +222,7 @@ class Simulator {
     std::uint32_t halted = 0;  // the halting flags raised since reset (sticky)
     double depth_prev = 0.0;   // depth of the previous cycle
     bool cut_any = false;      // material removed since reset
+    bool material_changed = false;  // a layer's disc cleared by the end face since reset
     Held held{};
   };
   // Each slice's edges.

@@ -42,7 +42,7 @@ inline constexpr std::uint32_t spindle_stopped_in_material = 1u << 5;
 // The general workpiece (DexelGrid): a cut would split a line's material into more pieces than
 // workpiece.intervals holds. The material would be wrong from then on: halts like the flags above.
 inline constexpr std::uint32_t intervals_exhausted = 1u << 6;
-// Set by MachineSpindle (the CNC adapters), not by Simulator: the machine's spindle turned the
+// Set by Process (the CNC adapters' loop), not by Simulator: the machine's spindle turned the
 // other way than the run's direction (the first one it turned in, or the scenario's
 // spindle.direction). From then on nothing is cut.
 inline constexpr std::uint32_t spindle_reversed = 1u << 7;

@@ -94,6 +94,8 @@ class Structure {
     Vec2 u_prev{}, u_dot{}, u_ddot{};  // the commanded position and its rates (relative damping, modes)
   };
   const State& state() const noexcept { return s_; }
+  // The state mirrored at y = 0 (the y components and the oscillators along y negated).
+  void mirror_y() noexcept;
   void set_state(const State& s) noexcept { s_ = s; }
 
  private:
