@@ -151,6 +151,35 @@ TEST(Monitor, DepthRampIsFlaggedWithinOneSecondOfTheOnset) {
   EXPECT_EQ(r.summary.online.rises, 1);
 }
 
+// The onset the fit finds does not depend on the seed the entry leaves: the same ramp with the
+// teeth at other angles when the cut starts (0, a fifth and half of the 36 deg pitch: a HIL run
+// whose programme started 2 ms later gave 15.05 mm instead of 16.08 mm while the fit took in the
+// saturated vibration, 16.22 and 16.26 mm since it fits the linear part only) gives the same
+// depth within 2 % (the fit's scatter over seeds), all below the time-domain limit at 600 rpm
+// (17.0 mm for hil.toml) and within 10 % of it (the HIL test's acceptance).
+TEST(Monitor, TheRampsOnsetDoesNotDependOnTheSeed) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  std::vector<double> onsets;
+  for (const char* angle : {"0", "7.2", "18"}) {
+    const Scenario sc = hil_programme("depth_ramp.ngc", {std::string("tool.start_angle_deg=") + angle});
+    const analysis::RunResult r = analysis::run(sc);
+    std::size_t a = 0, b = 0;
+    for (std::size_t i = 1; i < r.samples.size(); ++i) {
+      if (r.samples[i].depth > r.samples[i - 1].depth && r.samples[i].depth > 0.0121) {
+        if (a == 0) a = i;
+        b = i;
+      }
+    }
+    ASSERT_GT(b, a);
+    onsets.push_back(analysis::onset_depth(r.samples, a, b, 0.01));
+  }
+  const auto [lo, hi] = std::minmax_element(onsets.begin(), onsets.end());
+  EXPECT_LE(*hi - *lo, 0.02 * *hi) << onsets[0] << " " << onsets[1] << " " << onsets[2];
+  for (double o : onsets) {
+    EXPECT_NEAR(o, 0.0170, 0.1 * 0.0170) << o;
+  }
+}
+
 TEST(Monitor, NoFalseAlarmInStableCutsEntriesExitsAndFeedOrSpeedChanges) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   {

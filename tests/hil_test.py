@@ -102,7 +102,9 @@ class Hil(unittest.TestCase):
         self.assertEqual(l.returncode, 0, l.stdout + l.stderr)
         with open(os.path.join(lobes, "lobes.csv")) as f:
             critical = float(f.read().splitlines()[1].split(",")[1])
-        # The issue's acceptance: within 10 % (measured: 16.1 mm against 16.7 mm).
+        # The issue's acceptance: within 10 % (measured: 16.2-16.3 mm against 17.0 mm, whatever the
+        # 2 ms by which the programme's start moves from run to run; tests/control_test.cpp
+        # TheRampsOnsetDoesNotDependOnTheSeed).
         self.assertAlmostEqual(onset, critical, delta=0.10 * critical)
         # The online flag rises within 1.0 s after the onset (issue 12; measured 0.68 s), and not
         # before the growth (half a second of slack: the onset is a fit).

@@ -355,11 +355,15 @@ double onset_depth(const std::vector<Sample>& s, std::size_t begin, std::size_t 
   const double top = *std::max_element(lowest, env.end());
   const double end_level = *std::max_element(env.end() - static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, env.size() / 10)), env.end());
   if (end_level < top - std::log(10.0)) return 0.0;
-  // Least squares of env = A + B a + C a^2 over the growth branch.
+  // Least squares of env = A + B a + C a^2 over the growth branch: on a ramp through the critical
+  // depth a_c the growth rate is linear in a - a_c, so the log amplitude is a parabola with its
+  // vertex at a_c - while the vibration is linear. Where it saturates (the tool leaves the cut:
+  // within a factor of 10 of the largest level) the parabola no longer holds and would pull the
+  // vertex towards the saturation's depth, which moves with the seed the entry left.
   double sx[5] = {0, 0, 0, 0, 0}, sy[3] = {0, 0, 0};
   std::size_t n = 0;
   for (auto it = lowest; it != env.end(); ++it) {
-    if (*it < floor + std::log(1e3)) continue;
+    if (*it < floor + std::log(1e3) || *it > top - std::log(10.0)) continue;
     const double a = depth[static_cast<std::size_t>(it - env.begin()) + 1] * 1e3;  // mm, for conditioning
     double ak = 1.0;
     for (int q = 0; q < 5; ++q) {
