@@ -53,6 +53,22 @@ struct PyCycle {
   Controller::Out control;
 };
 
+// A state as bytes and back (Simulator and Process have the same save/load contract).
+template <class T>
+py::bytes state_bytes_of(const T& object) {
+  std::string buf(object.state_capacity(), '\0');
+  buf.resize(object.save_state(buf.data(), buf.size()));
+  return py::bytes(buf);
+}
+template <class T>
+void restore_state_of(T& object, const py::bytes& b, const char* what) {
+  const std::string s = b;
+  if (object.load_state(s.data(), s.size()) != Result::ok) {
+    throw py::value_error(std::string("restore: not a state of a ") + what + " of this model (or damaged); the " + what +
+                          " was reset");
+  }
+}
+
 // The whole run: one row per cycle (the scenario's inputs, or inputs[n] = (u_x, u_y, rpm, depth)).
 py::dict run_arrays(const Scenario& sc, py::object inputs) {
   std::vector<double> in;
@@ -251,22 +267,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("direction", [](const PyProcess& p) { return p.process->direction(); },
                              "+1 counter-clockwise, -1 clockwise, 0 not decided yet")
       .def_property_readonly("note", [](const PyProcess& p) { return p.note; }, "what the controller's set-up found")
-      .def("state",
-           [](const PyProcess& p) {
-             std::string buf(p.process->state_capacity(), '\0');
-             buf.resize(p.process->save_state(buf.data(), buf.size()));
-             return py::bytes(buf);
-           },
+      .def("state", [](const PyProcess& p) { return state_bytes_of(*p.process); },
            "The loop's whole mutable state (simulator, monitor, controller, direction) as bytes.")
-      .def(
-          "restore",
-          [](PyProcess& p, const py::bytes& b) {
-            const std::string s = b;
-            if (p.process->load_state(s.data(), s.size()) != Result::ok) {
-              throw py::value_error("restore: not a state of a process of this model (or damaged); the process was reset");
-            }
-          },
-          py::arg("state"));
+      .def("restore", [](PyProcess& p, const py::bytes& b) { restore_state_of(*p.process, b, "process"); },
+           py::arg("state"));
 
   py::class_<Scenario>(m, "Scenario", "A scenario: the model and the run it describes (SI units)")
       .def_static(
@@ -354,22 +358,9 @@ PYBIND11_MODULE(_core, m) {
           "preallocated out[k, :] (columns: dexelmill.OUTPUT_FIELDS), with the GIL released and no allocation; "
           "returns the last cycle's Result code.")
       .def("reset", &Simulator::reset)
-      .def("state",
-           [](const Simulator& sim) {
-             std::string buf(sim.state_capacity(), '\0');
-             const std::size_t n = sim.save_state(buf.data(), buf.size());
-             buf.resize(n);
-             return py::bytes(buf);
-           },
+      .def("state", [](const Simulator& sim) { return state_bytes_of(sim); },
            "The whole mutable state as bytes (restore() takes it back; a checkpoint file can hold it).")
-      .def(
-          "restore",
-          [](Simulator& sim, const py::bytes& b) {
-            const std::string s = b;
-            if (sim.load_state(s.data(), s.size()) != Result::ok) {
-              throw py::value_error("restore: not a state of a simulator of this model (or damaged); the simulator was reset");
-            }
-          },
+      .def("restore", [](Simulator& sim, const py::bytes& b) { restore_state_of(sim, b, "simulator"); },
           py::arg("state"))
       .def_property_readonly("state_bytes", &Simulator::state_bytes, "memory held, fixed at construction (bytes)");
 

@@ -122,14 +122,9 @@ TEST(Monitor, SaturatedChatterIsFlaggedAndADecayClearsIt) {
 
 // --- the detector on the programmes ----------------------------------------------------------
 
-TEST(Monitor, DepthRampIsFlaggedWithinOneSecondOfTheOnset) {
-  // depth_ramp.ngc offline (LinuxCNC's interpreter, not its planner): the onset the replay's fit
-  // finds (onset_depth, the vertex of the log envelope against the depth) and the flag of the
-  // detector that runs in the HAL component. Acceptance of the issue: within 1.0 s after it.
-  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
-  const Scenario sc = hil_programme("depth_ramp.ngc");
-  const analysis::RunResult r = analysis::run(sc);
-  // The ramp: the cycles whose depth rises.
+namespace {
+// depth_ramp.ngc's ramp: the first and last cycle whose depth rises above 12.1 mm.
+std::pair<std::size_t, std::size_t> ramp_of(const analysis::RunResult& r) {
   std::size_t a = 0, b = 0;
   for (std::size_t i = 1; i < r.samples.size(); ++i) {
     if (r.samples[i].depth > r.samples[i - 1].depth && r.samples[i].depth > 0.0121) {
@@ -137,6 +132,18 @@ TEST(Monitor, DepthRampIsFlaggedWithinOneSecondOfTheOnset) {
       b = i;
     }
   }
+  return {a, b};
+}
+}  // namespace
+
+TEST(Monitor, DepthRampIsFlaggedWithinOneSecondOfTheOnset) {
+  // depth_ramp.ngc offline (LinuxCNC's interpreter, not its planner): the onset the replay's fit
+  // finds (onset_depth, the vertex of the log envelope against the depth) and the flag of the
+  // detector that runs in the HAL component. Acceptance of the issue: within 1.0 s after it.
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const Scenario sc = hil_programme("depth_ramp.ngc");
+  const analysis::RunResult r = analysis::run(sc);
+  const auto [a, b] = ramp_of(r);
   ASSERT_GT(b, a);
   const double onset = analysis::onset_depth(r.samples, a, b, 0.01);
   ASSERT_GT(onset, 0.012);
@@ -163,13 +170,7 @@ TEST(Monitor, TheRampsOnsetDoesNotDependOnTheSeed) {
   for (const char* angle : {"0", "7.2", "18"}) {
     const Scenario sc = hil_programme("depth_ramp.ngc", {std::string("tool.start_angle_deg=") + angle});
     const analysis::RunResult r = analysis::run(sc);
-    std::size_t a = 0, b = 0;
-    for (std::size_t i = 1; i < r.samples.size(); ++i) {
-      if (r.samples[i].depth > r.samples[i - 1].depth && r.samples[i].depth > 0.0121) {
-        if (a == 0) a = i;
-        b = i;
-      }
-    }
+    const auto [a, b] = ramp_of(r);
     ASSERT_GT(b, a);
     onsets.push_back(analysis::onset_depth(r.samples, a, b, 0.01));
   }
