@@ -79,10 +79,26 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
  // One simulator, built counter-clockwise: at the clockwise first turn it becomes the clockwise one
  // (its material rebuilt in that frame), the paper's field and the general workpiece alike; the
  // spindle stands for the first 50 cycles (the tool follows the command, the structure with it).
- for (bool general : {false, true}) {
+ // Variant 2: an end mill (30 deg helix in 4 slices, 10 um runout): the slices' lags and the
+ // teeth's offsets where the clockwise tool has them. Variant 3: modes in x and y (the y mode's
+ // state mirrored), the tool fed in while the spindle stands moves the structure.
+ for (int variant : {0, 1, 2, 3}) {
+  const bool general = variant == 1;
   Scenario sc = analysis::table2_scenario();
   sc.duration = 1.0;
   sc.start = {-0.012, 0.0};  // m: 2 mm in front of the face, where the spindle may stand
+  if (variant == 3) {
+    StructureParams& st = sc.model.structure;
+    st.kind = StructureKind::modal;
+    st.mode_count = 2;
+    st.modes[0] = Mode{0, 80.0, 0.05, 1e7};
+    st.modes[1] = Mode{1, 95.0, 0.04, 1.2e7};
+  }
+  if (variant == 2) {
+    sc.model.tool.helix = 30.0 * kPi / 180.0;
+    sc.model.tool.slices = 4;
+    sc.model.tool.runout[0] = 10e-6;
+  }
   if (general) {
     sc.model.workpiece.general = true;
     sc.model.workpiece.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;
@@ -101,8 +117,8 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
     if (n < 50) in.spindle_rpm = 0.0;
     const Result r = process.update({in.u_x, in.u_y, reversed ? in.spindle_rpm : -in.spindle_rpm, in.depth}, po);
     if (!reversed) {
-      ASSERT_EQ(r, reference.update(in, out)) << n << (general ? " general" : " single");
-      ASSERT_EQ(po.sim.fx, out.fx) << n << (general ? " general" : " single");
+      ASSERT_EQ(r, reference.update(in, out)) << n << " variant " << variant;
+      ASSERT_EQ(po.sim.fx, out.fx) << n << " variant " << variant;
       ASSERT_EQ(po.sim.fy, out.fy) << n;
       ASSERT_EQ(po.sim.y, out.y) << n;
     } else {
