@@ -97,11 +97,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   Model model = sc.model;
   substep_within_pitch(model);
   Process process(model, sc.direction_given ? Process::Direction::fixed : Process::Direction::from_machine);
-  const auto area = [&process] {
-    const Simulator& sim = process.simulator();
-    return sim.general() ? sim.grid().area() : sim.field().area();
-  };
-  r.workpiece_area_initial_m2 = area();
+  r.workpiece_area_initial_m2 = process.simulator().area();
   ProcessOutput po;  // the monitor as the HAL component's (c_api.cpp)
   const Output& out = po.sim;
   r.samples.reserve(rec.inputs.size());
@@ -128,7 +124,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   }
   r.periods = rec.inputs.size();
   r.direction = process.direction();
-  r.workpiece_area_final_m2 = area();
+  r.workpiece_area_final_m2 = process.simulator().area();
   bool adaptive_feed_acted = false;
   if (!rec.spindle_override.empty()) {
     std::vector<ControlSample> cs(rec.inputs.size());

@@ -169,9 +169,8 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   if (options.record) result.samples.reserve(cycles + 1);
   const double cycle = scenario.model.cycle_time();
   RunSummary& s = result.summary;
-  const auto material_area = [&sim] { return sim.general() ? sim.grid().area() : sim.field().area(); };
   s.dexels_initial = sim.dexel_count();
-  s.workpiece_area_initial_m2 = material_area();
+  s.workpiece_area_initial_m2 = sim.area();
   s.workpiece_volume_initial_m3 = sim.volume();
   s.slices = sim.slices();
   s.state_bytes = sim.state_bytes();
@@ -263,7 +262,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.simulated_time_s = out.t;
   s.rtf = s.simulated_time_s > 0.0 ? s.cpu_time_s / s.simulated_time_s : 0.0;
   s.dexels_final = out.dexels;
-  s.workpiece_area_final_m2 = material_area();
+  s.workpiece_area_final_m2 = sim.area();
   s.workpiece_volume_final_m3 = sim.volume();
   if (options.record) result.workpiece = material_intervals(sim);
   if (options.progress) options.progress(1.0);
