@@ -141,7 +141,8 @@ class Hil(unittest.TestCase):
         # Mean Fx in the slot follows the feed per revolution the controller produced:
         # -a k_r v tau_rev / 4 (the material-removal relation), at each of the three settings.
         import csv
-        rows = list(csv.DictReader(open(os.path.join(out, "servo.csv"))))
+        with open(os.path.join(out, "servo.csv")) as f:
+            rows = list(csv.DictReader(f))
         def mean_fx(x0, x1):
             sel = [float(r["fx_n"]) for r in rows if x0 < float(r["u_x_m"]) < x1 and float(r["depth_m"]) > 0.0079]
             return sum(sel) / len(sel)

@@ -57,7 +57,8 @@ def main():
             if cond():
                 return
             time.sleep(0.02)
-        raise TimeoutError(f"timed out while {what}")
+        raise TimeoutError(f"timed out while {what} ({seconds:g} s; task state {s.task_state}, mode {s.task_mode}, "
+                           f"interpreter {s.interp_state}, file {s.file!r}, line {s.current_line})")
 
     recorder = None
     status = 0
@@ -91,9 +92,28 @@ def main():
         print(f"dexelmill-hil: stability table ready after {time.time() - started:.1f} s of waiting", flush=True)
         recorder = subprocess.Popen(["halsampler", "-t"], stdout=open(raw, "w"))
         time.sleep(0.2)
-        c.program_open(program)
+        # Each command is acknowledged by the task before the next one is sent: LinuxCNC's command
+        # channel holds one message, and on a loaded machine an AUTO_RUN sent straight after
+        # program_open could replace it before the task read it (the programme then never starts).
+        for attempt in range(3):
+            c.program_open(program)
+            if c.wait_complete(10) == -1:
+                raise TimeoutError("timed out while opening the program (no answer from the task in 10 s)")
+            s.poll()
+            if os.path.basename(s.file) == os.path.basename(program):
+                break
+        else:
+            raise RuntimeError(f"LinuxCNC did not open {program} (its status names {s.file!r})")
+        # AUTO_RUN is not "complete" until the programme ends, so its start is seen in the status:
+        # the interpreter leaves IDLE. Sent once more if the task has not taken it in 10 s.
+        def started():
+            return s.interp_state != linuxcnc.INTERP_IDLE or s.current_line > 0
         c.auto(linuxcnc.AUTO_RUN, 0)
-        wait(lambda: s.interp_state != linuxcnc.INTERP_IDLE, 10, "starting the program")
+        try:
+            wait(started, 10, "starting the program")
+        except TimeoutError:
+            c.auto(linuxcnc.AUTO_RUN, 0)
+            wait(started, 20, "starting the program (AUTO_RUN sent twice)")
         wait(lambda: s.interp_state == linuxcnc.INTERP_IDLE, timeout, "running the program")
         s.poll()
         check_errors()
