@@ -78,6 +78,12 @@ constexpr Key kKeys[] = {
     {.table = "path", .name = "gcode", .kind = K::text,
      .meaning = "a G-code file (relative to the scenario file) run instead of the straight path; "
                 "`run --gcode FILE` sets it"},
+    {.table = "path", .name = "tool_table", .kind = K::text,
+     .meaning = "a LinuxCNC tool table (lengths in the machine's units) for the programme's T words and cutter "
+                "compensation; unset, T1-T1000 are all the scenario's tool (relative to the scenario file)"},
+    {.table = "path", .name = "subroutine_path", .kind = K::text,
+     .meaning = "directories (':'-separated, relative to the scenario file) searched for called subroutines after "
+                "the programme's own directory, as LinuxCNC's [RS274NGC]SUBROUTINE_PATH"},
     {.table = "path", .name = "feed_override", .value = 1, .lo = 0.01, .hi = 10,
      .meaning = "factor on every programmed feed (path.feed, [[path.segment]] feeds, a G-code programme's F; not its "
                 "rapids or dwells), as a CNC's feed override"},
@@ -89,7 +95,8 @@ constexpr Key kKeys[] = {
     {.table = "path.segment", .name = "to", .optional = true, .kind = K::pair, .unit = "m", .lo = -1e3, .hi = 1e3,
      .meaning = "end point [x, y] of the move"},
     {.table = "path.segment", .name = "arc_center", .optional = true, .kind = K::pair, .unit = "m", .lo = -1e3, .hi = 1e3,
-     .meaning = "an arc (G2/G3): its centre [x, y]; the end must lie on the circle (1e-6 of the radius)"},
+     .meaning = "an arc (G2/G3): its centre [x, y]; an end off the start's circle by up to 72 um or 0.1 % of the "
+                "radius (LinuxCNC's tolerance) is reached on a spiral, as LinuxCNC does"},
     {.table = "path.segment", .name = "turn", .optional = true, .kind = K::choice, .choices = "ccw|cw",
      .meaning = "the arc's sense"},
     {.table = "path.segment", .name = "feed", .unit = "m/s", .shown_default = "path.feed", .lo = 1e-6, .hi = 10,

@@ -6,6 +6,10 @@
 #include <fstream>
 #include <unistd.h>
 
+#include <atomic>
+#include <mutex>
+#include <thread>
+
 #include "cli_util.hpp"
 #include "dexelmill/config/gcode.hpp"
 #include "dexelmill/analysis/run.hpp"
@@ -74,7 +78,7 @@ TEST(Path, BadSegmentsAreRefused) {
   PathSegment off;
   off.kind = PathSegment::Kind::arc;
   off.centre = {0.01, 0.0};
-  off.to = {0.02, 0.001};  // 1.0005 times the radius from the centre
+  off.to = {0.02, 0.002};  // 1.0198 times the radius from the centre: beyond LinuxCNC's tolerance
   off.speed = 0.01;
   EXPECT_THROW(p.add(off), ConfigError);
   PathSegment slow;
@@ -148,7 +152,7 @@ turn = "ccw"
 TEST(Path, SegmentErrorsNameTheKey) {
   EXPECT_THROW(parse_scenario("[[path.segment]]\nto = [0.01, 0.0]\narc_center = [0.0, 0.0]\n", "a.toml"), ConfigError);
   try {
-    parse_scenario("[[path.segment]]\nto = [0.02, 0.001]\narc_center = [0.01, 0.0]\nturn = \"cw\"\n[path]\nstart = [0.0, 0.0]\n", "b.toml");
+    parse_scenario("[[path.segment]]\nto = [0.02, 0.002]\narc_center = [0.01, 0.0]\nturn = \"cw\"\n[path]\nstart = [0.0, 0.0]\n", "b.toml");
     FAIL() << "an arc whose end is off its circle was accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("path.segment[0]"), std::string::npos) << e.what();
@@ -290,4 +294,175 @@ TEST(Gcode, CliRefusesWhatTheModelCannotFollowAndFlagsRapidsInMaterial) {
   EXPECT_EQ(g.status, 0) << g.output;
   EXPECT_NE(g.output.find("WARNING: rapid_in_material"), std::string::npos) << g.output;
   EXPECT_NE(g.output.find(rapid + " line 5"), std::string::npos) << g.output;
+}
+
+// An arc's end off the start's circle within LinuxCNC's tolerance (rounded words) is followed
+// as LinuxCNC moves it: a spiral whose radius changes linearly with the angle, ending exactly on
+// the programmed end; beyond the tolerance it is refused.
+TEST(Path, AnArcEndOffItsCircleWithinLinuxCncsToleranceIsASpiral) {
+  const double r0 = 0.01, r1 = 0.01 + 40e-6;  // 40 um: a CAM post's third decimal, rounded twice
+  Path p;
+  p.set_start({r0, 0.0}, 0.0, 1000.0);
+  PathSegment s;
+  s.kind = PathSegment::Kind::arc;
+  s.centre = {0.0, 0.0};
+  s.to = {-r1, 0.0};
+  s.turn = 1;
+  s.speed = 0.01;
+  s.rpm = 1000.0;
+  p.add(s);
+  // The length is the mean radius times the angle (to first order in (r1 - r0) / r0).
+  EXPECT_NEAR(p.duration(), kPi * 0.5 * (r0 + r1) / 0.01, 1e-12);
+  for (int k = 0; k <= 100; ++k) {
+    const Input in = p.at(p.duration() * k / 100.0);
+    // Radius and angle linear in time: exact up to the rounding of cos/sin (1e-17 m).
+    EXPECT_NEAR(std::hypot(in.u_x, in.u_y), r0 + (r1 - r0) * k / 100.0, 1e-15) << k;
+    EXPECT_NEAR(std::atan2(in.u_y, in.u_x), k == 100 ? kPi : kPi * k / 100.0, 1e-12) << k;
+  }
+  EXPECT_EQ(p.at(p.duration()).u_x, -r1);
+  // 100 um off a 10 mm radius: beyond 72 um and 0.1 % of the radius.
+  Path q;
+  q.set_start({r0, 0.0}, 0.0, 1000.0);
+  s.to = {-r0 - 100e-6, 0.0};
+  EXPECT_THROW(q.add(s), ConfigError);
+  // 0.4 mm off a 0.5 m radius: within 0.1 % of the radius.
+  Path big;
+  big.set_start({0.5, 0.0}, 0.0, 1000.0);
+  s.to = {-0.5004, 0.0};
+  EXPECT_NO_THROW(big.add(s));
+}
+
+namespace {
+std::string write_file(const std::string& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+}  // namespace
+
+// What CAM programmes carry: arcs with three decimals (their ends off the circle by up to a
+// micrometre), any tool number and cutter compensation with the scenario's tool, subroutines in
+// files beside the programme, rotary axis words (refused naming the line), no feed motion
+// (refused, never replaced by the scenario's path).
+TEST(Gcode, CamProgrammesRunAsLinuxCncRunsThem) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = dexelmill::test::temp_dir("cam");
+  std::filesystem::create_directories(dir);
+  // Arcs as a post writes them: centre words rounded to three decimals (radius 7.0718 mm, the
+  // end 1.4 um off the start's circle: refused before, LinuxCNC's tolerance is 28 um).
+  const std::string arcs = write_file(dir + "/arcs.ngc",
+                                      "G21 G17 G90\nT4 M6\nS3000 M3\nG0 X0 Y0 Z1\nG1 Z-1 F200\n"
+                                      "G2 X10 Y0 I5.001 J-5\nG3 X0 Y0 I-5.001 J5\nG0 Z5\nM5\nM2\n");
+  MachineMap m;
+  config::GcodeOptions opt;
+  opt.tool_diameter = 0.01;
+  const config::GcodeProgram a = config::import_gcode(arcs, m, opt);
+  int n_arcs = 0;
+  for (std::size_t i = 0; i < a.path.size(); ++i) n_arcs += a.path.segment(i).kind == PathSegment::Kind::arc;
+  EXPECT_EQ(n_arcs, 2);
+  // The spiral ends on the programmed end (rs274 prints four decimals: 1e-7 m).
+  EXPECT_NEAR(a.path.at(a.path.duration()).u_x, 0.0, 1e-7);
+
+  // T100 and cutter compensation: the left offset is the scenario's tool radius (5 mm).
+  const std::string comp = write_file(dir + "/comp.ngc",
+                                      "G21 G17 G90\nT100 M6\nS3000 M3\nG0 X-20 Y0 Z1\nG1 Z-1 F200\n"
+                                      "G41 G1 X0 Y0\nG1 X30\nG40 G1 X40 Y-10\nM2\n");
+  const config::GcodeProgram c = config::import_gcode(comp, m, opt);
+  // The move to X30 under G41 runs 5 mm to the left of y = 0.
+  const auto y_at_x30 = [](const config::GcodeProgram& g) {
+    for (std::size_t i = 0; i < g.path.size(); ++i) {
+      if (std::abs(g.path.segment(i).to.x - 0.03) < 1e-9) return g.path.segment(i).to.y;
+    }
+    return std::nan("");
+  };
+  EXPECT_NEAR(y_at_x30(c), 0.005, 1e-7);
+  // A tool table as LinuxCNC takes it (mm): T7 is 8 mm across (4 mm offset); T8 is not in it.
+  opt.tool_table = write_file(dir + "/tool.tbl", "T7 P1 D8.0 Z0 ;an 8 mm cutter\n");
+  const std::string t7 = write_file(dir + "/t7.ngc",
+                                    "G21 G17 G90\nT7 M6\nS3000 M3\nG0 X-20 Y0 Z1\nG1 Z-1 F200\n"
+                                    "G41 G1 X0 Y0\nG1 X30\nG40 G1 X40 Y-10\nM2\n");
+  const config::GcodeProgram c7 = config::import_gcode(t7, m, opt);
+  EXPECT_NEAR(y_at_x30(c7), 0.004, 1e-7);
+  const std::string t8 = write_file(dir + "/t8.ngc", "G21 G90\nF100\nT8 M6\nG1 X1\nM2\n");
+  try {
+    config::import_gcode(t8, m, opt);
+    FAIL() << "T8 was found in a table without it";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(t8 + ":3: G-code error"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("path.tool_table"), std::string::npos) << e.what();
+  }
+  opt.tool_table.clear();
+
+  // A subroutine file beside the programme (LinuxCNC's o<name> call), found from any working
+  // directory; its moves are named by the programme line they follow.
+  write_file(dir + "/pass.ngc", "o<pass> sub\nG1 X#1 Y0 F300\nG1 X#1 Y#2\no<pass> endsub\nM2\n");
+  const std::string main = write_file(dir + "/main.ngc", "G21 G90\nS2000 M3\nG0 X0 Y0 Z-1\no<pass> call [20] [5]\nG1 X0 F300\nM2\n");
+  const config::GcodeProgram s = config::import_gcode(main, m, opt);
+  ASSERT_EQ(s.path.size(), 4u);
+  EXPECT_NEAR(s.path.segment(1).to.x, 0.02, 1e-12);
+  EXPECT_NEAR(s.path.segment(2).to.y, 0.005, 1e-12);
+  EXPECT_EQ(s.path.segment(2).line, 3);  // after line 3, the last numbered one
+  // A called file that does not exist: named, with where it was searched.
+  const std::string missing = write_file(dir + "/missing.ngc", "G21 G90\nF100\no<nowhere> call\nG1 X1\nM2\n");
+  try {
+    config::import_gcode(missing, m, opt);
+    FAIL() << "a missing subroutine file was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir), std::string::npos) << e.what();
+  }
+
+  // A rotary axis word: refused, naming its line.
+  const std::string rot = write_file(dir + "/rot.ngc", "G21 G90\nF100\nG1 X1\nG1 X2 A15\nM2\n");
+  try {
+    config::import_gcode(rot, m, opt);
+    FAIL() << "an A axis move was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(rot + ":4: the programme moves the rotary axis A"), std::string::npos)
+        << e.what();
+  }
+  // No motion (LinuxCNC's sample factorial.ngc computes, prints and stops): refused, and a
+  // scenario with it does not fall back to its straight path. Rapids only: run, with a warning.
+  try {
+    config::import_gcode(write_file(dir + "/nothing.ngc", "#1 = 5\n(print, #1)\nM2\n"), m, opt);
+    FAIL() << "a programme without motion was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no motion"), std::string::npos) << e.what();
+  }
+  const config::GcodeProgram r = config::import_gcode(write_file(dir + "/rapids.ngc", "G0 X5\nM2\n"), m, opt);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("no feed motion"), std::string::npos) << r.warnings[0];
+  EXPECT_THROW(load_scenario(std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/hil.toml",
+                             {"path.gcode=\"" + dir + "/nothing.ngc\""}),
+               ConfigError);
+}
+
+// Imports at the same time share no file (rs274 writes its tool memory map in $HOME and its
+// parameters beside it): 8 threads x 5 imports of a programme with a tool change, all the same.
+TEST(Gcode, ImportsAtTheSameTimeShareNoFile) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = dexelmill::test::temp_dir("concurrent");
+  std::filesystem::create_directories(dir);
+  const std::string prog = write_file(dir + "/p.ngc",
+                                      "G21 G90\nT1 M6\nS1000 M3\nG0 X0 Y0 Z1\nG1 Z-2 F100\nG1 X10\nM2\n");
+  std::vector<std::thread> threads;
+  std::atomic<int> good{0}, bad{0};
+  std::mutex m;
+  std::string first_error;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&] {
+      for (int k = 0; k < 5; ++k) {
+        try {
+          const config::GcodeProgram g = config::import_gcode(prog, MachineMap{}, {});
+          if (g.path.size() == 3 && std::abs(g.path.segment(2).to.x - 0.01) < 1e-12) ++good;
+          else ++bad;
+        } catch (const ConfigError& e) {
+          ++bad;
+          std::lock_guard lock(m);
+          if (first_error.empty()) first_error = e.what();
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(good.load(), 40) << first_error;
+  EXPECT_EQ(bad.load(), 0) << first_error;
 }

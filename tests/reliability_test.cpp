@@ -65,8 +65,9 @@ TEST(Reliability, Direction360IsPlusX) {
 TEST(Reliability, AStandingSpindleInMaterialIsFlaggedAndCutsNothing) {
   const std::string out = temp_dir("rpm0");
   const Command r = run_cli("run " + kTable1 + " --set spindle.rpm=0 --no-plot --out " + out);
-  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_EQ(r.status, 2) << r.output;  // a halt, as every halt: the results are written, the run refused
   EXPECT_TRUE(contains(r.output, "WARNING: spindle_stopped_in_material")) << r.output;
+  EXPECT_TRUE(contains(r.output, "error: the model cannot follow this programme from t = ")) << r.output;
   const auto j = nlohmann::json::parse(read(out + "/summary.json"));
   EXPECT_EQ(j["flags"], nlohmann::json::array({"spindle_stopped_in_material"}));
   EXPECT_EQ(j["fx_min_n"].get<double>(), 0.0);

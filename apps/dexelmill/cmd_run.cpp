@@ -46,6 +46,48 @@ void print_control(const analysis::ControlSummary& c) {
     }
   }
 }
+// What `run --check` prints: the programme as the simulator will follow it.
+void print_check(const Scenario& sc) {
+  const WorkpieceParams& wp = sc.model.workpiece;
+  fmt::print("{}: {}\n", sc.source, sc.straight() ? "the straight path ([path] start, feed, direction_deg)"
+                                                   : fmt::format("programme {}", sc.program_source));
+  if (!sc.straight()) {
+    const Path& p = sc.program;
+    int feeds = 0, arcs = 0, rapids = 0, dwells = 0;
+    double depth_max = p.start_depth(), rpm_min = 1e300, rpm_max = 0.0;
+    Vec2 lo = p.start(), hi = p.start();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const PathSegment& s = p.segment(i);
+      feeds += s.kind == PathSegment::Kind::feed;
+      arcs += s.kind == PathSegment::Kind::arc;
+      rapids += s.kind == PathSegment::Kind::rapid;
+      dwells += s.kind == PathSegment::Kind::dwell;
+      depth_max = std::max(depth_max, s.depth_end);
+      if (s.kind != PathSegment::Kind::rapid && s.kind != PathSegment::Kind::dwell) {
+        rpm_min = std::min(rpm_min, s.rpm);
+        rpm_max = std::max(rpm_max, s.rpm);
+      }
+    }
+    // The extent of the tool centre, sampled along the moves (arcs bulge beyond their ends).
+    const int samples = 64 * static_cast<int>(p.size()) + 1;
+    for (int k = 0; k < samples; ++k) {
+      const Input in = p.at(p.duration() * k / (samples - 1));
+      lo = {std::min(lo.x, in.u_x), std::min(lo.y, in.u_y)};
+      hi = {std::max(hi.x, in.u_x), std::max(hi.y, in.u_y)};
+    }
+    fmt::print("moves: {} feeds, {} arcs, {} rapids, {} dwells; {:.3f} s at the programmed feeds\n", feeds, arcs, rapids,
+               dwells, p.duration());
+    fmt::print("tool centre: x [{:.3f}, {:.3f}] mm, y [{:.3f}, {:.3f}] mm; depth of cut up to {:.3f} mm\n", lo.x * 1e3,
+               hi.x * 1e3, lo.y * 1e3, hi.y * 1e3, depth_max * 1e3);
+    if (rpm_max > 0.0) fmt::print("spindle in the feed moves: {:.0f} - {:.0f} rev/min\n", rpm_min, rpm_max);
+  }
+  fmt::print("material: {}; simulated {:.3f} s\n",
+             wp.general ? fmt::format("general workpiece, {} intervals per dexel line{}", wp.intervals,
+                                      wp.layered ? ", layered" : "")
+                        : std::string("single-interval field (the paper's)"),
+             sc.duration);
+}
+
 }  // namespace
 
 void add_run(CLI::App& app, int& exit_code) {
@@ -58,6 +100,7 @@ void add_run(CLI::App& app, int& exit_code) {
     bool no_plot = false;
     bool exact = false;
     bool control = false;
+    bool check = false;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("scenario", args->scenario, "Scenario file (TOML)")->required()->check(CLI::ExistingFile);
@@ -71,6 +114,9 @@ void add_run(CLI::App& app, int& exit_code) {
                 "The chatter control's offline twin: the online flag moves the spindle to a stable speed ([machine] "
                 "spindle_rpm, [control] margin), the adaptive feed holds [control] force_limit; writes control.csv, "
                 "control.png");
+  cmd->add_flag("--check", args->check,
+                "Read the scenario and its programme, print what would run (moves, duration, extent, the material "
+                "model) and stop without simulating: exit 0 when the run would start");
   cmd->callback([args, &exit_code] {
     std::vector<std::string> sets = args->sets;
     if (!args->gcode.empty()) {
@@ -80,6 +126,11 @@ void add_run(CLI::App& app, int& exit_code) {
     }
     const Scenario sc = load_scenario(args->scenario, sets);
     for (const auto& w : sc.program_warnings) fmt::print("WARNING: {}\n", w);
+    if (args->check) {
+      print_check(sc);
+      exit_code = 0;
+      return;
+    }
     const analysis::OutputDir out(args->out);  // one run per directory at a time
     Progress progress("run");
     analysis::RunOptions opt;
@@ -160,11 +211,13 @@ void add_run(CLI::App& app, int& exit_code) {
     exit_code = 0;
     if (r.summary.halted.t >= 0.0) {
       const std::uint32_t why = r.summary.flags & flag::halting;
-      if (why == flag::spindle_stopped_in_material) {
-        fmt::print("the spindle stood in material from {}\n", at(r.summary.halted));
-      } else {
-        // The results up to the halt are written; the run as a whole is refused.
-        const char* what = (why & flag::path_not_representable)
+      {
+        // The results up to the halt are written; the run as a whole is refused (exit 2, as for
+        // every halt).
+        const char* what = why == flag::spindle_stopped_in_material
+                               ? "the spindle stood (rpm = 0) with the tool in material at a depth of cut: nothing is "
+                                 "cut from there on (a real tool would break; retract before M5)"
+                           : (why & flag::path_not_representable)
                                ? (sc.model.workpiece.general
                                       ? "the cut starts inside the material (a plunge), or the depth of cut steps up "
                                         "over material already cut (one planar layer)"

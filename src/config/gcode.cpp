@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -98,6 +99,8 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
   bool adaptive = false;  // M52 P1: LinuxCNC's motion.adaptive-feed scales these moves
   bool xy_plane = true;
   double x = 0.0, y = 0.0, z = 0.0; // machine position, programme units (rs274 starts at 0, 0, 0)
+  const double rotary[3] = {0.0, 0.0, 0.0};  // A, B, C stay where rs274 starts them
+  int last_line = 0;                 // the last numbered programme line seen
   const auto depth_at = [&](double zz) { return std::max(0.0, m.top_z - zz * unit); };
   const auto to_xy = [&](double xx, double yy) { return Vec2{xx * unit - m.origin.x, yy * unit - m.origin.y}; };
   prog.path.set_start(to_xy(0.0, 0.0), depth_at(0.0), 0.0);
@@ -114,9 +117,23 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     if (name.empty()) continue;
     int line = 0;
     if (nword.size() > 1 && nword[0] == 'N' && std::isdigit(static_cast<unsigned char>(nword[1]))) line = std::atoi(nword.c_str() + 1);
+    // A command without an N word comes from a called subroutine file (its lines are not
+    // numbered): it is named by the programme's line it follows.
+    if (line > 0) last_line = line;
     const std::string args = raw.substr(open + 1, close - open - 1);
     const auto fail = [&](const std::string& why) {
-      return ConfigError(fmt::format("{}:{}: {}", source, line, why));
+      if (line > 0) return ConfigError(fmt::format("{}:{}: {}", source, line, why));
+      if (last_line > 0) return ConfigError(fmt::format("{}:{}: in a called subroutine: {}", source, last_line, why));
+      return ConfigError(fmt::format("{}: before its first numbered line: {}", source, why));
+    };
+    // Rotary axes (A, B, C; rs274 has no U, V, W) cannot be followed: the tool would turn.
+    const auto check_rotary = [&](const std::vector<double>& v, std::size_t first_rotary) {
+      for (std::size_t k = 0; k < 3 && first_rotary + k < v.size(); ++k) {
+        if (v[first_rotary + k] != rotary[k]) {
+          throw fail(fmt::format("the programme moves the rotary axis {} (to {}): the model has the axes X, Y and Z only",
+                                 "ABC"[k], v[first_rotary + k]));
+        }
+      }
     };
     const auto add = [&](PathSegment seg) {
       seg.adaptive_feed = adaptive;
@@ -158,6 +175,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     } else if (name == "STRAIGHT_TRAVERSE" || name == "STRAIGHT_FEED") {
       const auto v = numbers(args);
       if (v.size() < 3) throw fail(name + ": expected x, y, z");
+      check_rotary(v, 3);
       PathSegment s;
       s.kind = name == "STRAIGHT_FEED" ? PathSegment::Kind::feed : PathSegment::Kind::rapid;
       s.to = to_xy(v[0], v[1]);
@@ -167,12 +185,14 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.speed = s.kind == PathSegment::Kind::rapid ? m.rapid_speed : feed * unit / 60.0;
       s.dz = (v[2] - z) * unit;
       if (s.kind == PathSegment::Kind::feed && !(feed > 0.0)) throw fail("a feed move without a feed rate (F)");
+      s.line = line > 0 ? line : last_line;
       add(s);
       x = v[0], y = v[1], z = v[2];
     } else if (name == "ARC_FEED") {
       // ARC_FEED(first_end, second_end, first_axis, second_axis, rotation, axis_end_point, a, b, c)
       const auto v = numbers(args);
       if (v.size() < 6) throw fail("ARC_FEED: expected end, centre, rotation and axis end point");
+      check_rotary(v, 6);
       if (!xy_plane) throw fail("arcs outside the XY plane (G18, G19) cannot be run: the model is planar in XY");
       if (std::abs(v[4]) != 1.0) throw fail("an arc of more than one full turn (P > 1) is not supported");
       const int rotation = v[4] > 0.0 ? 1 : -1;
@@ -186,7 +206,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.dz = (v[5] - z) * unit;
       s.rpm = rpm;
       s.speed = feed * unit / 60.0;
-      s.line = line;
+      s.line = line > 0 ? line : last_line;
       add(s);
       x = v[0], y = v[1], z = v[5];
     } else if (name == "DWELL") {
@@ -196,55 +216,175 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.depth_end = depth_at(z);
       s.dwell = first(args);
       s.rpm = rpm;
-      s.line = line;
+      s.line = line > 0 ? line : last_line;
       add(s);
     } else if (name == "STRAIGHT_PROBE" || name == "RIGID_TAP" || name == "NURBS_FEED" ||
                name.find("SPLINE") != std::string::npos) {
       throw fail(name + " cannot be run by the model (straight feeds, XY arcs, rapids and dwells can)");
     }
   }
+  bool cuts = false;
+  for (std::size_t i = 0; i < prog.path.size(); ++i) {
+    const PathSegment::Kind k = prog.path.segment(i).kind;
+    cuts = cuts || k == PathSegment::Kind::feed || k == PathSegment::Kind::arc;
+  }
+  if (prog.path.empty()) {
+    throw ConfigError(fmt::format(
+        "{}: the programme has no motion (no G0, G1, G2, G3 or G4 reaches the machine): there is nothing to "
+        "simulate, and dexelmill does not run another path in its place",
+        source));
+  }
+  if (!cuts) prog.warnings.push_back("the programme has no feed motion (G1, G2, G3): only rapids and dwells");
   return prog;
 }
 
-GcodeProgram import_gcode(const std::string& file, const MachineMap& machine) {
+namespace {
+
+// A word for the shell: in single quotes, each single quote closed, escaped and reopened.
+std::string quoted(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string directory_of(const std::string& file) {
+  const std::filesystem::path p = std::filesystem::absolute(file).parent_path();
+  return p.string();
+}
+
+// rs274 alone reads its tool table in inches (its canonical interface's external length unit);
+// LinuxCNC's tables are in the machine's units. Lengths (X Y Z U V W, diameter D) are rescaled,
+// the rest of each line is kept as written.
+std::string tool_table_in_inches(const std::string& text, double units_to_m, const std::string& file) {
+  const double scale = units_to_m / 0.0254;
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto semi = line.find(';');
+    const std::string words = line.substr(0, semi);
+    const std::string comment = semi == std::string::npos ? std::string() : line.substr(semi);
+    std::istringstream ws(words);
+    std::string w, rewritten;
+    while (ws >> w) {
+      const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(w[0])));
+      if (std::string_view("XYZUVWD").find(c) != std::string_view::npos && w.size() > 1) {
+        char* end = nullptr;
+        const double v = std::strtod(w.c_str() + 1, &end);
+        if (end == w.c_str() + 1 || *end != '\0' || !std::isfinite(v)) {
+          throw ConfigError(fmt::format("{}:{}: tool table word {} is not a number", file, n, w));
+        }
+        w = fmt::format("{}{:.17g}", c, v * scale);
+      }
+      rewritten += (rewritten.empty() ? "" : " ") + w;
+    }
+    out << rewritten << (comment.empty() ? "" : " ") << comment << '\n';
+  }
+  return out.str();
+}
+
+// Where an interpreter error's block (as rs274 printed it) stands: "file:line", the programme's
+// own line (its N word or its text) or a line of a subroutine file on the search path.
+std::string locate_block(const std::string& file, const std::string& text, const std::string& block,
+                         const std::vector<std::string>& dirs) {
+  if (block.size() > 1 && block[0] == 'N' && std::isdigit(static_cast<unsigned char>(block[1]))) {
+    return fmt::format("{}:{}", file, std::atoi(block.c_str() + 1));
+  }
+  if (const int line = find_line(text, block); line > 0) return fmt::format("{}:{}", file, line);
+  for (const std::string& dir : dirs) {
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+      if (entry.path().extension() != ".ngc" || !entry.is_regular_file(ec)) continue;
+      std::ifstream f(entry.path());
+      std::stringstream sub;
+      sub << f.rdbuf();
+      if (const int line = find_line(sub.str(), block); line > 0) return fmt::format("{}:{}", entry.path().string(), line);
+    }
+  }
+  return block.empty() ? fmt::format("{} (after its last line)", file) : fmt::format("{} (the block \"{}\")", file, block);
+}
+
+}  // namespace
+
+GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, const GcodeOptions& options) {
   const std::string text = read_text(file);
   const std::string rs274 = find_rs274();
-  // The numbered copy and rs274's messages live in a private temporary directory.
+  // rs274 runs in a private temporary directory, which is also its HOME (it writes its tool
+  // memory map, .tool.mmap, there) and holds its INI, tool table, parameter file and messages:
+  // imports at the same time share no file.
   char dir_template[] = "/tmp/dexelmill-gcode-XXXXXX";
-  const char* dir = mkdtemp(dir_template);
-  if (dir == nullptr) throw ConfigError("cannot create a temporary directory for rs274");
-  const std::string numbered = std::string(dir) + "/program.ngc";
-  const std::string errors = std::string(dir) + "/rs274.err";
+  const char* dir_c = mkdtemp(dir_template);
+  if (dir_c == nullptr) throw ConfigError("cannot create a temporary directory for rs274");
+  const std::string dir = dir_c;
+  struct Cleanup {
+    std::string dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{dir};
+  std::vector<std::string> search{directory_of(file)};
+  for (const std::string& d : options.subroutine_path) search.push_back(std::filesystem::absolute(d).string());
   {
-    std::ofstream f(numbered);
-    f << number_lines(text);
+    std::ofstream(dir + "/program.ngc") << number_lines(text);
+    std::ofstream ini(dir + "/rs274.ini");
+    ini << "[RS274NGC]\nPARAMETER_FILE = " << dir << "/rs274.var\nSUBROUTINE_PATH = ";
+    for (std::size_t i = 0; i < search.size(); ++i) ini << (i ? ":" : "") << search[i];
+    ini << "\n";
+    std::ofstream table(dir + "/tool.tbl");
+    if (!options.tool_table.empty()) {
+      table << tool_table_in_inches(read_text(options.tool_table), machine.units_to_m, options.tool_table);
+    } else {
+      // Any tool number a programme names (T1-T1000: LinuxCNC's pockets) is the scenario's tool.
+      const double d_inch = options.tool_diameter / 0.0254;
+      for (int t = 1; t <= 1000; ++t) table << fmt::format("T{} P{} D{:.17g} ;dexelmill: the scenario's tool\n", t, t, d_inch);
+    }
   }
-  const std::string cmd = fmt::format("'{}' -g '{}' 2>'{}' </dev/null", rs274, numbered, errors);
+  const std::string cmd = fmt::format("cd {} && HOME={} {} -i rs274.ini -t tool.tbl -v rs274.var -g program.ngc 2>rs274.err </dev/null",
+                                      quoted(dir), quoted(dir), quoted(rs274));
   std::string canonical;
   FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) {
-    std::filesystem::remove_all(dir);
-    throw ConfigError(fmt::format("{}: cannot run {}", file, rs274));
-  }
+  if (p == nullptr) throw ConfigError(fmt::format("{}: cannot run {}", file, rs274));
   char buf[4096];
   while (std::fgets(buf, sizeof buf, p) != nullptr) canonical += buf;
   const int status = pclose(p);
-  const std::string err = read_text(errors);
-  std::filesystem::remove_all(dir);
+  std::string err;
+  {
+    std::ifstream f(dir + "/rs274.err");
+    std::stringstream e;
+    e << f.rdbuf();
+    err = e.str();
+  }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     // rs274 prints the message, then the offending block as it read it (with our N word).
     std::istringstream es(err);
     std::string l, message, block;
     while (std::getline(es, l)) {
-      if (l == "executing" || l.empty()) continue;
+      if (l == "executing" || l.empty() || l.rfind("link (updating variable file)", 0) == 0) continue;
       if (message.empty()) message = l;
       else block = l;
     }
-    int line = 0;
-    if (block.size() > 1 && block[0] == 'N') line = std::atoi(block.c_str() + 1);
-    if (line == 0) line = find_line(text, block);
-    throw ConfigError(fmt::format("{}:{}: G-code error: {}", file, line,
-                                  message.empty() ? std::string("rs274 failed") : message));
+    std::string hint;
+    if (message.find("Requested tool") != std::string::npos) {
+      hint = options.tool_table.empty() ? " (the default tool table holds T1-T1000; path.tool_table names another)"
+                                        : fmt::format(" (not in path.tool_table = {})", options.tool_table);
+    } else if (message.find("cutter compensation") != std::string::npos || message.find("with comp") != std::string::npos) {
+      hint = options.tool_table.empty()
+                 ? fmt::format(" (cutter compensation with the scenario's tool, {:g} mm across; path.tool_table gives "
+                               "the programme's own tools)", options.tool_diameter * 1e3)
+                 : fmt::format(" (cutter compensation with the tools of {})", options.tool_table);
+    } else if (message.find("Bad character 'u'") != std::string::npos || message.find("Bad character 'v'") != std::string::npos ||
+               message.find("Bad character 'w'") != std::string::npos) {
+      hint = " (LinuxCNC's rs274 reads the axes X, Y, Z, A, B, C: U, V, W words cannot be run)";
+    } else if (message.find("Unable to open file") != std::string::npos) {
+      std::string where;
+      for (std::size_t i = 0; i < search.size(); ++i) where += (i ? ", " : "") + search[i];
+      hint = fmt::format(" (subroutine files are searched in {}; path.subroutine_path adds directories)", where);
+    }
+    throw ConfigError(fmt::format("{}: G-code error: {}{}", locate_block(file, text, block, search),
+                                  message.empty() ? std::string("rs274 failed") : message, hint));
   }
   return parse_canonical(canonical, file, machine);
 }

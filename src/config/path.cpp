@@ -45,13 +45,18 @@ void Path::add(const PathSegment& s) {
       if (!(r0 > 0.0 && r1 > 0.0)) {
         throw ConfigError(fmt::format("path segment{}: an arc needs a radius: its start or end lies on its centre", where(s)));
       }
-      // The end must lie on the circle through the start (LinuxCNC allows a small difference).
-      if (std::abs(r1 - r0) > std::max(1e-6 * r0, 1e-9)) {
+      // LinuxCNC accepts an end off the start's circle (rounded words: CAM posts write three
+      // decimals) and moves on a spiral whose radius changes linearly with the angle; so does
+      // the path, within the larger of LinuxCNC's default tolerances (its [RS274NGC]
+      // CENTER_ARC_RADIUS_TOLERANCE_INCH = 2 * 0.001 * sqrt(2) in = 72 um, or 0.1 % of the radius).
+      if (std::abs(r1 - r0) > std::max(kArcRadiusTolerance, kArcRadiusRelativeTolerance * r0)) {
         throw ConfigError(fmt::format(
-            "path segment{}: the arc's end is not on its circle: {:.9g} m from the centre, the start {:.9g} m",
-            where(s), r1, r0));
+            "path segment{}: the arc's end is not on its circle: {:.9g} m from the centre, the start {:.9g} m "
+            "(allowed: {:.3g} m or {:g} of the radius, LinuxCNC's tolerance)",
+            where(s), r1, r0, kArcRadiusTolerance, kArcRadiusRelativeTolerance));
       }
       g.radius = r0;
+      g.radius1 = r1;
       g.angle0 = std::atan2(g.from.y - s.centre.y, g.from.x - s.centre.x);
       double sweep = std::atan2(s.to.y - s.centre.y, s.to.x - s.centre.x) - g.angle0;
       if (s.turn > 0) {
@@ -60,7 +65,9 @@ void Path::add(const PathSegment& s) {
         while (sweep >= -1e-12) sweep -= kTwoPi;
       }
       g.sweep = sweep;
-      g.length = std::hypot(r0 * sweep, s.dz);
+      // A spiral's length to first order in (r1 - r0) / r0 <= 1e-3: the mean radius times the
+      // angle (the neglected term is below 1e-6 of the length).
+      g.length = std::hypot(0.5 * (r0 + r1) * sweep, s.dz);
       break;
     }
   }
@@ -98,7 +105,7 @@ Input Path::at(double t) const noexcept {
       case PathSegment::Kind::rapid: p = g.from + w * (s.to - g.from); break;
       case PathSegment::Kind::arc: {
         const double a = g.angle0 + w * g.sweep;
-        p = s.centre + g.radius * Vec2{std::cos(a), std::sin(a)};
+        p = s.centre + (g.radius + w * (g.radius1 - g.radius)) * Vec2{std::cos(a), std::sin(a)};
         break;
       }
     }

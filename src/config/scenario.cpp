@@ -559,6 +559,12 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     if (direction_deg < 0.0) direction_deg += 360.0;
     sc.feed_direction = direction_deg == 180.0 ? kPi : direction_deg * kDeg;
     const std::string gcode = path.text("gcode");
+    const std::string tool_table = path.text("tool_table");
+    const std::string subroutine_path = path.text("subroutine_path");
+    if (gcode.empty() && (!tool_table.empty() || !subroutine_path.empty())) {
+      throw ConfigError(fmt::format("path.{} belongs to a G-code programme (path.gcode or run --gcode)",
+                                    tool_table.empty() ? "subroutine_path" : "tool_table"));
+    }
     const toml::array* segments = nullptr;
     if (const toml::table* pt = table("path"); pt != nullptr && pt->contains("segment")) {
       segments = pt->get("segment")->as_array();
@@ -720,10 +726,19 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       sc.program_source = "[[path.segment]]";
     } else if (!gcode.empty()) {
       // Relative to the scenario file's directory.
-      std::string file = gcode;
       const auto slash = source.find_last_of('/');
-      if (file[0] != '/' && slash != std::string::npos) file = source.substr(0, slash + 1) + file;
-      config::GcodeProgram g = config::import_gcode(file, sc.machine);
+      const auto relative = [&](const std::string& f) {
+        return f[0] != '/' && slash != std::string::npos ? source.substr(0, slash + 1) + f : f;
+      };
+      const std::string file = relative(gcode);
+      config::GcodeOptions options;
+      options.tool_diameter = 2.0 * m.tool.radius;
+      if (!tool_table.empty()) options.tool_table = relative(tool_table);
+      std::stringstream dirs(subroutine_path);
+      for (std::string d; std::getline(dirs, d, ':');) {
+        if (!d.empty()) options.subroutine_path.push_back(relative(d));
+      }
+      config::GcodeProgram g = config::import_gcode(file, sc.machine, options);
       sc.program = std::move(g.path);
       sc.program_source = file;
       sc.program_warnings = std::move(g.warnings);

@@ -20,14 +20,28 @@ struct GcodeProgram {
   std::string file;
 };
 
+// How rs274 is set up for one import. Each import runs rs274 in a private temporary directory
+// (its HOME, tool table, parameter file and INI), so that imports at the same time share no file.
+struct GcodeOptions {
+  double tool_diameter = 0.0;  // m, the scenario's tool: every tool T1-T1000 of the default table
+                               // has it (cutter compensation G41/G42 offsets by its radius)
+  std::string tool_table;      // a LinuxCNC tool table (lengths in the machine's units, as
+                               // LinuxCNC takes it) used instead of the default one; "" = default
+  std::vector<std::string> subroutine_path;  // directories searched for called subroutines after
+                                             // the programme's own directory (LinuxCNC's
+                                             // [RS274NGC]SUBROUTINE_PATH)
+};
+
 // Runs `rs274` on the file and maps machine positions to the scenario with the [machine] table:
 // scenario XY = programme XY (in the programme's units, G20/G21) - origin, depth of cut =
 // top_z - Z (nothing cut above the top). M3 turns the spindle clockwise, M4 counter-clockwise; a
-// programme that uses both is refused (the direction is a property of the run). Straight feeds, XY arcs (G2/G3, also helical), rapids at
-// machine.rapid_speed and dwells are supported. Throws ConfigError naming the file and line for
-// an interpreter error, a missing file or rs274, and for what the model cannot run (arcs outside
-// the XY plane, inverse-time or per-revolution feed, probing, splines).
-GcodeProgram import_gcode(const std::string& file, const MachineMap& machine);
+// programme that uses both is refused (the direction is a property of the run). Straight feeds,
+// XY arcs (G2/G3, also helical; an end off the start's circle within LinuxCNC's tolerance is
+// followed as LinuxCNC does, on a spiral), rapids at machine.rapid_speed and dwells are supported.
+// Throws ConfigError naming the file and line for an interpreter error, a missing file or rs274,
+// a programme without feed motion, and for what the model cannot run (arcs outside the XY plane,
+// rotary axes, inverse-time or per-revolution feed, probing, splines).
+GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, const GcodeOptions& options = {});
 
 // The canonical commands, for a caller that ran rs274 itself; `source` names the programme.
 GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& machine);

@@ -30,11 +30,18 @@ struct PathSegment {
   bool adaptive_feed = false;  // after M52 P1: the adaptive feed (run --control) scales it
 };
 
+// LinuxCNC's tolerance for an arc's end off the start's circle: the larger of its defaults
+// (CENTER_ARC_RADIUS_TOLERANCE_INCH, 2 * 0.001 * sqrt(2) in; the mm default is 28 um), or 0.1 % of
+// the radius (its SPIRAL_RELATIVE_TOLERANCE).
+inline constexpr double kArcRadiusTolerance = 2.0 * 0.001 * 1.4142135623730951 * 0.0254;  // m
+inline constexpr double kArcRadiusRelativeTolerance = 1e-3;
+
 class Path {
  public:
   // Appends a segment starting where the last one ended (or at `start`). Throws ConfigError for
-  // a segment that cannot be run: a non-positive speed, an arc whose end is not on its circle
-  // (beyond 1e-6 of the radius, the G-code convention), a degenerate arc.
+  // a segment that cannot be run: a non-positive speed, a degenerate arc, an arc whose end is
+  // off the start's circle beyond LinuxCNC's tolerance (within it, the arc is a spiral from the
+  // start's radius to the end's, linear in the angle, as LinuxCNC moves it).
   void set_start(Vec2 start, double depth, double rpm);
   void add(const PathSegment& segment);
 
@@ -59,7 +66,8 @@ class Path {
   struct Geometry {
     Vec2 from{};
     double length = 0.0;     // m along the path
-    double radius = 0.0;     // arc
+    double radius = 0.0;     // arc: at the start
+    double radius1 = 0.0;    // arc: at the end (a spiral when it differs)
     double angle0 = 0.0;     // arc: start angle about the centre (rad)
     double sweep = 0.0;      // arc: signed angle swept (rad)
     double depth0 = 0.0;     // depth at the start
