@@ -14,6 +14,7 @@ void DexelGrid::setup(const Outline& outline, double spacing, int intervals, dou
   tolerance_ = tolerance;
   k_ = intervals;
   teeth_ = teeth;
+  passage_.assign(kPassageBins, Passage{});
   spacing_ = spacing;
   min_piece_ = kMinPieceOfSpacing * spacing;
   std::size_t vertices = outline.outer.size();
@@ -102,6 +103,7 @@ void DexelGrid::reset() noexcept {
     std::copy(slot0_[f].begin(), slot0_[f].end(), slot_[f].begin());
     std::fill(crossing_[f].begin(), crossing_[f].end(), Crossing{});
   }
+  std::fill(passage_.begin(), passage_.end(), Passage{});
 }
 
 std::size_t DexelGrid::bytes() const noexcept {
@@ -110,6 +112,7 @@ std::size_t DexelGrid::bytes() const noexcept {
   for (int f = 0; f < 2; ++f) {
     b += 2 * (count_[f].size() + slot_[f].size() * sizeof(Interval)) + crossing_[f].size() * sizeof(Crossing);
   }
+  b += passage_.size() * sizeof(Passage);
   return b;
 }
 

@@ -155,7 +155,35 @@ double DexelGrid::cut(const StepContext& ctx, const ToothSweep& t, double /*held
   report->cutting += remove_crossings(ctx, 0, t.dir0, t.dir1, t.phi0, t.me) +
                      remove_crossings(ctx, 1, t.dir0, t.dir1, t.phi0, t.me);
   if (overflow_) report->flags |= flag::intervals_exhausted;
-  return chip(ctx.tcp1, t.e0, t.e1, t.dir1, t.me, false);
+  double h = chip(ctx.tcp1, t.e0, t.e1, t.dir1, t.me, false);
+  // No more than the blades before this one left (DexelGrid::Passage): the distance along the
+  // blade from the tip to the circle of the last passage at this direction, within the last turn
+  // and near enough for the linear theory; the margin covers a bin's width and a step's motion.
+  const int b1 = passage_bin(t.dir1);
+  const Passage& last = passage_[static_cast<std::size_t>(b1)];
+  if (h > 0.0 && t.me.angle - last.angle < kTwoPi) {
+    const Vec2 delta = ctx.tcp1 - last.centre;
+    if (norm(delta) < kLinearChipReach * radius_) {
+      const double across_blade = cross(delta, t.dir1);
+      const double bound = dot(delta, t.dir1) + across_blade * across_blade / (2.0 * radius_) +
+                           norm(ctx.dT) + 2.0 * kPi / kPassageBins * norm(ctx.inv_dphi * ctx.dT) + tolerance_;
+      if (h > bound) h = std::max(0.0, bound);
+    }
+  }
+  // This blade's passage over the step: the bins after dir0's up to dir1's (the spindle turns
+  // counter-clockwise in the model's frame), the centre interpolated across them.
+  const int b0 = passage_bin(t.dir0);
+  int n = b1 - b0;
+  if (n < 0) n += kPassageBins;
+  if (ctx.dphi >= kTwoPi) n = kPassageBins;
+  for (int i = 1; i <= n; ++i) {
+    int b = b0 + i;
+    if (b >= kPassageBins) b -= kPassageBins;
+    Passage& p = passage_[static_cast<std::size_t>(b)];
+    p.centre = ctx.tcp0 + (static_cast<double>(i) / n) * ctx.dT;
+    p.angle = t.me.angle;
+  }
+  return h;
 }
 
 double DexelGrid::chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me, bool ahead_as_before) const noexcept {

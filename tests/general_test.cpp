@@ -315,3 +315,58 @@ TEST(General, LobesOfATurnedCutAreTheOriginalOnes) {
     EXPECT_NEAR(t[0].critical_depth_m, sdm0[1].critical_depth_m, 0.02 * sdm0[1].critical_depth_m) << deg << " deg";
   }
 }
+
+// Issue 26: along any move of a rigid tool the chip never exceeds the feed per tooth (the centre
+// advances by at most that much between two teeth at one angle, and a blade sweeps everything
+// between the centre and its tip). An offset pocket out of a pre-drilled hole, the paper's
+// "offset pocket" of the issue: the tips graze past the hole's wall, whose lines then held no
+// surface of the tooth before; on the whole pocket (11 loops) 129 cycles of 2e6 had chips up to
+// 104 um at a feed per tooth of 26.7 um (forces 3.9x the steady ones), on these three loops up
+// to 38 um, before the grid bounded the chip by the last blade's passage (DexelGrid::Passage).
+TEST(General, TheChipNeverExceedsTheFeedPerToothInAnOffsetPocket) {
+  std::string holes = "[[";
+  for (int k = 0; k < 36; ++k) {
+    const double a = 2.0 * kPi * k / 36.0;
+    holes += fmt::format("{}[{:.7f}, {:.7f}]", k ? ", " : "", 0.05 + 0.0058 * std::cos(a), 0.0058 * std::sin(a));
+  }
+  holes += "]]";
+  // R = 5 mm, N = 3 at 3000 rev/min and 4 mm/s: 26.67 um per tooth; loops 4 mm apart (40 %
+  // immersion), from the hole outwards, as a CAM system's offset pocket.
+  std::string text = fmt::format(R"([tool]
+radius = 0.005
+teeth = 3
+[cutting]
+kt = 7.0e8
+kr = 2.1e8
+depth = 0.003
+[spindle]
+rpm = 3000
+[workpiece]
+model = "general"
+outline = [[0.0, -0.04], [0.1, -0.04], [0.1, 0.04], [0.0, 0.04]]
+holes = {}
+[simulation]
+dt = 1.0e-4
+[path]
+start = [0.05, 0.0]
+feed = 0.004
+)", holes);
+  for (int loop = 1; loop <= 3; ++loop) {
+    const double h = 0.004 * loop;
+    for (const auto& [x, y] : {std::pair{h, 0.0}, {h, h}, {-h, h}, {-h, -h}, {h, -h}, {h, 0.0}}) {
+      text += fmt::format("[[path.segment]]\nto = [{:.6f}, {:.6f}]\n", 0.05 + x, y);
+    }
+  }
+  const Scenario sc = parse_scenario(text, "offset_pocket.toml");
+  const analysis::RunResult r = analysis::run(sc);
+  ASSERT_LT(r.summary.halted.t, 0.0);
+  const double fz = 0.004 / (3000.0 / 60.0 * 3);
+  std::printf("largest chip %.4g um at t = %.4f s, feed per tooth %.4g um\n", r.summary.largest_chip.max_m * 1e6,
+              r.summary.largest_chip.t, fz * 1e6);
+  // The bound's margin: one step's motion of the centre (fz / 67 at 3000 rev/min, N = 3,
+  // dt = 1e-4 s: 1.5 %) and a direction bin's width; the steady chip itself is fz exactly.
+  EXPECT_LE(r.summary.largest_chip.max_m, fz * 1.02);
+  EXPECT_NEAR(r.summary.largest_chip.feed_per_tooth_m, fz, 1e-12);
+  // The cut is real: the three loops remove material at every pass.
+  EXPECT_GT(r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2, 2e-4);
+}

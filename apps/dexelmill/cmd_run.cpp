@@ -190,6 +190,12 @@ void add_run(CLI::App& app, int& exit_code) {
       return fmt::format("t = {:.4f} s, tool at ({:.3f}, {:.3f}) mm{}", e.t, e.x * 1e3, e.y * 1e3,
                          e.line > 0 ? fmt::format(", {} line {}", sc.program_source, e.line) : std::string());
     };
+    if (r.summary.largest_chip.t >= 0.0) {
+      const auto& c = r.summary.largest_chip;
+      fmt::print("largest chip {:.4g} um at t = {:.4f} s{} (feed per tooth there {:.4g} um)\n", c.max_m * 1e6, c.t,
+                 c.line > 0 ? fmt::format(", {} line {}", sc.program_source, c.line) : std::string(),
+                 c.feed_per_tooth_m * 1e6);
+    }
     if (r.summary.rapid_in_material.t >= 0.0) {
       fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
     }

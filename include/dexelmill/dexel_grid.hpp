@@ -119,6 +119,7 @@ class DexelGrid {
       w.vector(slot_[f]);
       w.vector(crossing_[f]);
     }
+    w.vector(passage_);
   }
   void load(StateReader& r) noexcept {
     for (int f = 0; f < 2; ++f) {
@@ -126,9 +127,10 @@ class DexelGrid {
       r.vector(slot_[f]);
       r.vector(crossing_[f]);
     }
+    r.vector(passage_);
   }
   std::size_t max_state_bytes() const noexcept {
-    std::size_t n = 0;
+    std::size_t n = sizeof(std::uint64_t) + passage_.size() * sizeof(Passage);
     for (int f = 0; f < 2; ++f) {
       n += 3 * sizeof(std::uint64_t) + count_[f].size() + slot_[f].size() * sizeof(Interval) +
            crossing_[f].size() * sizeof(Crossing);
@@ -142,6 +144,7 @@ class DexelGrid {
       slot_[f] = o.slot_[f];
       crossing_[f] = o.crossing_[f];
     }
+    passage_ = o.passage_;
   }
 
   const Family& family(int f) const noexcept { return family_[f]; }
@@ -190,6 +193,27 @@ class DexelGrid {
   };
   Crossing& last_crossing(int f, int line, int tooth) noexcept {
     return crossing_[f][static_cast<std::size_t>(line) * teeth_ + tooth];
+  }
+
+  // Where the blades last pointed: for each of kPassageBins directions (bins of a pseudo-angle,
+  // the octant's ratio, no arcsine), the tool centre when a tooth's blade last passed it and
+  // the spindle angle then (-infinity: none since reset). A blade sweeps everything between the
+  // centre and its tip, so the chip at a tip can never exceed the distance along the blade to
+  // the circle of the last passage at its direction (the linear theory's (T - T_prev) . dir plus
+  // the circles' second-order term): the grid's lines record surfaces only where a tip crossed
+  // material, and a tip that grazed past a wall (a hole, an earlier pass) left none.
+  struct Passage {
+    Vec2 centre{};
+    double angle = -std::numeric_limits<double>::infinity();
+  };
+  static constexpr int kPassageBins = 1024;
+  static int passage_bin(Vec2 dir) noexcept {
+    // Pseudo-angle in [0, 4): monotone in the direction's angle, one unit per quadrant.
+    const double ax = std::abs(dir.x), ay = std::abs(dir.y);
+    const double r = ax + ay > 0.0 ? ay / (ax + ay) : 0.0;
+    const double q = dir.x >= 0.0 ? (dir.y >= 0.0 ? r : 4.0 - r) : (dir.y >= 0.0 ? 2.0 - r : 2.0 + r);
+    const int b = static_cast<int>(q * (kPassageBins / 4));
+    return b >= kPassageBins ? b - kPassageBins : b;
   }
 
   // Area of the material (m^2): the intervals' lengths times the spacing, the mean of the two
@@ -243,6 +267,7 @@ class DexelGrid {
   int teeth_ = 1;
   double min_piece_ = 0.0;  // m, kMinPieceOfSpacing * spacing
   std::vector<Crossing> crossing_[2];
+  std::vector<Passage> passage_;         // kPassageBins, set up
   std::vector<std::uint8_t> count0_[2];  // the initial workpiece, for reset()
   std::vector<Interval> slot0_[2];
 };

@@ -237,6 +237,18 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       const bool sideways = norm(seg.to - scenario.program.from(k)) > scenario.model.tolerance;
       if (seg.kind == PathSegment::Kind::rapid && sideways) s.rapid_in_material = {out.t, out.x, out.y, seg.line};
     }
+    if (out.chip_max > s.largest_chip.max_m) {
+      double speed = scenario.feed;
+      int line = 0;
+      if (!scenario.straight()) {
+        const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(out.t - 0.5 * cycle));
+        const bool feeding = seg.kind == PathSegment::Kind::feed || seg.kind == PathSegment::Kind::arc;
+        speed = feeding ? seg.speed : 0.0;
+        line = seg.line;
+      }
+      const double turns_per_tooth_s = std::abs(in.spindle_rpm) / 60.0 * scenario.model.tool.teeth;
+      s.largest_chip = {out.chip_max, out.t, turns_per_tooth_s > 0.0 ? std::abs(speed) / turns_per_tooth_s : 0.0, line};
+    }
     if (options.record) {
       result.samples.push_back({out.t, out.u_x, out.u_y, out.x, out.y, out.fx, out.fy, out.torque,
                                 out.spindle_angle, out.fz, out.chip_max, out.dexels, out.cutting_dexels,
@@ -492,6 +504,10 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
   };
   if (s.halted.t >= 0.0) j["halted"] = event(s.halted);
   if (s.rapid_in_material.t >= 0.0) j["rapid_in_material"] = event(s.rapid_in_material);
+  if (s.largest_chip.t >= 0.0) {
+    j["largest_chip"] = {{"chip_m", s.largest_chip.max_m}, {"t_s", s.largest_chip.t},
+                         {"feed_per_tooth_m", s.largest_chip.feed_per_tooth_m}, {"line", s.largest_chip.line}};
+  }
   if (!sc.straight()) j["programme"] = sc.program_source;
   j["invalid_cycles"] = s.invalid_cycles;
   j["online_chatter"] = {{"first_flag_s", s.online.first_flag_s < 0.0 ? nlohmann::json(nullptr) : nlohmann::json(s.online.first_flag_s)},

@@ -90,6 +90,15 @@ struct RunSummary {
     int line = 0;
   };
   Event halted, rapid_in_material;
+  // The largest chip of any tooth over the run (m), where it was (t < 0: no chip), and the feed per
+  // tooth programmed there (m: the move's feed over the spindle's turns per tooth; 0 in a rapid,
+  // a dwell or with the spindle standing). A rigid structure on a straight move never exceeds it.
+  struct Chip {
+    double max_m = 0.0;
+    double t = -1.0;
+    double feed_per_tooth_m = 0.0;
+    int line = 0;
+  } largest_chip;
   double workpiece_area_initial_m2 = 0.0;  // of the material, from the dexel field
   double workpiece_area_final_m2 = 0.0;
   // Layered (2.5D) workpiece: the material's volume (m^3), else 0.
