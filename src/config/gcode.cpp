@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string_view>
+#include <utility>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,13 +20,18 @@ namespace {
 // The programme with every line numbered by an N word (its line in the file), so that rs274's
 // canonical commands say where they come from. A leading N word of the programme is replaced;
 // lines that are empty, '%' or start an O-word (subroutines, loops) are left as they are.
-std::string number_lines(const std::string& text) {
+// The text with each line (numbered from 1) replaced by rewrite(line, n).
+template <class Rewrite>
+std::string map_lines(const std::string& text, Rewrite rewrite) {
   std::istringstream in(text);
   std::ostringstream out;
   std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
+  for (int n = 1; std::getline(in, line); ++n) out << rewrite(std::move(line), n) << '\n';
+  return out.str();
+}
+
+std::string number_lines(const std::string& text) {
+  return map_lines(text, [](std::string line, int n) {
     std::size_t i = line.find_first_not_of(" \t");
     const bool skip = i == std::string::npos || line[i] == '%' || line[i] == 'o' || line[i] == 'O' || line[i] == '/';
     if (!skip) {
@@ -36,17 +42,24 @@ std::string number_lines(const std::string& text) {
       }
       line = fmt::format("N{} {}", n, line);
     }
-    out << line << '\n';
-  }
-  return out.str();
+    return line;
+  });
 }
 
-std::string read_text(const std::string& path) {
+// The file's text; "" when it cannot be read (*ok false).
+std::string read_file(const std::string& path, bool* ok = nullptr) {
   std::ifstream f(path);
-  if (!f) throw ConfigError(fmt::format("{}: cannot open the G-code programme", path));
+  if (ok != nullptr) *ok = static_cast<bool>(f);
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+std::string read_text(const std::string& path) {
+  bool ok = false;
+  std::string text = read_file(path, &ok);
+  if (!ok) throw ConfigError(fmt::format("{}: cannot open the G-code programme", path));
+  return text;
 }
 
 // Line of the file whose text (trimmed) is `wanted`, 0 when none is.
@@ -257,12 +270,7 @@ std::string directory_of(const std::string& file) {
 // the rest of each line is kept as written.
 std::string tool_table_in_inches(const std::string& text, double units_to_m, const std::string& file) {
   const double scale = units_to_m / 0.0254;
-  std::istringstream in(text);
-  std::ostringstream out;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
+  return map_lines(text, [&](const std::string& line, int n) {
     const auto semi = line.find(';');
     const std::string words = line.substr(0, semi);
     const std::string comment = semi == std::string::npos ? std::string() : line.substr(semi);
@@ -280,9 +288,8 @@ std::string tool_table_in_inches(const std::string& text, double units_to_m, con
       }
       rewritten += (rewritten.empty() ? "" : " ") + w;
     }
-    out << rewritten << (comment.empty() ? "" : " ") << comment << '\n';
-  }
-  return out.str();
+    return rewritten + (comment.empty() ? "" : " ") + comment;
+  });
 }
 
 // Where an interpreter error's block (as rs274 printed it) stands: "file:line", the programme's
@@ -297,10 +304,7 @@ std::string locate_block(const std::string& file, const std::string& text, const
     std::error_code ec;
     for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
       if (entry.path().extension() != ".ngc" || !entry.is_regular_file(ec)) continue;
-      std::ifstream f(entry.path());
-      std::stringstream sub;
-      sub << f.rdbuf();
-      if (const int line = find_line(sub.str(), block); line > 0) return fmt::format("{}:{}", entry.path().string(), line);
+      if (const int line = find_line(read_file(entry.path().string()), block); line > 0) return fmt::format("{}:{}", entry.path().string(), line);
     }
   }
   return block.empty() ? fmt::format("{} (after its last line)", file) : fmt::format("{} (the block \"{}\")", file, block);
@@ -350,13 +354,7 @@ GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, co
   char buf[4096];
   while (std::fgets(buf, sizeof buf, p) != nullptr) canonical += buf;
   const int status = pclose(p);
-  std::string err;
-  {
-    std::ifstream f(dir + "/rs274.err");
-    std::stringstream e;
-    e << f.rdbuf();
-    err = e.str();
-  }
+  const std::string err = read_file(dir + "/rs274.err");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     // rs274 prints the message, then the offending block as it read it (with our N word).
     std::istringstream es(err);
