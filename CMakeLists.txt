@@ -53,6 +53,7 @@ add_library(dexelmill
   src/dexel_grid_sweep.cpp
   src/process.cpp
   src/dexel_grid.cpp
+  src/height_field.cpp
   src/outline.cpp
   src/chatter_monitor.cpp
   src/control.cpp
@@ -204,7 +205,7 @@ endif()
 if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   set(DEXELMILL_FMU_SOURCES
     src/geometry.cpp src/dexel_field.cpp src/tool.cpp src/structure.cpp src/model.cpp src/simulator.cpp
-    src/parallel_dexels.cpp src/dexel_grid_sweep.cpp src/process.cpp src/control.cpp src/dexel_grid.cpp src/outline.cpp src/chatter_monitor.cpp
+    src/parallel_dexels.cpp src/dexel_grid_sweep.cpp src/process.cpp src/control.cpp src/dexel_grid.cpp src/height_field.cpp src/outline.cpp src/chatter_monitor.cpp
     src/keys.cpp src/config/path.cpp src/config/scenario.cpp src/config/gcode.cpp adapters/fmu/fmu.cpp)
   set(DEXELMILL_FMU_FLAGS -fvisibility=hidden -fvisibility-inlines-hidden -fno-math-errno)
   add_library(dexelmill_fmu_core OBJECT ${DEXELMILL_FMU_SOURCES} adapters/fmu/model_description.cpp)

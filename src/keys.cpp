@@ -59,6 +59,14 @@ constexpr Key kKeys[] = {
      .meaning = "Kienzle's radial exponent", .fmu = true},
     {.table = "cutting", .name = "ka", .unit = "N/m^2", .lo = -1e11, .hi = 1e11,
      .meaning = "axial coefficient: F_z = k_a a h along +z (output fz; the structure is planar)", .fmu = true},
+    {.table = "cutting", .name = "kt_end", .unit = "N/m^2", .shown_default = "cutting.kt", .lo = 0, .hi = 1e11,
+     .meaning = "end edges (solid block: plunge, ramp): tangential coefficient, F_t = k_t,end h_a dr over the "
+                "axial chip h_a; 0: cutting.kt",
+     .fmu = true},
+    {.table = "cutting", .name = "kr_end", .unit = "N/m^2", .shown_default = "cutting.kr", .lo = 0, .hi = 1e11,
+     .meaning = "end edges: thrust normal to the floor, pushing the tool up (output fz), F_n = k_r,end h_a dr; "
+                "0: cutting.kr",
+     .fmu = true},
     {.table = "cutting", .name = "depth", .unit = "m", .value = 0.01, .lo = 0, .hi = 1,
      .meaning = "axial depth of cut", .fmu = true},
     // spindle
@@ -100,7 +108,7 @@ constexpr Key kKeys[] = {
     {.table = "path.segment", .name = "turn", .optional = true, .kind = K::choice, .choices = "ccw|cw",
      .meaning = "the arc's sense"},
     {.table = "path.segment", .name = "feed", .unit = "m/s", .shown_default = "path.feed", .lo = 1e-6, .hi = 10,
-     .meaning = "feed speed of the move"},
+     .meaning = "feed speed of the move, along the tool's path in space (a ramp's or a plunge's too, as G1 F)"},
     {.table = "path.segment", .name = "rpm", .unit = "rev/min", .shown_default = "spindle.rpm", .lo = 0,
      .hi = 1e5, .meaning = "spindle speed of the move"},
     {.table = "path.segment", .name = "depth", .unit = "m", .shown_default = "cutting.depth", .lo = 0, .hi = 1,

@@ -122,7 +122,8 @@ void Model::validate() const {
   const std::pair<const char*, double> law[] = {{"cutting.kt", cutting.kt}, {"cutting.kr", cutting.kr},
                                                 {"cutting.kte", cutting.kte}, {"cutting.kre", cutting.kre},
                                                 {"cutting.mt", cutting.mt}, {"cutting.mr", cutting.mr},
-                                                {"cutting.ka", cutting.ka}};
+                                                {"cutting.ka", cutting.ka}, {"cutting.kt_end", cutting.kt_end},
+                                                {"cutting.kr_end", cutting.kr_end}};
   for (const auto& [name, value] : law) check(name, value);
 
   check("workpiece.x", workpiece.x_begin, "workpiece.x[0]");
@@ -241,8 +242,8 @@ struct Hasher {
 std::uint64_t model_hash(const Model& m) noexcept {
   // Every parameter, by hand; the sizes below fail to compile when a struct gains a field, so that
   // it is added here too (the hash would otherwise let a state of a model differing in it load).
-  static_assert(sizeof(ToolParams) == 568 && sizeof(ForceLaw) == 56 && sizeof(Mode) == 32 &&
-                    sizeof(StructureParams) == 568 && sizeof(WorkpieceParams) == 160 && sizeof(Model) == 1400,
+  static_assert(sizeof(ToolParams) == 568 && sizeof(ForceLaw) == 72 && sizeof(Mode) == 32 &&
+                    sizeof(StructureParams) == 568 && sizeof(WorkpieceParams) == 160 && sizeof(Model) == 1416,
                 "a model parameter was added or removed: hash it in model_hash, then update these sizes");
   Hasher h;
   const ToolParams& t = m.tool;
@@ -256,7 +257,7 @@ std::uint64_t model_hash(const Model& m) noexcept {
   h(t.runout_offset);
   h(t.runout_angle);
   const ForceLaw& f = m.cutting;
-  for (double v : {f.kt, f.kr, f.kte, f.kre, f.mt, f.mr, f.ka}) h(v);
+  for (double v : {f.kt, f.kr, f.kte, f.kre, f.mt, f.mr, f.ka, f.kt_end, f.kr_end}) h(v);
   const StructureParams& s = m.structure;
   h(s.kind);
   h(s.omega0);

@@ -62,7 +62,15 @@ Simulator::Simulator(const Model& model) : model_(model) {
     fields_.resize(static_cast<std::size_t>(n));
     for (ParallelDexels& m : fields_) m.setup(w, frame_->tool.radius, frame_->tolerance, frame_->scheme);
   }
-  if (layered_) layer_z_ = w.layers;
+  if (layered_) {
+    layer_z_ = w.layers;
+    // The height field's cells at the lines' spacing; an end edge sampled once per cell.
+    floor_.setup(shapes_[model_.clockwise ? 1 : 0], w.z_bottom, w.z_top, w.spacing);
+    end_law_ = frame_->cutting.end_edges();
+    const double samples = std::ceil(frame_->tool.radius / w.spacing);
+    end_chips_.assign(static_cast<std::size_t>(std::clamp(samples, double{kMinEndSamples}, double{kMaxEndSamples})),
+                      0.0);
+  }
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
   for (int cw = 0; cw < 2; ++cw) {
@@ -89,6 +97,7 @@ bool Simulator::set_clockwise(bool cw) noexcept {
   if (general_) {
     if (!grids_[0].rebuild(shapes_[k])) return false;
     for (std::size_t i = 1; i < grids_.size(); ++i) grids_[i].copy_state_from(grids_[0]);
+    if (layered_ && !floor_.rebuild(shapes_[k])) return false;
   } else {
     for (ParallelDexels& m : fields_) m.rebuild(frames_[k].workpiece);
   }
@@ -134,6 +143,7 @@ std::size_t Simulator::state_capacity() const noexcept {
                   slices_.size() * sizeof(Slice);
   for (const ParallelDexels& m : fields_) n += m.max_state_bytes();
   for (const DexelGrid& m : grids_) n += m.max_state_bytes();
+  if (layered_) n += floor_.max_state_bytes();
   return n;
 }
 
@@ -147,6 +157,7 @@ void Simulator::state_io(Io& io, Self& sim) noexcept {
     io.vector(sim.slices_);
     for (const auto& m : sim.fields_) m.save(io);
     for (const auto& m : sim.grids_) m.save(io);
+    if (sim.layered_) sim.floor_.save(io);
   } else {
     Structure::State structure;
     io.value(structure);
@@ -154,6 +165,7 @@ void Simulator::state_io(Io& io, Self& sim) noexcept {
     io.vector(sim.slices_);
     for (auto& m : sim.fields_) m.load(io);
     for (auto& m : sim.grids_) m.load(io);
+    if (sim.layered_) sim.floor_.load(io);
   }
 }
 
@@ -185,6 +197,7 @@ Result Simulator::copy_state_from(const Simulator& o) noexcept {
   for (std::size_t k = 0; k < slices_.size(); ++k) slices_[k] = o.slices_[k];
   for (std::size_t k = 0; k < fields_.size(); ++k) fields_[k].copy_state_from(o.fields_[k]);
   for (std::size_t k = 0; k < grids_.size(); ++k) grids_[k].copy_state_from(o.grids_[k]);
+  if (layered_) floor_.copy_state_from(o.floor_);
   return Result::ok;
 }
 
@@ -192,6 +205,7 @@ void Simulator::reset() noexcept {
   slices_.resize(fields_.size() + grids_.size());  // one per material (a refused load may have shrunk it)
   for (ParallelDexels& m : fields_) m.reset();
   for (DexelGrid& m : grids_) m.reset();
+  if (layered_) floor_.reset();
   for (Slice& sl : slices_) {
     sl.chip.fill(0.0);
     sl.width = 0.0;
@@ -214,14 +228,12 @@ std::size_t Simulator::state_bytes() const noexcept {
                       grids_.size() * sizeof(DexelGrid);
   for (const ParallelDexels& m : fields_) bytes += m.bytes();
   for (const DexelGrid& m : grids_) bytes += m.bytes();
+  bytes += floor_.bytes() + end_chips_.capacity() * sizeof(double);
   return bytes;
 }
 
 double Simulator::volume() const noexcept {
-  double v = 0.0;
-  if (!layered_) return 0.0;
-  for (std::size_t k = 0; k < grids_.size(); ++k) v += grids_[k].area() * (layer_z_[k + 1] - layer_z_[k]);
-  return v;
+  return layered_ ? floor_.volume() : 0.0;
 }
 
 void Simulator::slice_geometry(int k, double depth, double* width, double* lag) const noexcept {
@@ -245,6 +257,7 @@ void Simulator::place(Vec2 u, double depth) noexcept {
   const Vec2 tcp = structure_.position(u);
   st_.tcp_prev = tcp;
   st_.u_prev = u;
+  st_.tip_depth = depth;
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -283,11 +296,11 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
   if (!st_.placed) {
     place(u, in.depth);
     if (st_.halted == 0) st_.halted |= check_motion(u, in.depth, true);
-    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth);  // placed at a depth
+    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth, true);  // placed at a depth
   } else {
     if (st_.halted == 0) st_.halted |= check_motion(u, in.depth, st_.depth_prev <= 0.0);
     // Layers of a 2.5D workpiece: a depth that rises brings the tip into the layers below.
-    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth);
+    if (layered_ && st_.halted == 0) st_.halted |= enter_layers(u, in.depth, false);
     // One planar layer: a depth of cut that steps up over the workpiece would put the new, deeper
     // layer under material the model already counts as cut. A ramp (LinuxCNC's depth_ramp.ngc
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
@@ -324,7 +337,8 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     for (int k = 1; k <= n; ++k) {
       const double w = static_cast<double>(k) / n;
       const Vec2 uk = (k == n) ? u : st_.u_prev + w * (u - st_.u_prev);
-      last = step(uk, omega, depth, h, n);
+      const double tip_depth = st_.halted != 0 ? 0.0 : (k == n) ? in.depth : st_.depth_prev + w * (in.depth - st_.depth_prev);
+      last = step(uk, omega, depth, tip_depth, h, n);
       st_.cut_any = st_.cut_any || last.cutting_dexels > 0;
       force_sum = force_sum + last.force;
       torque_sum += last.torque;
@@ -402,12 +416,9 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
          std::max(a.y, u.y) + r > box.y_begin && std::min(a.y, u.y) - r < box.y_end;
 }
 
-std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
+std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexcept {
   const double r = tool_.radius;
   const double tol = model_.tolerance;
-  // The steepest ramp whose end face the model clears without a force (rise over run per cycle).
-  const double descent = depth - st_.depth_prev;
-  const double run = norm(u - st_.u_prev);
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -417,7 +428,7 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth) noexcept {
     if (!entering || !over_workpiece(u)) continue;
     DexelGrid& grid = grids_[static_cast<std::size_t>(k)];  // layers are general workpieces
     if (grid.overlap(st_.tcp_prev, r) <= kEntryMarginOfRadius * r + tol) continue;  // in air
-    if (descent > kMaxRampSlope * run + tol) return flag::path_not_representable;  // a plunge
+    if (placing) return flag::path_not_representable;  // the tool placed inside the block
     bool overflow = false;
     grid.clear_disc(st_.tcp_prev, r, Observer{-1, st_.spindle.total()}, &overflow);
     st_.material_changed = true;
@@ -475,21 +486,60 @@ void Simulator::write_output(Output& out) const noexcept {
   out.steps_in_cycle = st_.held.steps_in_cycle;
 }
 
-Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double h,
+Simulator::StepForce Simulator::step(Vec2 u, double omega, double depth, double tip_depth, double h,
                                      int steps_in_cycle) noexcept {
   if (general_) {
-    return plain_ ? step_pipeline<false>(grids_, u, omega, depth, h, steps_in_cycle)
-                  : step_pipeline<true>(grids_, u, omega, depth, h, steps_in_cycle);
+    return plain_ ? step_pipeline<false>(grids_, u, omega, depth, tip_depth, h, steps_in_cycle)
+                  : step_pipeline<true>(grids_, u, omega, depth, tip_depth, h, steps_in_cycle);
   }
-  return plain_ ? step_pipeline<false>(fields_, u, omega, depth, h, steps_in_cycle)
-                : step_pipeline<true>(fields_, u, omega, depth, h, steps_in_cycle);
+  return plain_ ? step_pipeline<false>(fields_, u, omega, depth, tip_depth, h, steps_in_cycle)
+                : step_pipeline<true>(fields_, u, omega, depth, tip_depth, h, steps_in_cycle);
+}
+
+void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1,
+                          double dphi, double z0, double z1) noexcept {
+  const double radius = tool_.radius;
+  // What the edges sweep in the step they pass at the tip's height then: the middle of the step
+  // on the whole (recorded at the step's end, a descent's chips would come out half a step's
+  // descent short; 0.75 % in a plunge at 3 teeth, 3000 rev/min, 0.1 ms).
+  const double z = 0.5 * (z0 + z1);
+  // The periphery first: what enters the disc in the step is the side edges' (their forces come
+  // from the layers).
+  bool removed = floor_.sweep_side(tcp0, tcp1, radius, z);
+  // Then each end edge: its axial chip along it at the step's end, the material as it met it
+  // before its pass, then the sector it swept lowered to the tip. Runout moves the side edges
+  // only; the end edges turn about the spindle axis.
+  const std::span<double> chips(end_chips_);
+  const double dr = radius / static_cast<double>(chips.size());
+  const double total = st_.spindle.total();
+  for (int j = 0; j < tool_.teeth; ++j) {
+    const Vec2 dir0 = tool_.direction(j, c0, s0);
+    const Vec2 dir1 = tool_.direction(j, c1, s1);
+    const Observer me{j, total};
+    floor_.end_chips(tcp1, dir1, radius, z1, me, chips);
+    double tangential = 0.0, thrust = 0.0, torque = 0.0;
+    for (std::size_t i = 0; i < chips.size(); ++i) {
+      if (chips[i] <= 0.0) continue;
+      const ToothForce f = linear_law_ ? tooth_force(end_law_, dr, chips[i]) : tooth_force_kienzle(end_law_, dr, chips[i]);
+      tangential += f.tangential;
+      thrust += f.radial;
+      torque += (static_cast<double>(i) + 0.5) * dr * f.tangential;
+    }
+    // The tangential force opposes the edge's motion, perpendicular to it (Eq. 8 without a radial
+    // part); the thrust pushes the tool away from the floor, up.
+    sf.force = sf.force + to_xy(dir1, {0.0, tangential});
+    sf.torque += torque;
+    sf.fz += thrust;
+    removed = floor_.sweep_end(tcp1, dir0, dir1, dphi, radius, z, me) || removed;
+  }
+  if (removed) st_.material_changed = true;
 }
 
 // kTool: the tool of a real end mill (slices, helix, runout, layers, Kienzle's law); false is the
 // paper's straight-fluted disc, one layer and the linear law, compiled without any of it.
 template <bool kTool, class W>
 Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, double omega, double depth,
-                                              double h, int steps_in_cycle) noexcept {
+                                              double tip_depth, double h, int steps_in_cycle) noexcept {
   // Kinematics: spindle angle and tool-centre position at the end of the step.
   const double dphi = omega * h;
   if (tool_.teeth > 1 && dphi > tool_.min_pitch) st_.step_flags |= flag::step_exceeds_pitch;
@@ -619,6 +669,14 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         sf.fz += law.ka * width * chip;
       }
     }
+    // The solid block: the end edges and the block's height field.
+    if (layered_ && tip_depth > 0.0 && dphi > 0.0 && (st_.step_flags & flag::intervals_exhausted) == 0) {
+      const double cd = std::cos(dphi), sd = std::sin(dphi);
+      const double top = frame_->workpiece.z_top;
+      cut_floor(sf, ctx.tcp0, tcp1, c1 * cd + s1 * sd, s1 * cd - c1 * sd, c1, s1, dphi, top - st_.tip_depth,
+                top - tip_depth);
+    }
+    st_.tip_depth = tip_depth;
   }
   sf.cutting_dexels = report.cutting;
   st_.step_flags |= report.flags;

@@ -82,6 +82,14 @@ if(NOT DEXELMILL_SANITIZE)
   set_tests_properties(golden.bit_identical PROPERTIES TIMEOUT 600)
 endif()
 
+# CAM-style programmes on the solid block against Shapely's volumes and the energy balance
+# (tests/solid_test.py). Not under the sanitizers (the end edges run there in EndMill.*).
+find_program(DEXELMILL_RS274 rs274 PATHS /usr/bin)
+if(NOT DEXELMILL_SANITIZE AND DEXELMILL_RS274)
+  add_test(NAME solid.cam_programmes COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/solid_test.py ${CMAKE_BINARY_DIR})
+  set_tests_properties(solid.cam_programmes PROPERTIES TIMEOUT 600)
+endif()
+
 # The Makefile heals a failed or interrupted configure (configures a scratch directory, ~10 s).
 add_test(NAME build.make_recovers_from_a_failed_configure COMMAND bash ${CMAKE_SOURCE_DIR}/tests/make_recovery_test.sh)
 set_tests_properties(build.make_recovers_from_a_failed_configure PROPERTIES TIMEOUT 300 LABELS slow)

@@ -171,7 +171,9 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
       "   12 N5     STRAIGHT_TRAVERSE(20.0000, 0.0000, 5.0000, 0.0000, 0.0000, 0.0000)\n";
   MachineMap m;  // origin 0, top 0, mm
   const config::GcodeProgram g = config::parse_canonical(canonical, "p.ngc", m);
-  ASSERT_EQ(g.path.size(), 3u);
+  // The rapid from Z-5 to Z5 crosses the block's top (Z0): it is split there, since the depth is
+  // linear along a segment (the part above the top has none).
+  ASSERT_EQ(g.path.size(), 4u);
   EXPECT_EQ(g.path.segment(0).line, 3);
   EXPECT_NEAR(g.path.segment(0).speed, 0.01, 1e-15);  // 600 mm/min
   EXPECT_NEAR(g.path.segment(0).depth_end, 0.005, 1e-15);
@@ -179,7 +181,11 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
   EXPECT_EQ(g.path.segment(1).turn, -1);
   EXPECT_EQ(g.path.segment(1).line, 4);
   EXPECT_EQ(g.path.segment(2).kind, PathSegment::Kind::rapid);
-  EXPECT_EQ(g.path.segment(2).depth_end, 0.0);  // above the top: nothing cut
+  EXPECT_EQ(g.path.segment(2).depth_end, 0.0);  // at the top
+  EXPECT_NEAR(g.path.segment(2).dz, 0.005, 1e-15);
+  EXPECT_EQ(g.path.segment(3).kind, PathSegment::Kind::rapid);
+  EXPECT_EQ(g.path.segment(3).depth_end, 0.0);  // above the top: nothing cut
+  EXPECT_NEAR(g.path.segment(3).dz, 0.005, 1e-15);
   // 10 mm and 5 mm down at 10 mm/s, a half circle of radius 5 mm, 10 mm up at the rapid speed
   // (0.1 m/s): the feed is along the 3D path.
   EXPECT_NEAR(g.path.duration(), std::hypot(10.0, 5.0) / 10.0 + kPi * 0.005 / 0.01 + 0.01 / 0.1, 1e-12);
@@ -452,7 +458,8 @@ TEST(Gcode, ImportsAtTheSameTimeShareNoFile) {
       for (int k = 0; k < 5; ++k) {
         try {
           const config::GcodeProgram g = config::import_gcode(prog, MachineMap{}, {});
-          if (g.path.size() == 3 && std::abs(g.path.segment(2).to.x - 0.01) < 1e-12) ++good;
+          // Z1 -> Z-2 crosses the top (Z0): split there, so 4 segments.
+          if (g.path.size() == 4 && std::abs(g.path.segment(3).to.x - 0.01) < 1e-12) ++good;
           else ++bad;
         } catch (const ConfigError& e) {
           ++bad;

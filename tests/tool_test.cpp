@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <unistd.h>
 
 #include "cli_util.hpp"
@@ -215,10 +216,14 @@ TEST(EndMill, BadToolKeysAreRefusedWithTheKeyNamed) {
   EXPECT_NE(c.output.find("tool.helix_deg = 85"), std::string::npos) << c.output;
 }
 
-// 2.5D: a tool that goes down into a layer's material steeper than kMaxRampSlope is a plunge
-// (the end face would cut; the model halts); at a gentle ramp it clears the layer under the disc
-// and goes on.
-TEST(EndMill, LayeredWorkpieceHaltsAPlungeAndFollowsARamp) {
+// The solid block: a ramp into the block at any slope is followed, the end edges cutting what the
+// side edges do not (steep: 2 mm down over 1 mm, 63 deg; gentle: over 40 mm, 2.9 deg); the removed
+// volume against the closed form of the swept solid (a slot 1 mm deep from the face to the ramp's
+// foot and its round end, then the ramp's stadiums: 200 + 40 L + 250 pi mm^3 for R = 10 mm, a run
+// of L mm); 0.5 % (the issue's bound: the height field's cells of R / 50 sample the boundary).
+// A tool placed inside the block at a depth halts (it cannot appear in the material); beside it,
+// it cuts.
+TEST(EndMill, SolidBlockFollowsRampsAtAnySlope) {
   const auto scenario = [](double run_mm) {
     return parse_scenario(fmt::format(R"(
 [tool]
@@ -247,24 +252,101 @@ dt = 5.0e-4
                                       0.01 + run_mm * 1e-3),
                           "ramp.toml");
   };
-  for (double run_mm : {1.0, 40.0}) {  // 2 mm down over 1 mm (63 deg) and over 40 mm (2.9 deg)
+  for (double run_mm : {1.0, 40.0}) {
     const Scenario sc = scenario(run_mm);
     Simulator sim(sc.model);
     Output out;
+    const double v0 = sim.volume();
     std::uint32_t flags = 0;
-    for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    for (std::size_t n = 0; n <= sc.cycles() + 100; ++n) {  // and a tooth period at the ramp's foot
       sim.update(sc.input_at(static_cast<double>(n) * sc.model.cycle_time()), out);
       flags |= out.flags;
     }
-    EXPECT_EQ((flags & flag::path_not_representable) != 0, run_mm < 10.0) << run_mm;
+    EXPECT_EQ(flags & flag::halting, 0u) << run_mm;
+    const double expected = 200.0 + 40.0 * run_mm + 250.0 * kPi;
+    EXPECT_NEAR((v0 - sim.volume()) * 1e9, expected, 0.005 * expected) << run_mm;
   }
-  // Placed inside the block at a depth: a plunge from the first cycle on; beside it: cuts.
   for (double x0 : {0.02, -0.015}) {
     Scenario sc = scenario(40.0);
     Simulator sim(sc.model);
     Output out;
     const Result r = sim.update({x0, 0.0, 2000.0, 0.002}, out);
     EXPECT_EQ(r == Result::halted, x0 > 0.0) << x0;
+  }
+}
+
+// A plunge into the solid block: the end edges cut an axial chip h_a = v_z 2 pi / (N omega) over
+// the whole radius. Closed forms (Altintas ch. 2's edge integrals over r in [0, R]): the torque
+// N k_t,end h_a R^2 / 2 = k_t,end pi R^2 v_z / omega (the power balance over the removed volume),
+// the thrust N k_r,end h_a R along +z, and no net side force (three teeth at equal pitch). 2 %
+// (the issue's bound; the end edges are sampled once per cell, R / 50, and the floor is recorded
+// at the middle of each step). The end coefficients are their own keys, defaulting to the side's.
+TEST(EndMill, PlungeTorqueAndThrustAreTheirClosedForms) {
+  const double R = 0.004, vz = 1e-3, rpm = 3000.0, kt = 7e8, kr = 2.1e8;
+  const auto run = [&](const std::string& end_keys, double* torque, double* thrust, double* side, double* spread) {
+    const Scenario sc = parse_scenario(fmt::format(R"(
+[tool]
+radius = {}
+teeth = 3
+helix_deg = 30.0
+[cutting]
+kt = {}
+kr = {}
+depth = 0.0
+{}
+[spindle]
+rpm = {}
+[path]
+start = [0.02, 0.02]
+[[path.segment]]
+to = [0.02, 0.02]
+z = 0.0
+z_to = -0.005
+feed = {}
+[workpiece]
+outline = [[0.0, 0.0], [0.04, 0.0], [0.04, 0.04], [0.0, 0.04]]
+z = [-0.01, 0.0]
+[simulation]
+dt = 1.0e-4
+)",
+                                                   R, kt, kr, end_keys, rpm, vz),
+                                       "plunge.toml");
+    Simulator sim(sc.model);
+    Output out;
+    double t_sum = 0.0, z_sum = 0.0, t_min = 1e300, t_max = -1e300;
+    Vec2 f_sum{};
+    int n_sum = 0;
+    for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+      const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+      ASSERT_EQ(sim.update(in, out), Result::ok) << n;
+      if (in.depth > 0.0015 && in.depth < 0.0045) {  // a steady plunge, whole tooth periods
+        t_sum += out.torque;
+        z_sum += out.fz;
+        f_sum = f_sum + Vec2{out.fx, out.fy};
+        t_min = std::min(t_min, out.torque);
+        t_max = std::max(t_max, out.torque);
+        ++n_sum;
+      }
+    }
+    *torque = t_sum / n_sum;
+    *thrust = z_sum / n_sum;
+    *side = norm((1.0 / n_sum) * f_sum);
+    *spread = (t_max - t_min) / *torque;
+  };
+  const double omega = rpm * 2.0 * kPi / 60.0;
+  const double h = vz * 2.0 * kPi / (3.0 * omega);
+  for (const auto& [keys, kt_end, kr_end] : {std::tuple{std::string(), kt, kr},
+                                             std::tuple{std::string("kt_end = 1.4e9\nkr_end = 0.5e8"), 1.4e9, 0.5e8}}) {
+    double torque = 0.0, thrust = 0.0, side = 0.0, spread = 0.0;
+    run(keys, &torque, &thrust, &side, &spread);
+    const double torque_expected = kt_end * kPi * R * R * vz / omega;
+    EXPECT_NEAR(torque, torque_expected, 0.02 * torque_expected) << keys;
+    EXPECT_NEAR(torque, 3.0 * kt_end * h * R * R / 2.0, 0.02 * torque_expected) << keys;
+    const double thrust_expected = 3.0 * kr_end * h * R;
+    EXPECT_NEAR(thrust, thrust_expected, 0.02 * thrust_expected) << keys;
+    // The tangential force of one tooth is k_t,end h_a R; the three cancel.
+    EXPECT_LT(side, 0.02 * kt_end * h * R) << keys;
+    EXPECT_LT(spread, 0.05) << keys;  // steady: the end edges sampled per cell, no pulses
   }
 }
 

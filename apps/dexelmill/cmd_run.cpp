@@ -224,9 +224,13 @@ void add_run(CLI::App& app, int& exit_code) {
                                ? "the spindle stood (rpm = 0) with the tool in material at a depth of cut: nothing is "
                                  "cut from there on (a real tool would break; retract before M5)"
                            : (why & flag::path_not_representable)
-                               ? (sc.model.workpiece.general
+                               ? (sc.model.workpiece.layered
+                                      ? "the tool was placed inside the solid block at a depth: it cannot appear in "
+                                        "the material (start above the block or beside it)"
+                                  : sc.model.workpiece.general
                                       ? "the cut starts inside the material (a plunge), or the depth of cut steps up "
-                                        "over material already cut (one planar layer)"
+                                        "over material already cut (one planar layer; workpiece.z makes a solid "
+                                        "block that plunges, ramps and helical entries cut)"
                                       : "the single-interval field (workpiece.model = \"single\") follows cuts along "
                                         "x from the -x face only: the tool moves over the workpiece otherwise, or "
                                         "starts to cut inside the material")

@@ -22,7 +22,20 @@ struct ForceLaw {
   double mt = 0.0;     // [0, 1)
   double mr = 0.0;     // [0, 1)
   double ka = 0.0;     // N/m^2, axial coefficient: F_z = k_a a h (linear), + along the tool axis
+  // The end (bottom) edges of a flat end mill, cutting an axial chip h_a over their radial length
+  // (a plunge, a ramp): tangential F_t = k_t,end h_a dr, and the thrust normal to the floor, which
+  // pushes the tool up (+z), F_n = k_r,end h_a dr. 0: the side edges' k_t and k_r. The edge
+  // coefficients and Kienzle's exponents are the side edges'.
+  double kt_end = 0.0;  // N/m^2
+  double kr_end = 0.0;  // N/m^2
   bool linear() const noexcept { return mt == 0.0 && mr == 0.0; }
+  // The law of the end edges: tooth_force() of it gives {thrust, tangential} per radial length.
+  ForceLaw end_edges() const noexcept {
+    ForceLaw e = *this;
+    e.kt = kt_end > 0.0 ? kt_end : kt;
+    e.kr = kr_end > 0.0 ? kr_end : kr;
+    return e;
+  }
 };
 
 struct ToothForce {

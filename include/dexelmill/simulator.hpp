@@ -14,6 +14,7 @@
 
 #include "dexelmill/dexel_field.hpp"
 #include "dexelmill/dexel_grid.hpp"
+#include "dexelmill/height_field.hpp"
 #include "dexelmill/io.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/parallel_dexels.hpp"
@@ -37,10 +38,10 @@ namespace dexelmill {
 inline constexpr double kEntryMarginOfRadius = 0.01;
 // Largest feed per tooth the general workpiece follows, as a fraction of the tool radius.
 inline constexpr double kMaxFeedPerToothOfRadius = 0.2;
-// Layered (2.5D) workpiece: the steepest descent into a layer's material per horizontal travel
-// (a ramp of 5.7 deg) whose end-face cut the model takes as clearing the disc without a force.
-// A steeper entry is a plunge (flag::path_not_representable).
-inline constexpr double kMaxRampSlope = 0.1;
+// Layered (2.5D) workpiece, the solid block: the end edges' axial chip is sampled at this many
+// points along each edge per cell of the height field under it (at least kMinEndSamples).
+inline constexpr int kMinEndSamples = 8;
+inline constexpr int kMaxEndSamples = 256;
 
 
 class Simulator {
@@ -81,8 +82,11 @@ class Simulator {
   // Layered (2.5D) workpiece: layer k spans [layer_bottom(k), layer_top(k)] (m).
   double layer_bottom(int k) const noexcept { return layer_z_[static_cast<std::size_t>(k)]; }
   double layer_top(int k) const noexcept { return layer_z_[static_cast<std::size_t>(k) + 1]; }
-  // Material volume of a layered workpiece (m^3): the layers' areas times their thickness.
+  // Material volume of a layered workpiece (m^3): its height field's (floor()).
   double volume() const noexcept;
+  // The layered block's material as a height field (the end edges' material), in the simulator's
+  // frame.
+  const HeightField& floor() const noexcept { return floor_; }
   bool general() const noexcept { return frame_->workpiece.general; }
   bool layered() const noexcept { return layered_; }
   double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
@@ -123,8 +127,10 @@ class Simulator {
   // Slice k's engaged thickness (m) and its lag behind the tip (rad) at a depth of cut.
   void slice_geometry(int k, double depth, double* width, double* lag) const noexcept;
   // Layered workpiece: layers that the tip enters this cycle, with material under the disc, are
-  // cleared there (the tool's end face cuts it on a ramp); a steeper entry halts. Halting flags.
-  std::uint32_t enter_layers(Vec2 u, double depth) noexcept;
+  // cleared there (the end edges cut it: a plunge, a ramp; their forces come from the height
+  // field). The placing cycle (placing) halts instead: the tool cannot appear inside the block.
+  // Halting flags.
+  std::uint32_t enter_layers(Vec2 u, double depth, bool placing) noexcept;
   // The checks of flag::halting for one cycle from the commanded u_prev_ to u (before stepping),
   // and after it for a standing spindle. Return the halting flags found.
   std::uint32_t check_motion(Vec2 u, double depth, bool entering) const noexcept;
@@ -145,11 +151,19 @@ class Simulator {
   // The single field's per-tooth path (ParallelDexels::cut) is inlined into the tooth loop.
   // On x86-64 the step is also compiled for x86-64-v3 (AVX2, FMA), chosen at load time where the
   // CPU has it: ~10 % faster; fused multiply-adds round differently in the last bit.
-  DEXELMILL_HOT_CLONES StepForce step(Vec2 u, double omega, double depth, double h, int steps_in_cycle) noexcept;
+  // tip_depth: the tip's depth at the step's end (the cycle's depth interpolated), for the end edges.
+  DEXELMILL_HOT_CLONES StepForce step(Vec2 u, double omega, double depth, double tip_depth, double h,
+                                      int steps_in_cycle) noexcept;
   // The pipeline over the workpiece W (fields_ or grids_, one per slice).
   template <bool kTool, class W>
   [[gnu::always_inline]] inline StepForce step_pipeline(std::vector<W>& material, Vec2 u, double omega,
-                                                        double depth, double h, int steps_in_cycle) noexcept;
+                                                        double depth, double tip_depth, double h,
+                                                        int steps_in_cycle) noexcept;
+  // The layered block's end edges over the step (the spindle from theta0 by dphi, the centre from
+  // tcp0 to tcp1, the tip from z0 to z1): the periphery's and the end edges' removal from the height field,
+  // and the end edges' forces into sf.
+  void cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1, double dphi,
+                 double z0, double z1) noexcept;
   // Contact within the step (simulation.contact = "resolved"): tooth j entered the material
   // (entering: its chip was zero at the step's start and is not now) or left it within the step
   // just taken. The time of the contact is found on the edge's arc; the tooth's force `f` (N, its
@@ -186,6 +200,11 @@ class Simulator {
   std::vector<DexelGrid> grids_;
   // Layered: the layers' z boundaries, layer k from layer_z_[k] to layer_z_[k + 1] (m).
   std::vector<double> layer_z_;
+  // Layered: the block as a height field (state: its cells), the end edges' force law and the
+  // scratch of their axial chips (set-up sized).
+  HeightField floor_;
+  ForceLaw end_law_;
+  std::vector<double> end_chips_;
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;
@@ -223,6 +242,7 @@ class Simulator {
     double depth_prev = 0.0;   // depth of the previous cycle
     bool cut_any = false;      // material removed since reset
     bool material_changed = false;  // a layer's disc cleared by the end face since reset
+    double tip_depth = 0.0;         // the tip's depth at the last step's end (layered: the end edges)
     Held held{};
   };
   // Each slice's edges.

@@ -95,8 +95,9 @@ inline constexpr FlagText kFlagTexts[] = {
      "simulation.max_angle_per_step_deg"},
     {flag::path_not_representable, "path_not_representable",
      "the tool moved over the workpiece in a way the material model cannot follow (with "
-     "workpiece.model = \"single\": not along x; with any model: it started to cut inside the "
-     "material, a plunge, or the depth of cut stepped up over it): cutting stopped there"},
+     "workpiece.model = \"single\": not along x; with a planar model: it started to cut inside the "
+     "material, a plunge, or the depth of cut stepped up over it; with the solid block: the tool "
+     "was placed inside it): cutting stopped there"},
     {flag::spindle_stopped_in_material, "spindle_stopped_in_material",
      "the spindle stood (rpm = 0) while the tool was in material at a depth of cut: nothing is "
      "cut and no cutting force computed from there on (a real tool would break)"},

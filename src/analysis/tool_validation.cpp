@@ -388,7 +388,7 @@ void depth_cases(ToolReport& rep) {
   // The ramp: from x = -45 mm (in air) at depth 0 to x = +45 mm at 4.5 mm. A point (x, y) of the
   // block is cut as deep as the ramp is where the tool centre last covers it, at x + sqrt(r^2 - y^2).
   const double ramp_depth = 4.5e-3;
-  double ramp_exact = 0.0, ramp_plan = 0.0;
+  double ramp_exact = 0.0;
   {
     const int n = 1200;
     const double h = 0.06 / n;
@@ -399,12 +399,10 @@ void depth_cases(ToolReport& rep) {
         if (std::abs(y) >= kR) continue;
         const double xc = std::min(x + std::sqrt(kR * kR - y * y), 0.045);
         ramp_exact += ramp_depth * (xc + 0.045) / 0.09 * h * h;
-        ramp_plan += h * h;
       }
     }
   }
   const int ramp_layers = 45;  // 0.1 mm
-  const double ramp_bound = 100.0 * ramp_plan * (ramp_depth / ramp_layers) / ramp_exact;
   const Pass passes[] = {
       {"crossing_5_10mm",
        "a slot at 5 mm along x, then one at 10 mm along y across it: removed volume against 2r (L 5 + L 10 - 2r 5)",
@@ -441,8 +439,8 @@ depth = 0.01
 )",
        60.0 * (10.0 * 5.0 + 20.0 * 10.0), 1, -0.02, 0.5},
       {"ramp_0_4.5mm",
-       "a ramp from 0 to 4.5 mm over 90 mm in 0.1 mm layers: removed volume against the exact integral; bound: "
-       "one layer over the ramp's plan area",
+       "a ramp from 0 to 4.5 mm over 90 mm in 0.1 mm layers: removed volume (the block's height field, cells of "
+       "R / 50) against the exact integral",
        fmt::format(R"(
 [[path.segment]]
 to = [0.045, 0.0]
@@ -450,7 +448,7 @@ depth = 0.0
 depth_to = {}
 )",
                    ramp_depth),
-       ramp_exact * 1e9, ramp_layers, -0.006, ramp_bound},
+       ramp_exact * 1e9, ramp_layers, -0.006, 0.5},
   };
   for (const Pass& p : passes) {
     const Scenario sc = parse_scenario(block_scenario(p.segments, p.slices, p.z_bottom), std::string(p.id) + ".toml");

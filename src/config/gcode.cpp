@@ -148,13 +148,43 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
         }
       }
     };
-    const auto add = [&](PathSegment seg) {
+    const auto add_one = [&](PathSegment seg) {
       seg.adaptive_feed = adaptive;
       try {
         prog.path.add(seg);
       } catch (const ConfigError& e) {
         throw fail(e.what());
       }
+    };
+    // A move from z0 to z1 (programme units) that crosses the block's top is split there: the
+    // path's depth is linear along a segment, and the part above the top has none (a plunge from
+    // a clearance height would otherwise go down at the rate of the whole move, 0.5 mm above a
+    // 5 mm plunge: 9 % slow).
+    const auto add = [&](PathSegment seg, Vec2 from, double z0, double z1) {
+      const double top = m.top_z / unit;
+      if (!((z0 - top) * (z1 - top) < 0.0) || seg.kind == PathSegment::Kind::dwell) {
+        add_one(seg);
+        return;
+      }
+      const double f = (top - z0) / (z1 - z0);
+      PathSegment a = seg, b = seg;
+      a.dz = (top - z0) * unit;
+      b.dz = (z1 - top) * unit;
+      a.depth_end = 0.0;
+      if (seg.kind == PathSegment::Kind::arc) {
+        // On the arc (a spiral where the radius changes), at the fraction f of its sweep.
+        const Vec2 c = seg.centre;
+        const double a0 = std::atan2(from.y - c.y, from.x - c.x), a1 = std::atan2(seg.to.y - c.y, seg.to.x - c.x);
+        double sweep = seg.turn > 0 ? a1 - a0 : a0 - a1;
+        while (sweep <= 1e-12) sweep += 2.0 * kPi;
+        const double r0 = norm(from - c), r1 = norm(seg.to - c);
+        const double angle = a0 + seg.turn * f * sweep, radius = r0 + f * (r1 - r0);
+        a.to = {c.x + radius * std::cos(angle), c.y + radius * std::sin(angle)};
+      } else {
+        a.to = from + f * (seg.to - from);
+      }
+      add_one(a);
+      add_one(b);
     };
     const auto first = [&](const std::string& a) {
       const auto v = numbers(a);
@@ -199,7 +229,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.dz = (v[2] - z) * unit;
       if (s.kind == PathSegment::Kind::feed && !(feed > 0.0)) throw fail("a feed move without a feed rate (F)");
       s.line = line > 0 ? line : last_line;
-      add(s);
+      add(s, to_xy(x, y), z, v[2]);
       x = v[0], y = v[1], z = v[2];
     } else if (name == "ARC_FEED") {
       // ARC_FEED(first_end, second_end, first_axis, second_axis, rotation, axis_end_point, a, b, c)
@@ -220,7 +250,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.rpm = rpm;
       s.speed = feed * unit / 60.0;
       s.line = line > 0 ? line : last_line;
-      add(s);
+      add(s, to_xy(x, y), z, v[5]);
       x = v[0], y = v[1], z = v[5];
     } else if (name == "DWELL") {
       PathSegment s;
@@ -230,7 +260,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.dwell = first(args);
       s.rpm = rpm;
       s.line = line > 0 ? line : last_line;
-      add(s);
+      add_one(s);
     } else if (name == "STRAIGHT_PROBE" || name == "RIGID_TAP" || name == "NURBS_FEED" ||
                name.find("SPLINE") != std::string::npos) {
       throw fail(name + " cannot be run by the model (straight feeds, XY arcs, rapids and dwells can)");

@@ -241,6 +241,7 @@ void read_segments(const toml::array& segments, Scenario& sc) {
       depth = d;
     }
     s.depth_end = d_end;
+    s.dz = d - d_end;  // the tip's travel in z: the feed is along the path in space, as G1's
     depth = d_end;
     s.to = {to[0], to[1]};
     if (!centre.empty()) {
@@ -539,6 +540,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.cutting.mt = cutting.number("mt");
     m.cutting.mr = cutting.number("mr");
     m.cutting.ka = cutting.number("ka");
+    m.cutting.kt_end = cutting.number("kt_end");
+    m.cutting.kr_end = cutting.number("kr_end");
     cutting.finish();
 
     TableReader spindle(table("spindle"), "spindle");

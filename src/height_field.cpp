@@ -1,0 +1,241 @@
+#include "dexelmill/height_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dexelmill/error.hpp"
+#include <fmt/format.h>
+
+namespace dexelmill {
+
+void HeightField::setup(const Outline& outline, double z_bottom, double z_top, double cell) {
+  double xa = outline.outer[0].x, xb = xa, ya = outline.outer[0].y, yb = ya;
+  for (const Vec2& p : outline.outer) {
+    xa = std::min(xa, p.x);
+    xb = std::max(xb, p.x);
+    ya = std::min(ya, p.y);
+    yb = std::max(yb, p.y);
+  }
+  d_ = cell;
+  inv_d_ = 1.0 / cell;
+  x0_ = xa;
+  y0_ = ya;
+  nx_ = std::max(1, static_cast<int>(std::ceil((xb - xa) * inv_d_ - 1e-9)));
+  ny_ = std::max(1, static_cast<int>(std::ceil((yb - ya) * inv_d_ - 1e-9)));
+  const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+  if (n > kMaxCells) {
+    throw ConfigError(fmt::format("the solid block's height field needs {} x {} cells of {} m (at most {}): raise "
+                                  "workpiece.spacing",
+                                  nx_, ny_, cell, kMaxCells));
+  }
+  z_bottom_ = z_bottom;
+  z_top_ = z_top;
+  volume0_ = outline_area(outline) * (z_top - z_bottom);
+  std::size_t vertices = outline.outer.size();
+  for (const auto& h : outline.holes) vertices += h.size();
+  cross_.reserve(vertices + 8);
+  cells_.resize(n);
+  cells0_.resize(n);
+  fill(outline);
+}
+
+bool HeightField::rebuild(const Outline& outline) noexcept {
+  double xa = outline.outer[0].x, ya = outline.outer[0].y;
+  for (const Vec2& p : outline.outer) {
+    xa = std::min(xa, p.x);
+    ya = std::min(ya, p.y);
+  }
+  if (std::abs(xa - x0_) > 1e-12 || std::abs(ya - y0_) > 1e-12) return false;
+  std::size_t vertices = outline.outer.size();
+  for (const auto& h : outline.holes) vertices += h.size();
+  if (vertices + 8 > cross_.capacity()) return false;
+  return fill(outline);
+}
+
+bool HeightField::fill(const Outline& outline) noexcept {
+  for (int j = 0; j < ny_; ++j) {
+    const double y = y0_ + (j + 0.5) * d_;
+    Cell* row = &cells0_[static_cast<std::size_t>(j) * nx_];
+    for (int i = 0; i < nx_; ++i) row[i] = Cell{z_bottom_, z_bottom_};
+    cross_.clear();
+    line_crossings(outline, 0, y, &cross_);
+    for (std::size_t k = 0; k + 1 < cross_.size(); k += 2) {
+      int i0 = 0, i1 = 0;
+      columns(cross_[k].u, cross_[k + 1].u, &i0, &i1);
+      for (int i = i0; i < i1; ++i) row[i] = Cell{z_top_, z_top_};
+    }
+  }
+  reset();
+  return true;
+}
+
+void HeightField::columns(double xa, double xb, int* i0, int* i1) const noexcept {
+  // Centre of column i: x0 + (i + 1/2) d, inside [xa, xb].
+  const double a = std::ceil((xa - x0_) * inv_d_ - 0.5);
+  const double b = std::floor((xb - x0_) * inv_d_ - 0.5) + 1.0;
+  *i0 = static_cast<int>(std::clamp(a, 0.0, static_cast<double>(nx_)));
+  *i1 = static_cast<int>(std::clamp(b, 0.0, static_cast<double>(nx_)));
+}
+
+void HeightField::lower(Cell& c, double z, Observer by) noexcept {
+  // A second lowering within the same pass of the same tooth keeps the top from before the pass.
+  const bool same_pass = by.tooth >= 0 && c.tooth == by.tooth && by.angle - c.angle < std::numbers::pi;
+  if (!same_pass) c.before = c.top;
+  c.top = z;
+  c.tooth = by.tooth;
+  c.angle = by.tooth >= 0 ? by.angle : -std::numeric_limits<double>::infinity();
+}
+
+bool HeightField::sweep_side(Vec2 c0, Vec2 c1, double r, double z) noexcept {
+  z = std::max(z, z_bottom_);
+  const double r2 = r * r;
+  const int j0 = std::max(0, static_cast<int>(std::ceil((c1.y - r - y0_) * inv_d_ - 0.5)));
+  const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((c1.y + r - y0_) * inv_d_ - 0.5)));
+  bool removed = false;
+  const Observer side{-1, 0.0};
+  for (int j = j0; j <= j1; ++j) {
+    const double y = y0_ + (j + 0.5) * d_;
+    const double q1 = r2 - (y - c1.y) * (y - c1.y);
+    if (q1 < 0.0) continue;
+    const double w1 = std::sqrt(q1);
+    const double a1 = c1.x - w1, b1 = c1.x + w1;
+    // The new disc's chord less the old one's: at most two pieces.
+    double pieces[2][2] = {{a1, b1}, {1.0, 0.0}};
+    const double q0 = r2 - (y - c0.y) * (y - c0.y);
+    if (q0 > 0.0) {
+      const double w0 = std::sqrt(q0);
+      const double a0 = c0.x - w0, b0 = c0.x + w0;
+      pieces[0][1] = std::min(b1, a0);
+      pieces[1][0] = std::max(a1, b0);
+      pieces[1][1] = b1;
+    }
+    Cell* row = &cells_[static_cast<std::size_t>(j) * nx_];
+    for (const auto& p : pieces) {
+      if (!(p[0] <= p[1])) continue;
+      int i0 = 0, i1 = 0;
+      columns(p[0], p[1], &i0, &i1);
+      for (int i = i0; i < i1; ++i) {
+        // The old disc's chord is open: a centre on its end was not covered.
+        if (row[i].top > z) {
+          lower(row[i], z, side);
+          removed = true;
+        }
+      }
+    }
+  }
+  return removed;
+}
+
+double HeightField::top_at(Vec2 p) const noexcept {
+  const double fi = std::floor((p.x - x0_) * inv_d_), fj = std::floor((p.y - y0_) * inv_d_);
+  if (!(fi >= 0.0 && fi < nx_ && fj >= 0.0 && fj < ny_)) return z_bottom_;
+  return cells_[static_cast<std::size_t>(fj) * nx_ + static_cast<std::size_t>(fi)].top;
+}
+
+void HeightField::end_chips(Vec2 c, Vec2 dir, double r, double z, Observer me, std::span<double> chips) const noexcept {
+  z = std::max(z, z_bottom_);
+  const std::size_t n = chips.size();
+  const double step = r / static_cast<double>(n);
+  const double r2 = r * r;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec2 p = c + ((static_cast<double>(k) + 0.5) * step) * dir;
+    double fi = std::floor((p.x - x0_) * inv_d_), fj = std::floor((p.y - y0_) * inv_d_);
+    // A cell whose centre lies outside the disc is the wall's (the end edges never sweep it; the
+    // side edges cut it when the disc takes it in): near the rim the floor is the next cell in.
+    for (int in = 0; in < 3; ++in) {
+      const Vec2 off{x0_ + (fi + 0.5) * d_ - c.x, y0_ + (fj + 0.5) * d_ - c.y};
+      if (dot(off, off) <= r2) break;
+      p = p - d_ * dir;
+      fi = std::floor((p.x - x0_) * inv_d_);
+      fj = std::floor((p.y - y0_) * inv_d_);
+    }
+    double top = z_bottom_;
+    if (fi >= 0.0 && fi < nx_ && fj >= 0.0 && fj < ny_) {
+      const Cell& cl = cells_[static_cast<std::size_t>(fj) * nx_ + static_cast<std::size_t>(fi)];
+      const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
+      top = own ? cl.before : cl.top;
+    }
+    chips[k] = std::max(0.0, top - z);
+  }
+}
+
+bool HeightField::sector_row(Vec2 c, Vec2 d0, Vec2 d1, double r2, double y, double* xa, double* xb) noexcept {
+  const double dy = y - c.y;
+  const double q = r2 - dy * dy;
+  if (q < 0.0) return false;
+  const double w = std::sqrt(q);
+  double a = -w, b = w;  // dx = x - c.x
+  // Left of d0: d0.y dx <= d0.x dy.
+  if (d0.y > 0.0) {
+    b = std::min(b, d0.x * dy / d0.y);
+  } else if (d0.y < 0.0) {
+    a = std::max(a, d0.x * dy / d0.y);
+  } else if (d0.x * dy < 0.0) {
+    return false;
+  }
+  // Right of d1: d1.y dx >= d1.x dy.
+  if (d1.y > 0.0) {
+    a = std::max(a, d1.x * dy / d1.y);
+  } else if (d1.y < 0.0) {
+    b = std::min(b, d1.x * dy / d1.y);
+  } else if (d1.x * dy > 0.0) {
+    return false;
+  }
+  if (!(a <= b)) return false;
+  *xa = c.x + a;
+  *xb = c.x + b;
+  return true;
+}
+
+bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Observer me) noexcept {
+  // The rows the sector spans: its apex, its two radii's ends and, where it contains them, the
+  // disc's top and bottom.
+  double ya = std::min(0.0, std::min(d0.y, d1.y)), yb = std::max(0.0, std::max(d0.y, d1.y));
+  const auto contains = [&](Vec2 u) { return cross(d0, u) >= 0.0 && cross(u, d1) >= 0.0; };
+  if (contains({0.0, 1.0})) yb = 1.0;
+  if (contains({0.0, -1.0})) ya = -1.0;
+  const int j0 = std::max(0, static_cast<int>(std::ceil((c.y + r * ya - y0_) * inv_d_ - 0.5)));
+  const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((c.y + r * yb - y0_) * inv_d_ - 0.5)));
+  const double r2 = r * r;
+  bool removed = false;
+  for (int j = j0; j <= j1; ++j) {
+    double xa = 0.0, xb = 0.0;
+    if (!sector_row(c, d0, d1, r2, y0_ + (j + 0.5) * d_, &xa, &xb)) continue;
+    int i0 = 0, i1 = 0;
+    columns(xa, xb, &i0, &i1);
+    Cell* row = &cells_[static_cast<std::size_t>(j) * nx_];
+    for (int i = i0; i < i1; ++i) {
+      if (row[i].top > z) {
+        lower(row[i], z, me);
+        removed = true;
+      }
+    }
+  }
+  return removed;
+}
+
+bool HeightField::sweep_end(Vec2 c, Vec2 dir0, Vec2 dir1, double dphi, double r, double z, Observer me) noexcept {
+  z = std::max(z, z_bottom_);
+  if (!(dphi > 0.0)) return false;
+  // Pieces of at most a quarter turn, each a convex sector.
+  const int pieces = std::min(8, static_cast<int>(std::ceil(dphi / (0.5 * std::numbers::pi))));
+  bool removed = false;
+  if (pieces <= 1) return sweep_sector(c, dir0, dir1, r, z, me);
+  const double a = dphi / pieces, ca = std::cos(a), sa = std::sin(a);
+  Vec2 d = dir0;
+  for (int k = 0; k < pieces; ++k) {
+    const Vec2 e = k + 1 == pieces ? dir1 : Vec2{d.x * ca - d.y * sa, d.x * sa + d.y * ca};
+    removed = sweep_sector(c, d, e, r, z, me) || removed;
+    d = e;
+  }
+  return removed;
+}
+
+double HeightField::volume() const noexcept {
+  double lost = 0.0;
+  for (std::size_t k = 0; k < cells_.size(); ++k) lost += cells0_[k].top - cells_[k].top;
+  return volume0_ - lost * d_ * d_;
+}
+
+}  // namespace dexelmill
