@@ -9,6 +9,21 @@
 
 namespace dexelmill {
 
+namespace {
+// floor() and ceil() of a value within the int range, without a call to the library (the core is
+// built for the baseline x86-64, which has no rounding instruction).
+inline int floor_int(double x) noexcept {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i));
+}
+inline int ceil_int(double x) noexcept {
+  const int i = static_cast<int>(x);
+  return i + (x > static_cast<double>(i));
+}
+// Clamped into [lo, hi] before the conversion (far outside the grid, or not a number).
+inline double within(double x, double lo, double hi) noexcept { return x > lo ? (x < hi ? x : hi) : lo; }
+}  // namespace
+
 void HeightField::setup(const Outline& outline, double z_bottom, double z_top, double cell) {
   double xa = outline.outer[0].x, xb = xa, ya = outline.outer[0].y, yb = ya;
   for (const Vec2& p : outline.outer) {
@@ -41,15 +56,22 @@ void HeightField::setup(const Outline& outline, double z_bottom, double z_top, d
 }
 
 bool HeightField::rebuild(const Outline& outline) noexcept {
-  double xa = outline.outer[0].x, ya = outline.outer[0].y;
+  // The same extent (the mirrored frame's outline: its box moves, its size stays).
+  double xa = outline.outer[0].x, xb = xa, ya = outline.outer[0].y, yb = ya;
   for (const Vec2& p : outline.outer) {
     xa = std::min(xa, p.x);
+    xb = std::max(xb, p.x);
     ya = std::min(ya, p.y);
+    yb = std::max(yb, p.y);
   }
-  if (std::abs(xa - x0_) > 1e-12 || std::abs(ya - y0_) > 1e-12) return false;
+  const int nx = std::max(1, static_cast<int>(std::ceil((xb - xa) * inv_d_ - 1e-9)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((yb - ya) * inv_d_ - 1e-9)));
+  if (nx != nx_ || ny != ny_) return false;
   std::size_t vertices = outline.outer.size();
   for (const auto& h : outline.holes) vertices += h.size();
   if (vertices + 8 > cross_.capacity()) return false;
+  x0_ = xa;
+  y0_ = ya;
   return fill(outline);
 }
 
@@ -72,10 +94,11 @@ bool HeightField::fill(const Outline& outline) noexcept {
 
 void HeightField::columns(double xa, double xb, int* i0, int* i1) const noexcept {
   // Centre of column i: x0 + (i + 1/2) d, inside [xa, xb].
-  const double a = std::ceil((xa - x0_) * inv_d_ - 0.5);
-  const double b = std::floor((xb - x0_) * inv_d_ - 0.5) + 1.0;
-  *i0 = static_cast<int>(std::clamp(a, 0.0, static_cast<double>(nx_)));
-  *i1 = static_cast<int>(std::clamp(b, 0.0, static_cast<double>(nx_)));
+  const double n = static_cast<double>(nx_);
+  *i0 = ceil_int(within((xa - x0_) * inv_d_ - 0.5, -1.0, n));
+  *i1 = floor_int(within((xb - x0_) * inv_d_ - 0.5, -1.0, n)) + 1;
+  if (*i0 < 0) *i0 = 0;
+  if (*i1 > nx_) *i1 = nx_;
 }
 
 void HeightField::lower(Cell& c, double z, Observer by) noexcept {
@@ -90,8 +113,9 @@ void HeightField::lower(Cell& c, double z, Observer by) noexcept {
 bool HeightField::sweep_side(Vec2 c0, Vec2 c1, double r, double z) noexcept {
   z = std::max(z, z_bottom_);
   const double r2 = r * r;
-  const int j0 = std::max(0, static_cast<int>(std::ceil((c1.y - r - y0_) * inv_d_ - 0.5)));
-  const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((c1.y + r - y0_) * inv_d_ - 0.5)));
+  const double m = static_cast<double>(ny_);
+  const int j0 = std::max(0, ceil_int(within((c1.y - r - y0_) * inv_d_ - 0.5, -1.0, m)));
+  const int j1 = std::min(ny_ - 1, floor_int(within((c1.y + r - y0_) * inv_d_ - 0.5, -1.0, m)));
   bool removed = false;
   const Observer side{-1, 0.0};
   for (int j = j0; j <= j1; ++j) {
@@ -135,24 +159,25 @@ double HeightField::top_at(Vec2 p) const noexcept {
 
 void HeightField::end_chips(Vec2 c, Vec2 dir, double r, double z, Observer me, std::span<double> chips) const noexcept {
   z = std::max(z, z_bottom_);
-  const std::size_t n = chips.size();
-  const double step = r / static_cast<double>(n);
+  const std::size_t samples = chips.size();
+  const double step = r / static_cast<double>(samples);
   const double r2 = r * r;
-  for (std::size_t k = 0; k < n; ++k) {
+  const double n = static_cast<double>(nx_), m = static_cast<double>(ny_);
+  for (std::size_t k = 0; k < samples; ++k) {
     Vec2 p = c + ((static_cast<double>(k) + 0.5) * step) * dir;
-    double fi = std::floor((p.x - x0_) * inv_d_), fj = std::floor((p.y - y0_) * inv_d_);
+    int i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n)), j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
     // A cell whose centre lies outside the disc is the wall's (the end edges never sweep it; the
     // side edges cut it when the disc takes it in): near the rim the floor is the next cell in.
     for (int in = 0; in < 3; ++in) {
-      const Vec2 off{x0_ + (fi + 0.5) * d_ - c.x, y0_ + (fj + 0.5) * d_ - c.y};
+      const Vec2 off{x0_ + (i + 0.5) * d_ - c.x, y0_ + (j + 0.5) * d_ - c.y};
       if (dot(off, off) <= r2) break;
       p = p - d_ * dir;
-      fi = std::floor((p.x - x0_) * inv_d_);
-      fj = std::floor((p.y - y0_) * inv_d_);
+      i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n));
+      j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
     }
     double top = z_bottom_;
-    if (fi >= 0.0 && fi < nx_ && fj >= 0.0 && fj < ny_) {
-      const Cell& cl = cells_[static_cast<std::size_t>(fj) * nx_ + static_cast<std::size_t>(fi)];
+    if (i >= 0 && i < nx_ && j >= 0 && j < ny_) {
+      const Cell& cl = cells_[static_cast<std::size_t>(j) * nx_ + static_cast<std::size_t>(i)];
       const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
       top = own ? cl.before : cl.top;
     }
@@ -195,8 +220,9 @@ bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Obs
   const auto contains = [&](Vec2 u) { return cross(d0, u) >= 0.0 && cross(u, d1) >= 0.0; };
   if (contains({0.0, 1.0})) yb = 1.0;
   if (contains({0.0, -1.0})) ya = -1.0;
-  const int j0 = std::max(0, static_cast<int>(std::ceil((c.y + r * ya - y0_) * inv_d_ - 0.5)));
-  const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((c.y + r * yb - y0_) * inv_d_ - 0.5)));
+  const double m = static_cast<double>(ny_);
+  const int j0 = std::max(0, ceil_int(within((c.y + r * ya - y0_) * inv_d_ - 0.5, -1.0, m)));
+  const int j1 = std::min(ny_ - 1, floor_int(within((c.y + r * yb - y0_) * inv_d_ - 0.5, -1.0, m)));
   const double r2 = r * r;
   bool removed = false;
   for (int j = j0; j <= j1; ++j) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 #include <type_traits>
 
@@ -258,6 +259,9 @@ void Simulator::place(Vec2 u, double depth) noexcept {
   st_.tcp_prev = tcp;
   st_.u_prev = u;
   st_.tip_depth = depth;
+  st_.floor_bound = std::numeric_limits<double>::infinity();  // nothing known of the cells under the disc
+  st_.side_centre = tcp;
+  st_.end_window = false;
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -503,9 +507,34 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
   // on the whole (recorded at the step's end, a descent's chips would come out half a step's
   // descent short; 0.75 % in a plunge at 3 teeth, 3000 rev/min, 0.1 ms).
   const double z = 0.5 * (z0 + z1);
-  // The periphery first: what enters the disc in the step is the side edges' (their forces come
-  // from the layers).
-  bool removed = floor_.sweep_side(tcp0, tcp1, radius, z);
+  const double tol = model_.tolerance;
+  // The periphery first: what enters the disc is the side edges' (their forces come from the
+  // layers). While the end edges idle it is swept once the centre has moved a quarter of a cell
+  // (what enters meanwhile is lowered a little later: the cells are that coarse anyway).
+  bool removed = false;
+  const bool descends = z1 < std::max(st_.floor_bound, z) - tol;
+  (void)tcp0;
+  const Vec2 moved = tcp1 - st_.side_centre;
+  if (descends || dot(moved, moved) > 0.0625 * floor_.cell() * floor_.cell()) {
+    removed = floor_.sweep_side(st_.side_centre, tcp1, radius, z);
+    st_.side_centre = tcp1;
+    st_.floor_bound = std::max(st_.floor_bound, z);
+  }
+  // The end edges cut only where a cell under the disc is above the tip: idle otherwise (a side
+  // cut at a constant depth, a retract).
+  if (!descends) {
+    st_.end_window = false;
+    if (removed) st_.material_changed = true;
+    return;
+  }
+  const double total_now = st_.spindle.total();
+  if (!st_.end_window) {
+    st_.end_window = true;
+    st_.window_start = total_now - dphi;
+    st_.window_max = z;
+  } else {
+    st_.window_max = std::max(st_.window_max, z);
+  }
   // Then each end edge: its axial chip along it at the step's end, the material as it met it
   // before its pass, then the sector it swept lowered to the tip. Runout moves the side edges
   // only; the end edges turn about the spindle axis.
@@ -531,6 +560,13 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
     sf.torque += torque;
     sf.fz += thrust;
     removed = floor_.sweep_end(tcp1, dir0, dir1, dphi, radius, z, me) || removed;
+  }
+  // After a whole turn of sweeping every cell under the disc is at or below the window's highest
+  // tip (each tooth passed over all of it; what entered meanwhile came in at the tip).
+  if (total_now - st_.window_start >= 2.0 * kPi) {
+    st_.floor_bound = st_.window_max;
+    st_.window_start = total_now;
+    st_.window_max = z;
   }
   if (removed) st_.material_changed = true;
 }

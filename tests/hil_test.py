@@ -30,6 +30,7 @@ def leftovers():
 
 
 GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "hil.toml")
+SOLID = os.path.join(ROOT, "adapters", "linuxcnc", "solid.toml")
 
 
 def hil(program, out, timeout=150, scenario=SCENARIO, control=False):
@@ -135,6 +136,25 @@ class Hil(unittest.TestCase):
             removed_off = offline["workpiece_area_initial_m2"] - offline["workpiece_area_final_m2"]
             self.assertGreater(removed_off, 5e-4, program)
             self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off, msg=program)
+
+    def test_solid_block_pocket_with_helical_entries(self):
+        """A CAM-style pocket on a solid block in the loop (solid.toml: no pre-drilled hole; two
+        helical entries, two levels): it runs to its end without a halt, the replay is
+        bit-identical, and the volume the loop removed is the offline run's of the same programme
+        within 0.5 % (the corners, where LinuxCNC's path and the programmed one differ by the
+        following error; measured 0.02 %)."""
+        out, rep = self.cut_and_replay("solid_pocket.ngc", "hil-solid-", scenario=SOLID)
+        self.assertEqual(rep.get("flags", []), [], rep.get("flags"))
+        off = tempfile.mkdtemp(prefix="hil-offline-")
+        o = subprocess.run([CLI, "run", SOLID, "--gcode", os.path.join(GCODE, "solid_pocket.ngc"), "--no-plot", "--out",
+                            off], capture_output=True, text=True)
+        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+        with open(os.path.join(off, "summary.json")) as f:
+            offline = json.load(f)
+        removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
+        removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
+        self.assertGreater(removed_off, 2e-6)  # over 2 cm^3: both levels were cut
+        self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
 
     def test_feed_and_speed_changes_in_the_cut(self):
         out, rep = self.cut_and_replay("feed_speed_change.ngc", "hil-feed-")

@@ -81,9 +81,10 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
  // spindle stands for the first 50 cycles (the tool follows the command, the structure with it).
  // Variant 2: an end mill (30 deg helix in 4 slices, 10 um runout): the slices' lags and the
  // teeth's offsets where the clockwise tool has them. Variant 3: modes in x and y (the y mode's
- // state mirrored), the tool fed in while the spindle stands moves the structure.
- for (int variant : {0, 1, 2, 3}) {
-  const bool general = variant == 1;
+ // state mirrored), the tool fed in while the spindle stands moves the structure. Variant 4: the
+ // solid block (workpiece.z, its height field rebuilt in the mirrored frame too).
+ for (int variant : {0, 1, 2, 3, 4}) {
+  const bool general = variant == 1 || variant == 4;
   Scenario sc = analysis::table2_scenario();
   sc.duration = 1.0;
   sc.start = {-0.012, 0.0};  // m: 2 mm in front of the face, where the spindle may stand
@@ -102,6 +103,13 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
   if (general) {
     sc.model.workpiece.general = true;
     sc.model.workpiece.spacing = sc.model.tool.radius / kDefaultSpacingPerRadius;
+  }
+  if (variant == 4) {  // the block from z = -20 mm to its top at 0, the cut 10 mm deep
+    WorkpieceParams& w = sc.model.workpiece;
+    w.layered = true;
+    w.z_bottom = -0.02;
+    w.z_top = 0.0;
+    w.layers = {-0.02, -0.01, 0.0};
   }
   Model cw = sc.model;
   cw.clockwise = true;
@@ -129,7 +137,12 @@ TEST(Process, TheFirstTurnDecidesTheDirectionAndAReversalHalts) {
   }
   EXPECT_EQ(process.direction(), -1);
   EXPECT_EQ(process.simulator().area(), reference.area());  // the same material: nothing after the reversal
-  EXPECT_LT(reference.area(), Simulator(cw).area());       // and it cut before it
+  EXPECT_EQ(process.simulator().volume(), reference.volume());
+  if (variant == 4) {
+    EXPECT_LT(reference.volume(), Simulator(cw).volume() - 1e-6);  // it cut before it (more than 1 cm^3)
+  } else {
+    EXPECT_LT(reference.area(), Simulator(cw).area());  // and it cut before it
+  }
   process.reset();
   EXPECT_EQ(process.direction(), 0);
  }

@@ -38,6 +38,10 @@ void add_replay(CLI::App& app, int& exit_code) {
     j["spindle_direction"] = r.direction > 0 ? "ccw" : r.direction < 0 ? "cw" : "none";
     j["workpiece_area_initial_m2"] = r.workpiece_area_initial_m2;
     j["workpiece_area_final_m2"] = r.workpiece_area_final_m2;
+    if (r.workpiece_volume_initial_m3 > 0.0) {  // the solid block
+      j["workpiece_volume_initial_m3"] = r.workpiece_volume_initial_m3;
+      j["workpiece_volume_final_m3"] = r.workpiece_volume_final_m3;
+    }
     j["max_abs_difference_n"] = r.max_abs_difference_n;
     j["flags"] = analysis::flag_names(r.flags);
     const auto opt = [](double v) { return v >= 0.0 ? nlohmann::json(v) : nlohmann::json(nullptr); };

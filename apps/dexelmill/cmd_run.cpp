@@ -144,6 +144,15 @@ void add_run(CLI::App& app, int& exit_code) {
     analysis::write_timeseries_csv(out / "timeseries.csv", r.samples, args->exact);
     analysis::write_workpiece_csv(out / "workpiece.csv", r.workpiece);
     auto summary = analysis::to_json(r.summary, sc);
+    if (!r.height_map.empty()) {  // the solid block: its final height map, for the plot and the user
+      analysis::write_height_map_npy(out / "height_map.npy", r.height_map);
+      const analysis::HeightMap& h = r.height_map;
+      summary["height_map"] = {{"file", "height_map.npy"}, {"nx", h.nx}, {"ny", h.ny}, {"x0_m", h.x0},
+                               {"y0_m", h.y0}, {"cell_m", h.cell}, {"bottom_m", h.bottom},
+                               {"top_m", sc.model.workpiece.z_top},
+                               {"meaning", "float32 (ny, nx): the material's top (m) over cell (i, j) centred at "
+                                           "(x0 + (i + 1/2) cell, y0 + (j + 1/2) cell); bottom_m: no material"}};
+    }
     if (args->control) {
       summary["control"] = analysis::to_json(r.control_summary);
       analysis::write_control_csv(out / "control.csv", r);
@@ -203,6 +212,7 @@ void add_run(CLI::App& app, int& exit_code) {
       if (args->control) plot("plot_control.py", {args->out});
       plot("plot_run.py", {args->out});
       plot("plot_workpiece.py", {args->out});
+      if (!r.height_map.empty()) plot("plot_height_map.py", {args->out});
     }
     if (wp.layered) {
       fmt::print("material {:.6g} -> {:.6g} mm^3 (removed {:.6g} mm^3)\n", r.summary.workpiece_volume_initial_m3 * 1e9,

@@ -243,6 +243,15 @@ class Simulator {
     bool cut_any = false;      // material removed since reset
     bool material_changed = false;  // a layer's disc cleared by the end face since reset
     double tip_depth = 0.0;         // the tip's depth at the last step's end (layered: the end edges)
+    // Layered: the height field's bookkeeping (cut_floor). floor_bound: no cell under the disc is
+    // higher (m); the end edges idle while the tip is at or above it. side_centre: where the
+    // periphery last swept. An end-edge window: from window_start (spindle angle) on, the end
+    // edges swept at heights up to window_max; after a whole turn every cell under the disc is at
+    // or below that.
+    double floor_bound = 0.0;
+    Vec2 side_centre{};
+    bool end_window = false;
+    double window_start = 0.0, window_max = 0.0;
     Held held{};
   };
   // Each slice's edges.

@@ -98,6 +98,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   substep_within_pitch(model);
   Process process(model, sc.direction_given ? Process::Direction::fixed : Process::Direction::from_machine);
   r.workpiece_area_initial_m2 = process.simulator().area();
+  r.workpiece_volume_initial_m3 = process.simulator().volume();
   ProcessOutput po;  // the monitor as the HAL component's (c_api.cpp)
   const Output& out = po.sim;
   r.samples.reserve(rec.inputs.size());
@@ -125,6 +126,7 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   r.periods = rec.inputs.size();
   r.direction = process.direction();
   r.workpiece_area_final_m2 = process.simulator().area();
+  r.workpiece_volume_final_m3 = process.simulator().volume();
   bool adaptive_feed_acted = false;
   if (!rec.spindle_override.empty()) {
     std::vector<ControlSample> cs(rec.inputs.size());

@@ -5,6 +5,7 @@
 #include "dexelmill/process.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <ctime>
 #include <fmt/format.h>
@@ -277,6 +278,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   s.workpiece_area_final_m2 = sim.area();
   s.workpiece_volume_final_m3 = sim.volume();
   if (options.record) result.workpiece = material_intervals(sim);
+  if (options.record && sim.layered()) result.height_map = height_map(sim);
   if (options.progress) options.progress(1.0);
 
   if (options.record) {
@@ -335,6 +337,46 @@ std::vector<DexelInterval> material_intervals(const Simulator& sim) {
     }
   }
   return out;
+}
+
+HeightMap height_map(const Simulator& sim) {
+  HeightMap h;
+  const HeightField& f = sim.floor();
+  h.nx = f.nx();
+  h.ny = f.ny();
+  h.cell = f.cell();
+  h.x0 = f.origin().x;
+  h.bottom = f.bottom();
+  const bool mirrored = sim.mirror_y() < 0.0;  // the simulator's frame is mirrored at y = 0
+  h.y0 = mirrored ? -(f.origin().y + h.ny * h.cell) : f.origin().y;
+  h.top = h.bottom;
+  h.tops.resize(static_cast<std::size_t>(h.nx) * h.ny);
+  for (int j = 0; j < h.ny; ++j) {
+    const int js = mirrored ? h.ny - 1 - j : j;
+    for (int i = 0; i < h.nx; ++i) {
+      const double z = f.top_of(i, js);
+      h.top = std::max(h.top, z);
+      h.tops[static_cast<std::size_t>(j) * h.nx + i] = static_cast<float>(z);
+    }
+  }
+  return h;
+}
+
+void write_height_map_npy(const std::string& path, const HeightMap& h) {
+  // NumPy's format 1.0: magic, version, header length, a dict padded to a multiple of 64 bytes.
+  std::string header = fmt::format("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}), }}", h.ny, h.nx);
+  const std::size_t total = 10 + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  out += static_cast<char>(header.size() & 0xff);
+  out += static_cast<char>((header.size() >> 8) & 0xff);
+  out += header;
+  static_assert(std::endian::native == std::endian::little, "the .npy header says little-endian");
+  out.append(reinterpret_cast<const char*>(h.tops.data()), h.tops.size() * sizeof(float));
+  write_file(path, out);
 }
 
 double grid_lines(const WorkpieceParams& w) {

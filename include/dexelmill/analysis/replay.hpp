@@ -56,6 +56,7 @@ struct ReplayResult {
   std::uint32_t flags = 0;         // union of the simulator's flags over the record
   int direction = 0;               // the spindle's: +1 counter-clockwise, -1 clockwise, 0 never turned
   double workpiece_area_initial_m2 = 0.0, workpiece_area_final_m2 = 0.0;  // the material's
+  double workpiece_volume_initial_m3 = 0.0, workpiece_volume_final_m3 = 0.0;  // the solid block's (layered)
 };
 
 ReplayResult replay(const ServoRecord& record, const Scenario& scenario);

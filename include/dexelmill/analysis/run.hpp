@@ -151,8 +151,22 @@ struct ControlSummary {
   double programme_stretch = 1.0;  // run time over the programme's time
 };
 
+// The solid block's final material as a height map (when recording a layered run): the top of
+// the material (m) over square cells, row-major, row j at y0 + (j + 1/2) cell, in the scenario's
+// frame (as the outline is given).
+struct HeightMap {
+  int nx = 0, ny = 0;
+  double x0 = 0.0, y0 = 0.0, cell = 0.0, bottom = 0.0, top = 0.0;  // m
+  std::vector<float> tops;
+  bool empty() const noexcept { return tops.empty(); }
+};
+HeightMap height_map(const Simulator& sim);
+// Writes it as a NumPy .npy file (float32, shape (ny, nx)), its geometry into summary.json.
+void write_height_map_npy(const std::string& path, const HeightMap& h);
+
 struct RunResult {
   std::vector<DexelInterval> workpiece;  // the final material, line by line (when recording)
+  HeightMap height_map;                  // the solid block's (layered, when recording)
   std::vector<Sample> samples;  // samples[0] is the placing call at t = 0
   std::vector<ControlSample> control;   // with RunOptions::control
   RunSummary summary;

@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""Draws the solid block a `dexelmill run` left: its height map, shaded, with the tool path.
+
+Usage: plot_height_map.py DIR [OUT.png]   (reads DIR/height_map.npy, DIR/summary.json and
+DIR/timeseries.csv; writes DIR/height_map.png)
+Left: the depth below the block's top (mm) as colour over a hill-shade, so that walls, floors,
+ramps and helices show; the commanded tool-centre path on top where the tool was in the block.
+Right: the block in 3D (the material's top, every fourth cell at most 200 x 200). Needs Debian's
+python3-matplotlib and python3-numpy (run with /usr/bin/python3).
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.colors import LightSource  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main(run_dir, out=None):
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        geo = json.load(f)["height_map"]
+    tops = np.load(os.path.join(run_dir, geo["file"])).astype(np.float64)
+    ny, nx, cell = geo["ny"], geo["nx"], geo["cell_m"]
+    x0, y0, top, bottom = geo["x0_m"], geo["y0_m"], geo["top_m"], geo["bottom_m"]
+    depth = (top - tops) * 1e3  # mm below the top; the bottom where there is no material
+    extent = [x0 * 1e3, (x0 + nx * cell) * 1e3, y0 * 1e3, (y0 + ny * cell) * 1e3]
+    xs, ys, ds = [], [], []
+    with open(os.path.join(run_dir, "timeseries.csv")) as f:
+        reader = csv.DictReader(f)
+        for k, r in enumerate(reader):
+            if k % 20 == 0:  # the path is smooth: every 20th cycle
+                xs.append(float(r["u_x_m"]) * 1e3)
+                ys.append(float(r["u_y_m"]) * 1e3)
+                ds.append(float(r["depth_m"]))
+    xs, ys, ds = np.array(xs), np.array(ys), np.array(ds)
+
+    fig = plt.figure(figsize=(12, 5.2))
+    ax = fig.add_subplot(1, 2, 1)
+    ls = LightSource(azdeg=315, altdeg=35)
+    vmax = max(float(depth[tops > bottom].max()) if np.any(tops > bottom) else 1e-3, 1e-3)
+    cmap = plt.get_cmap("viridis_r")
+    rgb = ls.shade(np.clip(depth, 0, vmax), cmap=cmap, vert_exag=2.0 / cell * 1e-3, blend_mode="soft",
+                   vmin=0.0, vmax=vmax)
+    rgb[tops <= bottom] = [1.0, 1.0, 1.0, 1.0]  # no material: white
+    ax.imshow(rgb, origin="lower", extent=extent, interpolation="nearest")
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0.0, vmax))
+    fig.colorbar(sm, ax=ax, label="depth below the top (mm)", shrink=0.85)
+    cut = ds > 0.0
+    ax.plot(np.where(cut, xs, np.nan), np.where(cut, ys, np.nan), color="red", lw=0.6, label="tool centre in the block")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_aspect("equal")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title("height map (hill-shaded)")
+
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    step = max(1, int(np.ceil(max(nx, ny) / 200)))
+    sub = tops[::step, ::step] * 1e3
+    X, Y = np.meshgrid(x0 * 1e3 + (np.arange(0, nx, step) + 0.5) * cell * 1e3,
+                       y0 * 1e3 + (np.arange(0, ny, step) + 0.5) * cell * 1e3)
+    ax3.plot_surface(X, Y, np.where(sub > bottom * 1e3, sub, np.nan), cmap=cmap.reversed(), linewidth=0,
+                     antialiased=False, rstride=1, cstride=1)
+    ax3.set_xlabel("x (mm)")
+    ax3.set_ylabel("y (mm)")
+    ax3.set_zlabel("z (mm)")
+    span = max(extent[1] - extent[0], extent[3] - extent[2])
+    ax3.set_box_aspect((extent[1] - extent[0], extent[3] - extent[2], max(span * 0.25, (top - bottom) * 1e3)))
+    ax3.view_init(elev=40, azim=-60)
+    ax3.set_title("the block")
+    fig.suptitle(os.path.basename(os.path.abspath(run_dir)) + ": the solid block after the programme")
+    fig.tight_layout()
+    fig.savefig(out or os.path.join(run_dir, "height_map.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) not in (2, 3):
+        sys.exit("usage: plot_height_map.py DIR [OUT.png]")
+    main(*sys.argv[1:])
