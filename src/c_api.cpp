@@ -39,6 +39,8 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
   try {
     auto h = std::make_unique<dexelmill_handle>();
     h->scenario = dexelmill::load_scenario(path);
+    // The CNC commands the path: "auto" takes the material model that follows any (as replay()).
+    dexelmill::follow_any_path(h->scenario);
     // The CNC commands the speed: no process step may pass a tooth (replay() does the same).
     dexelmill::substep_within_pitch(h->scenario.model);
     h->max_rpm = dexelmill::max_rpm_within_pitch(h->scenario.model);
@@ -134,6 +136,13 @@ extern "C" const char* dexelmill_control_note(const dexelmill_handle* h) {
            "in use; until then the chatter control has no stable speed)";
   }
   return h->control_note.c_str();
+}
+
+extern "C" const char* dexelmill_halt_text(uint32_t bits) {
+  for (const dexelmill::FlagText& f : dexelmill::flag_texts()) {
+    if ((f.bit & dexelmill::flag::halting & bits) != 0) return f.meaning;
+  }
+  return "";
 }
 
 extern "C" int dexelmill_control_ready(const dexelmill_handle* h) {

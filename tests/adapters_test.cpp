@@ -139,6 +139,60 @@ top_z = 0.0
   }
 }
 
+// The CNC commands the path: a plain rectangle with "auto" (which a file would run on the paper's
+// single field, along x only) follows an arc in the loop: no halt, and the tool cuts on the arc.
+// An explicit "single" is kept, and the arc halts it.
+TEST(CApi, AutoFollowsAnyPathTheMachineCommands) {
+  for (const char* model : {"", "model = \"single\"\n"}) {
+    const TempScenario file(fmt::format(R"([tool]
+radius = 0.01
+teeth = 4
+[workpiece]
+x = [0.0, 0.2]
+y = [-0.05, 0.05]
+{}[structure]
+model = "rigid"
+[simulation]
+dt = 2.0e-4
+[machine]
+units = "m"
+top_z = 0.0
+)",
+                                        model));
+    char error[512] = "";
+    dexelmill_handle* h = dexelmill_open(file.path.c_str(), error, sizeof error);
+    ASSERT_NE(h, nullptr) << error;
+    dexelmill_input in{};
+    dexelmill_output o{};
+    in.rpm = 2000.0;
+    in.on = 1;
+    in.z_cmd = -0.005;
+    std::uint32_t flags = 0;
+    bool cut_on_arc = false;
+    for (int j = 0; j <= 5000; ++j) {  // at 50 mm/s in from -x, then 20 mm on a 40 mm radius
+      const double t = j * 2e-4, s = 0.05 * t;
+      if (s < 0.03) {
+        in.x_cmd = -0.012 + s;
+        in.y_cmd = 0.0;
+      } else {
+        const double a = (s - 0.03) / 0.04;
+        in.x_cmd = 0.018 + 0.04 * std::sin(a);
+        in.y_cmd = 0.04 * (1.0 - std::cos(a));
+      }
+      dexelmill_update(h, &in, &o);
+      flags |= o.flag_bits;
+      cut_on_arc = cut_on_arc || (s > 0.035 && o.chip > 0.0);
+    }
+    if (*model == 0) {
+      EXPECT_EQ(flags & flag::halting, 0u) << "auto";
+      EXPECT_TRUE(cut_on_arc);
+    } else {
+      EXPECT_NE(flags & flag::path_not_representable, 0u) << "single";
+    }
+    dexelmill_close(h);
+  }
+}
+
 // The HAL component's stability table is computed beside the servo loop from dexelmill_open on:
 // the loop runs without it (no table: critical depth 0) until it is ready, then adopts it; the
 // table is the one stability_table gives (the controller's critical depth equal, ==), and the note

@@ -156,6 +156,27 @@ class Hil(unittest.TestCase):
         self.assertGreater(removed_off, 2e-6)  # over 2 cm^3: both levels were cut
         self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
 
+    def test_a_halt_is_said_at_once_and_the_programme_runs_to_its_end(self):
+        """A plunge into the planar block (halt_plunge.ngc on hil.toml) halts the cut: the runner
+        prints it while LinuxCNC runs (the component's reason, the driver's programme line), keeps
+        it in hil.json, and the programme runs on to its M2 (the driver's status is ok); the run
+        as a whole fails (exit 1: the replay halted, as every halt)."""
+        out = tempfile.mkdtemp(prefix="hil-halt-")
+        r = hil(os.path.join(GCODE, "halt_plunge.ngc"), out)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("HALTED", r.stderr)
+        with open(os.path.join(out, "hil.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(summary["status"], 0, summary)  # the programme ended: LinuxCNC was not held
+        self.assertEqual(summary["message"], "ok", summary)
+        halt = " ".join(summary.get("halt", []))
+        self.assertIn("cannot follow", halt)  # the reason, from the flag table
+        self.assertIn("programme line 7", halt)  # the plunge
+        # The machine went on: the last G0 brought the tool back to X0 after the halt.
+        with open(os.path.join(out, "servo.csv")) as f:
+            last = f.read().splitlines()[-1].split(",")
+        self.assertAlmostEqual(float(last[2]), 0.0, places=6)
+
     def test_feed_and_speed_changes_in_the_cut(self):
         out, rep = self.cut_and_replay("feed_speed_change.ngc", "hil-feed-")
         # Mean Fx in the slot follows the feed per revolution the controller produced:

@@ -42,6 +42,7 @@ pin out bit input_error "the inputs of this cycle were refused (non-finite or ou
 pin out bit step_too_large "a process step turned by more than the smallest tooth pitch even with simulation.max_substeps substeps: the spindle is faster than max_rpm and this cycle's force is not reliable";
 pin out float max_rpm "the highest spindle speed (rev/min) whose process steps stay within the smallest tooth pitch (automatic substeps up to simulation.max_substeps)";
 pin out u32 flags "dexelmill flag bits of this cycle";
+pin out bit halted "the cut halted (a halting flag: the model cannot follow what the machine did): nothing is cut from then on, the machine and its programme run on; the component says why once, at the cycle it happens";
 pin out u32 bits_ux_hi "raw bits of the simulator's x input (m), high word, for bit-exact replay";
 pin out u32 bits_ux_lo;
 pin out u32 bits_uy_hi;
@@ -143,6 +144,12 @@ FUNCTION(update) {
     step_too_large = o.step_unreliable;
     max_rpm = o.rpm_within_pitch;
     flags = o.flag_bits;
+    if (o.result == 3 && !halted) {
+        /* Once, the cycle the cut halts: where and why (the programme runs on). */
+        rtapi_print("dexelmill: HALTED at machine X %.4f Y %.4f Z %.4f: %s\n", pos_cmd_x, pos_cmd_y, pos_cmd_z,
+                    dexelmill_halt_text(o.flag_bits));
+    }
+    halted = o.result == 3;
     split(o.sim_u_x, &bits_ux_hi, &bits_ux_lo);
     split(o.sim_u_y, &bits_uy_hi, &bits_uy_lo);
     split(o.sim_rpm, &bits_rpm_hi, &bits_rpm_lo);

@@ -114,7 +114,23 @@ def main():
         except TimeoutError:
             c.auto(linuxcnc.AUTO_RUN, 0)
             wait(started, 20, "starting the program (AUTO_RUN sent twice)")
-        wait(lambda: s.interp_state == linuxcnc.INTERP_IDLE, timeout, "running the program")
+        # While it runs: a halt of the cut (dexelmill.halted) is said at once, with the programme's
+        # line; the programme runs on to its end (a halted model never holds the machine).
+        run_start = time.time()
+        halt_seen = [False, 0.0]
+
+        def done_or_halted():
+            now = time.time()
+            if not halt_seen[0] and now - halt_seen[1] > 0.25:
+                halt_seen[1] = now
+                r = subprocess.run(["halcmd", "-s", "getp", "dexelmill.halted"], capture_output=True, text=True)
+                if r.returncode == 0 and r.stdout.strip() == "TRUE":
+                    halt_seen[0] = True
+                    print(f"dexelmill-hil: the cut HALTED at programme line {s.motion_line} "
+                          f"({now - run_start:.1f} s into the programme); the programme runs on", flush=True)
+            return s.interp_state == linuxcnc.INTERP_IDLE
+
+        wait(done_or_halted, timeout, "running the program")
         s.poll()
         check_errors()
         if errors:

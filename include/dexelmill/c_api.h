@@ -71,6 +71,9 @@ double dexelmill_cycle_time(const dexelmill_handle* h); /* s, dt * substeps of t
  * takes seconds to minutes with many modes and speeds); until it is ready the note says so and
  * the control has no table (ctl_table_ready = 0). */
 const char* dexelmill_control_note(const dexelmill_handle* h);
+/* The name and meaning of the lowest halting flag among `bits` (dexelmill/status.hpp's table;
+ * static text, no allocation: callable in the servo thread), or "" when none of them halts. */
+const char* dexelmill_halt_text(uint32_t bits);
 /* 1 once the stability table's computation has ended (its note is final), else 0. */
 int dexelmill_control_ready(const dexelmill_handle* h);
 void dexelmill_close(dexelmill_handle* h);

@@ -94,7 +94,9 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
   // As the HAL component: the recorded speed is signed (> 0 counter-clockwise), the direction
   // decided exactly as in the loop.
   // and with the automatic substeps of the C API (dexelmill_open).
-  Model model = sc.model;
+  Scenario loop = sc;
+  follow_any_path(loop);  // as dexelmill_open: the CNC commanded the path
+  Model model = loop.model;
   substep_within_pitch(model);
   Process process(model, sc.direction_given ? Process::Direction::fixed : Process::Direction::from_machine);
   r.workpiece_area_initial_m2 = process.simulator().area();
@@ -199,7 +201,13 @@ ReplayResult replay(const ServoRecord& rec, const Scenario& sc) {
       }
     }
     const std::size_t pass_end = b;
-    if (static_cast<double>(pass_end - a) * cycle >= 1.0) {
+    // A pass in which the cut had halted cut nothing from the halt on: it gets no verdict (the
+    // structure's free motion is no chatter).
+    bool halted_in_pass = false;
+    for (std::size_t k = a; k < pass_end && k < r.samples.size(); ++k) {
+      halted_in_pass = halted_in_pass || (r.samples[k].flags & flag::halting) != 0;
+    }
+    if (!halted_in_pass && static_cast<double>(pass_end - a) * cycle >= 1.0) {
       const std::size_t j0 = j;
       j = pass_end;
       Pass p;

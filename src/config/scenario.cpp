@@ -350,6 +350,13 @@ void apply_overrides(Scenario& sc, double feed, double spindle) {
 }
 }  // namespace
 
+bool follow_any_path(Scenario& sc) {
+  if (!sc.material_auto || sc.model.workpiece.general) return false;
+  sc.model.workpiece.general = true;  // its spacing and intervals were read with the rest
+  sc.model.validate();
+  return true;
+}
+
 void resolve_slices(Scenario& sc) {
   const int given = sc.slices_given;
   Model& m = sc.model;
@@ -632,6 +639,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
                         "workpiece in layers) needs workpiece.model = \"general\" (or \"auto\")");
     }
     m.workpiece.general = material == "general" || (material == "auto" && !paper_geometry);
+    sc.material_auto = material == "auto";
     if (material == "single" && !m.workpiece.outline.empty()) {
       throw ConfigError("workpiece.model = \"single\" takes the rectangle workpiece.x / workpiece.y only; "
                         "an outline needs workpiece.model = \"general\" (or \"auto\")");

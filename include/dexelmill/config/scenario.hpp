@@ -48,6 +48,9 @@ struct Scenario {
   bool direction_given = false;
   // tool.slices as given (0: automatic, see resolve_slices).
   int slices_given = 0;
+  // workpiece.model = "auto" (given or by default): the reader chose the material model from the
+  // scenario's path (follow_any_path).
+  bool material_auto = false;
 
   // Number of update() cycles after the placing call: duration / cycle time, rounded.
   std::size_t cycles() const noexcept;
@@ -63,6 +66,12 @@ struct Scenario {
 // (boundaries at every depth the programme cuts at). Called by the reader; again by whoever
 // changes the depth or the speed of a scenario (the time-domain lobes).
 void resolve_slices(Scenario& sc);
+// The path comes from outside the scenario (a CNC through the C API and the HAL component, and
+// the replay of their runs): workpiece.model = "auto" takes the general workpiece, which follows
+// any path. The reader's choice for a plain rectangle and a straight path along x is the paper's
+// single field, which follows cuts along x only: in the loop the first arc would halt the cut.
+// An explicit workpiece.model is kept. Returns whether the model changed.
+bool follow_any_path(Scenario& sc);
 // Most slices the automatic choice takes.
 inline constexpr int kAutoSlices = 128;
 
