@@ -101,6 +101,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->fx = out.fx;
   o->fy = out.fy;
   o->tq = out.torque;
+  o->fz = out.fz;
   o->chip = out.chip_max;
   o->depth_used = sim_in.depth;
   o->chatter_on = ch.on ? 1 : 0;

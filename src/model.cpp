@@ -1,5 +1,7 @@
 #include "dexelmill/model.hpp"
 
+#include "dexelmill/height_field.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -88,7 +90,12 @@ double Model::material_bytes() const noexcept {
   } else {
     per = static_cast<double>(w.capacity) * static_cast<double>(DexelField::bytes_per_dexel());
   }
-  return per * std::max(1, material_layers());
+  double floor = 0.0;  // the solid block's height field: its cells and the initial ones
+  if (w.general && w.layered && w.spacing > 0.0) {
+    floor = 2.0 * std::ceil((w.x_end - w.x_begin) / w.spacing) * std::ceil((w.y_end - w.y_begin) / w.spacing) *
+            static_cast<double>(sizeof(HeightField::Cell));
+  }
+  return per * std::max(1, material_layers()) + floor;
 }
 
 void Model::validate() const {

@@ -59,18 +59,25 @@ def main(run_dir, out=None):
     ax.set_title("height map (hill-shaded)")
 
     ax3 = fig.add_subplot(1, 2, 2, projection="3d")
-    step = max(1, int(np.ceil(max(nx, ny) / 200)))
-    sub = tops[::step, ::step] * 1e3
-    X, Y = np.meshgrid(x0 * 1e3 + (np.arange(0, nx, step) + 0.5) * cell * 1e3,
-                       y0 * 1e3 + (np.arange(0, ny, step) + 0.5) * cell * 1e3)
-    ax3.plot_surface(X, Y, np.where(sub > bottom * 1e3, sub, np.nan), cmap=cmap.reversed(), linewidth=0,
-                     antialiased=False, rstride=1, cstride=1)
+    # The cut region and a margin of a tenth of the block around it.
+    cut_cells = np.argwhere((depth > 1e-6) & (tops > bottom))
+    j0, i0, j1, i1 = 0, 0, ny, nx
+    if len(cut_cells):
+        mj, mi = max(2, ny // 10), max(2, nx // 10)
+        j0, i0 = max(0, cut_cells[:, 0].min() - mj), max(0, cut_cells[:, 1].min() - mi)
+        j1, i1 = min(ny, cut_cells[:, 0].max() + mj + 1), min(nx, cut_cells[:, 1].max() + mi + 1)
+    step = max(1, int(np.ceil(max(i1 - i0, j1 - j0) / 160)))
+    sub = tops[j0:j1:step, i0:i1:step] * 1e3
+    X, Y = np.meshgrid(x0 * 1e3 + (np.arange(i0, i1, step) + 0.5) * cell * 1e3,
+                       y0 * 1e3 + (np.arange(j0, j1, step) + 0.5) * cell * 1e3)
+    ax3.plot_surface(X, Y, np.where(sub > bottom * 1e3, sub, np.nan), cmap=cmap.reversed(), vmin=top * 1e3 - vmax,
+                     vmax=top * 1e3, linewidth=0, antialiased=False, rstride=1, cstride=1, shade=True)
     ax3.set_xlabel("x (mm)")
     ax3.set_ylabel("y (mm)")
     ax3.set_zlabel("z (mm)")
-    span = max(extent[1] - extent[0], extent[3] - extent[2])
-    ax3.set_box_aspect((extent[1] - extent[0], extent[3] - extent[2], max(span * 0.25, (top - bottom) * 1e3)))
-    ax3.view_init(elev=40, azim=-60)
+    wx, wy = X.max() - X.min(), Y.max() - Y.min()
+    ax3.set_box_aspect((wx, wy, max(0.3 * max(wx, wy), vmax)))
+    ax3.view_init(elev=35, azim=-55)
     ax3.set_title("the block")
     fig.suptitle(os.path.basename(os.path.abspath(run_dir)) + ": the solid block after the programme")
     fig.tight_layout()

@@ -20,6 +20,7 @@ pin out float pos_fb_y "tool-centre Y including the simulated deflection (machin
 pin out float force_x "cutting force on the tool in X (N)";
 pin out float force_y "cutting force on the tool in Y (N)";
 pin out float torque "cutting torque (N m)";
+pin out float force_z "axial cutting force on the tool (N, + along +z: the end edges' thrust in a plunge or a ramp on a solid block)";
 pin out float chip_thickness_max "largest chip thickness of the teeth (m)";
 pin out float depth "depth of cut used (m)";
 pin out s32 dexels "dexels in the workpiece model";
@@ -120,6 +121,7 @@ FUNCTION(update) {
     force_x = o.fx;
     force_y = o.fy;
     torque = o.tq;
+    force_z = o.fz;
     chip_thickness_max = o.chip;
     depth = o.depth_used;
     dexels = (hal_s32_t)o.n_dexels;

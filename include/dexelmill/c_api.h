@@ -33,6 +33,8 @@ typedef struct {
   double x_fb, y_fb;          /* tool centre, machine units */
   double fx, fy;              /* N, force on the tool */
   double tq;                  /* N m */
+  double fz;                  /* N, axial force on the tool, + along +z (the end edges' thrust on a
+                                 solid block, and cutting.ka) */
   double chip;                /* m, largest chip thickness */
   double depth_used;          /* m, depth of cut */
   double chatter_freq;        /* rad/s, 0 when no chatter */
