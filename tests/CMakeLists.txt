@@ -82,7 +82,7 @@ if(NOT DEXELMILL_SANITIZE)
   set_tests_properties(golden.bit_identical PROPERTIES TIMEOUT 600)
 endif()
 
-# CAM-style programmes on the solid block against Shapely's volumes and the energy balance
+# CAM-style programmes on the solid block: no halt, and the energy balance (their volumes: validate paths)
 # (tests/solid_test.py). Not under the sanitizers (the end edges run there in EndMill.*).
 find_program(DEXELMILL_RS274 rs274 PATHS /usr/bin)
 if(NOT DEXELMILL_SANITIZE AND DEXELMILL_RS274)

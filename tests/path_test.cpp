@@ -160,6 +160,47 @@ TEST(Path, SegmentErrorsNameTheKey) {
   }
 }
 
+// G18 / G19 arcs (XZ, YZ) are followed as chords with a sagitta of at most 0.1 um: the depth changes
+// along them. rs274's order is (Z, X) in XZ and (Y, Z) in YZ. A G18 arc from X8 Z0.5 to X32 Z0.5
+// about X20 Z28.05 (r = 30.05 mm) dips to Z-2: the chords' ends lie on the circle, the lowest is
+// 2 mm deep, the length is r times the sweep (less the chords' shortening), Y unchanged.
+TEST(Gcode, ArcsOutsideTheXyPlaneAreFollowedAsChords) {
+  const std::string canonical =
+      "    1 N..... USE_LENGTH_UNITS(CANON_UNITS_MM)\n"
+      "    2 N1     SET_FEED_RATE(600.0000)\n"
+      "    3 N2     STRAIGHT_TRAVERSE(8.0000, 10.0000, 0.5000, 0.0000, 0.0000, 0.0000)\n"
+      "    4 N3     SELECT_PLANE(CANON_PLANE_XZ)\n"
+      "    5 N4     ARC_FEED(0.5000, 32.0000, 28.0500, 20.0000, -1, 10.0000, 0.0000, 0.0000, 0.0000)\n"
+      "    6 N5     SELECT_PLANE(CANON_PLANE_XY)\n";
+  MachineMap m;  // origin 0, top 0, mm
+  const config::GcodeProgram g = config::parse_canonical(canonical, "p.ngc", m);
+  const double r = 30.05e-3, cz = 28.05e-3, cx = 20e-3;
+  const double sweep = 2.0 * std::asin(12e-3 / r);  // the short way below the centre
+  double deepest = 0.0, length = 0.0;
+  Vec2 p_prev{0.008, 0.01};
+  std::size_t chords = 0;
+  for (std::size_t i = 0; i < g.path.size(); ++i) {
+    const PathSegment& s = g.path.segment(i);
+    if (s.line != 4) continue;
+    ASSERT_EQ(s.kind, PathSegment::Kind::feed);
+    EXPECT_NEAR(s.to.y, 0.01, 1e-15);  // Y stays
+    const double z = -s.depth_end;     // the top at 0: depth = -z below it (above: 0)
+    if (s.depth_end > 0.0) {
+      EXPECT_NEAR(std::hypot(s.to.x - cx, z - cz), r, 1e-9) << i;
+    }
+    deepest = std::max(deepest, s.depth_end);
+    length += std::hypot(norm(s.to - p_prev), s.dz);
+    p_prev = s.to;
+    ++chords;
+  }
+  EXPECT_NEAR(p_prev.x, 0.032, 1e-12);
+  EXPECT_NEAR(deepest, 0.002, 1e-6);  // the lowest chord end within its angle of the bottom
+  // A chord of angle a is shorter than its arc by a^2 / 24 of it: 1.1e-6 at the 5.2 mrad chords.
+  EXPECT_NEAR(length, r * sweep, 2e-6 * r * sweep);
+  // Sagitta r (1 - cos(a / 2)) <= 0.1 um: at least sweep / (2 acos(1 - 0.1 um / r)) chords.
+  EXPECT_GE(static_cast<double>(chords), sweep / (2.0 * std::acos(1.0 - 1e-7 / r)));
+}
+
 TEST(Gcode, CanonicalCommandsBecomeSegments) {
   // What rs274 prints for G21 G17 / F600 G1 X10 / G2 X20 Y0 I5 J0 / G0 Z5, with the N words
   // that number the source lines.
@@ -197,9 +238,19 @@ TEST(Gcode, CanonicalCommandsBecomeSegments) {
   EXPECT_NEAR(in.path.segment(0).to.x, 4.0 * 0.0254 - 0.1, 1e-15);
   EXPECT_NEAR(in.path.segment(0).to.y, 0.0254, 1e-15);
   EXPECT_NEAR(in.path.segment(0).speed, 10.0 * 0.0254 / 60.0, 1e-15);
-  EXPECT_THROW(config::parse_canonical("1 N7 SELECT_PLANE(CANON_PLANE_XZ)\n2 N7 SET_FEED_RATE(100)\n"
-                                         "3 N8 ARC_FEED(1, 0, 0.5, 0, 1, 0, 0, 0, 0)\n", "xz.ngc", m),
-               ConfigError);
+  // An XZ arc is followed (chords); one whose end is off its circle beyond LinuxCNC's tolerance
+  // is refused naming its line.
+  EXPECT_GT(config::parse_canonical("1 N7 SELECT_PLANE(CANON_PLANE_XZ)\n2 N7 SET_FEED_RATE(100)\n"
+                                    "3 N8 ARC_FEED(1, 0, 0.5, 0, 1, 0, 0, 0, 0)\n", "xz.ngc", m)
+                .path.size(),
+            10u);
+  try {
+    config::parse_canonical("1 N7 SELECT_PLANE(CANON_PLANE_XZ)\n2 N7 SET_FEED_RATE(100)\n"
+                            "3 N8 ARC_FEED(1, 0.5, 0.5, 0, 1, 0, 0, 0, 0)\n", "xz.ngc", m);
+    ADD_FAILURE() << "an XZ arc off its circle was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("xz.ngc:8"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Gcode, FuzzFindingsAreRefusedNotUndefined) {

@@ -1,17 +1,14 @@
 #!/usr/bin/python3
-"""CAM-style programmes on the solid block (tests/solid/*.ngc on tests/solid/block.toml): each runs
-to its end without a halt, and
-
-- the removed volume equals the independent reference's (tools/solid_reference.py: rs274's moves,
-  Shapely slices) within 0.5 % (the issue's bound; the height field's cells of R / 50 sample the
-  outline of the cut: the four programmes come out within 0.15 %);
-- the energy balance: a linear law with equal side and end coefficients turns every removed
-  cubic metre into k_t joules, so sum(torque * omega * dt) = k_t * V. Within 1 % where every
-  pass meets material the layers hold exactly (plunges, drilling, flat passes: 0.4 % and 0.1 %);
-  within 7 % where a pass cuts across a sloped floor left by a ramp or a helix: the side edges'
-  material is resolved to the layers (0.1-0.25 mm here), and the wedge of a layer below a ramp's
-  floor, gone from the layer in plan, is cut again by the next pass without a side force (5.5 %
-  and 5.2 % measured; the volume comes from the height field and is not affected).
+"""CAM-style programmes on the solid block (examples/solid/*.ngc on examples/solid/block.toml): each runs
+to its end without a halt, and the energy balance holds: a linear law with equal side and end
+coefficients turns every removed cubic metre into k_t joules, so sum(torque * omega * dt) = k_t * V.
+Within 1 % where every pass meets material the layers hold exactly (plunges, drilling, flat
+passes: 0.4 % and 0.1 % measured); within 7 % where a pass cuts across a sloped floor left by a
+ramp, a helix or an arc outside the XY plane: the side edges' material is resolved to the layers
+(0.1-0.25 mm here), and the wedge of a layer below a ramp's floor, gone from the layer in plan, is
+cut again by the next pass without a side force (5.5 % and 5.2 % measured). The volumes (from the
+height field, not affected) are checked against tools/solid_reference.py by `dexelmill validate
+paths` (group "solid", 0.5 %).
 
 usage: solid_test.py BUILD_DIR
 """
@@ -24,13 +21,13 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-BLOCK = {"outline": [[0.0, 0.0], [0.04, 0.0], [0.04, 0.03], [0.0, 0.03]], "z": [-0.01, 0.0], "radius": 0.003}
-KT, RPM = 7.0e8, 5000.0  # as tests/solid/block.toml and the programmes' S word
+KT, RPM = 7.0e8, 5000.0  # as examples/solid/block.toml and the programmes' S word
 CASES = {  # programme: energy balance bound (see above)
     "plunge_pocket": 0.01,
     "drill_slot": 0.01,
     "ramp_pocket": 0.07,
     "helix_pocket": 0.07,
+    "arcs_xz_yz": 0.07,
 }
 
 
@@ -38,13 +35,10 @@ def main(build):
     cli = os.path.join(build, "bin", "dexelmill")
     failed = []
     with tempfile.TemporaryDirectory(prefix="solid_test_") as tmp:
-        block = os.path.join(tmp, "block.json")
-        with open(block, "w") as f:
-            json.dump(BLOCK, f)
         for name, energy_bound in CASES.items():
             out = os.path.join(tmp, name)
-            run = subprocess.run([cli, "run", os.path.join(HERE, "solid", "block.toml"), "--gcode",
-                                  os.path.join(HERE, "solid", name + ".ngc"), "--out", out, "--no-plot"],
+            run = subprocess.run([cli, "run", os.path.join(ROOT, "examples", "solid", "block.toml"), "--gcode",
+                                  os.path.join(ROOT, "examples", "solid", name + ".ngc"), "--out", out, "--no-plot"],
                                  capture_output=True, text=True)
             if run.returncode != 0:
                 failed.append(f"{name}: dexelmill run exit {run.returncode}\n{run.stdout}{run.stderr}")
@@ -52,12 +46,6 @@ def main(build):
             with open(os.path.join(out, "summary.json")) as f:
                 s = json.load(f)
             removed = s["workpiece_volume_initial_m3"] - s["workpiece_volume_final_m3"]
-            ref = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "tools", "solid_reference.py"), block,
-                                  os.path.join(HERE, "solid", name + ".ngc")], capture_output=True, text=True)
-            if ref.returncode != 0:
-                failed.append(f"{name}: solid_reference.py failed\n{ref.stderr}")
-                continue
-            expected = json.loads(ref.stdout)["volume_removed_m3"]
             energy = 0.0
             omega = RPM * 2.0 * math.pi / 60.0
             with open(os.path.join(out, "timeseries.csv")) as f:
@@ -70,11 +58,7 @@ def main(build):
                     energy += float(v[col]) * omega * (t - t_prev)  # the cycle's torque over the cycle
                     t_prev = t
             balance = energy / (KT * removed)
-            volume_error = removed / expected - 1.0
-            print(f"{name}: removed {removed * 1e9:.3f} mm^3, reference {expected * 1e9:.3f} mm^3 "
-                  f"({100 * volume_error:+.3f} %), energy / (k_t V) = {balance:.4f}")
-            if abs(volume_error) > 0.005:
-                failed.append(f"{name}: removed volume {100 * volume_error:+.3f} % off the reference (0.5 % allowed)")
+            print(f"{name}: removed {removed * 1e9:.3f} mm^3, energy / (k_t V) = {balance:.4f}")
             if abs(balance - 1.0) > energy_bound:
                 failed.append(f"{name}: energy balance {balance:.4f} (within {energy_bound} of 1 expected)")
     for f in failed:

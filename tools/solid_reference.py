@@ -51,6 +51,7 @@ def moves(text, block):
     top_z = block.get("top_z", 0.0)
     z_top = block["z"][1]
     pos = (0.0, 0.0, 0.0)  # rs274 starts at the origin, in programme units
+    plane = (0, 1, 2)  # (first, second, third) axes of ARC_FEED: XY; XZ is (Z, X, Y), YZ (Y, Z, X)
 
     def to_block(p):
         return (p[0] * unit - ox, p[1] * unit - oy, z_top - (top_z - p[2] * unit))
@@ -63,18 +64,22 @@ def moves(text, block):
             continue
         name, args = m.group(1), m.group(2)
         v = [float(x) for x in re.findall(number, args)]
-        if name == "USE_LENGTH_UNITS":
+        if name == "SELECT_PLANE":
+            plane = (2, 0, 1) if "XZ" in args else (1, 2, 0) if "YZ" in args else (0, 1, 2)
+        elif name == "USE_LENGTH_UNITS":
             unit = 0.0254 if "INCHES" in args else 0.01 if "CM" in args else 1e-3
         elif name in ("STRAIGHT_FEED", "STRAIGHT_TRAVERSE"):
             end = (v[0], v[1], v[2])
             paths.append([to_block(pos), to_block(end)])
             pos = end
         elif name == "ARC_FEED":
-            # first_end, second_end, first_axis, second_axis, rotation, axis_end_point (XY plane)
+            # first_end, second_end, first_axis, second_axis, rotation, axis_end_point, in the
+            # plane's (first, second) coordinates; the third axis moves linearly
+            fa, sa, ta = plane
             x1, y1, cx, cy, rot, z1 = v[0], v[1], v[2], v[3], int(v[4]), v[5]
-            a0 = math.atan2(pos[1] - cy, pos[0] - cx)
+            a0 = math.atan2(pos[sa] - cy, pos[fa] - cx)
             a1 = math.atan2(y1 - cy, x1 - cx)
-            r0 = math.hypot(pos[0] - cx, pos[1] - cy)
+            r0 = math.hypot(pos[fa] - cx, pos[sa] - cy)
             r1 = math.hypot(x1 - cx, y1 - cy)
             sweep = a1 - a0
             turns = abs(rot) - 1
@@ -92,9 +97,13 @@ def moves(text, block):
                 w = k / n
                 a = a0 + w * sweep
                 r = r0 + w * (r1 - r0)
-                pts.append(to_block((cx + r * math.cos(a), cy + r * math.sin(a), pos[2] + w * (z1 - pos[2]))))
+                p = [0.0, 0.0, 0.0]
+                p[fa], p[sa], p[ta] = cx + r * math.cos(a), cy + r * math.sin(a), pos[ta] + w * (z1 - pos[ta])
+                pts.append(to_block(tuple(p)))
             paths.append(pts)
-            pos = (x1, y1, z1)
+            end = [0.0, 0.0, 0.0]
+            end[fa], end[sa], end[ta] = x1, y1, z1
+            pos = tuple(end)
     return paths
 
 

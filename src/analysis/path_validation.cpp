@@ -48,6 +48,58 @@ std::string points_json(const std::vector<Vec2>& p) {
   return a.dump();
 }
 
+// The CAM-style programmes of examples/solid on its solid block: the removed volume against the
+// independent reference (tools/solid_reference.py: rs274's own moves, Shapely slices of the swept
+// discs below each height), 0.5 % (the height field's cells of R / 50 sample the cut's outline).
+struct SolidProgramme {
+  const char* name;
+  const char* what;
+};
+constexpr SolidProgramme kSolidProgrammes[] = {
+    {"plunge_pocket", "a plunge into the block, then offset passes"},
+    {"ramp_pocket", "zig-zag ramps at 3.3 deg, the level cleared, a 7.1 deg ramp from that floor"},
+    {"helix_pocket", "two helical entries (1 mm per turn), two levels"},
+    {"drill_slot", "G81 and G83 (peck) drilling with the end mill, a slot through the holes"},
+    {"arcs_xz_yz", "a G18 arc in XZ and a G19 arc in YZ crossing it"},
+};
+
+PathCase solid_case(const SolidProgramme& p, const std::string& dir, const std::string& source_dir) {
+  const std::string d = dir + "/solid_" + p.name;
+  make_directories(d);
+  const std::string prog = source_dir + "/examples/solid/" + p.name + ".ngc";
+  const Scenario sc = load_scenario(source_dir + "/examples/solid/block.toml", {"path.gcode=\"" + prog + "\""});
+  RunOptions ro;
+  ro.record = false;
+  const RunResult r = run(sc, ro);
+  const WorkpieceParams& w = sc.model.workpiece;
+  const Outline o = w.shape();
+  nlohmann::json block;
+  block["outline"] = nlohmann::json::parse(points_json(o.outer));
+  block["holes"] = nlohmann::json::array();
+  for (const auto& h : o.holes) block["holes"].push_back(nlohmann::json::parse(points_json(h)));
+  block["z"] = {w.z_bottom, w.z_top};
+  block["radius"] = sc.model.tool.radius;
+  block["origin"] = {sc.machine.origin.x, sc.machine.origin.y};
+  block["top_z"] = sc.machine.top_z;
+  write_file(d + "/block.json", block.dump(1));
+  const std::string script = source_dir + "/tools/solid_reference.py";
+  const std::string cmd =
+      fmt::format("/usr/bin/python3 '{}' '{}' '{}' '{}'", script, d + "/block.json", prog, d + "/reference.json");
+  if (std::system(cmd.c_str()) != 0) {
+    throw std::runtime_error(fmt::format(
+        "validate paths: the solid block's reference failed ({}); it needs Debian's python3-shapely and rs274 "
+        "(scripts/setup.sh installs them)",
+        cmd));
+  }
+  std::ifstream in(d + "/reference.json");
+  const nlohmann::json ref = nlohmann::json::parse(in);
+  const double expected = ref["volume_removed_m3"].get<double>();
+  const double removed = r.summary.workpiece_volume_initial_m3 - r.summary.workpiece_volume_final_m3;
+  return make("solid", p.name, std::string(p.what) + ": removed volume against Shapely slices over rs274's moves",
+              100.0 * std::abs(removed / expected - 1.0), 0.5,
+              fmt::format("dexelmill {:.3f} mm^3, reference {:.3f} mm^3", removed * 1e9, expected * 1e9));
+}
+
 // A programme on its workpiece, rigid: final area against shapely (outline minus the union of the
 // swept discs), mean torque of each cutting segment against k_t a (its removed area per second)
 // / omega.
@@ -302,7 +354,7 @@ outline = [[-0.003, -0.07], [0.07, -0.07], [0.07, 0.07], [-0.003, 0.07]]
 
 PathReport validate_paths(const PathOptions& opt) {
   PathReport rep;
-  const int total = 12 + 32 + 2 + 2;
+  const int total = 12 + 32 + 2 + 2 + static_cast<int>(std::size(kSolidProgrammes));
   int done = 0;
   const auto tick = [&] {
     ++done;
@@ -344,6 +396,10 @@ PathReport validate_paths(const PathOptions& opt) {
                                    opt.out, opt.source_dir)) {
       rep.cases.push_back(std::move(c));
     }
+    tick();
+  }
+  for (const SolidProgramme& p : kSolidProgrammes) {
+    rep.cases.push_back(solid_case(p, opt.out, opt.source_dir));
     tick();
   }
   return rep;

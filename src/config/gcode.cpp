@@ -102,6 +102,11 @@ std::vector<double> numbers(const std::string& args) {
 
 }  // namespace
 
+namespace {
+// The largest sagitta (m) of the chords that follow an arc outside the XY plane.
+constexpr double kArcChordSagitta = 1e-7;
+}  // namespace
+
 GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& m) {
   GcodeProgram prog;
   prog.file = source;
@@ -110,7 +115,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
   double rpm_set = 0.0;
   bool spindle_on = false;
   bool adaptive = false;  // M52 P1: LinuxCNC's motion.adaptive-feed scales these moves
-  bool xy_plane = true;
+  int plane = 0;  // 0: XY (G17), 1: XZ (G18), 2: YZ (G19)
   double x = 0.0, y = 0.0, z = 0.0; // machine position, programme units (rs274 starts at 0, 0, 0)
   const double rotary[3] = {0.0, 0.0, 0.0};  // A, B, C stay where rs274 starts them
   int last_line = 0;                 // the last numbered programme line seen
@@ -200,7 +205,9 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       const auto v = numbers(args);
       if (v.size() >= 2 && v[1] != 0.0) throw fail("only feed per minute (G94) is supported, not inverse time (G93) or per revolution (G95)");
     } else if (name == "SELECT_PLANE") {
-      xy_plane = args.find("CANON_PLANE_XY") != std::string::npos;
+      plane = args.find("CANON_PLANE_XZ") != std::string::npos   ? 1
+              : args.find("CANON_PLANE_YZ") != std::string::npos ? 2
+                                                                  : 0;
     } else if (name == "SET_SPINDLE_SPEED") {
       const auto v = numbers(args);
       rpm_set = v.size() >= 2 ? std::abs(v[1]) : 0.0;
@@ -236,10 +243,59 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       const auto v = numbers(args);
       if (v.size() < 6) throw fail("ARC_FEED: expected end, centre, rotation and axis end point");
       check_rotary(v, 6);
-      if (!xy_plane) throw fail("arcs outside the XY plane (G18, G19) cannot be run: the model is planar in XY");
       if (std::abs(v[4]) != 1.0) throw fail("an arc of more than one full turn (P > 1) is not supported");
       const int rotation = v[4] > 0.0 ? 1 : -1;
       if (!(feed > 0.0)) throw fail("an arc without a feed rate (F)");
+      if (plane != 0) {
+        // G18 / G19: the arc lies in XZ or YZ, its depth changes along it. Followed as chords
+        // whose sagitta stays within kArcChordSagitta (0.1 um): the path's segments are straight
+        // or XY arcs. rs274's coordinates are (first, second) = (Z, X) in XZ and (Y, Z) in YZ, the
+        // third axis (Y or X) moving linearly; rotation > 0 turns from first towards second.
+        const double p0[3] = {x, y, z};
+        const int ax1 = plane == 1 ? 2 : 1, ax2 = plane == 1 ? 0 : 2, ax3 = plane == 1 ? 1 : 0;
+        const double f0 = p0[ax1], s0 = p0[ax2], c1 = v[2], c2 = v[3];
+        const double r0 = std::hypot(f0 - c1, s0 - c2), r1 = std::hypot(v[0] - c1, v[1] - c2);
+        if (!(r0 > 0.0 && r1 > 0.0)) throw fail("an arc needs a radius: its start or end lies on its centre");
+        if (std::abs(r1 - r0) * unit > std::max(kArcRadiusTolerance, kArcRadiusRelativeTolerance * r0 * unit)) {
+          throw fail(fmt::format("the arc's end is not on its circle ({:.9g} and {:.9g} from the centre; LinuxCNC's "
+                                 "tolerance: {:.3g} m or {:g} of the radius)",
+                                 r1, r0, kArcRadiusTolerance, kArcRadiusRelativeTolerance));
+        }
+        const double a0 = std::atan2(s0 - c2, f0 - c1), a1 = std::atan2(v[1] - c2, v[0] - c1);
+        double sweep = rotation > 0 ? a1 - a0 : a0 - a1;
+        while (sweep <= 1e-12) sweep += 2.0 * kPi;
+        const double r_min = std::min(r0, r1) * unit;
+        const double chord = 2.0 * std::acos(std::max(-1.0, 1.0 - kArcChordSagitta / r_min));
+        const int pieces = std::max(1, static_cast<int>(std::ceil(sweep / std::max(chord, 1e-6))));
+        if (pieces > 100000) throw fail("an arc of more than 100000 chords (its radius is below a micrometre)");
+        const double t0 = p0[ax3], t1 = v[5];
+        double q[3] = {x, y, z};
+        for (int k = 1; k <= pieces; ++k) {
+          const double w = static_cast<double>(k) / pieces;
+          double e[3];
+          if (k == pieces) {
+            e[ax1] = v[0];
+            e[ax2] = v[1];
+          } else {
+            const double a = a0 + rotation * w * sweep, r = r0 + w * (r1 - r0);
+            e[ax1] = c1 + r * std::cos(a);
+            e[ax2] = c2 + r * std::sin(a);
+          }
+          e[ax3] = t0 + w * (t1 - t0);
+          PathSegment c;
+          c.kind = PathSegment::Kind::feed;
+          c.to = to_xy(e[0], e[1]);
+          c.depth_end = depth_at(e[2]);
+          c.dz = (e[2] - q[2]) * unit;
+          c.rpm = rpm;
+          c.speed = feed * unit / 60.0;
+          c.line = line > 0 ? line : last_line;
+          add(c, to_xy(q[0], q[1]), q[2], e[2]);
+          q[0] = e[0], q[1] = e[1], q[2] = e[2];
+        }
+        x = q[0], y = q[1], z = q[2];
+        continue;
+      }
       PathSegment s;
       s.kind = PathSegment::Kind::arc;
       s.to = to_xy(v[0], v[1]);
