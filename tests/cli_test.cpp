@@ -1,6 +1,8 @@
 // The command-line program end to end.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <map>
 #include <unistd.h>
 
@@ -104,6 +106,55 @@ TEST(Cli, ValidatePathsPasses) {
   EXPECT_TRUE(std::filesystem::exists(out + "/solid_helix_pocket/reference.json"));
   EXPECT_TRUE(std::filesystem::exists(out + "/pocket/reference.json"));
   EXPECT_NE(read(out + "/report.md").find("pocket_area"), std::string::npos);
+}
+
+// A run on a solid block writes its height map (NumPy .npy: float32 (ny, nx), the geometry in
+// summary.json) and draws its three plots at once (forces, workpiece, height map). A 2 mm plunge
+// at the block's centre: the cells under the disc are 2 mm deep (within a cell's sampling: the
+// deepest is the plunge's depth to 1 um), the rest at the top.
+TEST(Cli, RunOnASolidBlockWritesAndDrawsItsHeightMap) {
+  if (access("/usr/bin/rs274", X_OK) != 0) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = temp_dir("height_map");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/plunge.ngc") << "G21 G90 G94\nS3000 M3\nG0 X10 Y10 Z1\nG1 Z-2 F120\nG0 Z1\nM5\nM2\n";
+  std::ofstream(dir + "/block.toml") << R"([tool]
+radius = 0.003
+teeth = 2
+[workpiece]
+outline = [[0.0, 0.0], [0.02, 0.0], [0.02, 0.02], [0.0, 0.02]]
+z = [-0.005, 0.0]
+[structure]
+model = "rigid"
+[simulation]
+dt = 2.0e-4
+[path]
+gcode = "plunge.ngc"
+)";
+  const Command c = run_cli("run " + dir + "/block.toml --out " + dir + "/out");
+  ASSERT_EQ(c.status, 0) << c.output;
+  for (const char* png : {"forces.png", "workpiece.png", "height_map.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + png)) << png << "\n" << c.output;
+  }
+  const auto j = nlohmann::json::parse(read(dir + "/out/summary.json"))["height_map"];
+  const int nx = j["nx"].get<int>(), ny = j["ny"].get<int>();
+  EXPECT_EQ(nx, 334);  // 20 mm / (3 mm / 50)
+  EXPECT_EQ(ny, 334);
+  const std::string npy = read(dir + "/out/height_map.npy");
+  ASSERT_GE(npy.size(), 10u);
+  EXPECT_EQ(npy.substr(0, 6), "\x93NUMPY");
+  const std::size_t header = 10 + static_cast<unsigned char>(npy[8]) + 256 * static_cast<unsigned char>(npy[9]);
+  EXPECT_EQ(header % 64, 0u);
+  ASSERT_EQ(npy.size(), header + 4u * static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny));
+  float lowest = 1.0f, highest = -1.0f;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(nx) * ny; ++k) {
+    float z = 0.0f;
+    std::memcpy(&z, npy.data() + header + 4 * k, 4);
+    if (z <= -0.005f + 1e-9f) continue;  // no material: the last row and column lie past the outline
+    lowest = std::min(lowest, z);
+    highest = std::max(highest, z);
+  }
+  EXPECT_NEAR(lowest, -0.002, 1e-6);
+  EXPECT_EQ(highest, 0.0f);
 }
 
 TEST(Cli, LobesWritesTheCsv) {

@@ -209,10 +209,10 @@ void add_run(CLI::App& app, int& exit_code) {
       fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
     }
     if (!args->no_plot) {
-      if (args->control) plot("plot_control.py", {args->out});
-      plot("plot_run.py", {args->out});
-      plot("plot_workpiece.py", {args->out});
-      if (!r.height_map.empty()) plot("plot_height_map.py", {args->out});
+      std::vector<PlotJob> jobs = {{"plot_run.py", {args->out}}, {"plot_workpiece.py", {args->out}}};
+      if (args->control) jobs.push_back({"plot_control.py", {args->out}});
+      if (!r.height_map.empty()) jobs.push_back({"plot_height_map.py", {args->out}});
+      plots(jobs);
     }
     if (wp.layered) {
       fmt::print("material {:.6g} -> {:.6g} mm^3 (removed {:.6g} mm^3)\n", r.summary.workpiece_volume_initial_m3 * 1e9,

@@ -1,5 +1,9 @@
 #include "common.hpp"
 
+#include <cerrno>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -77,6 +81,43 @@ const std::string& data_dir() {
     return ec ? std::string("share/dexelmill") : (exe.parent_path().parent_path() / "share" / "dexelmill").string();
   }();
   return dir;
+}
+
+bool plots(const std::vector<PlotJob>& jobs) {
+  const std::string python = "/usr/bin/python3";
+  std::vector<std::pair<pid_t, std::string>> running;
+  bool ok = true;
+  for (const PlotJob& j : jobs) {
+    const std::string path = data_dir() + "/tools/" + j.script;
+    if (!std::filesystem::exists(python) || !std::filesystem::exists(path)) {
+      fmt::print(stderr, "warning: plots skipped ({} or {} not found)\n", python, path);
+      ok = false;
+      continue;
+    }
+    std::vector<std::string> argv_s = {python, path};
+    argv_s.insert(argv_s.end(), j.args.begin(), j.args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = 0;
+    if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+      fmt::print(stderr, "warning: could not start {} for {}\n", python, j.script);
+      ok = false;
+      continue;
+    }
+    running.emplace_back(pid, j.script);
+  }
+  for (const auto& [pid, script] : running) {
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      fmt::print(stderr, "warning: plotting with {} failed (exit {}); is python3-matplotlib installed?\n", script,
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+      ok = false;
+    }
+  }
+  return ok;
 }
 
 bool plot(const std::string& script, const std::vector<std::string>& args) {

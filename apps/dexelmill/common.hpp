@@ -31,6 +31,14 @@ const std::string& data_dir();
 // Runs tools/<script> with Debian's python3 (which sees python3-matplotlib). Returns false, after
 // a warning, when plotting is not possible; plots are never a reason to fail a run.
 bool plot(const std::string& script, const std::vector<std::string>& args);
+// Several plots at once, each its own python3 process (matplotlib's start-up and the reading of
+// the time series overlap: `run`'s three plots take the time of the slowest, not their sum);
+// waits for all. False, after a warning each, when one could not be drawn.
+struct PlotJob {
+  std::string script;
+  std::vector<std::string> args;
+};
+bool plots(const std::vector<PlotJob>& jobs);
 
 
 }  // namespace dexelmill::cli
