@@ -22,16 +22,22 @@ inline int ceil_int(double x) noexcept {
 }
 // Clamped into [lo, hi] before the conversion (far outside the grid, or not a number).
 inline double within(double x, double lo, double hi) noexcept { return x > lo ? (x < hi ? x : hi) : lo; }
+// The outline's bounding box.
+void box_of(const Outline& o, double* xa, double* xb, double* ya, double* yb) noexcept {
+  *xa = *xb = o.outer[0].x;
+  *ya = *yb = o.outer[0].y;
+  for (const Vec2& p : o.outer) {
+    *xa = std::min(*xa, p.x);
+    *xb = std::max(*xb, p.x);
+    *ya = std::min(*ya, p.y);
+    *yb = std::max(*yb, p.y);
+  }
+}
 }  // namespace
 
 void HeightField::setup(const Outline& outline, double z_bottom, double z_top, double cell) {
-  double xa = outline.outer[0].x, xb = xa, ya = outline.outer[0].y, yb = ya;
-  for (const Vec2& p : outline.outer) {
-    xa = std::min(xa, p.x);
-    xb = std::max(xb, p.x);
-    ya = std::min(ya, p.y);
-    yb = std::max(yb, p.y);
-  }
+  double xa = 0.0, xb = 0.0, ya = 0.0, yb = 0.0;
+  box_of(outline, &xa, &xb, &ya, &yb);
   d_ = cell;
   inv_d_ = 1.0 / cell;
   x0_ = xa;
@@ -57,13 +63,8 @@ void HeightField::setup(const Outline& outline, double z_bottom, double z_top, d
 
 bool HeightField::rebuild(const Outline& outline) noexcept {
   // The same extent (the mirrored frame's outline: its box moves, its size stays).
-  double xa = outline.outer[0].x, xb = xa, ya = outline.outer[0].y, yb = ya;
-  for (const Vec2& p : outline.outer) {
-    xa = std::min(xa, p.x);
-    xb = std::max(xb, p.x);
-    ya = std::min(ya, p.y);
-    yb = std::max(yb, p.y);
-  }
+  double xa = 0.0, xb = 0.0, ya = 0.0, yb = 0.0;
+  box_of(outline, &xa, &xb, &ya, &yb);
   const int nx = std::max(1, static_cast<int>(std::ceil((xb - xa) * inv_d_ - 1e-9)));
   const int ny = std::max(1, static_cast<int>(std::ceil((yb - ya) * inv_d_ - 1e-9)));
   if (nx != nx_ || ny != ny_) return false;
