@@ -111,7 +111,7 @@ void HeightField::lower(Cell& c, double z, Observer by) noexcept {
   c.angle = by.tooth >= 0 ? by.angle : -std::numeric_limits<double>::infinity();
 }
 
-bool HeightField::sweep_side(Vec2 c0, Vec2 c1, double r, double z) noexcept {
+bool HeightField::sweep_side(Vec2 c0, Vec2 c1, double r, double z, double* highest) noexcept {
   z = std::max(z, z_bottom_);
   const double r2 = r * r;
   const double m = static_cast<double>(ny_);
@@ -146,6 +146,7 @@ bool HeightField::sweep_side(Vec2 c0, Vec2 c1, double r, double z) noexcept {
           lower(row[i], z, side);
           removed = true;
         }
+        if (highest != nullptr && row[i].top > *highest) *highest = row[i].top;
       }
     }
   }
@@ -186,6 +187,60 @@ void HeightField::end_chips(Vec2 c, Vec2 dir, double r, double z, Observer me, s
   }
 }
 
+void HeightField::profile_chips(Vec2 c, Vec2 dir, double z, Observer me, std::span<const double> rho,
+                                std::span<double> chips) const noexcept {
+  z = std::max(z, z_bottom_);
+  const double rim = z + corner_;  // the periphery's height: above it the side edges cut
+  const double n = static_cast<double>(nx_), m = static_cast<double>(ny_);
+  const double r = flat_ + corner_, r2 = r * r;
+  for (std::size_t k = 0; k < chips.size(); ++k) {
+    Vec2 p = c + rho[k] * dir;
+    int i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n)), j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
+    // As end_chips: a cell whose centre lies outside the disc is the wall's; near the rim the
+    // surface is read from the next cell in.
+    for (int in = 0; in < 3; ++in) {
+      const Vec2 off{x0_ + (i + 0.5) * d_ - c.x, y0_ + (j + 0.5) * d_ - c.y};
+      if (dot(off, off) <= r2) break;
+      p = p - d_ * dir;
+      i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n));
+      j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
+    }
+    if (!(i >= 0 && i < nx_ && j >= 0 && j < ny_)) {
+      chips[k] = 0.0;
+      continue;
+    }
+    const Cell& cl = cells_[static_cast<std::size_t>(j) * nx_ + static_cast<std::size_t>(i)];
+    const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
+    const double top = std::min(own ? cl.before : cl.top, rim);
+    // At the cell's centre, where its top was recorded: the chip of the surfaces there (the
+    // top is the surface a pass left at that point, the tool's surface now is measured there too).
+    const double dx = x0_ + (i + 0.5) * d_ - c.x, dy = y0_ + (j + 0.5) * d_ - c.y;
+    chips[k] = std::max(0.0, top - (z + surface(dx * dx + dy * dy)));
+  }
+}
+
+double HeightField::intrusion(Vec2 c, double z) const noexcept {
+  const double r = flat_ + corner_;
+  const double m = static_cast<double>(ny_);
+  const int j0 = std::max(0, ceil_int(within((c.y - r - y0_) * inv_d_ - 0.5, -1.0, m)));
+  const int j1 = std::min(ny_ - 1, floor_int(within((c.y + r - y0_) * inv_d_ - 0.5, -1.0, m)));
+  double most = -std::numeric_limits<double>::infinity();
+  for (int j = j0; j <= j1; ++j) {
+    const double dy = y0_ + (j + 0.5) * d_ - c.y;
+    const double q = r * r - dy * dy;
+    if (q < 0.0) continue;
+    const double w = std::sqrt(q);
+    int i0 = 0, i1 = 0;
+    columns(c.x - w, c.x + w, &i0, &i1);
+    const Cell* row = &cells_[static_cast<std::size_t>(j) * nx_];
+    for (int i = i0; i < i1; ++i) {
+      const double dx = x0_ + (i + 0.5) * d_ - c.x;
+      most = std::max(most, row[i].top - (z + surface(dx * dx + dy * dy)));
+    }
+  }
+  return most;
+}
+
 bool HeightField::sector_row(Vec2 c, Vec2 d0, Vec2 d1, double r2, double y, double* xa, double* xb) noexcept {
   const double dy = y - c.y;
   const double q = r2 - dy * dy;
@@ -214,7 +269,7 @@ bool HeightField::sector_row(Vec2 c, Vec2 d0, Vec2 d1, double r2, double y, doub
   return true;
 }
 
-bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Observer me) noexcept {
+bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Observer me, double* highest) noexcept {
   // The rows the sector spans: its apex, its two radii's ends and, where it contains them, the
   // disc's top and bottom.
   double ya = std::min(0.0, std::min(d0.y, d1.y)), yb = std::max(0.0, std::max(d0.y, d1.y));
@@ -232,6 +287,19 @@ bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Obs
     int i0 = 0, i1 = 0;
     columns(xa, xb, &i0, &i1);
     Cell* row = &cells_[static_cast<std::size_t>(j) * nx_];
+    if (corner_ > 0.0) {
+      const double dy = y0_ + (j + 0.5) * d_ - c.y;
+      for (int i = i0; i < i1; ++i) {
+        const double dx = x0_ + (i + 0.5) * d_ - c.x;
+        const double zc = z + surface(dx * dx + dy * dy);
+        if (row[i].top > zc) {
+          lower(row[i], zc, me);
+          removed = true;
+        }
+        if (highest != nullptr && row[i].top > *highest) *highest = row[i].top;
+      }
+      continue;
+    }
     for (int i = i0; i < i1; ++i) {
       if (row[i].top > z) {
         lower(row[i], z, me);
@@ -242,18 +310,19 @@ bool HeightField::sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Obs
   return removed;
 }
 
-bool HeightField::sweep_end(Vec2 c, Vec2 dir0, Vec2 dir1, double dphi, double r, double z, Observer me) noexcept {
+bool HeightField::sweep_end(Vec2 c, Vec2 dir0, Vec2 dir1, double dphi, double r, double z, Observer me,
+                            double* highest) noexcept {
   z = std::max(z, z_bottom_);
   if (!(dphi > 0.0)) return false;
   // Pieces of at most a quarter turn, each a convex sector.
   const int pieces = std::min(8, static_cast<int>(std::ceil(dphi / (0.5 * std::numbers::pi))));
   bool removed = false;
-  if (pieces <= 1) return sweep_sector(c, dir0, dir1, r, z, me);
+  if (pieces <= 1) return sweep_sector(c, dir0, dir1, r, z, me, highest);
   const double a = dphi / pieces, ca = std::cos(a), sa = std::sin(a);
   Vec2 d = dir0;
   for (int k = 0; k < pieces; ++k) {
     const Vec2 e = k + 1 == pieces ? dir1 : Vec2{d.x * ca - d.y * sa, d.x * sa + d.y * ca};
-    removed = sweep_sector(c, d, e, r, z, me) || removed;
+    removed = sweep_sector(c, d, e, r, z, me, highest) || removed;
     d = e;
   }
   return removed;

@@ -41,6 +41,10 @@ constexpr Key kKeys[] = {
      .meaning = "N radial offsets of the teeth (+ outwards), each also within a tenth of the radius"},
     {.table = "tool", .name = "runout_offset", .unit = "m", .lo = 0, .hi = 1e-3,
      .meaning = "an eccentric spindle axis: its offset (also within a tenth of the radius)", .fmu = true},
+    {.table = "tool", .name = "corner_radius", .unit = "m", .lo = 0, .hi = 1.0,
+     .meaning = "the bottom's corner radius: 0 a flat end mill, = radius a ball nose, between a bull nose "
+                "(solid block only: workpiece.z)",
+     .fmu = true},
     {.table = "tool", .name = "runout_angle_deg", .unit = "deg", .lo = -360, .hi = 360,
      .meaning = "the eccentric axis' angle from tooth 0", .fmu = true, .degrees = true},
     // cutting

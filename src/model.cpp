@@ -126,6 +126,14 @@ void Model::validate() const {
   check("tool.runout_offset", tool.runout_offset);
   check("tool.runout_offset", tool.runout_offset, 0.0, 0.1 * tool.radius, "m (a tenth of tool.radius)");
   check("tool.runout_angle_deg", tool.runout_angle);
+  check("tool.corner_radius", tool.corner_radius);
+  check("tool.corner_radius", tool.corner_radius, 0.0, tool.radius, "m (at most tool.radius: = radius is a ball nose)");
+  if (tool.corner_radius > 0.0 && !workpiece.layered) {
+    throw ConfigError(fmt::format(
+        "tool.corner_radius = {} m: a ball- or bull-nose end mill cuts with its local radius along Z, which only "
+        "the solid block follows: give workpiece.z = [bottom, top] (or tool.corner_radius = 0, a flat end mill)",
+        tool.corner_radius));
+  }
   const std::pair<const char*, double> law[] = {{"cutting.kt", cutting.kt}, {"cutting.kr", cutting.kr},
                                                 {"cutting.kte", cutting.kte}, {"cutting.kre", cutting.kre},
                                                 {"cutting.mt", cutting.mt}, {"cutting.mr", cutting.mr},
@@ -249,8 +257,8 @@ struct Hasher {
 std::uint64_t model_hash(const Model& m) noexcept {
   // Every parameter, by hand; the sizes below fail to compile when a struct gains a field, so that
   // it is added here too (the hash would otherwise let a state of a model differing in it load).
-  static_assert(sizeof(ToolParams) == 568 && sizeof(ForceLaw) == 72 && sizeof(Mode) == 32 &&
-                    sizeof(StructureParams) == 568 && sizeof(WorkpieceParams) == 160 && sizeof(Model) == 1416,
+  static_assert(sizeof(ToolParams) == 576 && sizeof(ForceLaw) == 72 && sizeof(Mode) == 32 &&
+                    sizeof(StructureParams) == 568 && sizeof(WorkpieceParams) == 160 && sizeof(Model) == 1424,
                 "a model parameter was added or removed: hash it in model_hash, then update these sizes");
   Hasher h;
   const ToolParams& t = m.tool;
@@ -263,6 +271,7 @@ std::uint64_t model_hash(const Model& m) noexcept {
   for (double r : t.runout) h(r);
   h(t.runout_offset);
   h(t.runout_angle);
+  h(t.corner_radius);
   const ForceLaw& f = m.cutting;
   for (double v : {f.kt, f.kr, f.kte, f.kre, f.mt, f.mr, f.ka, f.kt_end, f.kr_end}) h(v);
   const StructureParams& s = m.structure;

@@ -71,6 +71,28 @@ Simulator::Simulator(const Model& model) : model_(model) {
     const double samples = std::ceil(frame_->tool.radius / w.spacing);
     end_chips_.assign(static_cast<std::size_t>(std::clamp(samples, double{kMinEndSamples}, double{kMaxEndSamples})),
                       0.0);
+    if (tool_.corner > 0.0) {
+      // One sample per cell along the edge's length, on each part.
+      floor_.set_bottom(tool_.flat, tool_.corner);
+      const auto count = [&](double length) {
+        return static_cast<int>(std::clamp(std::ceil(length / w.spacing), double{kMinEndSamples}, double{kMaxEndSamples}));
+      };
+      if (tool_.flat > 0.0) {
+        const int n0 = count(tool_.flat);
+        for (int i = 0; i < n0; ++i) {
+          bottom_.push_back({1.0, 0.0, tool_.flat / n0, true});
+          bottom_rho_.push_back((i + 0.5) * tool_.flat / n0);
+        }
+      }
+      const int n1 = count(0.5 * kPi * tool_.corner);
+      const double dk = 0.5 * kPi / n1;
+      for (int i = 0; i < n1; ++i) {
+        const double kappa = (i + 0.5) * dk;
+        bottom_.push_back({std::cos(kappa), std::sin(kappa), tool_.corner * dk, false});
+        bottom_rho_.push_back(tool_.flat + tool_.corner * std::sin(kappa));
+      }
+      end_chips_.assign(bottom_.size(), 0.0);
+    }
   }
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
@@ -241,7 +263,9 @@ void Simulator::slice_geometry(int k, double depth, double* width, double* lag) 
   if (layered_) {
     const double z_lo = layer_z_[static_cast<std::size_t>(k)], z_hi = layer_z_[static_cast<std::size_t>(k) + 1];
     const double tip = frame_->workpiece.z_top - depth;
-    const double lo = std::max(z_lo, tip);
+    // The side edges start at the corner's top (a ball or bull nose: tip + corner; below, the
+    // corner's edges cut on the height field).
+    const double lo = std::max(z_lo, tip + tool_.corner);
     *width = std::max(0.0, z_hi - lo);
     // The middle of the part in cut (or of the layer, not in cut) above the tip.
     const double mid = *width > 0.0 ? 0.5 * (lo + z_hi) : 0.5 * (z_lo + z_hi);
@@ -423,6 +447,11 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
 std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexcept {
   const double r = tool_.radius;
   const double tol = model_.tolerance;
+  // A ball or bull nose placed with material above its corner's surface (below the layers' reach).
+  if (placing && tool_.corner > 0.0 && depth > 0.0 &&
+      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > kEntryMarginOfRadius * r + tol) {
+    return flag::path_not_representable;
+  }
   for (int k = 0; k < slices(); ++k) {
     Slice& sl = slices_[static_cast<std::size_t>(k)];
     double width = 0.0, lag = 0.0;
@@ -443,6 +472,10 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexce
 
 std::uint32_t Simulator::check_standing(double depth) const noexcept {
   if (!(depth > 0.0)) return 0;
+  if (layered_ && tool_.corner > 0.0 &&
+      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > model_.tolerance) {
+    return flag::spindle_stopped_in_material;  // below the layers' reach
+  }
   double overlap = 0.0;
   for (int k = 0; k < slices(); ++k) {
     double width = 0.0, lag = 0.0;
@@ -567,6 +600,75 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
     st_.floor_bound = st_.window_max;
     st_.window_start = total_now;
     st_.window_max = z;
+  }
+  if (removed) st_.material_changed = true;
+}
+
+void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1,
+                            double dphi, double z0, double z1) noexcept {
+  const double radius = tool_.radius;
+  const double tol = model_.tolerance;
+  // As cut_floor, recorded at the step's middle: the tip's height and, since the corner cuts
+  // sideways too, the centre's position (each cell is lowered to the surface the edge left
+  // when it passed it, on the whole half a step before the step's end).
+  const double z = 0.5 * (z0 + z1);
+  const Vec2 mid = 0.5 * (tcp0 + tcp1);
+  bool removed = false;
+  // The periphery: what enters the disc above the corner's top is the side edges' (the layers).
+  // floor_bound: no cell under the disc is higher; the corner's edges idle while the tip is at or
+  // above it (in the air, over a floor cut lower).
+  const Vec2 moved = tcp1 - st_.side_centre;
+  double entered = -std::numeric_limits<double>::infinity();  // the highest cell that entered the disc
+  if (dot(moved, moved) > 0.0625 * floor_.cell() * floor_.cell()) {
+    removed = floor_.sweep_side(st_.side_centre, tcp1, radius, z + tool_.corner, &entered);
+    st_.side_centre = tcp1;
+    st_.floor_bound = std::max(st_.floor_bound, entered);
+  }
+  if (!(z1 < st_.floor_bound - tol)) {
+    st_.end_window = false;
+    if (removed) st_.material_changed = true;
+    return;
+  }
+  const double total_now = st_.spindle.total();
+  if (!st_.end_window) {
+    st_.end_window = true;
+    st_.window_start = total_now - dphi;
+    st_.window_max = -std::numeric_limits<double>::infinity();
+  }
+  st_.window_max = std::max(st_.window_max, entered);  // it may enter where the teeth have passed
+  // Each edge: its chips at the step's end, the material as it met it before its pass, then the
+  // sector it swept lowered to the tool's surface.
+  const std::span<double> chips(end_chips_);
+  const ForceLaw& side_law = model_.cutting;
+  for (int j = 0; j < tool_.teeth; ++j) {
+    const Vec2 dir0 = tool_.direction(j, c0, s0);
+    const Vec2 dir1 = tool_.direction(j, c1, s1);
+    const Observer me{j, total_now};
+    floor_.profile_chips(tcp1, dir1, z1, me, bottom_rho_, chips);
+    double tangential = 0.0, radial = 0.0, thrust = 0.0, torque = 0.0;
+    for (std::size_t i = 0; i < chips.size(); ++i) {
+      if (chips[i] <= 0.0) continue;
+      const BottomSample& b = bottom_[i];
+      // The chip normal to the surface and the edge's length: their product is the axial chip
+      // times the radial width the sample stands for (the chip's cross-section).
+      const ForceLaw& law = b.flat ? end_law_ : side_law;
+      const double h = chips[i] * b.cos_kappa;
+      const ToothForce f = linear_law_ ? tooth_force(law, b.ds, h) : tooth_force_kienzle(law, b.ds, h);
+      tangential += f.tangential;
+      radial += f.radial * b.sin_kappa;  // the normal force: towards the axis, and up
+      thrust += f.radial * b.cos_kappa;
+      torque += bottom_rho_[i] * f.tangential;
+    }
+    sf.force = sf.force + to_xy(dir1, {radial, tangential});
+    sf.torque += torque;
+    sf.fz += thrust;
+    removed = floor_.sweep_end(mid, dir0, dir1, dphi, radius, z, me, &st_.window_max) || removed;
+  }
+  // After a whole turn every cell under the disc was swept: none is higher than the highest seen.
+  if (total_now - st_.window_start >= 2.0 * kPi) {
+    st_.floor_bound = st_.window_max;
+    st_.window_start = total_now;
+    st_.window_max = -std::numeric_limits<double>::infinity();
   }
   if (removed) st_.material_changed = true;
 }
@@ -709,8 +811,13 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
     if (layered_ && tip_depth > 0.0 && dphi > 0.0 && (st_.step_flags & flag::intervals_exhausted) == 0) {
       const double cd = std::cos(dphi), sd = std::sin(dphi);
       const double top = frame_->workpiece.z_top;
-      cut_floor(sf, ctx.tcp0, tcp1, c1 * cd + s1 * sd, s1 * cd - c1 * sd, c1, s1, dphi, top - st_.tip_depth,
-                top - tip_depth);
+      if (tool_.corner > 0.0) {
+        cut_profile(sf, ctx.tcp0, tcp1, c1 * cd + s1 * sd, s1 * cd - c1 * sd, c1, s1, dphi, top - st_.tip_depth,
+                    top - tip_depth);
+      } else {
+        cut_floor(sf, ctx.tcp0, tcp1, c1 * cd + s1 * sd, s1 * cd - c1 * sd, c1, s1, dphi, top - st_.tip_depth,
+                  top - tip_depth);
+      }
     }
     st_.tip_depth = tip_depth;
   }

@@ -28,6 +28,8 @@ Tool Tool::compile(const ToolParams& params) noexcept {
   for (int j = 0; j < params.teeth; ++j) tool.runout_radial[j] = params.runout[j];
   const double ea = params.start_angle + params.runout_angle;
   tool.eccentric = {params.runout_offset * std::cos(ea), params.runout_offset * std::sin(ea)};
+  tool.corner = std::clamp(params.corner_radius, 0.0, params.radius);
+  tool.flat = params.radius - tool.corner;
   if (params.teeth > 1) {
     // The pitch from the last tooth back to tooth 0 closes the circle.
     tool.min_pitch = std::min(tool.min_pitch, 2.0 * kPi - (a - params.start_angle));

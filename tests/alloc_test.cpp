@@ -4,6 +4,7 @@
 // spindle-speed changes, a stopped spindle, invalid input, capacity overflow, substeps, all three
 // schemes and all structures, and asserts that the count did not move.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 
 #include <atomic>
 #include <cmath>
@@ -188,12 +189,15 @@ TEST(NoAllocation, TheEndMillNeverAllocates) {
     EXPECT_EQ(drive(sim), 0) << to_string(kind);
     EXPECT_GT(sim.field(3).size(), 250u);  // every slice cut and inserted
   }
-  const Scenario sc = parse_scenario(R"(
+  // The layered block with a flat end mill and with a bull nose (corner 4 mm).
+  for (double corner : {0.0, 0.004}) {
+  const Scenario sc = parse_scenario(fmt::format(R"(
 [tool]
 radius = 0.01
 teeth = 3
 helix_deg = 30
 slices = 4
+corner_radius = {}
 runout = [10.0e-6, 0.0, 0.0]
 [cutting]
 mt = 0.2
@@ -221,6 +225,7 @@ depth = 0.0
 to = [0.1, 0.02]
 depth = 0.008
 )",
+                                                 corner),
                                      "layered.toml");
   Simulator sim(sc.model);
   Output out;
@@ -236,7 +241,8 @@ depth = 0.008
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(flags & flag::invalid_input);
   EXPECT_FALSE(flags & flag::halting);
-  EXPECT_LT(sim.volume(), v0 - 1e-6);  // it cut (more than 1 cm^3)
+  EXPECT_LT(sim.volume(), v0 - 1e-6) << corner;  // it cut (more than 1 cm^3)
+  }
 }
 
 // Saving, restoring and copying the state (a fork, an FMU's get/set state) allocate nothing: the

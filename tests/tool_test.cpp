@@ -443,3 +443,140 @@ dt = 5.0e-4
   const double removed = (v0 - sim.volume()) * 1e9;
   EXPECT_NEAR(removed, 16000.0, 0.005 * 16000.0);
 }
+
+namespace {
+
+// A ball- or bull-nose end mill (corner radius rc) on the solid block: a steady plunge at v_z (the
+// tip from z = 0 down to -8 mm) or a slot at the depth `depth` along x. Returns the means of
+// torque and thrust over `window` (the tip's depth in a plunge, the centre's x in a slot, m) and,
+// for the slot, the volume removed per metre of travel over the window (m^2).
+struct CornerRun {
+  double torque = 0.0, thrust = 0.0, fy = 0.0, area = 0.0;
+  std::uint32_t flags = 0;
+};
+CornerRun corner_run(double rc, bool plunge, double depth, double feed, double w0, double w1) {
+  const std::string path = plunge ? R"(
+[path]
+start = [0.02, 0.0]
+[[path.segment]]
+to = [0.02, 0.0]
+z = 0.001
+z_to = -0.008
+feed = 0.004
+)"
+                                  : fmt::format(R"(
+[path]
+start = [-0.004, 0.0]
+feed = {}
+[[path.segment]]
+to = [0.035, 0.0]
+depth = {}
+)",
+                                                feed, depth);
+  const Scenario sc = parse_scenario(fmt::format(R"(
+[tool]
+radius = 0.003
+teeth = 2
+corner_radius = {}
+[cutting]
+kt = 7.0e8
+kr = 2.1e8
+depth = 0.0
+[spindle]
+rpm = 6000.0
+{}
+[workpiece]
+outline = [[0.0, -0.01], [0.04, -0.01], [0.04, 0.01], [0.0, 0.01]]
+z = [-0.01, 0.0]
+[simulation]
+dt = 5.0e-5
+)",
+                                                 rc, path),
+                                     "corner.toml");
+  Simulator sim(sc.model);
+  Output out;
+  CornerRun r;
+  double v0 = 0.0, v1 = 0.0, x0 = 0.0, x1 = 0.0;
+  int n_sum = 0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    sim.update(in, out);
+    r.flags |= out.flags;
+    const double w = plunge ? in.depth : in.u_x;
+    if (w > w0 && w < w1) {
+      if (n_sum == 0) {
+        v0 = sim.volume();
+        x0 = in.u_x;
+      }
+      v1 = sim.volume();
+      x1 = in.u_x;
+      r.torque += out.torque;
+      r.thrust += out.fz;
+      r.fy += out.fy;
+      ++n_sum;
+    }
+  }
+  r.torque /= n_sum;
+  r.thrust /= n_sum;
+  r.fy /= n_sum;
+  if (!plunge) r.area = (v0 - v1) / (x1 - x0);
+  return r;
+}
+
+}  // namespace
+
+// Ball and bull nose, a steady plunge (4 mm/s): every point of the disc sinks at v_z, so the axial chip is
+// h_a = v_z 2 pi / (N omega) under the whole bottom. Closed forms: the torque is the power balance
+// k_t pi R^2 v_z / omega (the flat part's and the corner's coefficients equal here); the thrust is
+// the normal forces' axial part, N k_r h_a (R0 + Rc pi / 4) (the corner's chip normal to its
+// surface is h_a cos kappa over the length Rc dkappa, its axial part cos kappa again). 1 % (the
+// issue's 2 % for the flat end mill's plunge; the corner is sampled at one point per cell of its
+// length); measured within 0.05 %.
+TEST(EndMill, BallAndBullNosePlungesGiveTheirClosedForms) {
+  const double R = 0.003, kt = 7e8, kr = 2.1e8, vz = 4e-3, omega = 6000.0 * 2.0 * kPi / 60.0;
+  const double ha = vz * 2.0 * kPi / (2.0 * omega);
+  for (double rc : {R, 0.5 * R}) {
+    const CornerRun r = corner_run(rc, true, 0.0, 0.0, 0.0035, 0.0075);
+    EXPECT_EQ(r.flags & flag::halting, 0u) << rc;
+    const double torque = kt * kPi * R * R * vz / omega;
+    EXPECT_NEAR(r.torque, torque, 0.01 * torque) << rc;
+    const double thrust = 2.0 * kr * ha * ((R - rc) + rc * kPi / 4.0);
+    fmt::print("corner {} mm plunge: torque / closed form {:.5f}, thrust {:.5f}\n", rc * 1e3, r.torque / torque,
+               r.thrust / thrust);
+    EXPECT_NEAR(r.thrust, thrust, 0.01 * thrust) << rc;
+  }
+}
+
+// Ball and bull nose slotting along x: the volume removed per metre is the tool's cross-section
+// below the block's top, A = Rc^2 acos((Rc - d) / Rc) - (Rc - d) sqrt(2 Rc d - d^2) for a ball at
+// d <= Rc, 2 R d - 2 Rc^2 (1 - pi / 4) for a bull nose at d >= Rc (the side edges above its corner
+// cut on the layers). 0.5 % (the issue's bound for volumes; the height field's cells of R / 50).
+// The mean torque against the power balance k_t A v / omega: within 3 %. The corner's chips are
+// the surfaces' exact distance, which exceeds the linear theory the balance follows by O(f / R)
+// (measured +0.3, +0.65, +0.9 % at feeds per tooth of 1.7, 3.3, 6.7 % of R, the ball at d = Rc / 2;
+// +1.85 % at d = 0.93 Rc, where the corner is steep; +0.7 % for the bull nose).
+TEST(EndMill, BallAndBullNoseSlotsRemoveTheirCrossSection) {
+  const double R = 0.003, kt = 7e8, v = 0.02, omega = 6000.0 * 2.0 * kPi / 60.0;
+  for (const auto& [rc, d] : {std::pair{R, 0.0015}, std::pair{R, 0.0028}, std::pair{0.001, 0.0025}}) {
+    const CornerRun r = corner_run(rc, false, d, v, 0.006, 0.026);
+    EXPECT_EQ(r.flags & flag::halting, 0u) << rc << " " << d;
+    const double area = d <= rc ? rc * rc * std::acos((rc - d) / rc) - (rc - d) * std::sqrt(2.0 * rc * d - d * d)
+                                : 2.0 * R * d - 2.0 * rc * rc * (1.0 - kPi / 4.0);
+    EXPECT_NEAR(r.area, area, 0.005 * area) << rc << " " << d;
+    const double torque = kt * area * v / omega;
+    fmt::print("corner {} mm, slot {} mm deep: area / closed form {:.5f}, torque / power balance {:.5f}\n", rc * 1e3,
+               d * 1e3, r.area / area, r.torque / torque);
+    EXPECT_NEAR(r.torque, torque, 0.03 * torque) << rc << " " << d;
+    EXPECT_LT(r.fy, 0.0) << rc << " " << d;  // counter-clockwise, feed +x: to -y, as the flat tool's slot
+  }
+}
+
+// The corner radius is a solid block's key, and at most the radius; both named in the error.
+TEST(EndMill, CornerRadiusNeedsTheSolidBlockAndAtMostTheRadius) {
+  const auto tool = [](double rc) { return fmt::format("[tool]\nradius = 0.003\ncorner_radius = {}\n", rc); };
+  const std::string block = "[workpiece]\noutline = [[0.0, -0.01], [0.04, -0.01], [0.04, 0.01], [0.0, 0.01]]\n";
+  EXPECT_NE(error_of(tool(0.001) + block).find("workpiece.z"), std::string::npos);
+  EXPECT_NE(error_of(tool(0.004) + block + "z = [-0.01, 0.0]\n").find("tool.corner_radius"),
+            std::string::npos);
+  EXPECT_EQ(error_of(tool(0.003) + block + "z = [-0.01, 0.0]\n"), "");
+}

@@ -7,6 +7,7 @@ BLOCK.json: {"outline": [[x, y], ...], "holes": [[[x, y], ...], ...], "z": [bott
   as dexelmill's scenario has them: workpiece.outline/holes/z, tool.radius and the machine map
   (machine.units, machine.origin, machine.top_z: the programme's point (X, Y, Z) is the tool tip
   at (X u - origin.x, Y u - origin.y) and at the height z_top - (top_z - Z u)).
+  With "corner_radius" > 0 (a ball or bull nose): a height map of --cell (default 0.02 mm) instead.
 
 LinuxCNC's own interpreter (rs274 -g, run here in a private directory) turns the programme into
 its canonical moves; every move (feeds, arcs, rapids) is a flat end mill's tip travelling along a
@@ -174,8 +175,54 @@ def removed_volume(block, paths, dz):
     return work.area * (top - bottom), volume
 
 
+def removed_volume_profile(block, paths, cell):
+    """A ball- or bull-nose end mill (block["corner_radius"] > 0): the block's top as a height map of
+    `cell` (m) squares, lowered at every point of the path (sampled at cell / 2) to the tool's
+    surface, tip + the bottom's profile at the distance from the axis (flat to R - Rc, then the
+    corner's quarter circle). A minimum envelope on a finer grid than dexelmill's, with numpy;
+    the cells' centres inside the outline count."""
+    import numpy as np
+    from shapely import vectorized
+    radius, rc = block["radius"], block["corner_radius"]
+    flat = radius - rc
+    bottom, top = block["z"]
+    work = Polygon(block["outline"], block.get("holes", []))
+    x0, y0, x1, y1 = work.bounds
+    nx, ny = int(math.ceil((x1 - x0) / cell)), int(math.ceil((y1 - y0) / cell))
+    xs = x0 + (np.arange(nx) + 0.5) * cell
+    ys = y0 + (np.arange(ny) + 0.5) * cell
+    gx, gy = np.meshgrid(xs, ys)
+    inside = vectorized.contains(work, gx, gy)
+    height = np.full((ny, nx), top)
+    w = int(math.ceil(radius / cell)) + 1
+    for pts in paths:
+        for a, b in zip(pts[:-1], pts[1:]):
+            if min(a[2], b[2]) >= top:
+                continue
+            n = max(1, int(math.ceil(math.dist(a, b) / (0.5 * cell))))
+            for k in range(n + 1):
+                s = k / n
+                px, py, pz = (a[i] + s * (b[i] - a[i]) for i in range(3))
+                if pz >= top:
+                    continue
+                i, j = int((px - x0) / cell), int((py - y0) / cell)
+                i0, i1, j0, j1 = max(0, i - w), min(nx, i + w + 1), max(0, j - w), min(ny, j + w + 1)
+                if i0 >= i1 or j0 >= j1:
+                    continue
+                dx = xs[i0:i1][None, :] - px
+                dy = ys[j0:j1][:, None] - py
+                rho = np.sqrt(dx * dx + dy * dy)
+                s_c = np.clip(rho - flat, 0.0, rc)
+                surface = np.where(rho <= flat, 0.0, rc - np.sqrt(np.maximum(0.0, rc * rc - s_c * s_c)))
+                surface = np.where(rho <= radius, pz + surface, np.inf)
+                win = height[j0:j1, i0:i1]
+                np.minimum(win, np.maximum(surface, bottom), out=win)
+    removed = float(np.sum((top - height)[inside])) * cell * cell
+    return work.area * (top - bottom), removed
+
+
 def main(argv):
-    args = [a for a in argv if not a.startswith("--dz=")]
+    args = [a for a in argv if not a.startswith("--dz=") and not a.startswith("--cell=")]
     dz = next((float(a[5:]) for a in argv if a.startswith("--dz=")), 0.05e-3)
     if len(args) not in (2, 3):
         sys.exit("usage: solid_reference.py BLOCK.json PROGRAMME.ngc [REFERENCE.json] [--dz=M]")
@@ -184,7 +231,11 @@ def main(argv):
     paths = moves(canonical(args[1]), block)
     if not paths:
         sys.exit(f"{args[1]}: rs274 gave no motion")
-    initial, removed = removed_volume(block, paths, dz)
+    if block.get("corner_radius", 0.0) > 0.0:
+        initial, removed = removed_volume_profile(block, paths, next(
+            (float(a[7:]) for a in argv if a.startswith("--cell=")), 20e-6))
+    else:
+        initial, removed = removed_volume(block, paths, dz)
     result = {"volume_initial_m3": initial, "volume_removed_m3": removed}
     if len(args) == 3:
         with open(args[2], "w") as f:

@@ -25,6 +25,7 @@
 #include "dexelmill/geometry.hpp"
 #include "dexelmill/outline.hpp"
 #include "dexelmill/state_io.hpp"
+#include "dexelmill/tool.hpp"
 
 namespace dexelmill {
 
@@ -45,17 +46,38 @@ class HeightField {
   // the buffers of the set-up, and reset(); false (nothing changed) when the sizes differ.
   bool rebuild(const Outline& outline) noexcept;
   void reset() noexcept { cells_ = cells0_; }  // same size: no allocation
+  // A ball- or bull-nose end mill (Tool::flat, Tool::corner; corner 0: the flat end mill, for
+  // which nothing below changes): sweep_end lowers each cell to the tool's surface over the tip,
+  // and profile_chips reads the chips under it.
+  void set_bottom(double flat, double corner) noexcept {
+    flat_ = flat;
+    corner_ = corner;
+  }
 
   // The periphery moving from the disc at c0 to the disc at c1 (radius r), the tip at height z:
   // the cells that enter the disc lose what is above z. Whether material went.
-  bool sweep_side(Vec2 c0, Vec2 c1, double r, double z) noexcept;
+  // highest (optional): raised to the highest top of the cells that entered, after the sweep.
+  bool sweep_side(Vec2 c0, Vec2 c1, double r, double z, double* highest = nullptr) noexcept;
   // The axial chip (m, >= 0) along tooth me's end edge from the centre c along dir (unit), radius
   // r, the tip at z: chips[i] at (i + 1/2) r / n (n = chips.size()), the material as the tooth
   // met it before its pass.
   void end_chips(Vec2 c, Vec2 dir, double r, double z, Observer me, std::span<double> chips) const noexcept;
   // The end edge of tooth me turning counter-clockwise by dphi (rad, >= 0) from dir0 to dir1 about
   // c, radius r, the tip at z: the cells of the sector lose what is above z. Whether material went.
-  bool sweep_end(Vec2 c, Vec2 dir0, Vec2 dir1, double dphi, double r, double z, Observer me) noexcept;
+  // With a corner (set_bottom), a cell at the distance rho from c is lowered to z + the tool's
+  // profile at rho instead; highest (optional) is raised to the highest top of the cells swept.
+  bool sweep_end(Vec2 c, Vec2 dir0, Vec2 dir1, double dphi, double r, double z, Observer me,
+                 double* highest = nullptr) noexcept;
+  // A ball- or bull-nose bottom (set_bottom): the axial chip (m, >= 0) under tooth me's edge from
+  // the centre c along dir (unit), the tip at z, at the distances rho[i] from the axis: of the cell
+  // there, its top as the tooth met it before its pass less the tool's surface at the cell's
+  // centre (the chip where the top was recorded), and only what lies below the periphery's
+  // height z + corner (above it the side edges cut: the layers).
+  void profile_chips(Vec2 c, Vec2 dir, double z, Observer me, std::span<const double> rho,
+                     std::span<double> chips) const noexcept;
+  // The most by which material under the disc (centre c) rises above the tool's surface with the
+  // tip at z (m; <= 0: none): a tool placed there would stand inside the block.
+  double intrusion(Vec2 c, double z) const noexcept;
 
   // Material volume (m^3): the block's initial volume (the outline's exact area times its height)
   // less what the cells lost.
@@ -84,12 +106,16 @@ class HeightField {
   // The part of a sector (apex c, radius r, from d0 counter-clockwise to d1, at most pi/2) on the
   // row at height y: [*xa, *xb]; false when the row misses it.
   static bool sector_row(Vec2 c, Vec2 d0, Vec2 d1, double r2, double y, double* xa, double* xb) noexcept;
-  bool sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Observer me) noexcept;
+  bool sweep_sector(Vec2 c, Vec2 d0, Vec2 d1, double r, double z, Observer me, double* highest) noexcept;
+  double surface(double rho2) const noexcept {  // the profile at rho = sqrt(rho2)
+    return rho2 <= flat_ * flat_ ? 0.0 : bottom_profile(flat_, corner_, std::sqrt(rho2));
+  }
 
   double x0_ = 0.0, y0_ = 0.0, d_ = 1.0, inv_d_ = 1.0;
   int nx_ = 0, ny_ = 0;
   double z_bottom_ = 0.0, z_top_ = 0.0;
   double volume0_ = 0.0;  // m^3, exact
+  double flat_ = 0.0, corner_ = 0.0;  // the tool's bottom (set_bottom)
   std::vector<Cell> cells_;   // row-major, row j at y0 + (j + 1/2) d
   std::vector<Cell> cells0_;  // the initial block, for reset()
   std::vector<LineCrossing> cross_;  // scratch of fill(), reserved at set-up

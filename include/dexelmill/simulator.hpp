@@ -164,6 +164,10 @@ class Simulator {
   // and the end edges' forces into sf.
   void cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1, double dphi,
                  double z0, double z1) noexcept;
+  // The same for a ball- or bull-nose bottom: the corner's edges cut below the periphery's height
+  // (tip + corner), each point at its local radius, on the height field.
+  void cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1, double dphi,
+                   double z0, double z1) noexcept;
   // Contact within the step (simulation.contact = "resolved"): tooth j entered the material
   // (entering: its chip was zero at the step's start and is not now) or left it within the step
   // just taken. The time of the contact is found on the edge's arc; the tooth's force `f` (N, its
@@ -205,6 +209,15 @@ class Simulator {
   HeightField floor_;
   ForceLaw end_law_;
   std::vector<double> end_chips_;
+  // A ball- or bull-nose bottom (Tool::corner > 0): the points its edges are sampled at, over the
+  // flat part at equal distances and over the corner at equal angles kappa (from the axis'
+  // direction to the surface's normal); ds is the edge's length each stands for, m.
+  struct BottomSample {
+    double cos_kappa = 1.0, sin_kappa = 0.0, ds = 0.0;
+    bool flat = true;  // the flat part: cutting.kt_end, kr_end; the corner: the side's kt, kr
+  };
+  std::vector<BottomSample> bottom_;
+  std::vector<double> bottom_rho_;  // m, each sample's distance from the axis
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;

@@ -19,6 +19,15 @@ inline constexpr int kMaxSlices = 256;
 // Largest helix angle, rad (80 deg): beyond it a slice's lag grows without bound.
 inline constexpr double kMaxHelix = 80.0 * kPi / 180.0;
 
+// The height above the tip of an end mill's bottom at the distance rho (m) from its axis: flat out
+// to `flat`, then a quarter circle of radius `corner` rising to `corner` at flat + corner (the
+// periphery); `corner` beyond.
+inline double bottom_profile(double flat, double corner, double rho) noexcept {
+  if (rho <= flat) return 0.0;
+  const double s = rho - flat;
+  return s >= corner ? corner : corner - std::sqrt((corner - s) * (corner + s));
+}
+
 struct ToolParams {
   bool uniform_pitch() const noexcept {
     for (int j = 1; j < teeth; ++j) {
@@ -43,6 +52,9 @@ struct ToolParams {
   std::array<double, kMaxTeeth> runout{};
   double runout_offset = 0.0;
   double runout_angle = 0.0;
+  // The bottom's corner radius (m): 0 a flat end mill, = radius a ball nose, between a bull nose
+  // (a torus). Only on the solid block (workpiece.z), where the tip's depth changes along a cut.
+  double corner_radius = 0.0;
   bool has_runout() const noexcept {
     if (runout_offset != 0.0) return true;
     for (int j = 0; j < teeth; ++j) {
@@ -71,6 +83,13 @@ struct Tool {
   bool runout = false;
   std::array<double, kMaxTeeth> runout_radial{};  // m, each tooth's own radial offset
   Vec2 eccentric{};                                // m, the spindle axis' offset at angle 0
+  // The bottom: flat out to `flat` (m), then a quarter circle of radius `corner` (m) up to the
+  // periphery at the height `corner` above the tip (flat + corner = radius).
+  double flat = 0.0;
+  double corner = 0.0;
+  // Height of the tool's surface above its tip at the distance rho (m) from its axis: 0 on the
+  // flat bottom, the corner's arc, `corner` at and beyond the radius (the periphery).
+  double profile(double rho) const noexcept { return bottom_profile(flat, corner, rho); }
 
   static Tool compile(const ToolParams& params) noexcept;
 

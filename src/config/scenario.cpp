@@ -536,6 +536,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     for (std::size_t j = 0; j < runout.size(); ++j) m.tool.runout[j] = runout[j];
     m.tool.runout_offset = tool.number("runout_offset");
     m.tool.runout_angle = tool.number("runout_angle_deg") * kDeg;
+    m.tool.corner_radius = tool.number("corner_radius");
     tool.finish();
 
     TableReader cutting(table("cutting"), "cutting");
