@@ -69,6 +69,22 @@ void restore_state_of(T& object, const py::bytes& b, const char* what) {
   }
 }
 
+// workpiece.model = "auto" where the caller commands the path (Simulator, Process, run with
+// inputs): the general workpiece, which follows any path (follow_any_path, as the HAL component and
+// the FMU). Given inputs that keep to one line along x at one depth, the scenario's choice stays.
+Model commanded_model(const Scenario& sc, const std::vector<double>* inputs = nullptr) {
+  if (inputs != nullptr) {
+    bool along_x = true;
+    for (std::size_t k = 4; k < inputs->size() && along_x; k += 4) {
+      along_x = (*inputs)[k + 1] == (*inputs)[1] && (*inputs)[k + 3] == (*inputs)[3];
+    }
+    if (along_x) return sc.model;
+  }
+  Scenario c = sc;
+  follow_any_path(c);
+  return c.model;
+}
+
 // The whole run: one row per cycle (the scenario's inputs, or inputs[n] = (u_x, u_y, rpm, depth)).
 py::dict run_arrays(const Scenario& sc, py::object inputs) {
   std::vector<double> in;
@@ -89,7 +105,8 @@ py::dict run_arrays(const Scenario& sc, py::object inputs) {
   {
     py::gil_scoped_release release;
     // The process loop as `dexelmill run` runs it (the scenario's direction; speeds as magnitudes).
-    Process process(sc.model, Process::Direction::fixed);
+    const Model model = in.empty() ? sc.model : commanded_model(sc, &in);
+    Process process(model, Process::Direction::fixed);
     const double direction = sc.model.clockwise ? -1.0 : 1.0;
     ProcessOutput po;
     const Output& o = po.sim;
@@ -242,7 +259,8 @@ PYBIND11_MODULE(_core, m) {
                py::gil_scoped_release release;
                table = analysis::stability_table(sc, &p->note, jobs);
              }
-             p->process = std::make_unique<Process>(sc.model, d, control ? &sc.control : nullptr, std::move(table));
+             p->process = std::make_unique<Process>(commanded_model(sc), d, control ? &sc.control : nullptr,
+                                                    std::move(table));
              p->teeth = sc.model.tool.teeth;
              return p;
            }),
@@ -313,8 +331,10 @@ PYBIND11_MODULE(_core, m) {
            },
            py::arg("t"), "The commanded (u_x m, u_y m, spindle_rpm, depth m) at time t (s).");
 
-  py::class_<Simulator>(m, "Simulator", "Simulator::update, one cycle per call; no allocation after construction")
-      .def(py::init([](const Scenario& s) { return new Simulator(s.model); }), py::arg("scenario"))
+  py::class_<Simulator>(m, "Simulator",
+                        "Simulator::update, one cycle per call; no allocation after construction. The caller "
+                        "commands the path: workpiece.model = \"auto\" takes the general workpiece")
+      .def(py::init([](const Scenario& s) { return new Simulator(commanded_model(s)); }), py::arg("scenario"))
       .def(
           "update",
           [](Simulator& sim, double u_x, double u_y, double rpm, double depth) {

@@ -128,8 +128,8 @@ constexpr Key kKeys[] = {
      .choices = "auto|single|general",
      .meaning = "\"single\": the paper's field (one interval per dexel, cut from the -x face, straight cuts "
                 "along x); \"general\": any path and outline; \"auto\": single for a straight +x path into the "
-                "rectangle, general otherwise and wherever a CNC commands the path (the HAL component, "
-                "dexelmill replay)",
+                "rectangle, general otherwise and wherever the caller commands the path (the HAL component, "
+                "dexelmill replay, the FMU, Python's Simulator and Process, run with inputs off one line along x)",
      .fmu = true},
     {.table = "workpiece", .name = "x", .kind = K::pair, .unit = "m", .value = 0, .value2 = 0.2, .lo = -100,
      .hi = 100, .meaning = "the rectangle's x extent (x[1] > x[0]); single: dexels run along x", .fmu = true},

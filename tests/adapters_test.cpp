@@ -230,3 +230,69 @@ TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
   dexelmill_close(quick);
 }
 
+
+namespace {
+unsigned vr_of(const char* name) {
+  for (const fmu::Variable& v : fmu::variables()) {
+    if (v.name == name) return v.vr;
+  }
+  ADD_FAILURE() << name;
+  return 0;
+}
+}  // namespace
+
+// The FMU's inputs command the path: with workpiece.model = "auto" (a plain rectangle) it follows
+// any path (the general workpiece), as the HAL component does: in from -x, then an arc that the
+// paper's field would refuse; with "single" the arc halts (path_not_representable).
+TEST(Fmu, AutoFollowsAnyPathTheImporterCommands) {
+  for (const char* model : {"", "model = \"single\"\n"}) {
+    const TempScenario file(fmt::format(R"([tool]
+radius = 0.01
+teeth = 4
+[cutting]
+depth = 0.005
+[spindle]
+rpm = 2000.0
+[path]
+start = [-0.012, 0.0]
+[workpiece]
+x = [0.0, 0.2]
+y = [-0.05, 0.05]
+{}[structure]
+model = "rigid"
+[simulation]
+dt = 2.0e-4
+)",
+                                        model));
+    fmu::Instance fmu("auto", "/nonexistent/", nullptr, nullptr);
+    ASSERT_EQ(fmu.set_string(vr_of("scenario_file"), file.path.c_str()), fmu::Status::ok);
+    ASSERT_EQ(fmu.enter_initialization(), fmu::Status::ok);
+    ASSERT_EQ(fmu.exit_initialization(), fmu::Status::ok);
+    int flags = 0;
+    bool cut_on_arc = false;
+    for (int j = 1; j <= 5000; ++j) {  // at 50 mm/s in from -x, then 20 mm on a 40 mm radius
+      const double t = j * 2e-4, s = 0.05 * t;
+      double x = -0.012 + s, y = 0.0;
+      if (s >= 0.03) {
+        const double a = (s - 0.03) / 0.04;
+        x = 0.018 + 0.04 * std::sin(a);
+        y = 0.04 * (1.0 - std::cos(a));
+      }
+      fmu.set_real(vr_of("u_x"), x);
+      fmu.set_real(vr_of("u_y"), y);
+      fmu.do_step(t - 2e-4, 2e-4);
+      int f = 0;
+      double chip = 0.0;
+      fmu.get_integer(vr_of("flags"), f);
+      fmu.get_real(vr_of("chip_max"), chip);
+      flags |= f;
+      cut_on_arc = cut_on_arc || (s > 0.035 && chip > 0.0);
+    }
+    if (*model == 0) {
+      EXPECT_EQ(static_cast<std::uint32_t>(flags) & flag::halting, 0u) << "auto";
+      EXPECT_TRUE(cut_on_arc);
+    } else {
+      EXPECT_NE(static_cast<std::uint32_t>(flags) & flag::path_not_representable, 0u) << "single";
+    }
+  }
+}

@@ -371,8 +371,10 @@ static Row* read_csv(const char* path, int* n) {
 static Row* reference(const char* cli, const char* examples, const char* work, const char* name, const char* sets,
                       int* n) {
   char cmd[4096], csv[2048];
-  snprintf(cmd, sizeof cmd, "%s run %s/table2.toml %s --exact --no-plot --out %s/%s > %s/%s.log 2>&1", cli, examples,
-           sets, work, name, work, name);
+  // The FMU's inputs command the path: workpiece.model = "auto" is the general workpiece there.
+  snprintf(cmd, sizeof cmd,
+           "%s run %s/table2.toml --set 'workpiece.model=\"general\"' %s --exact --no-plot --out %s/%s > %s/%s.log 2>&1",
+           cli, examples, sets, work, name, work, name);
   if (run(cmd) != 0) return NULL;
   snprintf(csv, sizeof csv, "%s/%s/timeseries.csv", work, name);
   return read_csv(csv, n);

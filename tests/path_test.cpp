@@ -400,6 +400,58 @@ std::string write_file(const std::string& path, const std::string& text) {
 // micrometre), any tool number and cutter compensation with the scenario's tool, subroutines in
 // files beside the programme, rotary axis words (refused naming the line), no feed motion
 // (refused, never replaced by the scenario's path).
+// The moves at full precision: an inch programme whose words have ten decimals (rs274 prints
+// four: 0.3333 in is 0.85 um from 0.3333333333 in) is followed to the double's rounding (1e-12 m
+// covers the conversions, far below the 0.85 um), its arc's centre too. Where the gcode module's
+// moves are not rs274's (here a doctored list), rs274's are used and a warning says where.
+TEST(Gcode, MovesAreReadAtFullPrecision) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = dexelmill::test::temp_dir("precise");
+  std::filesystem::create_directories(dir);
+  const std::string file = write_file(dir + "/inch.ngc",
+                                      "G20 G17 G90\nS3000 M3\nG0 X-0.2 Y0.1234567891 Z0.1\nG1 Z-0.0123456789 F20\n"
+                                      "G1 X0.3333333333\nG2 X0.5333333333 Y0.1234567891 I0.1 J0.0000000001\nM5\nM2\n");
+  MachineMap m;
+  m.units_to_m = 0.0254;
+  config::GcodeOptions opt;
+  opt.tool_diameter = 0.006;
+  const config::GcodeProgram g = config::import_gcode(file, m, opt);
+  EXPECT_TRUE(g.full_precision);
+  EXPECT_TRUE(g.warnings.empty()) << (g.warnings.empty() ? "" : g.warnings[0]);
+  bool line = false, arc = false;
+  for (std::size_t i = 0; i < g.path.size(); ++i) {
+    const PathSegment& s = g.path.segment(i);
+    if (s.kind == PathSegment::Kind::feed && std::abs(s.to.x - 0.3333333333 * 0.0254) < 1e-7) {
+      line = true;
+      EXPECT_NEAR(s.to.x, 0.3333333333 * 0.0254, 1e-12);
+      EXPECT_NEAR(s.to.y, 0.1234567891 * 0.0254, 1e-12);
+    }
+    if (s.kind == PathSegment::Kind::arc) {
+      arc = true;
+      EXPECT_NEAR(s.centre.x, 0.4333333333 * 0.0254, 1e-12);
+      EXPECT_NEAR(s.centre.y, 0.1234567892 * 0.0254, 1e-12);
+      EXPECT_NEAR(s.to.x, 0.5333333333 * 0.0254, 1e-12);
+    }
+  }
+  EXPECT_TRUE(line && arc);
+  // rs274's text with a gcode module's list that parts from it at the second move.
+  const std::string canonical = "1 N1 USE_LENGTH_UNITS(CANON_UNITS_MM)\n2 N2 SET_FEED_RATE(100.0000)\n"
+                                "3 N3 STRAIGHT_FEED(1.2346, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000)\n"
+                                "4 N4 STRAIGHT_FEED(2.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000)\n";
+  const std::vector<config::PreciseMove> doctored = {{'F', {1.2345678 / 25.4, 0, 0, 0, 0, 0}},
+                                                     {'F', {2.001 / 25.4, 0, 0, 0, 0, 0}}};
+  const config::GcodeProgram d = config::parse_canonical(canonical, "d.ngc", MachineMap{}, &doctored);
+  EXPECT_FALSE(d.full_precision);
+  ASSERT_FALSE(d.warnings.empty());
+  EXPECT_NE(d.warnings[0].find("move 2"), std::string::npos) << d.warnings[0];
+  EXPECT_DOUBLE_EQ(d.path.segment(0).to.x, 1.2346e-3);  // rs274's
+  const std::vector<config::PreciseMove> right = {{'F', {1.2345678 / 25.4, 0, 0, 0, 0, 0}},
+                                                  {'F', {2.0 / 25.4, 0, 0, 0, 0, 0}}};
+  const config::GcodeProgram r = config::parse_canonical(canonical, "r.ngc", MachineMap{}, &right);
+  EXPECT_TRUE(r.full_precision);
+  EXPECT_NEAR(r.path.segment(0).to.x, 1.2345678e-3, 1e-15);
+}
+
 TEST(Gcode, CamProgrammesRunAsLinuxCncRunsThem) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   const std::string dir = dexelmill::test::temp_dir("cam");
@@ -418,6 +470,7 @@ TEST(Gcode, CamProgrammesRunAsLinuxCncRunsThem) {
   EXPECT_EQ(n_arcs, 2);
   // The spiral ends on the programmed end (rs274 prints four decimals: 1e-7 m).
   EXPECT_NEAR(a.path.at(a.path.duration()).u_x, 0.0, 1e-7);
+  EXPECT_TRUE(a.full_precision);  // a tool change (T4 M6): the gcode module finds the tool in rs274's map
 
   // T100 and cutter compensation: the left offset is the scenario's tool radius (5 mm).
   const std::string comp = write_file(dir + "/comp.ngc",
@@ -439,6 +492,9 @@ TEST(Gcode, CamProgrammesRunAsLinuxCncRunsThem) {
                                     "G41 G1 X0 Y0\nG1 X30\nG40 G1 X40 Y-10\nM2\n");
   const config::GcodeProgram c7 = config::import_gcode(t7, m, opt);
   EXPECT_NEAR(y_at_x30(c7), 0.004, 1e-7);
+  // The gcode module does not put the changed tool into the spindle for cutter compensation: its
+  // offsets differ from rs274's, which are then used, and a warning says so.
+  EXPECT_TRUE(c7.full_precision || (!c7.warnings.empty() && c7.warnings[0].find("disagreed") != std::string::npos));
   const std::string t8 = write_file(dir + "/t8.ngc", "G21 G90\nF100\nT8 M6\nG1 X1\nM2\n");
   try {
     config::import_gcode(t8, m, opt);

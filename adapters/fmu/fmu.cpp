@@ -394,6 +394,9 @@ Status Instance::exit_initialization() {
       if (!o.empty()) overrides.push_back(std::move(o));
     }
     scenario_ = load_scenario(file, overrides);
+    // The importer commands the path: workpiece.model = "auto" takes the general workpiece (as the
+    // HAL component), which follows any path.
+    follow_any_path(scenario_);
     // The importer commands the speed: no process step may pass a tooth (as the C API).
     substep_within_pitch(scenario_.model);
     process_ = std::make_unique<Process>(scenario_.model, Process::Direction::fixed);

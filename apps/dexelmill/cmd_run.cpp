@@ -77,6 +77,11 @@ void print_check(const Scenario& sc) {
     }
     fmt::print("moves: {} feeds, {} arcs, {} rapids, {} dwells; {:.3f} s at the programmed feeds\n", feeds, arcs, rapids,
                dwells, p.duration());
+    if (!sc.program_source.empty() && sc.program_source != "[[path.segment]]") {
+      fmt::print("coordinates: {}\n", sc.program_full_precision ? "full precision (LinuxCNC's gcode module, checked "
+                                                                  "against rs274's moves)"
+                                                                : "rs274's four decimals (see the WARNING)");
+    }
     fmt::print("tool centre: x [{:.3f}, {:.3f}] mm, y [{:.3f}, {:.3f}] mm; depth of cut up to {:.3f} mm\n", lo.x * 1e3,
                hi.x * 1e3, lo.y * 1e3, hi.y * 1e3, depth_max * 1e3);
     if (rpm_max > 0.0) fmt::print("spindle in the feed moves: {:.0f} - {:.0f} rev/min\n", rpm_min, rpm_max);

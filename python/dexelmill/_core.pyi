@@ -217,7 +217,7 @@ class Scenario:
         ...
 
 class Simulator:
-    """Simulator::update, one cycle per call; no allocation after construction"""
+    """Simulator::update, one cycle per call; no allocation after construction. The caller commands the path: workpiece.model = "auto" takes the general workpiece"""
     def __init__(self: Simulator, scenario: Scenario) -> None:
         ...
     def reset(self: Simulator) -> None:

@@ -14,18 +14,51 @@ import dexelmill
 
 SOURCE = os.environ.get("DEXELMILL_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 TABLE2 = os.path.join(SOURCE, "examples", "table2.toml")
+# The paper's field, named: a Simulator or Process is driven by its caller, for which "auto" takes the
+# general workpiece; these tests compare it with the run of the scenario's own straight path.
+SINGLE = 'workpiece.model="single"'
 
 
 def test_run_equals_update_step_by_step():
     # Table 2 at 600 rpm and 30 mm (chatter: any difference would grow): the vectorised run and
     # the Simulator driven cycle by cycle from Python give the same forces, bit for bit.
-    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0"])
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0", SINGLE])
     r = dexelmill.run(sc)
     assert r["fx"].shape == (sc.cycles + 1,)
     sim = dexelmill.Simulator(sc)
     fx = np.array([sim.update(*sc.input_at(n * sc.cycle_time))["fx"] for n in range(sc.cycles + 1)])
     assert np.array_equal(fx, r["fx"])
     assert np.max(np.abs(r["fx"])) > 100.0  # it cut
+
+
+def test_auto_follows_any_path_the_caller_commands():
+    # workpiece.model = "auto" with a plain rectangle: a Simulator, a Process and run with inputs are
+    # driven by their caller, so they take the general workpiece, which follows an arc after the
+    # straight entry (as the HAL component and the FMU); the paper's field, named, halts there.
+    arc = []
+    for j in range(5001):  # at 50 mm/s in from -x, then 20 mm on a 40 mm radius; Table 2's tool
+        s = 0.05 * j * 2e-4
+        if s < 0.03:
+            arc.append((-0.012 + s, 0.0, 600.0, 0.005))
+        else:
+            a = (s - 0.03) / 0.04
+            arc.append((0.018 + 0.04 * np.sin(a), 0.04 * (1.0 - np.cos(a)), 600.0, 0.005))
+    arc = np.array(arc)
+    halting = int(dexelmill.Flag.path_not_representable)
+    for model in ("auto", "single"):
+        sc = dexelmill.Scenario.load(TABLE2, [f'workpiece.model="{model}"', "structure.model=\"rigid\""])
+        sim, proc = dexelmill.Simulator(sc), dexelmill.Process(sc)
+        flags_sim = flags_proc = 0
+        cut_on_arc = False
+        for j, row in enumerate(arc):
+            o = sim.update(*row)
+            flags_sim |= int(o.flags)
+            flags_proc |= int(proc.update(*row).output.flags)
+            cut_on_arc = cut_on_arc or (j > 3500 and o.chip_max > 0.0)
+        flags_run = int(np.bitwise_or.reduce(dexelmill.run(sc, arc)["flags"].astype(np.int64)))
+        for flags in (flags_sim, flags_proc, flags_run):
+            assert bool(flags & halting) == (model == "single"), (model, flags)
+        assert cut_on_arc == (model == "auto")
 
 
 def test_given_inputs_and_their_shape():
@@ -171,7 +204,7 @@ def test_output_is_a_class_with_the_fields_of_the_table():
 
 def test_update_into_fills_preallocated_arrays_as_update_does():
     import tracemalloc
-    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=0.6"])
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=0.6", SINGLE])
     inputs = sc.inputs()
     assert inputs.shape == (sc.cycles + 1, 4)
     out = np.zeros((len(inputs), len(dexelmill.OUTPUT_FIELDS)))
@@ -224,7 +257,7 @@ def test_the_online_monitor_and_the_controller_are_the_hal_components():
 def test_the_process_loop_is_the_one_dexelmill_run_runs():
     # Table 2 at 600 rpm, 30 mm (chatter): dexelmill.Process fed cycle by cycle gives the forces of
     # the vectorised run bit for bit, and its online flag rises as often as `dexelmill run`'s.
-    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0"])
+    sc = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.03", "simulation.duration=1.0", SINGLE])
     p = dexelmill.Process(sc)
     fx, rises, was = [], 0, False
     for row in sc.inputs():

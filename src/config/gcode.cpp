@@ -107,9 +107,86 @@ namespace {
 constexpr double kArcChordSagitta = 1e-7;
 }  // namespace
 
-GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& m) {
+namespace {
+
+// rs274 prints coordinates with four decimals in the programme's units.
+constexpr double kRs274Rounding = 0.5e-4;
+
+// The motions of rs274's canonical text in order, each with its numbers converted to programme
+// units from `precise` (inches), when every one matches rs274's own within its rounding; empty
+// (and *why set) otherwise.
+std::vector<std::vector<double>> match_precise(const std::string& canonical, const std::vector<PreciseMove>& precise,
+                                               std::string* why) {
+  std::vector<std::vector<double>> out;
+  double unit_per_inch = 25.4;  // programme units per inch (rs274 starts in mm, as the module's G21)
+  std::size_t next = 0;
+  std::istringstream in(canonical);
+  std::string raw;
+  while (std::getline(in, raw)) {
+    const auto open = raw.find('('), close = raw.rfind(')');
+    if (open == std::string::npos || close == std::string::npos || close < open) continue;
+    std::istringstream head(raw.substr(0, open));
+    std::string seq, nword, name;
+    head >> seq >> nword >> name;
+    const std::string args = raw.substr(open + 1, close - open - 1);
+    if (name == "USE_LENGTH_UNITS") {
+      unit_per_inch = args.find("INCHES") != std::string::npos ? 1.0 : args.find("CM") != std::string::npos ? 2.54 : 25.4;
+      continue;
+    }
+    char kind = 0;
+    if (name == "STRAIGHT_TRAVERSE") kind = 'T';
+    else if (name == "STRAIGHT_FEED") kind = 'F';
+    else if (name == "ARC_FEED") kind = 'A';
+    else if (name == "STRAIGHT_PROBE") kind = 'P';
+    else if (name == "RIGID_TAP") kind = 'R';
+    if (kind == 0) continue;
+    const std::vector<double> v = numbers(args);
+    if (next >= precise.size() || precise[next].kind != kind) {
+      *why = fmt::format("its move {} ({}) is not the gcode module's", next + 1, name);
+      return {};
+    }
+    std::vector<double> p = precise[next++].v;
+    const std::size_t n = std::min(v.size(), p.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool length = !(kind == 'A' && k == 4) && !((kind == 'A' ? k >= 6 : k >= 3));  // not the rotation or A B C
+      if (length) p[k] *= unit_per_inch;
+      const double tol = kind == 'A' && k == 4 ? 0.0 : kRs274Rounding * (1.0 + 1e-9) + 1e-12 * std::abs(v[k]);
+      if (!(std::abs(p[k] - v[k]) <= tol)) {
+        *why = fmt::format("its move {} ({}) has {:.17g} there, rs274 {}", next, name, p[k], v[k]);
+        return {};
+      }
+    }
+    out.push_back(std::move(p));
+  }
+  if (next != precise.size()) {
+    *why = fmt::format("the gcode module found {} moves, rs274 {}", precise.size(), next);
+    return {};
+  }
+  return out;
+}
+
+}  // namespace
+
+GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& m,
+                             const std::vector<PreciseMove>* precise) {
   GcodeProgram prog;
   prog.file = source;
+  std::vector<std::vector<double>> exact;
+  if (precise != nullptr) {
+    std::string why;
+    exact = match_precise(canonical, *precise, &why);
+    prog.full_precision = why.empty();
+    if (!why.empty()) {
+      prog.warnings.push_back("the moves' coordinates are rs274's, rounded to four decimals of the programme's unit: "
+                              "LinuxCNC's gcode module (full precision) disagreed: " + why);
+    }
+  }
+  std::size_t exact_next = 0;
+  // A motion's numbers: rs274's, or the same at full precision.
+  const auto motion_numbers = [&](const std::string& a) {
+    if (prog.full_precision && exact_next < exact.size()) return exact[exact_next++];
+    return numbers(a);
+  };
   double unit = 1e-3;               // m per programme unit
   double feed = 0.0;                // programme units per minute
   double rpm_set = 0.0;
@@ -223,7 +300,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
     } else if (name == "ENABLE_ADAPTIVE_FEED" || name == "DISABLE_ADAPTIVE_FEED") {
       adaptive = name == "ENABLE_ADAPTIVE_FEED";
     } else if (name == "STRAIGHT_TRAVERSE" || name == "STRAIGHT_FEED") {
-      const auto v = numbers(args);
+      const auto v = motion_numbers(args);
       if (v.size() < 3) throw fail(name + ": expected x, y, z");
       check_rotary(v, 3);
       PathSegment s;
@@ -240,7 +317,7 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       x = v[0], y = v[1], z = v[2];
     } else if (name == "ARC_FEED") {
       // ARC_FEED(first_end, second_end, first_axis, second_axis, rotation, axis_end_point, a, b, c)
-      const auto v = numbers(args);
+      const auto v = motion_numbers(args);
       if (v.size() < 6) throw fail("ARC_FEED: expected end, centre, rotation and axis end point");
       check_rotary(v, 6);
       if (std::abs(v[4]) != 1.0) throw fail("an arc of more than one full turn (P > 1) is not supported");
@@ -317,7 +394,9 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
       s.rpm = rpm;
       s.line = line > 0 ? line : last_line;
       add_one(s);
-    } else if (name == "STRAIGHT_PROBE" || name == "RIGID_TAP" || name == "NURBS_FEED" ||
+    } else if (name == "STRAIGHT_PROBE" || name == "RIGID_TAP") {
+      throw fail(name + " cannot be run by the model (straight feeds, XY arcs, rapids and dwells can)");
+    } else if (name == "NURBS_FEED" ||
                name.find("SPLINE") != std::string::npos) {
       throw fail(name + " cannot be run by the model (straight feeds, XY arcs, rapids and dwells can)");
     }
@@ -396,6 +475,124 @@ std::string locate_block(const std::string& file, const std::string& text, const
   return block.empty() ? fmt::format("{} (after its last line)", file) : fmt::format("{} (the block \"{}\")", file, block);
 }
 
+// The programme's moves at full precision through LinuxCNC's Python gcode module (the one AXIS's
+// preview uses): a canon that prints each motion with 17 digits. The module reports inches; the
+// tool table is the one written for rs274 (in inches too).
+constexpr const char* kPreciseMoves = R"(import ctypes
+import gcode
+
+# LinuxCNC 2.9's interpreter looks tools up in the tool memory map that rs274 left in HOME
+# (.tool.mmap, rs274 ran here just before): attach to it as its user, as a GUI does.
+try:
+    ctypes.CDLL("libtooldata.so.0")._Z14tool_mmap_userv()
+except (OSError, AttributeError):
+    pass
+
+tools = {}
+for line in open("tool.tbl"):
+    words = line.split(";")[0].split()
+    w = {x[0].upper(): x[1:] for x in words if len(x) > 1}
+    if "P" in w:
+        tools[int(w["P"])] = (int(w.get("T", w["P"])), float(w.get("Z", 0)), float(w.get("D", 0)))
+
+
+class Canon:
+    def __init__(self):
+        self.parameter_file = "precise.var"
+        for a in "xyzabcuvw":
+            setattr(self, "g5x_offset_" + a, 0.0)
+            setattr(self, "g92_offset_" + a, 0.0)
+
+    def put(self, kind, *v):
+        print(kind + "".join(" %r" % float(x) for x in v))
+
+    def straight_traverse(self, x, y, z, a, b, c, u, v, w):
+        self.put("T", x, y, z, a, b, c)
+
+    def straight_feed(self, x, y, z, a, b, c, u, v, w):
+        self.put("F", x, y, z, a, b, c)
+
+    def arc_feed(self, fe, se, fa, sa, rot, aep, a, b, c, u, v, w):
+        self.put("A", fe, se, fa, sa, rot, aep, a, b, c)
+
+    def straight_probe(self, *v):
+        self.put("P")
+
+    def rigid_tap(self, *v):
+        self.put("R")
+
+    def get_tool(self, pocket):
+        t, z, d = tools.get(pocket, (pocket, 0.0, 0.0))
+        return (t, 0.0, 0.0, z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, d, 0.0, 0.0, 0)
+
+    def get_external_length_units(self):
+        return 1.0 / 25.4
+
+    def get_external_angular_units(self):
+        return 1.0
+
+    def get_external_angle_units(self):
+        return 1.0
+
+    def get_axis_mask(self):
+        return 7
+
+    def get_block_delete(self):
+        return False
+
+    def check_abort(self):
+        return False
+
+    def __getattr__(self, name):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return lambda *a: None
+
+
+open("precise.var", "w").close()
+gcode.parse("program.ngc", Canon(), "G21", "")
+)";
+
+// Runs kPreciseMoves in dir (rs274's, after it); empty with *why set where Debian's python3 or
+// its gcode module is not there or fails (also by a signal: it is LinuxCNC's own code).
+std::vector<PreciseMove> precise_moves(const std::string& dir, std::string* why) {
+  std::ofstream(dir + "/precise_moves.py") << kPreciseMoves;
+  const std::string cmd = fmt::format("cd {} && HOME={} INI_FILE_NAME={} /usr/bin/python3 precise_moves.py 2>precise.err </dev/null",
+                                      quoted(dir), quoted(dir), quoted(dir + "/rs274.ini"));
+  std::vector<PreciseMove> moves;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) {
+    *why = "cannot run /usr/bin/python3";
+    return moves;
+  }
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  const int status = pclose(p);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (WIFEXITED(status) && WEXITSTATUS(status) > 128) {  // the shell's code for a signal
+      *why = fmt::format("/usr/bin/python3 with LinuxCNC's gcode module stopped by signal {}", WEXITSTATUS(status) - 128);
+      return {};
+    }
+    std::string err = read_file(dir + "/precise.err");
+    const auto last = err.find_last_not_of('\n');
+    err = last == std::string::npos ? std::string("no message") : err.substr(err.rfind('\n', last) + 1, std::string::npos);
+    *why = fmt::format("/usr/bin/python3 with LinuxCNC's gcode module failed ({})", err.substr(0, err.find('\n')));
+    return {};
+  }
+  std::istringstream in(out);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    PreciseMove m;
+    ls >> m.kind;
+    double x = 0.0;
+    while (ls >> x) m.v.push_back(x);
+    moves.push_back(std::move(m));
+  }
+  return moves;
+}
+
 }  // namespace
 
 GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, const GcodeOptions& options) {
@@ -470,7 +667,14 @@ GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, co
     throw ConfigError(fmt::format("{}: G-code error: {}{}", locate_block(file, text, block, search),
                                   message.empty() ? std::string("rs274 failed") : message, hint));
   }
-  return parse_canonical(canonical, file, machine);
+  std::string why;
+  const std::vector<PreciseMove> precise = precise_moves(dir, &why);
+  GcodeProgram prog = parse_canonical(canonical, file, machine, why.empty() ? &precise : nullptr);
+  if (!why.empty()) {
+    prog.warnings.push_back("the moves' coordinates are rs274's, rounded to four decimals of the programme's unit: " +
+                            why);
+  }
+  return prog;
 }
 
 }  // namespace dexelmill::config

@@ -754,6 +754,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
       sc.program = std::move(g.path);
       sc.program_source = file;
       sc.program_warnings = std::move(g.warnings);
+      sc.program_full_precision = g.full_precision;
       if (g.direction != 0) {
         if (!direction.empty() && (direction == "cw") != (g.direction < 0)) {
           throw ConfigError(fmt::format("spindle.direction = \"{}\" contradicts {}, which turns the spindle {} ({})",

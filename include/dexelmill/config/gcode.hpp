@@ -18,6 +18,19 @@ struct GcodeProgram {
   std::vector<std::string> warnings;  // what the model simplifies, once each
   int direction = 0;  // the spindle's: +1 counter-clockwise (M4), -1 clockwise (M3), 0 never started
   std::string file;
+  // The moves' coordinates at full precision (LinuxCNC's Python gcode module, as AXIS's preview
+  // reads them), not rs274's four decimals; false where that was not available or disagreed
+  // (a warning says why).
+  bool full_precision = false;
+};
+
+// One motion of the programme as LinuxCNC's gcode module reports it: kind 'T' (rapid), 'F'
+// (feed), 'A' (arc), 'P' (probe), 'R' (rigid tap), with its numbers in rs274's order (straight:
+// x y z a b c; arc: first_end second_end first_axis second_axis rotation axis_end_point a b c), in
+// inches.
+struct PreciseMove {
+  char kind = 0;
+  std::vector<double> v;
 };
 
 // How rs274 is set up for one import. Each import runs rs274 in a private temporary directory
@@ -44,6 +57,9 @@ struct GcodeOptions {
 GcodeProgram import_gcode(const std::string& file, const MachineMap& machine, const GcodeOptions& options = {});
 
 // The canonical commands, for a caller that ran rs274 itself; `source` names the programme.
-GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& machine);
+// precise (optional): the same programme's moves at full precision; used where every move matches
+// rs274's within its printed rounding, else the warning says where they part.
+GcodeProgram parse_canonical(const std::string& canonical, const std::string& source, const MachineMap& machine,
+                             const std::vector<PreciseMove>* precise = nullptr);
 
 }  // namespace dexelmill::config

@@ -42,6 +42,7 @@ struct Scenario {
   Path program;
   std::string program_source;     // the G-code file, or "[[path.segment]]"
   std::vector<std::string> program_warnings;
+  bool program_full_precision = false;  // G-code: the moves at full precision (GcodeProgram::full_precision)
   bool straight() const noexcept { return program.empty(); }
   // The spindle's direction is known before the run: spindle.direction, or the programme's
   // M3 / M4. Otherwise a CNC adapter takes it from the machine (MachineSpindle).
