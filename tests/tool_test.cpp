@@ -580,3 +580,62 @@ TEST(EndMill, CornerRadiusNeedsTheSolidBlockAndAtMostTheRadius) {
             std::string::npos);
   EXPECT_EQ(error_of(tool(0.003) + block + "z = [-0.01, 0.0]\n"), "");
 }
+
+// A helix at one axial pitch of depth (2 pi R / (N tan helix): 35 deg, R = 3 mm, N = 3: 8.975 mm)
+// engages the same edge length at every angle: the torque is constant, and its mean is the
+// straight tool's at the same depth (the same removal), on every material model: the paper's
+// field, the general workpiece and the solid block's layers. Measured 1e-5 apart and a spread of
+// 4e-5 (the slices' discretisation); bounds 1e-3 and 1e-3 of the mean.
+TEST(EndMill, AHelixAtOneAxialPitchCutsAsTheStraightTool) {
+  const double pitch = 2.0 * kPi * 0.003 / (3.0 * std::tan(35.0 * kPi / 180.0));
+  for (const char* workpiece : {"x = [0.0, 0.1]\ny = [-0.02, 0.02]",
+                                "outline = [[0.0, -0.02], [0.1, -0.02], [0.1, 0.02], [0.0, 0.02]]",
+                                "outline = [[0.0, -0.02], [0.1, -0.02], [0.1, 0.02], [0.0, 0.02]]\nz = [-0.012, 0.0]"}) {
+    double mean[2] = {}, spread[2] = {};
+    for (int helical = 0; helical < 2; ++helical) {
+      const Scenario sc = parse_scenario(fmt::format(R"(
+[tool]
+radius = 0.003
+teeth = 3
+helix_deg = {}
+[cutting]
+kt = 7.0e8
+kr = 2.1e8
+depth = {}
+[spindle]
+rpm = 6000.0
+[path]
+start = [-0.0035, 0.0]
+feed = 0.03
+[workpiece]
+{}
+[structure]
+model = "rigid"
+[simulation]
+dt = 5.0e-5
+duration = 0.35
+)",
+                                                     helical ? 35.0 : 0.0, pitch, workpiece),
+                                         "pitch.toml");
+      Simulator sim(sc.model);
+      Output out;
+      double sum = 0.0, lo = 1e300, hi = -1e300;
+      int n = 0;
+      for (std::size_t k = 0; k <= sc.cycles(); ++k) {
+        const double t = static_cast<double>(k) * sc.model.cycle_time();
+        ASSERT_NE(sim.update(sc.input_at(t), out), Result::halted) << workpiece;
+        if (t > 0.25 && t <= 0.35) {  // full immersion, 30 tooth periods
+          sum += out.torque;
+          lo = std::min(lo, out.torque);
+          hi = std::max(hi, out.torque);
+          ++n;
+        }
+      }
+      mean[helical] = sum / n;
+      spread[helical] = (hi - lo) / mean[helical];
+    }
+    EXPECT_NEAR(mean[1], mean[0], 1e-3 * mean[0]) << workpiece;
+    EXPECT_LT(spread[1], 1e-3) << workpiece;  // constant (the straight tool's pulses: 100 %)
+    EXPECT_GT(spread[0], 0.1) << workpiece;
+  }
+}
