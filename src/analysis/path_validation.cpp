@@ -51,9 +51,11 @@ std::string points_json(const std::vector<Vec2>& p) {
 // The CAM-style programmes of examples/solid on its solid block: the removed volume against the
 // independent reference (tools/solid_reference.py: rs274's own moves, Shapely slices of the swept
 // discs below each height), 0.5 % (the height field's cells of R / 50 sample the cut's outline).
+// A ball nose (examples/solid/ball.toml): against the reference's height map of 0.02 mm cells.
 struct SolidProgramme {
   const char* name;
   const char* what;
+  const char* scenario = "block";  // examples/solid/<scenario>.toml
 };
 constexpr SolidProgramme kSolidProgrammes[] = {
     {"plunge_pocket", "a plunge into the block, then offset passes"},
@@ -61,13 +63,15 @@ constexpr SolidProgramme kSolidProgrammes[] = {
     {"helix_pocket", "two helical entries (1 mm per turn), two levels"},
     {"drill_slot", "G81 and G83 (peck) drilling with the end mill, a slot through the holes"},
     {"arcs_xz_yz", "a G18 arc in XZ and a G19 arc in YZ crossing it"},
+    {"ball_raster", "a ball-nose raster over a floor sloping 1 in 10", "ball"},
 };
 
 PathCase solid_case(const SolidProgramme& p, const std::string& dir, const std::string& source_dir) {
   const std::string d = dir + "/solid_" + p.name;
   make_directories(d);
   const std::string prog = source_dir + "/examples/solid/" + p.name + ".ngc";
-  const Scenario sc = load_scenario(source_dir + "/examples/solid/block.toml", {"path.gcode=\"" + prog + "\""});
+  const Scenario sc =
+      load_scenario(source_dir + "/examples/solid/" + p.scenario + ".toml", {"path.gcode=\"" + prog + "\""});
   RunOptions ro;
   ro.record = false;
   const RunResult r = run(sc, ro);
@@ -79,6 +83,7 @@ PathCase solid_case(const SolidProgramme& p, const std::string& dir, const std::
   for (const auto& h : o.holes) block["holes"].push_back(nlohmann::json::parse(points_json(h)));
   block["z"] = {w.z_bottom, w.z_top};
   block["radius"] = sc.model.tool.radius;
+  block["corner_radius"] = sc.model.tool.corner_radius;
   block["origin"] = {sc.machine.origin.x, sc.machine.origin.y};
   block["top_z"] = sc.machine.top_z;
   write_file(d + "/block.json", block.dump(1));
@@ -95,7 +100,9 @@ PathCase solid_case(const SolidProgramme& p, const std::string& dir, const std::
   const nlohmann::json ref = nlohmann::json::parse(in);
   const double expected = ref["volume_removed_m3"].get<double>();
   const double removed = r.summary.workpiece_volume_initial_m3 - r.summary.workpiece_volume_final_m3;
-  return make("solid", p.name, std::string(p.what) + ": removed volume against Shapely slices over rs274's moves",
+  const char* reference = sc.model.tool.corner_radius > 0.0 ? "a height map of 0.02 mm over rs274's moves"
+                                                             : "Shapely slices over rs274's moves";
+  return make("solid", p.name, fmt::format("{}: removed volume against {}", p.what, reference),
               100.0 * std::abs(removed / expected - 1.0), 0.5,
               fmt::format("dexelmill {:.3f} mm^3, reference {:.3f} mm^3", removed * 1e9, expected * 1e9));
 }
