@@ -102,7 +102,7 @@ TEST(Cli, ValidatePathsPasses) {
   EXPECT_EQ(groups["immersion"], 32);
   EXPECT_EQ(groups["arcs"], 2);
   EXPECT_EQ(groups["programmes"], 4);
-  EXPECT_EQ(groups["solid"], 5);  // examples/solid/*.ngc: volumes against tools/solid_reference.py
+  EXPECT_EQ(groups["solid"], 6);  // examples/solid/*.ngc (a ball nose among them): volumes against tools/solid_reference.py
   EXPECT_TRUE(std::filesystem::exists(out + "/solid_helix_pocket/reference.json"));
   EXPECT_TRUE(std::filesystem::exists(out + "/pocket/reference.json"));
   EXPECT_NE(read(out + "/report.md").find("pocket_area"), std::string::npos);

@@ -8,7 +8,6 @@ ramps and helices show; the commanded tool-centre path on top where the tool was
 Right: the block in 3D (the material's top, every fourth cell at most 200 x 200). Needs Debian's
 python3-matplotlib and python3-numpy (run with /usr/bin/python3).
 """
-import csv
 import json
 import os
 import sys
@@ -19,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import LightSource  # noqa: E402
 import numpy as np  # noqa: E402
+from plot_data import read_columns  # noqa: E402
 
 
 def main(run_dir, out=None):
@@ -29,15 +29,8 @@ def main(run_dir, out=None):
     x0, y0, top, bottom = geo["x0_m"], geo["y0_m"], geo["top_m"], geo["bottom_m"]
     depth = (top - tops) * 1e3  # mm below the top; the bottom where there is no material
     extent = [x0 * 1e3, (x0 + nx * cell) * 1e3, y0 * 1e3, (y0 + ny * cell) * 1e3]
-    xs, ys, ds = [], [], []
-    with open(os.path.join(run_dir, "timeseries.csv")) as f:
-        reader = csv.DictReader(f)
-        for k, r in enumerate(reader):
-            if k % 20 == 0:  # the path is smooth: every 20th cycle
-                xs.append(float(r["u_x_m"]) * 1e3)
-                ys.append(float(r["u_y_m"]) * 1e3)
-                ds.append(float(r["depth_m"]))
-    xs, ys, ds = np.array(xs), np.array(ys), np.array(ds)
+    c = read_columns(os.path.join(run_dir, "timeseries.csv"), ["u_x_m", "u_y_m", "depth_m"])
+    xs, ys, ds = c["u_x_m"][::20] * 1e3, c["u_y_m"][::20] * 1e3, c["depth_m"][::20]  # smooth: every 20th cycle
 
     fig = plt.figure(figsize=(12, 5.2))
     ax = fig.add_subplot(1, 2, 1)
@@ -66,7 +59,7 @@ def main(run_dir, out=None):
         mj, mi = max(2, ny // 10), max(2, nx // 10)
         j0, i0 = max(0, cut_cells[:, 0].min() - mj), max(0, cut_cells[:, 1].min() - mi)
         j1, i1 = min(ny, cut_cells[:, 0].max() + mj + 1), min(nx, cut_cells[:, 1].max() + mi + 1)
-    step = max(1, int(np.ceil(max(i1 - i0, j1 - j0) / 160)))
+    step = max(1, int(np.ceil(max(i1 - i0, j1 - j0) / 110)))
     sub = tops[j0:j1:step, i0:i1:step] * 1e3
     X, Y = np.meshgrid(x0 * 1e3 + (np.arange(i0, i1, step) + 0.5) * cell * 1e3,
                        y0 * 1e3 + (np.arange(j0, j1, step) + 0.5) * cell * 1e3)

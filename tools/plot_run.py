@@ -11,10 +11,37 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from plot_data import read_columns  # noqa: E402
+
+
+# A line of more points than this is drawn as its envelope: the least and the largest value in each
+# of BINS / 2 bins of time, which is what a line of that many points looks like at this size.
+BINS = 4000
+
+
+def envelope(t, *ys):
+    """t and each y reduced to the min/max pairs of BINS / 2 bins (unchanged when short)."""
+    n = len(t)
+    if n <= BINS:
+        return (t,) + ys
+    bins = BINS // 2
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    tt = np.repeat(t[edges[:-1]], 2)
+    out = [tt]
+    for y in ys:
+        lo = np.minimum.reduceat(y, edges[:-1])
+        hi = np.maximum.reduceat(y, edges[:-1])
+        out.append(np.column_stack([lo, hi]).ravel())
+    return tuple(out)
 
 
 def main(out_dir: str) -> None:
-    d = np.genfromtxt(f"{out_dir}/timeseries.csv", delimiter=",", names=True)
+    c = read_columns(f"{out_dir}/timeseries.csv",
+                     ["t_s", "fx_n", "fy_n", "torque_nm", "x_m", "u_x_m", "y_m", "u_y_m", "dexels", "cutting_dexels"])
+    t, fx, fy, torque, dx, dy, dexels, cutting = envelope(
+        c["t_s"], c["fx_n"], c["fy_n"], c["torque_nm"], (c["x_m"] - c["u_x_m"]) * 1e6, (c["y_m"] - c["u_y_m"]) * 1e6,
+        c["dexels"], c["cutting_dexels"])
+    d = {"t_s": t, "fx_n": fx, "fy_n": fy, "torque_nm": torque, "dexels": dexels, "cutting_dexels": cutting}
     fig, ax = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
     ax[0].plot(d["t_s"], d["fx_n"], lw=0.8, label="Fx")
     ax[0].plot(d["t_s"], d["fy_n"], lw=0.8, label="Fy")
@@ -24,8 +51,8 @@ def main(out_dir: str) -> None:
     ax[1].plot(d["t_s"], d["torque_nm"], lw=0.8, color="C2")
     ax[1].set_ylabel("torque (N m)")
     ax[1].grid(alpha=0.3)
-    ax[2].plot(d["t_s"], (d["x_m"] - d["u_x_m"]) * 1e6, lw=0.7, color="C0", label="x - u_x")
-    ax[2].plot(d["t_s"], (d["y_m"] - d["u_y_m"]) * 1e6, lw=0.7, color="C1", label="y - u_y")
+    ax[2].plot(d["t_s"], dx, lw=0.7, color="C0", label="x - u_x")
+    ax[2].plot(d["t_s"], dy, lw=0.7, color="C1", label="y - u_y")
     ax[2].set_ylabel("deflection (um)")
     ax[2].legend(loc="lower left")
     ax[2].grid(alpha=0.3)

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 import numpy as np  # noqa: E402
+from plot_data import read_columns  # noqa: E402
 
 
 def draw(ax, run_dir, title):
@@ -36,7 +37,7 @@ def draw(ax, run_dir, title):
     polys = [[(a * 1e3, half[y][0] * 1e3), (b * 1e3, half[y][0] * 1e3), (b * 1e3, half[y][1] * 1e3),
               (a * 1e3, half[y][1] * 1e3)] for y, a, b in rows if b > a]
     ax.add_collection(PolyCollection(polys, facecolors="0.72", edgecolors="none", label="material left"))
-    d = np.genfromtxt(os.path.join(run_dir, "timeseries.csv"), delimiter=",", names=True)
+    d = read_columns(os.path.join(run_dir, "timeseries.csv"), ["u_x_m", "u_y_m", "cutting_dexels"])
     cut = d["cutting_dexels"] > 0
     ax.plot(d["u_x_m"] * 1e3, d["u_y_m"] * 1e3, color="C0", lw=0.6, ls=":", label="tool centre")
     ax.plot(np.where(cut, d["u_x_m"], np.nan) * 1e3, np.where(cut, d["u_y_m"], np.nan) * 1e3, color="C3", lw=1.2,

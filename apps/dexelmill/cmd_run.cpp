@@ -2,6 +2,7 @@
 #include <numbers>
 #include <fmt/format.h>
 #include <filesystem>
+#include <memory>
 #include <thread>
 
 #include "dexelmill/analysis/output.hpp"
@@ -137,6 +138,14 @@ void add_run(CLI::App& app, int& exit_code) {
       return;
     }
     const analysis::OutputDir out(args->out);  // one run per directory at a time
+    // The plots start now (matplotlib's import overlaps the run) and draw once the files are there.
+    std::unique_ptr<Plotter> plotter;
+    if (!args->no_plot) {
+      std::vector<PlotJob> jobs = {{"plot_run.py", {args->out}}, {"plot_workpiece.py", {args->out}}};
+      if (args->control) jobs.push_back({"plot_control.py", {args->out}});
+      if (sc.model.workpiece.layered) jobs.push_back({"plot_height_map.py", {args->out}});
+      plotter = std::make_unique<Plotter>(jobs);
+    }
     Progress progress("run");
     analysis::RunOptions opt;
     opt.progress = [&progress](double f) { progress(f); };
@@ -213,12 +222,7 @@ void add_run(CLI::App& app, int& exit_code) {
     if (r.summary.rapid_in_material.t >= 0.0) {
       fmt::print("WARNING: rapid_in_material: a rapid move (G0) cut material at {}\n", at(r.summary.rapid_in_material));
     }
-    if (!args->no_plot) {
-      std::vector<PlotJob> jobs = {{"plot_run.py", {args->out}}, {"plot_workpiece.py", {args->out}}};
-      if (args->control) jobs.push_back({"plot_control.py", {args->out}});
-      if (!r.height_map.empty()) jobs.push_back({"plot_height_map.py", {args->out}});
-      plots(jobs);
-    }
+    if (plotter) plotter->draw();
     if (wp.layered) {
       fmt::print("material {:.6g} -> {:.6g} mm^3 (removed {:.6g} mm^3)\n", r.summary.workpiece_volume_initial_m3 * 1e9,
                  r.summary.workpiece_volume_final_m3 * 1e9,

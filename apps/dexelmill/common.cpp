@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include <cerrno>
+#include <csignal>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -83,42 +85,67 @@ const std::string& data_dir() {
   return dir;
 }
 
-bool plots(const std::vector<PlotJob>& jobs) {
+Plotter::Plotter(const std::vector<PlotJob>& jobs) {
+  std::signal(SIGPIPE, SIG_IGN);  // a plotter that died is a warning, not the end of the run
   const std::string python = "/usr/bin/python3";
-  std::vector<std::pair<pid_t, std::string>> running;
-  bool ok = true;
+  const std::string launcher = data_dir() + "/tools/plot_when_ready.py";
   for (const PlotJob& j : jobs) {
     const std::string path = data_dir() + "/tools/" + j.script;
-    if (!std::filesystem::exists(python) || !std::filesystem::exists(path)) {
-      fmt::print(stderr, "warning: plots skipped ({} or {} not found)\n", python, path);
-      ok = false;
+    if (!std::filesystem::exists(python) || !std::filesystem::exists(path) || !std::filesystem::exists(launcher)) {
+      fmt::print(stderr, "warning: plots skipped ({}, {} or {} not found)\n", python, launcher, path);
+      ok_ = false;
       continue;
     }
-    std::vector<std::string> argv_s = {python, path};
+    std::vector<std::string> argv_s = {python, launcher, path};
     argv_s.insert(argv_s.end(), j.args.begin(), j.args.end());
     std::vector<char*> argv;
     for (std::string& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
-    pid_t pid = 0;
-    if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-      fmt::print(stderr, "warning: could not start {} for {}\n", python, j.script);
-      ok = false;
+    int pipe_fd[2];
+    if (pipe2(pipe_fd, O_CLOEXEC) != 0) {  // the write end stays out of the other plotters
+      fmt::print(stderr, "warning: could not start {} for {} (no pipe)\n", python, j.script);
+      ok_ = false;
       continue;
     }
-    running.emplace_back(pid, j.script);
-  }
-  for (const auto& [pid, script] : running) {
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, pipe_fd[0], STDIN_FILENO);
+    posix_spawn_file_actions_addclose(&actions, pipe_fd[1]);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    close(pipe_fd[0]);
+    if (rc != 0) {
+      close(pipe_fd[1]);
+      fmt::print(stderr, "warning: could not start {} for {}\n", python, j.script);
+      ok_ = false;
+      continue;
     }
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      fmt::print(stderr, "warning: plotting with {} failed (exit {}); is python3-matplotlib installed?\n", script,
-                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-      ok = false;
-    }
+    running_.push_back({pid, pipe_fd[1], j.script});
   }
-  return ok;
 }
+
+bool Plotter::finish(bool go) {
+  for (Process& p : running_) {  // all told first, so that they draw at the same time
+    const char* word = go ? "go\n" : "stop\n";
+    if (write(p.fd, word, std::char_traits<char>::length(word)) < 0 && go) ok_ = false;
+    close(p.fd);
+  }
+  for (const Process& p : running_) {
+    int status = 0;
+    while (waitpid(p.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (go && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
+      fmt::print(stderr, "warning: plotting with {} failed (exit {}); is python3-matplotlib installed?\n", p.script,
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+      ok_ = false;
+    }
+  }
+  running_.clear();
+  return ok_;
+}
+
+bool plots(const std::vector<PlotJob>& jobs) { return Plotter(jobs).draw(); }
 
 bool plot(const std::string& script, const std::vector<std::string>& args) {
   const std::string python = "/usr/bin/python3";

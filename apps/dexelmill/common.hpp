@@ -40,5 +40,28 @@ struct PlotJob {
 };
 bool plots(const std::vector<PlotJob>& jobs);
 
+// Plot scripts started before a run: each imports matplotlib and numpy at once (through
+// tools/plot_when_ready.py), while the run goes on, and draws when draw() says the files are
+// written. Destroyed without draw() (the run failed), they exit without drawing.
+class Plotter {
+ public:
+  explicit Plotter(const std::vector<PlotJob>& jobs);
+  ~Plotter() { finish(false); }
+  Plotter(const Plotter&) = delete;
+  Plotter& operator=(const Plotter&) = delete;
+  // Draws and waits for all; false (with a warning) where one failed.
+  bool draw() { return finish(true); }
+
+ private:
+  struct Process {
+    int pid = -1;
+    int fd = -1;  // its stdin
+    std::string script;
+  };
+  bool finish(bool go);
+  std::vector<Process> running_;
+  bool ok_ = true;
+};
+
 
 }  // namespace dexelmill::cli
