@@ -145,7 +145,9 @@ constexpr Key kKeys[] = {
      .hi = 0.1, .meaning = "general: distance between the dexel lines of each family (at most 2 GB of lines)",
      .fmu = true},
     {.table = "workpiece", .name = "intervals", .kind = K::integer, .value = 8, .lo = 1, .hi = 64,
-     .meaning = "general: material intervals per line (288 B each, fixed at set-up)", .fmu = true},
+     .meaning = "general: material intervals per line (288 B each, fixed at set-up); with a programme, raised at "
+                "set-up to the most pieces its moves leave on a line + 2 (refused beyond 64)",
+     .fmu = true},
     {.table = "workpiece", .name = "dexels", .kind = K::integer, .value = 200, .lo = 1, .hi = 1 << 24,
      .meaning = "single: initial dexels, evenly spread in y (at most workpiece.capacity)", .fmu = true},
     {.table = "workpiece", .name = "capacity", .kind = K::integer, .value = 65536, .lo = 1, .hi = 1 << 24,

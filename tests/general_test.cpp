@@ -144,7 +144,8 @@ TEST(General, CrossingSlotsRemoveTheirUnion) {
 // A workpiece whose lines would need more pieces than they hold: the cut halts with
 // intervals_exhausted (never a wrong force), at the first split.
 TEST(General, TooFewIntervalsHaltWithAFlag) {
-  const Scenario sc = parse_scenario(crossing_slots(1), "cross1.toml");
+  Scenario sc = parse_scenario(crossing_slots(1), "cross1.toml");
+  sc.model.workpiece.intervals = 1;  // below what the set-up finds for the programme (it raises it)
   const analysis::RunResult r = analysis::run(sc);
   EXPECT_TRUE(r.summary.flags & flag::intervals_exhausted);
   ASSERT_GE(r.summary.halted.t, 0.0);
@@ -369,4 +370,63 @@ feed = 0.004
   EXPECT_NEAR(r.summary.largest_chip.feed_per_tooth_m, fz, 1e-12);
   // The cut is real: the three loops remove material at every pass.
   EXPECT_GT(r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2, 2e-4);
+}
+
+namespace {
+// A comb: `slots` slots along y, `pitch` apart, across a 40 x 30 mm block (zig-zag at one depth,
+// each move between slots outside the block), tool radius r.
+std::string comb(int slots, double pitch, double r) {
+  std::string s = fmt::format(R"(
+[tool]
+radius = {}
+teeth = 2
+[cutting]
+depth = 0.002
+[spindle]
+rpm = 6000.0
+[path]
+start = [0.002, -0.005]
+feed = 0.02
+[workpiece]
+outline = [[0.0, 0.0], [0.04, 0.0], [0.04, 0.03], [0.0, 0.03]]
+[structure]
+model = "rigid"
+[simulation]
+dt = 1.0e-4
+)",
+                              r);
+  double y = -0.005;
+  for (int k = 0; k < slots; ++k) {
+    const double x = 0.002 + k * pitch;
+    if (k > 0) s += fmt::format("[[path.segment]]\nto = [{}, {}]\n", x, y);
+    y = y < 0.0 ? 0.035 : -0.005;
+    s += fmt::format("[[path.segment]]\nto = [{}, {}]\n", x, y);
+  }
+  return s;
+}
+}  // namespace
+
+// The general workpiece's intervals come from the programme at set-up: a comb of 12 slots leaves
+// 13 pieces on every line along x, more than the default 8 (which halted it with
+// intervals_exhausted after the 7th slot): raised to 13 + the margin of 2, said in a warning, and
+// the run cuts every slot (removed area 12 x 2 R x 30 mm within 0.5 %, the lines' sampling of the
+// slots' edges). A comb of 70 slots needs 71 pieces, beyond the 64 any set-up holds: refused
+// before the run, naming the key.
+TEST(General, IntervalsComeFromTheProgramme) {
+  const Scenario sc = parse_scenario(comb(12, 0.0032, 0.001), "comb.toml");
+  EXPECT_EQ(sc.model.workpiece.intervals, 15);
+  ASSERT_FALSE(sc.program_warnings.empty());
+  EXPECT_NE(sc.program_warnings.back().find("workpiece.intervals raised from 8 to 15"), std::string::npos)
+      << sc.program_warnings.back();
+  const analysis::RunResult r = analysis::run(sc);
+  EXPECT_EQ(r.summary.flags & flag::halting, 0u);
+  const double removed = r.summary.workpiece_area_initial_m2 - r.summary.workpiece_area_final_m2;
+  EXPECT_NEAR(removed, 12 * 0.002 * 0.03, 0.005 * 12 * 0.002 * 0.03);
+  try {
+    parse_scenario(comb(70, 0.0005, 0.0001), "comb70.toml");
+    ADD_FAILURE() << "a programme leaving 71 pieces on a line was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("workpiece.intervals"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("71 pieces"), std::string::npos) << e.what();
+  }
 }

@@ -155,6 +155,9 @@ std::vector<std::vector<double>> match_precise(const std::string& canonical, con
         *why = fmt::format("its move {} ({}) has {:.17g} there, rs274 {}", next, name, p[k], v[k]);
         return {};
       }
+      // Where rs274's four decimals are the whole value, they are kept as printed: the module's
+      // inches, scaled back, differ from them by the conversion's rounding only.
+      if (std::abs(p[k] - v[k]) <= 1e-12 * std::max(1.0, std::abs(v[k]))) p[k] = v[k];
     }
     out.push_back(std::move(p));
   }

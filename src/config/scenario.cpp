@@ -350,6 +350,155 @@ void apply_overrides(Scenario& sc, double feed, double spindle) {
 }
 }  // namespace
 
+namespace {
+
+// The general workpiece's capacity from the programme (issue 26): each dexel line's material is
+// followed through the programme's moves, the disc swept along each (a stadium; arcs as chords
+// with a sagitta of a quarter line spacing; on the layered block each layer by the moves whose
+// tip goes below its top, clipped there), and the most pieces a line holds at once is counted.
+// The tooth-by-tooth cut differs from the swept disc by a feed per tooth at its front, which can
+// hold one more piece for a moment: kCapacityMargin.
+constexpr int kCapacityMargin = 2;
+
+struct Chord {
+  Vec2 a, b;
+  double depth_a, depth_b;  // m
+  int line;
+};
+
+// The x extent of the stadium (segment a-b buffered by r) on the line at `v` of family f (f = 0:
+// lines along x at y = v; 1: along y at x = v, with the coordinates swapped); false if it misses.
+bool stadium_on_line(Vec2 a, Vec2 b, double r, double v, double* lo, double* hi) {
+  double x0 = 1e300, x1 = -1e300;
+  const auto disc = [&](Vec2 c) {
+    const double dy = v - c.y;
+    if (std::abs(dy) > r) return;
+    const double w = std::sqrt(r * r - dy * dy);
+    x0 = std::min(x0, c.x - w);
+    x1 = std::max(x1, c.x + w);
+  };
+  disc(a);
+  disc(b);
+  const Vec2 d = b - a;
+  const double len = norm(d);
+  if (len > 0.0 && d.y != 0.0) {
+    const Vec2 n{-d.y / len, d.x / len};
+    for (double side : {-1.0, 1.0}) {
+      const double t = (v - a.y - side * r * n.y) / d.y;
+      if (t >= 0.0 && t <= 1.0) {
+        const double x = a.x + side * r * n.x + t * d.x;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+      }
+    }
+  }
+  if (!(x0 <= x1)) return false;
+  *lo = x0;
+  *hi = x1;
+  return true;
+}
+
+}  // namespace
+
+CapacityNeed intervals_needed(const Scenario& sc) {
+  CapacityNeed need;
+  const Model& m = sc.model;
+  if (!m.workpiece.general || sc.program.empty()) return need;
+  const double r = m.tool.radius, spacing = m.workpiece.spacing;
+  const Path& p = sc.program;
+  // The moves as chords, in order.
+  std::vector<Chord> chords;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const PathSegment& s = p.segment(i);
+    if (s.kind == PathSegment::Kind::dwell) continue;  // rapids count: they cut where they pass (a warning says so)
+    int n = 1;
+    if (s.kind == PathSegment::Kind::arc) {
+      const double radius = std::max(norm(p.from(i) - s.centre), norm(s.to - s.centre));
+      const double length = s.speed * (p.t_end(i) - p.t_begin(i));
+      const double chord = std::sqrt(8.0 * radius * 0.25 * spacing);
+      n = std::clamp(static_cast<int>(std::ceil(length / std::max(chord, 1e-9))), 1, 100000);
+    }
+    Input prev = p.at(p.t_begin(i));
+    prev.u_x = p.from(i).x;
+    prev.u_y = p.from(i).y;
+    prev.depth = p.depth_from(i);
+    for (int k = 1; k <= n; ++k) {
+      const Input e = k == n ? Input{s.to.x, s.to.y, 0.0, s.depth_end}
+                             : p.at(p.t_begin(i) + (p.t_end(i) - p.t_begin(i)) * k / n);
+      chords.push_back({{prev.u_x, prev.u_y}, {e.u_x, e.u_y}, prev.depth, e.depth, s.line});
+      prev = e;
+    }
+  }
+  const Outline outline = m.workpiece.shape();
+  double bx0 = outline.outer[0].x, bx1 = bx0, by0 = outline.outer[0].y, by1 = by0;
+  for (const Vec2& q : outline.outer) {
+    bx0 = std::min(bx0, q.x);
+    bx1 = std::max(bx1, q.x);
+    by0 = std::min(by0, q.y);
+    by1 = std::max(by1, q.y);
+  }
+  // Layers: the depth below which a move cuts layer k (its top), as depth of cut: the top of the
+  // block less the layer's top (and the corner: the side edges' reach starts there). One layer
+  // otherwise, cut wherever the depth is positive.
+  std::vector<double> reach;  // depth of cut at which each layer starts to be cut (m)
+  if (m.workpiece.layered) {
+    for (std::size_t k = 0; k + 1 < m.workpiece.layers.size(); ++k) {
+      reach.push_back(m.workpiece.z_top - m.workpiece.layers[k + 1]);
+    }
+  } else {
+    reach.push_back(0.0);
+  }
+  std::vector<LineCrossing> cross;
+  using Pieces = std::vector<std::pair<double, double>>;
+  for (int f = 0; f < 2; ++f) {
+    const double lo = f == 0 ? by0 : bx0, hi = f == 0 ? by1 : bx1;
+    const int lines = std::max(1, static_cast<int>(std::ceil((hi - lo) / spacing - 1e-9)));
+    const double dv = (hi - lo) / lines;
+    for (double depth0 : reach) {
+      std::vector<Pieces> material(static_cast<std::size_t>(lines));
+      for (int k = 0; k < lines; ++k) {
+        cross.clear();
+        line_crossings(outline, f, lo + (k + 0.5) * dv, &cross);
+        for (std::size_t q = 0; q + 1 < cross.size(); q += 2) material[k].push_back({cross[q].u, cross[q + 1].u});
+      }
+      const auto swap = [f](Vec2 v) { return f == 0 ? v : Vec2{v.y, v.x}; };
+      for (const Chord& c : chords) {
+        // The part of the chord that cuts this layer (depth beyond depth0), depth linear along it.
+        const double da = c.depth_a - depth0, db = c.depth_b - depth0;
+        if (!(da > 0.0 || db > 0.0)) continue;
+        double t0 = 0.0, t1 = 1.0;
+        if (da <= 0.0) t0 = da / (da - db);
+        if (db <= 0.0) t1 = da / (da - db);
+        const Vec2 a = swap(c.a + t0 * (c.b - c.a)), b = swap(c.a + t1 * (c.b - c.a));
+        const int k0 = std::max(0, static_cast<int>(std::floor((std::min(a.y, b.y) - r - lo) / dv - 0.5)));
+        const int k1 = std::min(lines - 1, static_cast<int>(std::ceil((std::max(a.y, b.y) + r - lo) / dv - 0.5)));
+        for (int k = k0; k <= k1; ++k) {
+          double x0 = 0.0, x1 = 0.0;
+          if (!stadium_on_line(a, b, r, lo + (k + 0.5) * dv, &x0, &x1)) continue;
+          Pieces& line = material[static_cast<std::size_t>(k)];
+          Pieces left;
+          for (const auto& [u0, u1] : line) {
+            if (u1 <= x0 || u0 >= x1) {
+              left.push_back({u0, u1});
+              continue;
+            }
+            if (u0 < x0) left.push_back({u0, x0});
+            if (u1 > x1) left.push_back({x1, u1});
+          }
+          line.swap(left);
+          if (static_cast<int>(line.size()) + kCapacityMargin > need.intervals) {
+            need.intervals = static_cast<int>(line.size()) + kCapacityMargin;
+            need.line = c.line;
+            need.family = f;
+            need.at = lo + (k + 0.5) * dv;
+          }
+        }
+      }
+    }
+  }
+  return need;
+}
+
 bool follow_any_path(Scenario& sc) {
   if (!sc.material_auto || sc.model.workpiece.general) return false;
   sc.model.workpiece.general = true;  // its spacing and intervals were read with the rest
@@ -774,6 +923,23 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
 
     sc.slices_given = slices_given;
     resolve_slices(sc);
+    // The general workpiece's intervals per line from the programme: raised where it needs more,
+    // refused before the run where no set-up can hold it.
+    if (const CapacityNeed need = intervals_needed(sc); need.intervals > m.workpiece.intervals) {
+      const std::string where = fmt::format("the dexel line {} = {:.6g} m after {} line {}", need.family == 0 ? "y" : "x",
+                                            need.at, sc.program_source, need.line);
+      if (need.intervals > kMaxIntervals) {
+        throw ConfigError(fmt::format("the programme leaves up to {} pieces of material on {}: more than "
+                                      "workpiece.intervals can hold ({}, with a margin of {}); coarser lines "
+                                      "(workpiece.spacing) do not help, fewer separate passes across a line do",
+                                      need.intervals - kCapacityMargin, where, kMaxIntervals, kCapacityMargin));
+      }
+      sc.program_warnings.push_back(fmt::format(
+          "workpiece.intervals raised from {} to {}: the programme leaves up to {} pieces of material on {} "
+          "(a margin of {} for the tooth-by-tooth cut)",
+          m.workpiece.intervals, need.intervals, need.intervals - kCapacityMargin, where, kCapacityMargin));
+      m.workpiece.intervals = need.intervals;
+    }
     sc.validate();
     return sc;
   } catch (const ConfigError& e) {

@@ -73,6 +73,19 @@ void resolve_slices(Scenario& sc);
 // single field, which follows cuts along x only: in the loop the first arc would halt the cut.
 // An explicit workpiece.model is kept. Returns whether the model changed.
 bool follow_any_path(Scenario& sc);
+
+// The most material intervals a dexel line of the general workpiece holds while the scenario's
+// programme runs (with a margin), found at set-up from the discs swept along its moves; 0 without
+// a programme or for the paper's field. parse_scenario raises workpiece.intervals to it, and
+// refuses beyond kMaxIntervals. Where: the line (family 0: along x at y = at) and the move.
+inline constexpr int kMaxIntervals = 64;
+struct CapacityNeed {
+  int intervals = 0;
+  int family = 0;
+  double at = 0.0;  // m
+  int line = 0;     // the programme's line of the move
+};
+CapacityNeed intervals_needed(const Scenario& sc);
 // Most slices the automatic choice takes.
 inline constexpr int kAutoSlices = 128;
 
