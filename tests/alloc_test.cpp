@@ -293,15 +293,21 @@ TEST(NoAllocation, TheFmuStepAndStateNeverAllocate) {
   ASSERT_EQ(f.exit_initialization(), fmu::Status::ok) << last;
   std::vector<std::uint8_t> state(f.state_size());
   const double cycle = 2e-4;  // table2.toml: dt, one substep
-  double t = 0.0, x = -0.012;
+  double t = 0.0, x = -0.012, x_saved = 0.0;
   long counted = 0;
   for (int n = 0; n < 2000; ++n) {
     x += 3 * cycle * 0.01;
     const long before = g_allocations.load();
     f.set_real(vr("u_x"), n == 700 ? std::nan("") : x);
     const fmu::Status s = f.do_step(t, 3 * cycle);
-    if (n == 1000) f.save_state(state.data(), state.size());
-    if (n == 1500) f.load_state(state.data(), state.size());
+    if (n == 1000) {
+      f.save_state(state.data(), state.size());
+      x_saved = x;
+    }
+    if (n == 1500) {
+      f.load_state(state.data(), state.size());
+      x = x_saved;  // the path goes on from the restored state's position
+    }
     counted += g_allocations.load() - before;
     if (n == 700) {
       EXPECT_EQ(s, fmu::Status::warning);

@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/analysis/run.hpp"
 #include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::cli {
@@ -22,9 +23,13 @@ void add_bench(CLI::App& app, int& exit_code) {
     bool no_baseline = false;
     bool no_general = false;
     bool no_plot = false;
+    bool no_programmes = false;
   };
   auto a = std::make_shared<Args>();
   rtf->add_option("--out", a->out, "Output directory")->capture_default_str();
+  rtf->add_flag("--no-programmes", a->no_programmes,
+                "Skip the programmes (a pocket on the general workpiece, a helical-entry pocket and a ball-nose raster "
+                "on the solid block)");
   rtf->add_option("--duration", a->duration, "Simulated seconds per cell (the paper: 10)")
       ->check(CLI::Range(0.01, 100.0))->capture_default_str();
   rtf->add_flag("--no-baseline", a->no_baseline, "Skip the straightforward sorted-array implementation");
@@ -57,8 +62,38 @@ void add_bench(CLI::App& app, int& exit_code) {
       fmt::print("general / single over {} timed cells: median {:.2f}, {:.2f} to {:.2f}\n", ratios.size(),
                  ratios[ratios.size() / 2], ratios.front(), ratios.back());
     }
+    if (!a->no_programmes) {
+      // Real programmes beside the cells: each run three times, the median's RTF (wall / simulated).
+      struct Programme {
+        const char* scenario;
+        const char* gcode;
+        const char* what;
+      };
+      const Programme programmes[] = {
+          {"adapters/linuxcnc/hil.toml", "adapters/linuxcnc/gcode/pocket.ngc", "pocket, general workpiece"},
+          {"examples/solid/block.toml", "examples/solid/helix_pocket.ngc",
+           "helical entries on the solid block (issue 26's target: RTF 0.02)"},
+          {"examples/solid/ball.toml", "examples/solid/ball_raster.ngc", "ball-nose raster on the solid block"},
+      };
+      std::string md = "\n## Programmes\n\n| programme | scenario | dt (ms) | RTF (median of 3) | runs |\n|---|---|---|---|---|\n";
+      for (const Programme& p : programmes) {
+        const Scenario sc = load_scenario(data_dir() + "/" + p.scenario,
+                                          {"path.gcode=\"" + data_dir() + "/" + p.gcode + "\""});
+        analysis::RunOptions ro;
+        ro.record = false;
+        std::vector<double> rtfs;
+        for (int k = 0; k < 3; ++k) rtfs.push_back(analysis::run(sc, ro).summary.rtf);
+        std::sort(rtfs.begin(), rtfs.end());
+        fmt::print("{} on {} ({}, dt = {:g} ms): RTF {:.4f} (runs {:.4f} {:.4f} {:.4f})\n", p.gcode, p.scenario, p.what,
+                   sc.model.dt * 1e3, rtfs[1], rtfs[0], rtfs[1], rtfs[2]);
+        md += fmt::format("| {} | {} | {:g} | {:.4f} | {:.4f}, {:.4f}, {:.4f} |\n", p.gcode, p.scenario, sc.model.dt * 1e3,
+                          rtfs[1], rtfs[0], rtfs[1], rtfs[2]);
+      }
+      analysis::write_file(a->out + "/programmes.md", md);
+    }
     if (!a->no_plot) plot("plot_rtf.py", {a->out});
-    fmt::print("wrote {}/rtf.json, {}/report.md\n", a->out, a->out);
+    fmt::print("wrote {}/rtf.json, {}/report.md{}\n", a->out, a->out,
+               a->no_programmes ? "" : fmt::format(", {}/programmes.md", a->out));
     exit_code = 0;
   });
 }
