@@ -31,6 +31,7 @@ def leftovers():
 
 GENERAL = os.path.join(ROOT, "adapters", "linuxcnc", "hil.toml")
 SOLID = os.path.join(ROOT, "adapters", "linuxcnc", "solid.toml")
+BALL = os.path.join(ROOT, "adapters", "linuxcnc", "ball.toml")
 
 
 def hil(program, out, timeout=150, scenario=SCENARIO, control=False):
@@ -158,6 +159,24 @@ class Hil(unittest.TestCase):
         removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
         removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
         self.assertGreater(removed_off, 2e-6)  # over 2 cm^3: both levels were cut
+        self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
+
+    def test_ball_nose_raster_on_the_solid_block(self):
+        """A ball-nose finishing raster in the loop (ball.toml, gcode/ball_raster.ngc: six lines
+        whose depth changes along them, step-overs in the material): no halt, the replay is
+        bit-identical, and the removed volume is the offline run's within 0.5 % (the path's
+        corners, as above; offline it is tools/solid_reference.py's height map within 0.07 %)."""
+        out, rep = self.cut_and_replay("ball_raster.ngc", "hil-ball-", scenario=BALL)
+        self.assertEqual(rep.get("flags", []), [], rep.get("flags"))
+        off = tempfile.mkdtemp(prefix="hil-offline-")
+        o = subprocess.run([CLI, "run", BALL, "--gcode", os.path.join(GCODE, "ball_raster.ngc"), "--no-plot", "--out",
+                            off], capture_output=True, text=True)
+        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+        with open(os.path.join(off, "summary.json")) as f:
+            offline = json.load(f)
+        removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
+        removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
+        self.assertGreater(removed_off, 2e-6)  # over 2 cm^3
         self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
 
     def test_a_halt_is_said_at_once_and_the_programme_runs_to_its_end(self):
