@@ -450,6 +450,7 @@ CapacityNeed intervals_needed(const Scenario& sc) {
   }
   std::vector<LineCrossing> cross;
   using Pieces = std::vector<std::pair<double, double>>;
+  Pieces scratch;
   for (int f = 0; f < 2; ++f) {
     const double lo = f == 0 ? by0 : bx0, hi = f == 0 ? by1 : bx1;
     const int lines = std::max(1, static_cast<int>(std::ceil((hi - lo) / spacing - 1e-9)));
@@ -476,16 +477,19 @@ CapacityNeed intervals_needed(const Scenario& sc) {
           double x0 = 0.0, x1 = 0.0;
           if (!stadium_on_line(a, b, r, lo + (k + 0.5) * dv, &x0, &x1)) continue;
           Pieces& line = material[static_cast<std::size_t>(k)];
-          Pieces left;
+          bool meets = false;  // most moves pass over material already cut: nothing to do
+          for (const auto& [u0, u1] : line) meets = meets || (u1 > x0 && u0 < x1);
+          if (!meets) continue;
+          scratch.clear();
           for (const auto& [u0, u1] : line) {
             if (u1 <= x0 || u0 >= x1) {
-              left.push_back({u0, u1});
+              scratch.push_back({u0, u1});
               continue;
             }
-            if (u0 < x0) left.push_back({u0, x0});
-            if (u1 > x1) left.push_back({x1, u1});
+            if (u0 < x0) scratch.push_back({u0, x0});
+            if (u1 > x1) scratch.push_back({x1, u1});
           }
-          line.swap(left);
+          line.swap(scratch);
           if (static_cast<int>(line.size()) + kCapacityMargin > need.intervals) {
             need.intervals = static_cast<int>(line.size()) + kCapacityMargin;
             need.line = c.line;
