@@ -164,54 +164,45 @@ void HeightField::end_chips(Vec2 c, Vec2 dir, double r, double z, Observer me, s
   const std::size_t samples = chips.size();
   const double step = r / static_cast<double>(samples);
   const double r2 = r * r;
-  const double n = static_cast<double>(nx_), m = static_cast<double>(ny_);
   for (std::size_t k = 0; k < samples; ++k) {
-    Vec2 p = c + ((static_cast<double>(k) + 0.5) * step) * dir;
-    int i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n)), j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
-    // A cell whose centre lies outside the disc is the wall's (the end edges never sweep it; the
-    // side edges cut it when the disc takes it in): near the rim the floor is the next cell in.
-    for (int in = 0; in < 3; ++in) {
-      const Vec2 off{x0_ + (i + 0.5) * d_ - c.x, y0_ + (j + 0.5) * d_ - c.y};
-      if (dot(off, off) <= r2) break;
-      p = p - d_ * dir;
-      i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n));
-      j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
-    }
-    double top = z_bottom_;
-    if (i >= 0 && i < nx_ && j >= 0 && j < ny_) {
-      const Cell& cl = cells_[static_cast<std::size_t>(j) * nx_ + static_cast<std::size_t>(i)];
-      const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
-      top = own ? cl.before : cl.top;
-    }
+    int i = 0, j = 0;
+    const Cell* cl = cell_under(c, c + ((static_cast<double>(k) + 0.5) * step) * dir, dir, r2, &i, &j);
+    const double top = cl == nullptr ? z_bottom_ : seen_top(*cl, me);
     chips[k] = std::max(0.0, top - z);
   }
+}
+
+const HeightField::Cell* HeightField::cell_under(Vec2 c, Vec2 p, Vec2 dir, double r2, int* ci, int* cj) const noexcept {
+  const double n = static_cast<double>(nx_), m = static_cast<double>(ny_);
+  int i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n)), j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
+  // A cell whose centre lies outside the disc is the wall's (the end edges never sweep it; the
+  // side edges cut it when the disc takes it in): near the rim the floor is the next cell in.
+  for (int in = 0; in < 3; ++in) {
+    const Vec2 off{x0_ + (i + 0.5) * d_ - c.x, y0_ + (j + 0.5) * d_ - c.y};
+    if (dot(off, off) <= r2) break;
+    p = p - d_ * dir;
+    i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n));
+    j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
+  }
+  if (!(i >= 0 && i < nx_ && j >= 0 && j < ny_)) return nullptr;
+  *ci = i;
+  *cj = j;
+  return &cells_[static_cast<std::size_t>(j) * nx_ + static_cast<std::size_t>(i)];
 }
 
 void HeightField::profile_chips(Vec2 c, Vec2 dir, double z, Observer me, std::span<const double> rho,
                                 std::span<double> chips) const noexcept {
   z = std::max(z, z_bottom_);
   const double rim = z + corner_;  // the periphery's height: above it the side edges cut
-  const double n = static_cast<double>(nx_), m = static_cast<double>(ny_);
   const double r = flat_ + corner_, r2 = r * r;
   for (std::size_t k = 0; k < chips.size(); ++k) {
-    Vec2 p = c + rho[k] * dir;
-    int i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n)), j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
-    // As end_chips: a cell whose centre lies outside the disc is the wall's; near the rim the
-    // surface is read from the next cell in.
-    for (int in = 0; in < 3; ++in) {
-      const Vec2 off{x0_ + (i + 0.5) * d_ - c.x, y0_ + (j + 0.5) * d_ - c.y};
-      if (dot(off, off) <= r2) break;
-      p = p - d_ * dir;
-      i = floor_int(within((p.x - x0_) * inv_d_, -1.0, n));
-      j = floor_int(within((p.y - y0_) * inv_d_, -1.0, m));
-    }
-    if (!(i >= 0 && i < nx_ && j >= 0 && j < ny_)) {
+    int i = 0, j = 0;
+    const Cell* cl = cell_under(c, c + rho[k] * dir, dir, r2, &i, &j);  // near the rim: the next cell in
+    if (cl == nullptr) {
       chips[k] = 0.0;
       continue;
     }
-    const Cell& cl = cells_[static_cast<std::size_t>(j) * nx_ + static_cast<std::size_t>(i)];
-    const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
-    const double top = std::min(own ? cl.before : cl.top, rim);
+    const double top = std::min(seen_top(*cl, me), rim);
     // At the cell's centre, where its top was recorded: the chip of the surfaces there (the
     // top is the surface a pass left at that point, the tool's surface now is measured there too).
     const double dx = x0_ + (i + 0.5) * d_ - c.x, dy = y0_ + (j + 0.5) * d_ - c.y;

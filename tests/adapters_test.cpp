@@ -46,6 +46,14 @@ struct TempScenario {
   ~TempScenario() { std::remove(path.c_str()); }
 };
 
+// The commanded path of the "auto follows any path" tests at the distance s (m) along it: at
+// 50 mm/s in from -x for 30 mm, then on a 40 mm radius turning towards +y.
+Vec2 entry_then_arc(double s) {
+  if (s < 0.03) return {-0.012 + s, 0.0};
+  const double a = (s - 0.03) / 0.04;
+  return {0.018 + 0.04 * std::sin(a), 0.04 * (1.0 - std::cos(a))};
+}
+
 }  // namespace
 
 TEST(Fmu, ResultAndFlagsAreDescribedFromTheCodesTables) {
@@ -171,14 +179,9 @@ top_z = 0.0
     bool cut_on_arc = false;
     for (int j = 0; j <= 5000; ++j) {  // at 50 mm/s in from -x, then 20 mm on a 40 mm radius
       const double t = j * 2e-4, s = 0.05 * t;
-      if (s < 0.03) {
-        in.x_cmd = -0.012 + s;
-        in.y_cmd = 0.0;
-      } else {
-        const double a = (s - 0.03) / 0.04;
-        in.x_cmd = 0.018 + 0.04 * std::sin(a);
-        in.y_cmd = 0.04 * (1.0 - std::cos(a));
-      }
+      const Vec2 u = entry_then_arc(s);
+      in.x_cmd = u.x;
+      in.y_cmd = u.y;
       dexelmill_update(h, &in, &o);
       flags |= o.flag_bits;
       cut_on_arc = cut_on_arc || (s > 0.035 && o.chip > 0.0);
@@ -272,14 +275,9 @@ dt = 2.0e-4
     bool cut_on_arc = false;
     for (int j = 1; j <= 5000; ++j) {  // at 50 mm/s in from -x, then 20 mm on a 40 mm radius
       const double t = j * 2e-4, s = 0.05 * t;
-      double x = -0.012 + s, y = 0.0;
-      if (s >= 0.03) {
-        const double a = (s - 0.03) / 0.04;
-        x = 0.018 + 0.04 * std::sin(a);
-        y = 0.04 * (1.0 - std::cos(a));
-      }
-      fmu.set_real(vr_of("u_x"), x);
-      fmu.set_real(vr_of("u_y"), y);
+      const Vec2 u = entry_then_arc(s);
+      fmu.set_real(vr_of("u_x"), u.x);
+      fmu.set_real(vr_of("u_y"), u.y);
       fmu.do_step(t - 2e-4, 2e-4);
       int f = 0;
       double chip = 0.0;

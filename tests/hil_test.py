@@ -72,6 +72,22 @@ class Hil(unittest.TestCase):
         self.assertTrue(rep["online_chatter"]["identical"], rep["online_chatter"])
         return out, rep
 
+    def solid_block_as_offline(self, program, scenario):
+        """A programme on a solid block in the loop: no halt, the replay bit-identical, and the
+        removed volume (over 2 cm^3) the offline run's within 0.5 %."""
+        out, rep = self.cut_and_replay(program, "hil-solid-", scenario=scenario)
+        self.assertEqual(rep.get("flags", []), [], rep.get("flags"))
+        off = tempfile.mkdtemp(prefix="hil-offline-")
+        o = subprocess.run([CLI, "run", scenario, "--gcode", os.path.join(GCODE, program), "--no-plot", "--out", off],
+                           capture_output=True, text=True)
+        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
+        with open(os.path.join(off, "summary.json")) as f:
+            offline = json.load(f)
+        removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
+        removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
+        self.assertGreater(removed_off, 2e-6)
+        self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
+
     def test_slot_programme_verdicts_match_the_offline_simulation(self):
         _, rep = self.cut_and_replay("table2_slot.ngc", "hil-slot-")
         self.assertGreater(rep["periods"], 10000)
@@ -148,36 +164,14 @@ class Hil(unittest.TestCase):
         bit-identical, and the volume the loop removed is the offline run's of the same programme
         within 0.5 % (the corners, where LinuxCNC's path and the programmed one differ by the
         following error; measured 0.02 %)."""
-        out, rep = self.cut_and_replay("solid_pocket.ngc", "hil-solid-", scenario=SOLID)
-        self.assertEqual(rep.get("flags", []), [], rep.get("flags"))
-        off = tempfile.mkdtemp(prefix="hil-offline-")
-        o = subprocess.run([CLI, "run", SOLID, "--gcode", os.path.join(GCODE, "solid_pocket.ngc"), "--no-plot", "--out",
-                            off], capture_output=True, text=True)
-        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
-        with open(os.path.join(off, "summary.json")) as f:
-            offline = json.load(f)
-        removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
-        removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
-        self.assertGreater(removed_off, 2e-6)  # over 2 cm^3: both levels were cut
-        self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
+        self.solid_block_as_offline("solid_pocket.ngc", SOLID)  # over 2 cm^3: both levels were cut
 
     def test_ball_nose_raster_on_the_solid_block(self):
         """A ball-nose finishing raster in the loop (ball.toml, gcode/ball_raster.ngc: six lines
         whose depth changes along them, step-overs in the material): no halt, the replay is
         bit-identical, and the removed volume is the offline run's within 0.5 % (the path's
         corners, as above; offline it is tools/solid_reference.py's height map within 0.07 %)."""
-        out, rep = self.cut_and_replay("ball_raster.ngc", "hil-ball-", scenario=BALL)
-        self.assertEqual(rep.get("flags", []), [], rep.get("flags"))
-        off = tempfile.mkdtemp(prefix="hil-offline-")
-        o = subprocess.run([CLI, "run", BALL, "--gcode", os.path.join(GCODE, "ball_raster.ngc"), "--no-plot", "--out",
-                            off], capture_output=True, text=True)
-        self.assertEqual(o.returncode, 0, o.stdout + o.stderr)
-        with open(os.path.join(off, "summary.json")) as f:
-            offline = json.load(f)
-        removed_hil = rep["workpiece_volume_initial_m3"] - rep["workpiece_volume_final_m3"]
-        removed_off = offline["workpiece_volume_initial_m3"] - offline["workpiece_volume_final_m3"]
-        self.assertGreater(removed_off, 2e-6)  # over 2 cm^3
-        self.assertAlmostEqual(removed_hil, removed_off, delta=0.005 * removed_off)
+        self.solid_block_as_offline("ball_raster.ngc", BALL)
 
     def test_a_halt_is_said_at_once_and_the_programme_runs_to_its_end(self):
         """A plunge into the planar block (halt_plunge.ngc on hil.toml) halts the cut: the runner

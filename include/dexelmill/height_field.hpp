@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -99,6 +100,14 @@ class HeightField {
 
  private:
   bool fill(const Outline& outline) noexcept;
+  // The cell holding the point p of an end edge from c along dir (r2: the disc's radius squared),
+  // stepping in while the cell's centre lies outside the disc (the wall's); nullptr off the grid.
+  const Cell* cell_under(Vec2 c, Vec2 p, Vec2 dir, double r2, int* i, int* j) const noexcept;
+  // A cell's top as tooth me met it: before its own pass (the own-pass rule).
+  static double seen_top(const Cell& cl, Observer me) noexcept {
+    const bool own = cl.tooth == me.tooth && me.angle - cl.angle < std::numbers::pi;
+    return own ? cl.before : cl.top;
+  }
   // Lowers cell (i, j) to z (it must be above); the record names `by` (tooth -1: the periphery).
   void lower(Cell& c, double z, Observer by) noexcept;
   // Cells of row j whose centres lie in [xa, xb], as column indices [*i0, *i1); empty when i0 >= i1.

@@ -112,6 +112,23 @@ namespace {
 // rs274 prints coordinates with four decimals in the programme's units.
 constexpr double kRs274Rounding = 0.5e-4;
 
+// One line of rs274's canonical text, "   12 N34    STRAIGHT_FEED(1.0000, ...)": the sequence
+// number, the N word, the command and its arguments; false for a line without a command.
+struct CanonicalLine {
+  std::string nword, name, args;
+};
+bool split_canonical(const std::string& raw, CanonicalLine* c) {
+  const auto open = raw.find('('), close = raw.rfind(')');
+  if (open == std::string::npos || close == std::string::npos || close < open) return false;
+  std::istringstream head(raw.substr(0, open));
+  std::string seq;
+  c->nword.clear();
+  c->name.clear();
+  head >> seq >> c->nword >> c->name;
+  c->args = raw.substr(open + 1, close - open - 1);
+  return true;
+}
+
 // The motions of rs274's canonical text in order, each with its numbers converted to programme
 // units from `precise` (inches), when every one matches rs274's own within its rounding; empty
 // (and *why set) otherwise.
@@ -122,13 +139,11 @@ std::vector<std::vector<double>> match_precise(const std::string& canonical, con
   std::size_t next = 0;
   std::istringstream in(canonical);
   std::string raw;
+  CanonicalLine cl;
   while (std::getline(in, raw)) {
-    const auto open = raw.find('('), close = raw.rfind(')');
-    if (open == std::string::npos || close == std::string::npos || close < open) continue;
-    std::istringstream head(raw.substr(0, open));
-    std::string seq, nword, name;
-    head >> seq >> nword >> name;
-    const std::string args = raw.substr(open + 1, close - open - 1);
+    if (!split_canonical(raw, &cl)) continue;
+    const std::string& name = cl.name;
+    const std::string& args = cl.args;
     if (name == "USE_LENGTH_UNITS") {
       unit_per_inch = args.find("INCHES") != std::string::npos ? 1.0 : args.find("CM") != std::string::npos ? 2.54 : 25.4;
       continue;
@@ -205,20 +220,17 @@ GcodeProgram parse_canonical(const std::string& canonical, const std::string& so
 
   std::istringstream in(canonical);
   std::string raw;
+  CanonicalLine cl;
   while (std::getline(in, raw)) {
-    // "   12 N34    STRAIGHT_FEED(1.0000, ...)": sequence number, the N word, the command.
-    const auto open = raw.find('('), close = raw.rfind(')');
-    if (open == std::string::npos || close == std::string::npos || close < open) continue;
-    std::istringstream head(raw.substr(0, open));
-    std::string seq, nword, name;
-    head >> seq >> nword >> name;
-    if (name.empty()) continue;
+    if (!split_canonical(raw, &cl) || cl.name.empty()) continue;
+    const std::string& nword = cl.nword;
+    const std::string& name = cl.name;
     int line = 0;
     if (nword.size() > 1 && nword[0] == 'N' && std::isdigit(static_cast<unsigned char>(nword[1]))) line = std::atoi(nword.c_str() + 1);
     // A command without an N word comes from a called subroutine file (its lines are not
     // numbered): it is named by the programme's line it follows.
     if (line > 0) last_line = line;
-    const std::string args = raw.substr(open + 1, close - open - 1);
+    const std::string& args = cl.args;
     const auto fail = [&](const std::string& why) {
       if (line > 0) return ConfigError(fmt::format("{}:{}: {}", source, line, why));
       if (last_line > 0) return ConfigError(fmt::format("{}:{}: in a called subroutine: {}", source, last_line, why));
