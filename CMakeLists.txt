@@ -64,8 +64,8 @@ target_compile_options(dexelmill PRIVATE ${DEXELMILL_WARNINGS})
 # The core never reads errno: without it, a square root is one instruction rather than one plus a
 # test and a branch to the library for negative arguments. Results are unchanged (IEEE sqrt).
 target_compile_options(dexelmill PRIVATE -fno-math-errno)
-# It links nothing but Eigen: fmt (the set-up's error messages) is used header-only.
-target_link_libraries(dexelmill PUBLIC Eigen3::Eigen PRIVATE fmt::fmt-header-only)
+# It links nothing but Eigen: the set-up's messages are formatted by src/text.hpp.
+target_link_libraries(dexelmill PUBLIC Eigen3::Eigen)
 
 # Configuration: the scenario reader (TOML), the programmes (paths) and the G-code import
 # (LinuxCNC's interpreter) - everything that turns files into a Model and its inputs.

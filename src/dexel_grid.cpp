@@ -1,7 +1,7 @@
 #include "dexelmill/dexel_grid.hpp"
 
 #include <algorithm>
-#include <fmt/format.h>
+#include "text.hpp"
 
 #include "dexelmill/error.hpp"
 
@@ -32,7 +32,7 @@ void DexelGrid::setup(const Outline& outline, double spacing, int intervals, dou
   int f = 0, line = 0;
   std::size_t pieces = 0;
   if (!fill(outline, &f, &line, &pieces)) {
-    throw ConfigError(fmt::format(
+    throw ConfigError(text::format(
         "workpiece.outline: the line {} = {:g} m meets {} pieces of material, more than "
         "workpiece.intervals = {} per dexel; raise workpiece.intervals (at most 64)",
         f == 0 ? "y" : "x", family_[f].v(line), pieces, k_));

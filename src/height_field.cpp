@@ -5,7 +5,7 @@
 #include <numbers>
 
 #include "dexelmill/error.hpp"
-#include <fmt/format.h>
+#include "text.hpp"
 
 namespace dexelmill {
 
@@ -46,7 +46,7 @@ void HeightField::setup(const Outline& outline, double z_bottom, double z_top, d
   ny_ = std::max(1, static_cast<int>(std::ceil((yb - ya) * inv_d_ - 1e-9)));
   const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
   if (n > kMaxCells) {
-    throw ConfigError(fmt::format("the solid block's height field needs {} x {} cells of {} m (at most {}): raise "
+    throw ConfigError(text::format("the solid block's height field needs {} x {} cells of {} m (at most {}): raise "
                                   "workpiece.spacing",
                                   nx_, ny_, cell, kMaxCells));
   }

@@ -2,7 +2,7 @@
 
 #include <array>
 #include <cmath>
-#include <fmt/format.h>
+#include "text.hpp"
 #include <stdexcept>
 
 #include "dexelmill/error.hpp"
@@ -242,7 +242,7 @@ constexpr Key kKeys[] = {
 constexpr std::string_view kTables[] = {"tool", "cutting", "spindle", "path", "workpiece",
                                          "structure", "simulation", "machine", "control"};
 
-std::string number_text(double v) { return fmt::format("{:g}", v); }
+std::string number_text(double v) { return text::format("{:g}", v); }
 
 }  // namespace
 
@@ -282,8 +282,8 @@ std::string Key::range_text() const {
       return "";
     default: break;
   }
-  const auto bound = [&](double v) { return kind == K::integer ? fmt::format("{}", static_cast<long long>(v)) : number_text(v); };
-  std::string s = fmt::format("{}{}, {}{}", lo_open ? "(" : "[", bound(lo), bound(hi), hi_open ? ")" : "]");
+  const auto bound = [&](double v) { return kind == K::integer ? text::format("{}", static_cast<long long>(v)) : number_text(v); };
+  std::string s = text::format("{}{}, {}{}", lo_open ? "(" : "[", bound(lo), bound(hi), hi_open ? ")" : "]");
   if (!unit.empty()) {
     s += ' ';
     s.append(unit);
@@ -293,9 +293,9 @@ std::string Key::range_text() const {
 
 std::string Key::default_text() const {
   if (optional || kind == K::text || kind == K::tables || kind == K::polygon) return "";
-  if (kind == K::choice) return fmt::format("\"{}\"", shown_default);
+  if (kind == K::choice) return text::format("\"{}\"", shown_default);
   if (!shown_default.empty()) return std::string(shown_default);
-  if (kind == K::pair) return fmt::format("[{}, {}]", number_text(value), number_text(value2));
+  if (kind == K::pair) return text::format("[{}, {}]", number_text(value), number_text(value2));
   return number_text(value);
 }
 
@@ -314,21 +314,21 @@ const Key* find_key(std::string_view dotted) noexcept {
 
 const Key& key(std::string_view dotted) {
   const Key* k = find_key(dotted);
-  if (k == nullptr) throw std::logic_error(fmt::format("no scenario key {} in the key table", dotted));
+  if (k == nullptr) throw std::logic_error(text::format("no scenario key {} in the key table", dotted));
   return *k;
 }
 
 void check_key(const Key& k, double v, std::string_view shown, std::string_view extra) {
   if (k.in_range(v)) return;
   const std::string name = shown.empty() ? k.dotted() : std::string(shown);
-  throw ConfigError(fmt::format("{} = {} is out of range: allowed {}{}", name, v, k.range_text(), extra));
+  throw ConfigError(text::format("{} = {} is out of range: allowed {}{}", name, v, k.range_text(), extra));
 }
 
 std::string keys_markdown() {
   std::string out = "| key | default | allowed | meaning |\n|---|---|---|---|\n";
   for (const Key& k : kKeys) {
     std::string meaning(k.meaning);
-    out += fmt::format("| `{}` | {} | {} | {} |\n", k.dotted(), k.default_text(), k.range_text(), meaning);
+    out += text::format("| `{}` | {} | {} | {} |\n", k.dotted(), k.default_text(), k.range_text(), meaning);
   }
   return out;
 }

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <type_traits>
-#include <fmt/format.h>
+#include "text.hpp"
 
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/keys.hpp"
@@ -30,7 +30,7 @@ void check(const char* key, double value, double lo, double hi, const char* unit
            bool lo_open = false) {
   const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
   if (!ok) {
-    throw ConfigError(fmt::format("{} = {} is out of range: allowed {}{}, {}] {}", key, value,
+    throw ConfigError(text::format("{} = {} is out of range: allowed {}{}, {}] {}", key, value,
                                   lo_open ? "(" : "[", lo, hi, unit));
   }
 }
@@ -52,7 +52,7 @@ void validate_structure(const StructureParams& s, double dt) {
     if (s.integrator != Integrator::double_shot) return;
     const double limit = double_shot_stability_limit(zeta);
     if (omega * dt > limit) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "structure.integrator = \"double-shot\" is unstable for {} = {:g} rad/s at "
           "simulation.dt = {:g} s: omega * dt = {:.4g}, stable only up to {:.4g} at damping {:g}; "
           "use structure.integrator = \"exact\" or simulation.dt <= {:.4g} s",
@@ -67,11 +67,11 @@ void validate_structure(const StructureParams& s, double dt) {
     return;
   }
   if (s.mode_count < 1 || s.mode_count > kMaxModes) {
-    throw ConfigError(fmt::format("structure.modes has {} modes: allowed 1 to {}", s.mode_count, kMaxModes));
+    throw ConfigError(text::format("structure.modes has {} modes: allowed 1 to {}", s.mode_count, kMaxModes));
   }
   for (int i = 0; i < s.mode_count; ++i) {
     const Mode& m = s.modes[i];
-    const std::string k = fmt::format("structure.modes[{}]", i);
+    const std::string k = text::format("structure.modes[{}]", i);
     check("structure.modes.frequency_hz", m.frequency_hz, k + ".frequency_hz");
     check("structure.modes.damping", m.damping, k + ".damping");
     check("structure.modes.stiffness", m.stiffness, k + ".stiffness");
@@ -106,10 +106,10 @@ void Model::validate() const {
   for (int j = 1; j < tool.teeth; ++j) sum += tool.pitch[j];
   if (!tool.uniform_pitch()) {
     for (int j = 1; j < tool.teeth; ++j) {
-      check("tool.pitch_deg", tool.pitch[j], fmt::format("tool.pitch_deg[{}]", j - 1));
+      check("tool.pitch_deg", tool.pitch[j], text::format("tool.pitch_deg[{}]", j - 1));
     }
     if (sum >= 2.0 * kPi) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "tool.pitch_deg: the pitches from tooth 0 to tooth {} add up to {} deg; allowed: less "
           "than 360 deg (the last pitch closes the circle)",
           tool.teeth - 1, sum * 180.0 / kPi));
@@ -119,7 +119,7 @@ void Model::validate() const {
   // Resolved: 0 (automatic) has been replaced by a count (resolve_slices).
   check("tool.slices", tool.slices, 1, kMaxSlices, "(resolved)");
   for (int j = 0; j < tool.teeth; ++j) {
-    const std::string name = fmt::format("tool.runout[{}]", j);
+    const std::string name = text::format("tool.runout[{}]", j);
     check("tool.runout", tool.runout[j], name);
     check(name.c_str(), tool.runout[j], -0.1 * tool.radius, 0.1 * tool.radius, "m (a tenth of tool.radius)");
   }
@@ -129,7 +129,7 @@ void Model::validate() const {
   check("tool.corner_radius", tool.corner_radius);
   check("tool.corner_radius", tool.corner_radius, 0.0, tool.radius, "m (at most tool.radius: = radius is a ball nose)");
   if (tool.corner_radius > 0.0 && !workpiece.layered) {
-    throw ConfigError(fmt::format(
+    throw ConfigError(text::format(
         "tool.corner_radius = {} m: a ball- or bull-nose end mill cuts with its local radius along Z, which only "
         "the solid block follows: give workpiece.z = [bottom, top] (or tool.corner_radius = 0, a flat end mill)",
         tool.corner_radius));
@@ -157,7 +157,7 @@ void Model::validate() const {
       throw ConfigError("workpiece.z (a 2.5D workpiece in layers) needs the general workpiece (workpiece.model = \"general\" or \"auto\")");
     }
     if (tool.slices > 1 && material_bytes() > kMaxGridBytes) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "tool.slices = {} slices of workpiece.capacity = {} dexels take {:.3g} GB, more than the {:.3g} GB allowed; "
           "use fewer slices or a smaller workpiece.capacity",
           tool.slices, workpiece.capacity, material_bytes() * 1e-9, kMaxGridBytes * 1e-9));
@@ -170,7 +170,7 @@ void Model::validate() const {
     const std::size_t n = workpiece.layers.size();
     if (n < 2 || n - 1 > static_cast<std::size_t>(kMaxSlices) || workpiece.layers.front() != workpiece.z_bottom ||
         workpiece.layers.back() != workpiece.z_top) {
-      throw ConfigError(fmt::format("workpiece layers: {} boundaries; allowed 2 to {} from workpiece.z[0] to workpiece.z[1]",
+      throw ConfigError(text::format("workpiece layers: {} boundaries; allowed 2 to {} from workpiece.z[0] to workpiece.z[1]",
                                     n, kMaxSlices + 1));
     }
     for (std::size_t i = 1; i < n; ++i) {
@@ -185,7 +185,7 @@ void Model::validate() const {
                          std::ceil((workpiece.y_end - workpiece.y_begin) / workpiece.spacing);
     const double bytes = 2.0 * lines * workpiece.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
     if (bytes > kMaxGridBytes) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "workpiece.spacing = {:g} m gives {:.0f} lines of {} intervals over the {:g} x {:g} m "
           "workpiece: {:.3g} GB, more than the {:.3g} GB allowed; use a coarser spacing (at least "
           "{:.3g} m) or fewer workpiece.intervals",
@@ -194,14 +194,14 @@ void Model::validate() const {
           workpiece.spacing * bytes / kMaxGridBytes));
     }
     if (material_bytes() > kMaxGridBytes) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "{} {} of the general workpiece at workpiece.spacing = {:g} m take {:.3g} GB, more than the {:.3g} GB "
           "allowed; use fewer tool.slices, a coarser workpiece.spacing or fewer workpiece.intervals",
           material_layers(), workpiece.layered ? "layers" : "slices", workpiece.spacing, material_bytes() * 1e-9,
           kMaxGridBytes * 1e-9));
     }
     if (scheme != Scheme::arc) {
-      throw ConfigError(fmt::format(
+      throw ConfigError(text::format(
           "simulation.scheme = \"{}\" is a scheme of the single-interval field (workpiece.model = "
           "\"single\", straight cuts along +x); the general workpiece cuts on the tooth's arc: "
           "simulation.scheme = \"arc\"",

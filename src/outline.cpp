@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
+#include "text.hpp"
 
 #include "dexelmill/error.hpp"
 
@@ -73,17 +73,17 @@ bool inside(const std::vector<Vec2>& p, Vec2 q) {
 void check_polygon(const std::vector<Vec2>& p, const std::string& key) {
   const std::size_t n = p.size();
   if (n < 3) {
-    throw ConfigError(fmt::format("{} has {} vertices: a polygon needs at least 3", key, n));
+    throw ConfigError(text::format("{} has {} vertices: a polygon needs at least 3", key, n));
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || std::abs(p[i].x) > 100.0 ||
         std::abs(p[i].y) > 100.0) {
-      throw ConfigError(fmt::format("{}[{}] = [{}, {}] is out of range: allowed finite, |x|, |y| "
+      throw ConfigError(text::format("{}[{}] = [{}, {}] is out of range: allowed finite, |x|, |y| "
                                     "<= 100 m", key, i, p[i].x, p[i].y));
     }
     const Vec2 q = p[(i + 1) % n];
     if (q.x == p[i].x && q.y == p[i].y) {
-      throw ConfigError(fmt::format("{}[{}] repeats the vertex before it: the edge has no length", key,
+      throw ConfigError(text::format("{}[{}] repeats the vertex before it: the edge has no length", key,
                                     (i + 1) % n));
     }
   }
@@ -97,13 +97,13 @@ void check_polygon(const std::vector<Vec2>& p, const std::string& key) {
         const Vec2 u = (j == i + 1) ? a - b : b - a;
         const Vec2 w = (j == i + 1) ? d - c : c - d;
         if (cross(u, w) == 0.0 && dot(u, w) > 0.0) {
-          throw ConfigError(fmt::format("{}: the edges at vertex [{}, {}] fold back onto each other",
+          throw ConfigError(text::format("{}: the edges at vertex [{}, {}] fold back onto each other",
                                         key, shared.x, shared.y));
         }
         continue;
       }
       if (segments_meet(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n])) {
-        throw ConfigError(fmt::format(
+        throw ConfigError(text::format(
             "{} is self-intersecting: edge {} ([{}, {}] to [{}, {}]) meets edge {} ([{}, {}] to "
             "[{}, {}])",
             key, i, p[i].x, p[i].y, p[(i + 1) % n].x, p[(i + 1) % n].y, j, p[j].x, p[j].y,
@@ -112,7 +112,7 @@ void check_polygon(const std::vector<Vec2>& p, const std::string& key) {
     }
   }
   if (!(std::abs(polygon_area(p)) > 0.0)) {
-    throw ConfigError(fmt::format("{} encloses no area (degenerate polygon)", key));
+    throw ConfigError(text::format("{} encloses no area (degenerate polygon)", key));
   }
 }
 
@@ -130,15 +130,15 @@ bool polygons_meet(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
 void check_outline(const Outline& o, const std::string& key) {
   check_polygon(o.outer, key);
   for (std::size_t h = 0; h < o.holes.size(); ++h) {
-    const std::string hk = fmt::format("workpiece.holes[{}]", h);
+    const std::string hk = text::format("workpiece.holes[{}]", h);
     check_polygon(o.holes[h], hk);
     if (polygons_meet(o.outer, o.holes[h]) || !inside(o.outer, o.holes[h][0])) {
-      throw ConfigError(fmt::format("{} is not strictly inside {}", hk, key));
+      throw ConfigError(text::format("{} is not strictly inside {}", hk, key));
     }
     for (std::size_t g = 0; g < h; ++g) {
       if (polygons_meet(o.holes[g], o.holes[h]) || inside(o.holes[g], o.holes[h][0]) ||
           inside(o.holes[h], o.holes[g][0])) {
-        throw ConfigError(fmt::format("{} meets or contains workpiece.holes[{}]: holes must lie apart",
+        throw ConfigError(text::format("{} meets or contains workpiece.holes[{}]: holes must lie apart",
                                       hk, g));
       }
     }

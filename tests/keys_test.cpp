@@ -6,12 +6,14 @@
 
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "dexelmill/keys.hpp"
 #include "dexelmill/config/scenario.hpp"
+#include "../src/text.hpp"
 
 using namespace dexelmill;
 
@@ -183,4 +185,28 @@ TEST(Keys, TheDocumentedTableIsTheGeneratedOne) {
   ASSERT_NE(e, std::string::npos);
   EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), keys_markdown())
       << "docs/keys.md's key table is not the generated one: run\n  scripts/update_readme_tables.sh";
+}
+
+// The core's messages are formatted without fmt (src/text.hpp, the core links only Eigen): each
+// placeholder they use must print as fmt prints it (the independent reference here), so that a
+// message reads the same whichever builds it. Exact string equality: no tolerance.
+TEST(Text, FormatsAsFmtDoes) {
+  const double values[] = {0.0, -0.0, 1.0, 10.0, 100.0, 0.1, 0.3, 1e-4, 9.99e-5, 1e-5, 2.5e-7, 123456.789,
+                           1e15, 1e16, 1.5e16, 12345678901234567.0, -3.25, 6.02214076e23, 1.0 / 3.0,
+                           2e8, 7.0e8, 0.0003048, 5026.548245743669, std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::min(), std::numeric_limits<double>::max()};
+  for (double v : values) {
+    EXPECT_EQ(dexelmill::text::format("{}", v), fmt::format("{}", v)) << v;
+    EXPECT_EQ(dexelmill::text::format("{:g}", v), fmt::format("{:g}", v)) << v;
+    EXPECT_EQ(dexelmill::text::format("{:.4g}", v), fmt::format("{:.4g}", v)) << v;
+    EXPECT_EQ(dexelmill::text::format("{:.3g}", v), fmt::format("{:.3g}", v)) << v;
+    if (std::abs(v) < 1e20) {
+      EXPECT_EQ(dexelmill::text::format("{:.0f}", v), fmt::format("{:.0f}", v)) << v;
+    }
+  }
+  for (long long i : {0LL, -7LL, 64LL, 1234567890123LL}) EXPECT_EQ(dexelmill::text::format("{}", i), fmt::format("{}", i));
+  const std::string key = "tool.radius";
+  EXPECT_EQ(dexelmill::text::format("{} = {} is out of range: allowed {}{}, {}] {}", key, 0.5, "(", 0, 1e-3, "m"),
+            fmt::format("{} = {} is out of range: allowed {}{}, {}] {}", key, 0.5, "(", 0, 1e-3, "m"));
+  EXPECT_EQ(dexelmill::text::format("{}{}", std::string_view("a"), 3u), "a3");
 }
