@@ -78,7 +78,15 @@ target_include_directories(dexelmill_config PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_config PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_config PUBLIC dexelmill PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
 
-# Everything offline: scenario files, analytic references, error metrics, validations.
+# The frequency-domain stability solvers (zoa, sdm) and the chatter control's stability table, on
+# a StabilityProblem: the core and nothing of the configuration (the CNC adapters link it).
+add_library(dexelmill_stability src/analysis/stability.cpp)
+target_include_directories(dexelmill_stability PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_options(dexelmill_stability PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_stability PUBLIC dexelmill PRIVATE fmt::fmt Threads::Threads)
+
+# Everything offline: scenario files, the time-domain lobes, analytic references, error metrics,
+# validations.
 add_library(dexelmill_analysis
   src/analysis/exact.cpp
   src/analysis/error_metrics.cpp
@@ -97,13 +105,14 @@ add_library(dexelmill_analysis
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_analysis PUBLIC dexelmill dexelmill_config tomlplusplus::tomlplusplus fmt::fmt
+target_link_libraries(dexelmill_analysis PUBLIC dexelmill dexelmill_config dexelmill_stability tomlplusplus::tomlplusplus fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
 
 # The C interface for adapters (LinuxCNC HAL component, FMU).
 add_library(dexelmill_c STATIC src/c_api.cpp)
 target_compile_options(dexelmill_c PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_c PUBLIC dexelmill_analysis)
+# The scenario reader and the stability table: no offline analysis, no validation.
+target_link_libraries(dexelmill_c PUBLIC dexelmill_config dexelmill_stability PRIVATE fmt::fmt)
 
 add_executable(dexelmill_cli
   apps/dexelmill/main.cpp

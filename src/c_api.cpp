@@ -12,7 +12,7 @@
 
 #include <fmt/format.h>
 
-#include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/process.hpp"
 #include "dexelmill/config/scenario.hpp"
 
@@ -53,7 +53,7 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
       const auto t0 = std::chrono::steady_clock::now();
       std::string note;
       try {
-        raw->table = dexelmill::analysis::stability_table(raw->scenario, &note, 2, &raw->cancel);
+        raw->table = dexelmill::analysis::stability_table(raw->scenario.straight_cut(), raw->scenario.control, &note, 2, &raw->cancel);
       } catch (const dexelmill::analysis::LobesCancelled&) {
         note = "stability table: cancelled (closed before it was ready)";
       } catch (const std::exception& e) {

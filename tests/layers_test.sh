@@ -3,7 +3,11 @@
 #  - the real-time core (libdexelmill.a) needs nothing but Eigen and the C++ library: no undefined
 #    reference to fmt (used header-only), toml++ or nlohmann::json, nor to the configuration or
 #    the offline analysis;
-#  - the core's sources include no header of config/ or analysis/, config's none of analysis/.
+#  - the stability solvers (libdexelmill_stability.a) need the core only: nothing of config,
+#    toml++ or json; the C interface (libdexelmill_c.a: the HAL component) needs the core, config
+#    and the stability solvers: no analysis symbol beyond those libdexelmill_stability.a defines;
+#  - the core's sources include no header of config/ or analysis/ and none of fmt, config's none
+#    of analysis/.
 # usage: layers_test.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$1
@@ -21,10 +25,30 @@ if [ -n "$bad" ]; then
   echo "$bad"
   fail=1
 fi
+bad=$(nm -C -u "$build/libdexelmill_stability.a" | grep -E 'toml::|nlohmann::|dexelmill::config::|dexelmill::Scenario' | sort -u || true)
+if [ -n "$bad" ]; then
+  echo "libdexelmill_stability.a refers to the configuration:"
+  echo "$bad"
+  fail=1
+fi
+stability_defined=$(nm -C --defined-only "$build/libdexelmill_stability.a" | grep -o 'dexelmill::analysis::[^(]*' | sort -u)
+c_needs=$(nm -C -u "$build/libdexelmill_c.a" | grep -o 'dexelmill::analysis::[^(]*' | sort -u)
+bad=$(comm -23 <(echo "$c_needs") <(echo "$stability_defined") | grep . || true)
+if [ -n "$bad" ]; then
+  echo "libdexelmill_c.a (the HAL component's library) needs analysis beyond the stability solvers:"
+  echo "$bad"
+  fail=1
+fi
 core_sources=$(cd "$src" && ls src/*.cpp src/*.hpp include/dexelmill/*.hpp | grep -v '^src/c_api.cpp$')
 bad=$(cd "$src" && grep -ln '#include "dexelmill/\(config\|analysis\)/' $core_sources || true)
 if [ -n "$bad" ]; then
   echo "core sources that include config/ or analysis/ headers:"
+  echo "$bad"
+  fail=1
+fi
+bad=$(cd "$src" && grep -ln '#include <fmt/' $core_sources || true)
+if [ -n "$bad" ]; then
+  echo "core sources that include fmt:"
   echo "$bad"
   fail=1
 fi
@@ -34,5 +58,5 @@ if [ -n "$bad" ]; then
   echo "$bad"
   fail=1
 fi
-[ $fail -eq 0 ] && echo "layers: the core needs only Eigen; config needs only the core"
+[ $fail -eq 0 ] && echo "layers: the core needs only Eigen; config and the stability solvers only the core; the C interface no analysis beyond the stability solvers"
 exit $fail

@@ -10,6 +10,7 @@
 
 #include "dexelmill/control.hpp"
 #include "dexelmill/model.hpp"
+#include "dexelmill/stability_problem.hpp"
 #include "dexelmill/config/path.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -44,6 +45,9 @@ struct Scenario {
   std::vector<std::string> program_warnings;
   bool program_full_precision = false;  // G-code: the moves at full precision (GcodeProgram::full_precision)
   bool straight() const noexcept { return program.empty(); }
+  // The straight cut above (path.start, feed, feed_direction) on the model, for the stability
+  // solvers, whatever programme drives the run.
+  StabilityProblem straight_cut() const { return {model, start, feed, feed_direction}; }
   // The spindle's direction is known before the run: spindle.direction, or the programme's
   // M3 / M4. Otherwise a CNC adapter takes it from the machine (MachineSpindle).
   bool direction_given = false;

@@ -1,0 +1,107 @@
+// The frequency-domain stability solvers on a StabilityProblem (a model and one straight cut):
+//  - zoa: the zeroth-order solution of Altintas & Budak (1995): the directional matrix averaged
+//    over the tooth period, the eigenvalue problem det(I - a (1 - e^{-i w tau}) A0 G(iw)) = 0;
+//  - sdm: the semi-discretization method of Insperger & Stepan (2002, 2004) for the time-periodic
+//    delay equation, which stays correct at low radial immersion;
+// and the chatter control's stability table (sdm). A library of its own (dexelmill_stability): it
+// needs the core only, so the CNC adapters link it without the scenario files' analysis. The
+// time-domain lobes (the dexel model itself) are in lobes.hpp.
+//
+// Conventions (those of the simulator): tooth angle phi from +x, counter-clockwise; a tooth cuts
+// for entry <= phi <= exit; the chip is h = (f + dr) . (cos phi, sin phi) with dr the tool-centre
+// displacement against the previous tooth's pass.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <complex>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dexelmill/control.hpp"
+#include "dexelmill/io.hpp"
+#include "dexelmill/stability_problem.hpp"
+
+namespace dexelmill::analysis {
+
+struct Engagement {
+  double entry = -1.5707963267948966;  // rad, from the feed direction
+  double exit = 1.5707963267948966;    // rad
+  double feed_angle = 0.0;  // rad, the feed direction from +x in the simulator's frame
+};
+
+// Entry and exit angles of the problem's straight cut, in any direction, measured from the feed
+// direction: the band of material the tool meets across its path, half-way along the path's chord
+// through the workpiece (for the paper's +x cut: the workpiece's y extent against the path's y).
+// Throws ConfigError for a cut that does not move, a path that misses the workpiece, or one that meets more
+// than one band of material across the tool there (no constant engagement).
+Engagement engagement_of(const StabilityProblem& problem);
+
+// Frequency response G(iw) (m/N) of a structure in x and y (no cross terms).
+struct Frf {
+  std::complex<double> xx, yy;
+};
+Frf frf(const StructureParams& structure, double omega);
+
+// The tooth-period average A0 of the directional matrix (N/m^2 times N/(2 pi)), row = force
+// component, column = displacement component, in x and y (turned from the feed's frame by
+// e.feed_angle).
+std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
+                                                             Engagement e);
+
+// What a lobe computation accepts: spindle speeds (rev/min) and how many of them.
+inline constexpr double kMinLobeRpm = 10.0;
+inline constexpr double kMaxLobeRpm = 1.0e5;
+inline constexpr std::size_t kMaxLobeSpeeds = 10000;
+// Semi-discretization intervals per tooth period: at 800 one speed takes about 10 s (the state has
+// 800 M + 2 M rows for M modes), beyond it minutes.
+inline constexpr int kMaxSdmIntervals = 800;
+
+struct LobePoint {
+  double rpm = 0.0;
+  double critical_depth_m = 0.0;      // +inf where no chatter exists in the search range
+  double chatter_frequency_rad_s = 0.0;
+};
+
+struct LobeOptions {
+  std::vector<double> rpms;
+  unsigned jobs = 1;
+  int sdm_intervals = 0;              // 0: automatic (converged default)
+  double relative_tolerance = 0.004;  // of the critical depth, for sdm and time-domain bisection
+  std::function<void(double)> progress;
+  // sdm: this engagement instead of the workpiece's geometry (e.g. cut_engagement's).
+  std::optional<Engagement> engagement;
+  // Set from another thread to stop the sweep (LobesCancelled is thrown); may be null.
+  const std::atomic<bool>* cancel = nullptr;
+};
+// What a cancelled sweep throws.
+struct LobesCancelled : std::runtime_error {
+  LobesCancelled() : std::runtime_error("the lobe computation was cancelled") {}
+};
+
+std::vector<LobePoint> lobes_zoa(const StabilityProblem& problem, const std::vector<double>& rpms);
+std::vector<LobePoint> lobes_sdm(const StabilityProblem& problem, const LobeOptions& options);
+
+// The chatter control's stability table (sdm over control's [rpm_min, rpm_max] at control.speeds
+// equally spaced speeds; critical depths beyond the search range stand as kMaxInputDepth). Empty,
+// with the reason in *note, when the range is not given, the structure is rigid or the force law
+// is not linear; otherwise *note says the deepest stable cut of the range.
+// cancel: as LobeOptions::cancel.
+StabilityTable stability_table(const StabilityProblem& problem, const ControlParams& control,
+                               std::string* note = nullptr, unsigned jobs = 1,
+                               const std::atomic<bool>* cancel = nullptr);
+
+// Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L).
+double zoa_minimum_depth(const StabilityProblem& problem);
+
+// Spectral radius of the SDM monodromy matrix at one speed and depth (exposed for tests).
+double sdm_spectral_radius(const StabilityProblem& problem, double rpm, double depth, int intervals,
+                           double* chatter_frequency_rad_s = nullptr, const Engagement* engagement = nullptr);
+int sdm_default_intervals(const StabilityProblem& problem, double rpm);
+// Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
+int sdm_axial_slices(const StabilityProblem& problem, double rpm, double depth, int intervals);
+
+}  // namespace dexelmill::analysis

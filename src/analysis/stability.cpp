@@ -1,0 +1,465 @@
+// The frequency-domain stability solvers (zoa, sdm) and the chatter control's stability table,
+// on a StabilityProblem (include/dexelmill/analysis/stability.hpp).
+#include "dexelmill/analysis/stability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <Eigen/Dense>
+#include <fmt/format.h>
+#include <limits>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "lobe_search.hpp"
+
+namespace dexelmill::analysis {
+
+using namespace search;
+
+namespace {
+
+using cd = std::complex<double>;
+
+// Integrals of cos^2, sin^2 and sin cos over [a, b].
+struct TrigIntegrals {
+  double c2 = 0.0, s2 = 0.0, sc = 0.0;
+};
+TrigIntegrals integrate(double a, double b) {
+  TrigIntegrals t;
+  if (b <= a) return t;
+  t.c2 = 0.5 * (b - a) + 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
+  t.s2 = 0.5 * (b - a) - 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
+  t.sc = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
+  return t;
+}
+
+// The directional matrix integrated over an angle range: H = int g(phi) [..] dphi.
+Eigen::Matrix2d directional(const ForceLaw& law, const TrigIntegrals& t) {
+  Eigen::Matrix2d h;
+  h << -law.kr * t.c2 + law.kt * t.sc, -law.kr * t.sc + law.kt * t.s2,
+      -law.kr * t.sc - law.kt * t.c2, -law.kr * t.s2 - law.kt * t.sc;
+  return h;
+}
+
+// A directional matrix of the feed's frame (force and displacement along and across the feed) in
+// x and y: R H R^T with R the turn by the feed angle.
+Eigen::Matrix2d to_xy(const Eigen::Matrix2d& h, double feed_angle) {
+  if (feed_angle == 0.0) return h;
+  Eigen::Matrix2d rot;
+  rot << std::cos(feed_angle), -std::sin(feed_angle), std::sin(feed_angle), std::cos(feed_angle);
+  return rot * h * rot.transpose();
+}
+
+// Integral of g over [p0, p1] (a span shorter than 2 pi) against the engagement [entry, exit].
+TrigIntegrals engaged(double p0, double p1, Engagement e) {
+  const double shift = 2.0 * kPi * std::floor((p0 + kPi) / (2.0 * kPi));
+  p0 -= shift;
+  p1 -= shift;  // p0 in [-pi, pi)
+  TrigIntegrals total;
+  auto add = [&](double a, double b) {
+    const TrigIntegrals t = integrate(std::max(a, e.entry), std::min(b, e.exit));
+    total.c2 += t.c2;
+    total.s2 += t.s2;
+    total.sc += t.sc;
+  };
+  add(p0, std::min(p1, kPi));
+  if (p1 > kPi) add(p0 - 2.0 * kPi, p1 - 2.0 * kPi);
+  return total;
+}
+
+
+}  // namespace
+
+Engagement engagement_of(const StabilityProblem& sc) {
+  if (sc.feed <= 0.0) throw ConfigError("stability lobes need a cut that moves: path.feed > 0");
+  const double r = sc.model.tool.radius;
+  // In the simulator's frame: mirrored at y = 0 for a clockwise spindle (Model::clockwise), where
+  // the same cut turns counter-clockwise; stability is the same in both frames.
+  const double m = sc.model.clockwise ? -1.0 : 1.0;
+  const WorkpieceParams& w = sc.model.workpiece;
+  Outline o = w.shape();
+  if (m < 0.0) o = o.mirrored_y();
+  const double angle = m * sc.feed_direction;
+  const Vec2 dir{std::cos(angle), std::sin(angle)};
+  const Vec2 side{-dir.y, dir.x};
+  const Vec2 start{sc.start.x, m * sc.start.y};
+  const auto misses = [&] {
+    return ConfigError(fmt::format("the path from [{}, {}] m at {} deg misses the workpiece with tool radius {} m",
+                                   sc.start.x, sc.start.y, sc.feed_direction * 180.0 / kPi, r));
+  };
+  // Half-way along the chord of the widest line of the band through the material.
+  double s_mid = 0.0, widest = -1.0;
+  for (int k = 0; k <= 64; ++k) {
+    const double off = r * (2.0 * k / 64.0 - 1.0);
+    const std::vector<double> c = crossings_along(o, start + off * side, dir);
+    for (std::size_t i = 0; i + 1 < c.size(); i += 2) {
+      if (c[i + 1] - c[i] > widest) {
+        widest = c[i + 1] - c[i];
+        s_mid = 0.5 * (c[i] + c[i + 1]);
+      }
+    }
+  }
+  if (widest <= 0.0) throw misses();
+  // Across the path there: the material's pieces, in units of the radius.
+  const std::vector<double> c = crossings_along(o, start + s_mid * dir, side);
+  double lo = 2.0, hi = -2.0;
+  int bands = 0;
+  for (std::size_t i = 0; i + 1 < c.size(); i += 2) {
+    const double a = std::max(c[i] / r, -1.0), b = std::min(c[i + 1] / r, 1.0);
+    if (b <= a) continue;
+    ++bands;
+    lo = a;
+    hi = b;
+  }
+  if (bands == 0) throw misses();
+  if (bands > 1) {
+    throw ConfigError(fmt::format(
+        "stability lobes need one band of material across the tool's path; the path at {} deg meets {} "
+        "(a wall, a hole) half-way through the workpiece",
+        sc.feed_direction * 180.0 / kPi, bands));
+  }
+  return {std::asin(std::clamp(lo, -1.0, 1.0)), std::asin(std::clamp(hi, -1.0, 1.0)), angle};
+}
+
+Frf frf(const StructureParams& s, double omega) {
+  Frf g{0.0, 0.0};
+  for (const Oscillator& o : oscillators(s)) {
+    const double r = omega / o.omega;
+    const cd h = (1.0 / o.stiffness) / cd(1.0 - r * r, 2.0 * o.zeta * r);
+    (o.direction == 0 ? g.xx : g.yy) += h;
+  }
+  return g;
+}
+
+std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
+                                                             Engagement e) {
+  const Eigen::Matrix2d h = to_xy(directional(law, integrate(e.entry, e.exit)), e.feed_angle) * (teeth / (2.0 * kPi));
+  return {{{h(0, 0), h(0, 1)}, {h(1, 0), h(1, 1)}}};
+}
+
+namespace {
+
+struct ZoaCurvePoint {
+  double omega;
+  cd lambda[2];
+  bool valid[2];
+};
+
+std::vector<ZoaCurvePoint> zoa_curve(const StabilityProblem& sc, int points) {
+  const auto osc = oscillators(sc.model.structure);
+  double wmin = kInf, wmax = 0.0;
+  for (const auto& o : osc) {
+    wmin = std::min(wmin, o.omega);
+    wmax = std::max(wmax, o.omega);
+  }
+  const auto a0 = mean_directional_matrix(sc.model.cutting, sc.model.tool.teeth, engagement_of(sc));
+  std::vector<ZoaCurvePoint> curve(points);
+  const double lo = std::log(0.3 * wmin), hi = std::log(4.0 * wmax);
+  cd prev[2] = {0.0, 0.0};
+  for (int i = 0; i < points; ++i) {
+    const double w = std::exp(lo + (hi - lo) * i / (points - 1));
+    const Frf g = frf(sc.model.structure, w);
+    // Eigenvalues of A0 diag(Gxx, Gyy).
+    const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
+    const cd tr = m00 + m11, det = m00 * m11 - m01 * m10;
+    const cd disc = std::sqrt(tr * tr * 0.25 - det);
+    cd l1 = tr * 0.5 + disc, l2 = tr * 0.5 - disc;
+    if (i > 0 && std::abs(l1 - prev[0]) + std::abs(l2 - prev[1]) > std::abs(l2 - prev[0]) + std::abs(l1 - prev[1])) {
+      std::swap(l1, l2);  // follow the branches continuously
+    }
+    prev[0] = l1;
+    prev[1] = l2;
+    curve[i].omega = w;
+    curve[i].lambda[0] = l1;
+    curve[i].lambda[1] = l2;
+    for (int b = 0; b < 2; ++b) curve[i].valid[b] = curve[i].lambda[b].real() > 0.0;
+  }
+  return curve;
+}
+
+}  // namespace
+
+std::vector<LobePoint> lobes_zoa(const StabilityProblem& sc, const std::vector<double>& rpms) {
+  require_flexible(sc.model);
+  require_linear_law(sc.model, "zoa");
+  require_speeds(rpms);
+  if (!sc.model.tool.uniform_pitch()) {
+    throw ConfigError(
+        "tool.pitch_deg: the zeroth-order method (zoa) assumes uniform pitch, one delay for all teeth; "
+        "for a variable-pitch cutter use --method sdm (one delay per tooth) or time-domain");
+  }
+  const int teeth = sc.model.tool.teeth;
+  const auto curve = zoa_curve(sc, 20000);
+  std::vector<LobePoint> out(rpms.size());
+  for (std::size_t r = 0; r < rpms.size(); ++r) out[r] = {rpms[r], kInf, 0.0};
+  if (rpms.empty()) return out;
+  // The speeds in ascending order, so that each curve segment visits only the speeds it spans.
+  std::vector<std::size_t> order(rpms.size());
+  for (std::size_t r = 0; r < order.size(); ++r) order[r] = r;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rpms[a] < rpms[b]; });
+  std::vector<double> sorted(rpms.size());
+  for (std::size_t r = 0; r < order.size(); ++r) sorted[r] = rpms[order[r]];
+  const double rpm_min = sorted.front();
+  const int k_max = static_cast<int>(std::ceil(60.0 * curve.back().omega / (teeth * 2.0 * kPi * rpm_min))) + 1;
+  for (int b = 0; b < 2; ++b) {
+    for (int k = 0; k <= k_max; ++k) {
+      for (std::size_t i = 0; i + 1 < curve.size(); ++i) {
+        if (!curve[i].valid[b] || !curve[i + 1].valid[b]) continue;
+        auto point = [&](const ZoaCurvePoint& c, double* rpm, double* depth) {
+          const cd l = c.lambda[b];
+          const double psi = std::atan(l.imag() / l.real());
+          const double theta = 2.0 * psi + kPi + 2.0 * kPi * k;  // omega tau
+          *rpm = 60.0 * c.omega / (teeth * theta);
+          *depth = 1.0 / (2.0 * l.real());
+        };
+        double r0, a0, r1, a1;
+        point(curve[i], &r0, &a0);
+        point(curve[i + 1], &r1, &a1);
+        const double lo = std::min(r0, r1), hi = std::max(r0, r1);
+        if (hi == lo) continue;
+        for (auto it = std::lower_bound(sorted.begin(), sorted.end(), lo); it != sorted.end() && *it <= hi; ++it) {
+          const std::size_t r = order[static_cast<std::size_t>(it - sorted.begin())];
+          const double w = (rpms[r] - r0) / (r1 - r0);
+          const double a = a0 + w * (a1 - a0);
+          if (a < out[r].critical_depth_m) {
+            out[r].critical_depth_m = a;
+            out[r].chatter_frequency_rad_s = curve[i].omega + w * (curve[i + 1].omega - curve[i].omega);
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+double zoa_minimum_depth(const StabilityProblem& sc) {
+  require_flexible(sc.model);
+  const auto curve = zoa_curve(sc, 200000);
+  double best = 0.0;
+  for (const auto& c : curve) {
+    for (int b = 0; b < 2; ++b) best = std::max(best, c.lambda[b].real());
+  }
+  return best > 0.0 ? 1.0 / (2.0 * best) : kInf;
+}
+
+int sdm_axial_slices(const StabilityProblem& sc, double rpm, double depth, int intervals) {
+  if (sc.model.tool.helix == 0.0) return 1;
+  const double lag = depth * std::tan(sc.model.tool.helix) / sc.model.tool.radius;
+  const double per_interval = 2.0 * kPi / (sc.model.tool.teeth * intervals);
+  (void)rpm;
+  return std::clamp(static_cast<int>(std::ceil(10.0 * lag / per_interval)), 8, 2000);
+}
+
+int sdm_default_intervals(const StabilityProblem& sc, double rpm) {
+  double fmax = 0.0;
+  for (const auto& o : oscillators(sc.model.structure)) fmax = std::max(fmax, o.omega / (2.0 * kPi));
+  const double tau = 60.0 / (rpm * sc.model.tool.teeth);
+  // 60 intervals per period of the highest mode, at least 60: the critical depth is then within
+  // 0.3 % of its converged value (tests/lobes_test.cpp checks against 4x the intervals).
+  return std::clamp(static_cast<int>(std::ceil(60.0 * tau * fmax)), 60, 200);
+}
+
+double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth, int m,
+                           double* chatter_frequency, const Engagement* given) {
+  const auto osc = oscillators(sc.model.structure);
+  const int M = static_cast<int>(osc.size());
+  const int ny = 2 * M;
+  const int teeth = sc.model.tool.teeth;
+  const Tool tool = Tool::compile(sc.model.tool);
+  const Engagement e = given != nullptr ? *given : engagement_of(sc);
+  const double omega_spindle = rpm * 2.0 * kPi / 60.0;
+  // The principal period and the delays. Uniform pitch: the system repeats every tooth period
+  // and every tooth cuts what the one before it left one tooth period earlier: one delay, m
+  // intervals. Variable pitch (Altintas, Engin, Budak 1999; Insperger & Stepan 2004): it repeats
+  // once a revolution, and tooth j cuts the surface left by the tooth ahead of it (j + 1), so its
+  // delay is the pitch between them over the spindle speed: one delay per tooth, m intervals per
+  // mean tooth period, m N per revolution.
+  struct DelayGroup {
+    double delay = 0.0;       // s
+    std::vector<int> teeth;   // the teeth with this delay
+    int back = 0;             // the delayed value lies between q_{i-back} and q_{i-back-1} ...
+    double weight = 0.0;      // ... with this weight on q_{i-back-1} (linear interpolation)
+  };
+  std::vector<DelayGroup> groups;
+  const bool uniform = sc.model.tool.uniform_pitch();
+  const double tooth_period = 2.0 * kPi / (omega_spindle * teeth);
+  const double period = uniform ? tooth_period : 2.0 * kPi / omega_spindle;
+  const int intervals = uniform ? m : m * teeth;
+  const double dt = period / intervals;
+  if (uniform) {
+    DelayGroup g{tooth_period, {}, 0, 0.0};
+    for (int j = 0; j < teeth; ++j) g.teeth.push_back(j);
+    groups.push_back(g);
+  } else {
+    for (int j = 0; j < teeth; ++j) {
+      const double ahead = j + 1 < teeth ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi;
+      groups.push_back({(ahead - tool.angle[j]) / omega_spindle, {j}, 0, 0.0});
+    }
+  }
+  // A helical tool (axial discretisation): the directional matrix is the mean over axial slices,
+  // slice k's teeth lagging by (k + 1/2) a tan(helix) / (K r); K so that a slice lags by no more
+  // than a tenth of an interval's turn, at least 8 (sdm_axial_slices).
+  const int slices = sdm_axial_slices(sc, rpm, depth, m);
+  const double lag_per_slice = depth * tool.tan_helix_over_radius / slices;
+  int history = 1;  // samples q_{i-1} .. q_{i-history} kept in the state
+  for (DelayGroup& g : groups) {
+    // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).
+    const double s = g.delay / dt - 0.5;
+    g.back = static_cast<int>(std::floor(s));
+    g.weight = s - g.back;
+    history = std::max(history, g.back + 1);
+  }
+  const int n = ny + history * M;
+  // Rows of q_{i-k} in the state z = [y; q_{i-1}; ...; q_{i-history}] (q_i is the top of y).
+  const auto row_of = [&](int k) { return k == 0 ? 0 : ny + (k - 1) * M; };
+
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(ny, ny);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, M);   // modal q -> xy displacement
+  Eigen::VectorXd W(M);
+  for (int i = 0; i < M; ++i) {
+    L(i, M + i) = 1.0;
+    L(M + i, i) = -osc[i].omega * osc[i].omega;
+    L(M + i, M + i) = -2.0 * osc[i].zeta * osc[i].omega;
+    P(osc[i].direction, i) = 1.0;
+    W(i) = osc[i].omega * osc[i].omega / osc[i].stiffness;
+  }
+
+  Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(2 * ny, 2 * ny);
+  std::vector<Eigen::MatrixXd> R(groups.size());
+  Eigen::MatrixXd next(n, n);
+  for (int i = 0; i < intervals; ++i) {
+    // Each group's directional matrix averaged over the interval: q -> q'' gains R_g.
+    const double t0 = i * dt;
+    Eigen::MatrixXd R_sum = Eigen::MatrixXd::Zero(M, M);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+      for (int j : groups[g].teeth) {
+        // The tooth's angle from the feed direction; a helical tooth's axial slice k lags it.
+        for (int k = 0; k < slices; ++k) {
+          const double p0 = omega_spindle * t0 + tool.angle[j] - e.feed_angle - (k + 0.5) * lag_per_slice;
+          h += to_xy(directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e)), e.feed_angle);
+        }
+      }
+      h /= omega_spindle * dt * slices;  // time average, and the mean over the slices
+      R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
+      R_sum += R[g];
+    }
+    // y' = A y - sum_g R~_g q(t - delay_g), A = L + R~: over the interval, with the delayed
+    // values held, y_{i+1} = exp(A dt) y_i + int_0^dt exp(A s) ds B_g q_g, B_g = [0; -R_g].
+    aug.setZero();
+    aug.topLeftCorner(ny, ny) = L;
+    aug.block(M, 0, M, M) += R_sum;
+    aug.topRightCorner(ny, ny).setIdentity();
+    const Eigen::MatrixXd E = (aug * dt).exp();
+    const Eigen::MatrixXd Pi = E.topLeftCorner(ny, ny);
+    const Eigen::MatrixXd Phi = E.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
+    next.topRows(ny) = Pi * Z.topRows(ny);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+      const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
+      const DelayGroup& d = groups[g];
+      next.topRows(ny) += Q * ((1.0 - d.weight) * Z.middleRows(row_of(d.back), M) +
+                               d.weight * Z.middleRows(row_of(d.back + 1), M));
+    }
+    // Shift the history: q_{i} becomes q_{(i+1)-1}, and so on.
+    next.middleRows(ny, M) = Z.topRows(M);
+    if (history > 1) next.middleRows(ny + M, (history - 1) * M) = Z.middleRows(ny, (history - 1) * M);
+    Z.swap(next);
+  }
+  const Eigen::VectorXcd mu = Z.eigenvalues();
+  Eigen::Index k = 0;
+  const double rho = mu.cwiseAbs().maxCoeff(&k);
+  if (chatter_frequency != nullptr) {
+    // The eigenvalue fixes w only up to multiples of the tooth frequency: w = +-arg(mu)/tau +
+    // 2 pi j / tau. Take the alias at which the regenerative loop has the most negative real
+    // response (largest Re of the zeroth-order eigenvalue), where chatter physically occurs.
+    const double tau = period;  // aliases are 2 pi / period apart
+    const double base = std::abs(std::arg(mu(k))) / tau;
+    double wmax = 0.0;
+    for (const auto& o : osc) wmax = std::max(wmax, o.omega);
+    const auto a0 = mean_directional_matrix(sc.model.cutting, teeth, e);
+    double best = 0.0, best_re = -kInf;
+    for (int j = 0; j < 400; ++j) {
+      for (double w : {base + 2.0 * kPi * j / tau, -base + 2.0 * kPi * (j + 1) / tau}) {
+        if (w <= 0.0 || w > 4.0 * wmax) continue;
+        const Frf g = frf(sc.model.structure, w);
+        const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
+        const cd tr = m00 + m11, disc = std::sqrt(tr * tr * 0.25 - (m00 * m11 - m01 * m10));
+        const double re = std::max((tr * 0.5 + disc).real(), (tr * 0.5 - disc).real());
+        if (re > best_re) {
+          best_re = re;
+          best = w;
+        }
+      }
+    }
+    *chatter_frequency = best;
+  }
+  return rho;
+}
+
+std::vector<LobePoint> lobes_sdm(const StabilityProblem& sc, const LobeOptions& opt) {
+  require_flexible(sc.model);
+  require_linear_law(sc.model, "sdm");
+  require_speeds(opt.rpms);
+  if (opt.sdm_intervals < 0 || opt.sdm_intervals > kMaxSdmIntervals) {
+    throw ConfigError(fmt::format("--sdm-intervals = {} is out of range: allowed 0 (automatic) to {}",
+                                  opt.sdm_intervals, kMaxSdmIntervals));
+  }
+  engagement_of(sc);
+  const double a_min = zoa_minimum_depth(sc);
+  // Scan up from half the zeroth-order minimum (flip lobes at low immersion may lie below it).
+  const double start = std::isfinite(a_min) ? 0.5 * a_min : 1e-4;
+  return sweep(opt, [&](std::size_t i) {
+    const double rpm = opt.rpms[i];
+    const int m = opt.sdm_intervals > 0 ? opt.sdm_intervals : sdm_default_intervals(sc, rpm);
+    double f = 0.0;
+    return bisect_depth(rpm, start, opt.relative_tolerance,
+                        [&](double a, double* freq) {
+                          return sdm_spectral_radius(sc, rpm, a, m, freq,
+                                                     opt.engagement ? &*opt.engagement : nullptr) > 1.0;
+                        },
+                        &f);
+  });
+}
+
+StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& c, std::string* note,
+                               unsigned jobs, const std::atomic<bool>* cancel) {
+  StabilityTable t;
+  auto say = [note](std::string s) {
+    if (note != nullptr) *note = std::move(s);
+  };
+  if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0) {
+    say("machine.spindle_rpm not given: the chatter control does not move the spindle");
+    return t;
+  }
+  if (sc.model.structure.kind == StructureKind::rigid) {
+    say("structure.model = \"rigid\": no chatter, the chatter control is disabled");
+    return t;
+  }
+  if (!sc.model.cutting.linear()) {
+    say("Kienzle's law (cutting.mt, mr > 0): the stability table needs the linear law; the chatter control is disabled");
+    return t;
+  }
+  LobeOptions opt;
+  opt.jobs = std::max(1u, jobs);
+  opt.cancel = cancel;
+  for (int k = 0; k < c.speeds; ++k) opt.rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+  const std::vector<LobePoint> pts = lobes_sdm(sc, opt);
+  double deepest = 0.0, at = 0.0;
+  for (const LobePoint& p : pts) {
+    // Beyond the search range there is no chatter: the input's largest depth stands for it.
+    const double d = std::isfinite(p.critical_depth_m) ? p.critical_depth_m : kMaxInputDepth;
+    t.rpm.push_back(p.rpm);
+    t.depth.push_back(d);
+    if (d > deepest) {
+      deepest = d;
+      at = p.rpm;
+    }
+  }
+  say(fmt::format("stability table (the straight cut's engagement): {} speeds by sdm in [{:g}, {:g}] rev/min; the deepest stable cut is {:.4g} mm at "
+                  "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
+                  pts.size(), c.rpm_min, c.rpm_max, deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+  return t;
+}
+
+}  // namespace dexelmill::analysis
