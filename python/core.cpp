@@ -49,8 +49,7 @@ struct PyProcess {
 };
 struct PyCycle {
   PyOutput output;
-  ChatterReading chatter;
-  Controller::Out control;
+  ProcessOutput po;  // the monitor's reading and the controller's commands (kProcessFields)
 };
 
 // A state as bytes and back (Simulator and Process have the same save/load contract).
@@ -149,6 +148,11 @@ PYBIND11_MODULE(_core, m) {
     for (const OutputField& f : kOutputFields) l.append(py::make_tuple(f.name, f.unit, f.meaning));
     return l;
   });
+  m.def("process_fields", [] {
+    py::list l;
+    for (const ProcessField& f : kProcessFields) l.append(py::make_tuple(f.name, f.unit, f.meaning));
+    return l;
+  });
 
   auto output = py::class_<PyOutput>(m, "Output", "One cycle's Output: the fields of dexelmill.OUTPUT_FIELDS as "
                                                   "attributes (SI units), chip (m, one per tooth), result");
@@ -218,28 +222,21 @@ PYBIND11_MODULE(_core, m) {
           "One cycle: time (s), the programmed and present speeds (rev/min), depth (m), force (N), the online "
           "flag; returns the critical depth (m), the stable speed (rev/min), the override and feed scale.");
 
-  py::class_<PyCycle>(m, "Cycle", "One cycle of the process loop: the simulator's Output, the online monitor's "
-                                  "reading and the controller's commands")
+  auto cycle_class = py::class_<PyCycle>(m, "Cycle", "One cycle of the process loop: the simulator's Output, and the "
+                                              "fields of dexelmill.PROCESS_FIELDS (the online monitor's reading, "
+                                              "the controller's commands) as attributes")
       .def_property_readonly("output", [](const PyCycle& c) { return c.output; }, "the simulator's Output")
-      .def_property_readonly("result_code", [](const PyCycle& c) { return c.output.result; })
-      .def_property_readonly("chatter", [](const PyCycle& c) { return c.chatter.on; }, "the online chatter flag")
-      .def_property_readonly("chatter_frequency_rad_s", [](const PyCycle& c) { return c.chatter.frequency_rad_s; },
-                             "rad/s, 0 while the flag is down")
-      .def_property_readonly("chatter_level_m", [](const PyCycle& c) { return c.chatter.level_m; },
-                             "m, RMS of the tooth-period third differences, last block")
-      .def_property_readonly("chatter_growth_per_s", [](const PyCycle& c) { return c.chatter.growth_per_s; },
-                             "1/s, fitted growth rate of the non-synchronous vibration")
-      .def_property_readonly("critical_depth", [](const PyCycle& c) { return c.control.critical_depth; },
-                             "m, the stability table's limit at the present speed (0: no controller)")
-      .def_property_readonly("stable_rpm", [](const PyCycle& c) { return c.control.stable_rpm; }, "rev/min")
-      .def_property_readonly("no_stable_speed", [](const PyCycle& c) { return c.control.no_stable_speed; })
-      .def_property_readonly("spindle_override", [](const PyCycle& c) { return c.control.spindle_override; },
-                             "factor on the programmed speed")
-      .def_property_readonly("feed_scale", [](const PyCycle& c) { return c.control.feed_scale; },
-                             "factor on the programmed feed (the adaptive feed)")
-      .def_property_readonly("force", [](const PyCycle& c) { return c.control.force; },
-                             "N, the controller's filtered resultant force")
-      .def_property_readonly("speed_changes", [](const PyCycle& c) { return c.control.speed_changes; });
+      .def_property_readonly("result_code", [](const PyCycle& c) { return c.output.result; });
+  for (const ProcessField& f : kProcessFields) {
+    const auto get = f.get;
+    const FieldType type = f.type;
+    cycle_class.def_property_readonly(f.name, [get, type](const PyCycle& c) -> py::object {
+      const double v = get(c.po);
+      if (type == FieldType::boolean) return py::bool_(v != 0.0);
+      if (type != FieldType::real) return py::int_(static_cast<long long>(v));
+      return py::float_(v);
+    }, (std::string(f.meaning) + (f.unit[0] != 0 ? std::string(" (") + f.unit + ")" : "")).c_str());
+  }
 
   py::class_<PyProcess>(m, "Process",
                         "The process loop every adapter runs (the HAL component, the FMU, `dexelmill run`): spindle "
@@ -273,8 +270,7 @@ PYBIND11_MODULE(_core, m) {
             c.output.result = static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm}, po));
             c.output.o = po.sim;
             c.output.teeth = p.teeth;
-            c.chatter = po.chatter;
-            c.control = po.control;
+            c.po = po;
             return c;
           },
           py::arg("u_x"), py::arg("u_y"), py::arg("spindle_rpm"), py::arg("depth"), py::arg("programmed_rpm") = -1.0,

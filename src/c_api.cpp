@@ -103,7 +103,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   o->tq = out.torque;
   o->fz = out.fz;
   o->chip = out.chip_max;
-  o->depth_used = sim_in.depth;
+  o->depth_used = h->out.depth;
   o->chatter_on = ch.on ? 1 : 0;
   o->chatter_freq = ch.frequency_rad_s;
   o->chatter_lvl = ch.level_m;

@@ -49,6 +49,7 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
     }
   }
   if (reversed_) in.depth = 0.0;  // the tool follows the command, nothing is cut
+  out.depth = in.depth;
   Result r = sim_->update(in, out.sim);
   if (reversed_) {
     out.sim.flags |= flag::spindle_reversed;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
+#include <set>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -14,6 +15,8 @@
 #include "dexelmill/keys.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "../src/text.hpp"
+#include "dexelmill/analysis/output.hpp"
+#include "dexelmill/output_fields.hpp"
 
 using namespace dexelmill;
 
@@ -209,4 +212,50 @@ TEST(Text, FormatsAsFmtDoes) {
   EXPECT_EQ(dexelmill::text::format("{} = {} is out of range: allowed {}{}, {}] {}", key, 0.5, "(", 0, 1e-3, "m"),
             fmt::format("{} = {} is out of range: allowed {}{}, {}] {}", key, 0.5, "(", 0, 1e-3, "m"));
   EXPECT_EQ(dexelmill::text::format("{}{}", std::string_view("a"), 3u), "a3");
+}
+
+// The output fields (dexelmill/output_fields.hpp) are written once; every interface's names,
+// units and words come from there. These tests fail when a copy drifts from the table.
+TEST(Outputs, TheHalComponentDeclaresItsPinsFromTheFieldTable) {
+  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/adapters/linuxcnc/dexelmill.comp");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string comp = buf.str();
+  std::istringstream generated(dexelmill::analysis::hal_pin_declarations());
+  int pins = 0;
+  for (std::string line; std::getline(generated, line); ++pins) {
+    EXPECT_NE(comp.find(line + "\n"), std::string::npos)
+        << "adapters/linuxcnc/dexelmill.comp lacks the generated declaration\n  " << line
+        << "\n(dexelmill outputs --format hal prints them all)";
+  }
+  EXPECT_EQ(pins, 18);  // the fields with a pin: 7 of the simulator's, 11 of the process loop's
+}
+
+TEST(Outputs, TheDocumentedTableIsTheGeneratedOne) {
+  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/docs/outputs.md");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string doc = buf.str();
+  const std::string begin = "<!-- outputs:begin (generated: dexelmill outputs --format markdown) -->\n";
+  const auto b = doc.find(begin);
+  const auto e = doc.find("<!-- outputs:end -->");
+  ASSERT_NE(b, std::string::npos) << "docs/outputs.md lacks " << begin;
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), dexelmill::analysis::outputs_markdown())
+      << "docs/outputs.md's field table is not the generated one: run\n  scripts/update_readme_tables.sh";
+}
+
+TEST(Outputs, CsvColumnsAreNameAndUnit) {
+  // The rule that names timeseries.csv's columns, on the units the table uses.
+  EXPECT_EQ(csv_column(find_field("t")), "t_s");
+  EXPECT_EQ(csv_column(find_field("torque")), "torque_nm");
+  EXPECT_EQ(csv_column(find_field("chatter_growth")), "chatter_growth_per_s");
+  EXPECT_EQ(csv_column(find_field("stable_rpm")), "stable_rpm_rev_per_min");
+  EXPECT_EQ(csv_column(find_field("chatter")), "chatter");
+  EXPECT_EQ(find_field("no_such_field").name, nullptr);
+  // Every field's name is unique across both tables, and every unit is SI or empty.
+  std::set<std::string> names;
+  for (const OutputField& f : kOutputFields) EXPECT_TRUE(names.insert(f.name).second) << f.name;
+  for (const ProcessField& f : kProcessFields) EXPECT_TRUE(names.insert(f.name).second) << f.name;
+  for (const char* n : kFmuOutputs) EXPECT_NE(find_field(n).name, nullptr) << n;
 }

@@ -41,37 +41,36 @@ std::vector<Variable> make_variables() {
   input(In::spindle_rpm, "spindle_rpm", "rev/min", key("spindle.rpm").value,
         "spindle speed, >= 0, turning in spindle.direction");
   input(In::depth, "depth", "m", key("cutting.depth").value, "axial depth of cut (z_input = false)");
-  const auto output = [&](Out o, const char* name, Type type, const char* unit, const char* what) {
+  // The outputs: fields of dexelmill/output_fields.hpp (name, unit, type and meaning from there), and
+  // the update's result code.
+  const auto output = [&](int o, const char* name, Type type, std::string unit, std::string what) {
     Variable x;
     x.name = name;
     x.causality = Causality::output;
     x.type = type;
+    for (char& c : unit) c = c == ' ' ? '.' : c;  // FMI's unit names: N.m
     x.unit = unit;
-    x.description = what;
-    x.out = static_cast<int>(o);
+    x.description = std::move(what);
+    x.out = o;
     add(x);
   };
-  output(Out::x, "x", Type::real, "m", "tool centre x (deflected when the structure is not rigid)");
-  output(Out::y, "y", Type::real, "m", "tool centre y");
-  output(Out::fx, "fx", Type::real, "N", "cutting force on the tool, x, last process step");
-  output(Out::fy, "fy", Type::real, "N", "cutting force on the tool, y");
-  output(Out::fz, "fz", Type::real, "N", "axial force on the tool (cutting.ka), + along +z");
-  output(Out::torque, "torque", Type::real, "N.m", "cutting torque");
-  output(Out::chip_max, "chip_max", Type::real, "m", "largest chip thickness of the teeth");
-  output(Out::dexels, "dexels", Type::integer, "", "dexels in the workpiece (all slices)");
-  output(Out::chatter, "chatter", Type::boolean, "", "online chatter indicator (once-per-tooth samples)");
-  output(Out::chatter_frequency, "chatter_frequency", Type::real, "Hz", "chatter frequency, 0 without chatter");
-  output(Out::chatter_level, "chatter_level", Type::real, "m", "RMS of the once-per-tooth deflection differences");
-  std::string flags = "Output::flags of the step's last cycle, the sum of the bits:";
-  for (const FlagText& f : flag_texts()) flags += fmt::format(" {} {},", f.bit, f.name);
-  flags.back() = ' ';
-  flags += "(dexelmill's flag table: docs/fmu.md)";
-  output(Out::flags, "flags", Type::integer, "", flags.c_str());
+  for (std::size_t k = 0; k < kFmuOutputs.size(); ++k) {
+    const FieldView f = find_field(kFmuOutputs[k]);
+    const Type type = f.type == FieldType::boolean ? Type::boolean : f.type == FieldType::real ? Type::real : Type::integer;
+    std::string what = f.meaning;
+    if (std::string_view(f.name) == "flags") {
+      what = "the flag bits of the step's last cycle, their sum:";
+      for (const FlagText& ft : flag_texts()) what += fmt::format(" {} {},", ft.bit, ft.name);
+      what.back() = ' ';
+      what += "(dexelmill's flag table: docs/fmu.md)";
+    }
+    output(static_cast<int>(k), f.name, type, f.unit, what);
+  }
   std::string results = "Simulator::update's result in the step's last cycle:";
   for (const ResultText& r : result_texts()) results += fmt::format(" {} {},", static_cast<int>(r.result), r.name);
   results.back() = ' ';
   results += "(dexelmill's result table: docs/fmu.md)";
-  output(Out::result, "result", Type::integer, "", results.c_str());
+  output(kResultOutput, "result", Type::integer, "", results);
 
   Variable file;
   file.name = "scenario_file";
@@ -460,21 +459,8 @@ Status Instance::place() {
 }
 
 void Instance::write_outputs(const ProcessOutput& po, Result r) {
-  const Output& o = po.sim;
-  const auto set = [&](Out k, double v) { num_[out_vr_[static_cast<int>(k)]] = v; };
-  set(Out::x, o.x);
-  set(Out::y, o.y);
-  set(Out::fx, o.fx);
-  set(Out::fy, o.fy);
-  set(Out::fz, o.fz);
-  set(Out::torque, o.torque);
-  set(Out::chip_max, o.chip_max);
-  set(Out::dexels, o.dexels);
-  set(Out::chatter, po.chatter.on ? 1.0 : 0.0);
-  set(Out::chatter_frequency, po.chatter.frequency_rad_s / (2.0 * kPi));
-  set(Out::chatter_level, po.chatter.level_m);
-  set(Out::flags, o.flags);
-  set(Out::result, static_cast<int>(r));
+  for (std::size_t k = 0; k < kFmuOutputs.size(); ++k) num_[out_vr_[k]] = fmu_fields_[k].value(po);
+  num_[out_vr_[kResultOutput]] = static_cast<int>(r);
 }
 
 // The command of input k in cycle c of n (first-order hold; see do_step).

@@ -3,12 +3,14 @@
 // scenario key is a parameter; the model description is written from the same list.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "dexelmill/output_fields.hpp"
 #include "dexelmill/process.hpp"
 #include "dexelmill/keys.hpp"
 #include "dexelmill/config/scenario.hpp"
@@ -21,7 +23,8 @@ enum class Causality { parameter, input, output, independent };
 // FMI status codes (the same numbers in FMI 2 and 3).
 enum class Status { ok = 0, warning = 1, discard = 2, error = 3, fatal = 4 };
 
-enum class Out { x, y, fx, fy, fz, torque, chip_max, dexels, chatter, chatter_frequency, chatter_level, flags, result };
+// The output variables: the fields kFmuOutputs (dexelmill/output_fields.hpp), then the update's result.
+inline constexpr int kResultOutput = static_cast<int>(kFmuOutputs.size());
 enum class In { u_x, u_y, u_z, spindle_rpm, depth };
 
 struct Variable {
@@ -35,7 +38,7 @@ struct Variable {
   std::string start_text;  // string
   const Key* key = nullptr;  // a scenario key (parameters from the table)
   int element = -1;          // a pair's element (0, 1), else -1
-  int in = -1, out = -1;     // In / Out index
+  int in = -1, out = -1;     // In index; out: index in kFmuOutputs, kResultOutput for result
 };
 
 // Every variable: inputs, outputs, then the parameters (scenario_file, z_input, input_timing, then
@@ -144,7 +147,12 @@ class Instance {
   double time_ = 0.0;
   double cycle_ = 0.0;
   std::size_t in_vr_[5] = {};
-  std::size_t out_vr_[13] = {};
+  std::size_t out_vr_[kFmuOutputs.size() + 1] = {};
+  std::array<FieldView, kFmuOutputs.size()> fmu_fields_ = [] {
+    std::array<FieldView, kFmuOutputs.size()> f{};
+    for (std::size_t k = 0; k < f.size(); ++k) f[k] = find_field(kFmuOutputs[k]);
+    return f;
+  }();
 };
 
 // FMI's opaque FMU state, shared by both interfaces: the bytes of Instance::save_state. These run

@@ -4,7 +4,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "dexelmill/analysis/output.hpp"
 #include "dexelmill/keys.hpp"
+#include "dexelmill/output_fields.hpp"
 
 namespace dexelmill::cli {
 
@@ -61,6 +63,28 @@ void add_keys(CLI::App& app, int& exit_code) {
         fmt::print("{:<40} {:<18} {:<26} {}\n", k.dotted(), k.default_text().empty() ? "-" : k.default_text(),
                    k.range_text(), k.meaning);
       }
+    }
+    exit_code = 0;
+  });
+}
+
+void add_outputs(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("outputs", "List every output field of a cycle: name, unit, type, the interfaces "
+                                            "that carry it, meaning (dexelmill/output_fields.hpp)");
+  auto format = std::make_shared<std::string>("text");
+  cmd->add_option("--format", *format, "text, markdown (docs/outputs.md's table) or hal (dexelmill.comp's pins)")
+      ->check(CLI::IsMember({"text", "markdown", "hal"}));
+  cmd->callback([format, &exit_code] {
+    if (*format == "markdown") {
+      fmt::print("{}", analysis::outputs_markdown());
+    } else if (*format == "hal") {
+      fmt::print("{}", analysis::hal_pin_declarations());
+    } else {
+      const auto line = [](const char* name, const char* unit, const char* meaning) {
+        fmt::print("{:<20} {:<8} {}\n", name, unit[0] != 0 ? unit : "-", meaning);
+      };
+      for (const OutputField& f : kOutputFields) line(f.name, f.unit, f.meaning);
+      for (const ProcessField& f : kProcessFields) line(f.name, f.unit, f.meaning);
     }
     exit_code = 0;
   });

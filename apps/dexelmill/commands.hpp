@@ -13,6 +13,7 @@ void add_rt(CLI::App& app, int& exit_code);
 void add_replay(CLI::App& app, int& exit_code);
 void add_hil(CLI::App& app, int& exit_code);
 void add_keys(CLI::App& app, int& exit_code);
+void add_outputs(CLI::App& app, int& exit_code);
 void add_study(CLI::App& app, int& exit_code);
 
 }  // namespace dexelmill::cli

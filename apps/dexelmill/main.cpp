@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   dexelmill::cli::add_replay(app, exit_code);
   dexelmill::cli::add_hil(app, exit_code);
   dexelmill::cli::add_keys(app, exit_code);
+  dexelmill::cli::add_outputs(app, exit_code);
   dexelmill::cli::add_study(app, exit_code);
   try {
     app.parse(argc, argv);

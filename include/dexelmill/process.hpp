@@ -52,6 +52,7 @@ struct ProcessOutput {
   Output sim;               // the simulator's output (positions, forces, flags)
   ChatterReading chatter;
   Controller::Out control;  // the controller's commands (neutral when there is none)
+  double depth = 0.0;       // m, the depth of cut the simulator was given (0 after a reversal)
 };
 
 class Process {

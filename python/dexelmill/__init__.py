@@ -20,7 +20,7 @@ from ._core import run as _run
 from ._core import run_summary as _run_summary
 from . import _core
 
-__all__ = ["ConfigError", "Scenario", "Simulator", "Process", "Cycle", "Output", "Result", "Flag", "OUTPUT_FIELDS", "ChatterMonitor",
+__all__ = ["ConfigError", "Scenario", "Simulator", "Process", "Cycle", "Output", "Result", "Flag", "OUTPUT_FIELDS", "PROCESS_FIELDS", "ChatterMonitor",
            "Controller", "keys", "lobes", "run", "scenario_from_dict", "summary", "study", "Uniform", "Normal"]
 
 # The code's own tables (dexelmill/status.hpp, dexelmill/output_fields.hpp), as Python types.
@@ -30,6 +30,9 @@ Flag = _enum.IntFlag("Flag", {name: bit for bit, name, _ in _core.flag_table()})
 Flag.__doc__ = "Output.flags bits: " + "; ".join(f"{n} ({b}): {m}" for b, n, m in _core.flag_table())
 OUTPUT_FIELDS = tuple(name for name, _, _ in _core.output_fields())
 OUTPUT_UNITS = {name: unit for name, unit, _ in _core.output_fields()}
+# What the process loop adds (Process.update's Cycle attributes): the monitor's and the controller's.
+PROCESS_FIELDS = tuple(name for name, _, _ in _core.process_fields())
+PROCESS_UNITS = {name: unit for name, unit, _ in _core.process_fields()}
 Output.result = property(lambda self: Result(self.result_code), doc="the cycle's dexelmill.Result")
 
 

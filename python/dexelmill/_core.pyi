@@ -36,31 +36,34 @@ class Controller:
         """One cycle: time (s), the programmed and present speeds (rev/min), depth (m), force (N), the online flag; returns the critical depth (m), the stable speed (rev/min), the override and feed scale."""
 
 class Cycle:
-    """One cycle of the process loop: the simulator's Output, the online monitor's reading and the controller's commands"""
+    """One cycle of the process loop: the simulator's Output, and the fields of dexelmill.PROCESS_FIELDS (the online monitor's reading, the controller's commands) as attributes"""
     @property
-    def chatter(self) -> bool:
-        """the online chatter flag"""
+    def adaptive_feed(self) -> object:
+        """feed scale holding control.force_limit (LinuxCNC's adaptive feed, M52 P1); 1 without a limit"""
     @property
-    def chatter_frequency_rad_s(self) -> float:
-        """rad/s, 0 while the flag is down"""
+    def chatter(self) -> object:
+        """online chatter flag: the non-synchronous vibration grows (or exceeds 30 % of the feed per tooth)"""
     @property
-    def chatter_growth_per_s(self) -> float:
-        """1/s, fitted growth rate of the non-synchronous vibration"""
+    def chatter_frequency(self) -> object:
+        """estimated chatter frequency, 0 without chatter (rad/s)"""
     @property
-    def chatter_level_m(self) -> float:
-        """m, RMS of the tooth-period third differences, last block"""
+    def chatter_growth(self) -> object:
+        """fitted growth rate of the non-synchronous vibration, > 0 growing (1/s)"""
     @property
-    def critical_depth(self) -> float:
-        """m, the stability table's limit at the present speed (0: no controller)"""
+    def chatter_level(self) -> object:
+        """RMS of the once-per-tooth third differences of the deflection, last block (m)"""
     @property
-    def feed_scale(self) -> float:
-        """factor on the programmed feed (the adaptive feed)"""
+    def critical_depth(self) -> object:
+        """critical depth of cut at the present speed, 0 without a stability table (m)"""
     @property
-    def force(self) -> float:
-        """N, the controller's filtered resultant force"""
+    def depth(self) -> object:
+        """depth of cut the simulator was given (0 after a spindle reversal) (m)"""
     @property
-    def no_stable_speed(self) -> bool:
-        ...
+    def force(self) -> object:
+        """resultant cutting force over about one tooth period (the chatter control's filter) (N)"""
+    @property
+    def no_stable_rpm(self) -> object:
+        """no speed of machine.spindle_rpm is stable at the present depth: the programmed speed is kept"""
     @property
     def output(self) -> Output:
         """the simulator's Output"""
@@ -68,14 +71,14 @@ class Cycle:
     def result_code(self) -> int:
         ...
     @property
-    def speed_changes(self) -> int:
-        ...
+    def speed_changes(self) -> object:
+        """how often the chatter control changed the spindle speed"""
     @property
-    def spindle_override(self) -> float:
-        """factor on the programmed speed"""
+    def spindle_override(self) -> object:
+        """spindle override the chatter control asks for (factor on the programmed speed)"""
     @property
-    def stable_rpm(self) -> float:
-        """rev/min"""
+    def stable_rpm(self) -> object:
+        """the nearest spindle speed whose critical depth exceeds the present depth by control.margin (the stability table of machine.spindle_rpm) (rev/min)"""
 
 class Output:
     """One cycle's Output: the fields of dexelmill.OUTPUT_FIELDS as attributes (SI units), chip (m, one per tooth), result"""
@@ -101,7 +104,7 @@ class Output:
         """dexels (general: dexel lines) in the workpiece, all slices"""
     @property
     def flags(self) -> float:
-        """flag bits of the cycle (dexelmill.Flag)"""
+        """flag bits of the cycle (the flag table: dexelmill/status.hpp)"""
     @property
     def fx(self) -> float:
         """force on the tool x, last process step (N)"""
@@ -116,7 +119,7 @@ class Output:
         """force y, mean over the cycle's steps (N)"""
     @property
     def fz(self) -> float:
-        """axial force on the tool (cutting.ka), + along +z (N)"""
+        """axial force on the tool, + along +z (the end edges' thrust in a plunge or a ramp on a solid block, and cutting.ka) (N)"""
     @property
     def result(self) -> typing.Any:
         """the cycle's dexelmill.Result"""
@@ -244,6 +247,9 @@ def lobes(scenario: Scenario, rpms: List[float], method: str = 'sdm', jobs: int 
     """Critical depth of cut (m) and chatter frequency (rad/s) at each spindle speed (rev/min)."""
 
 def output_fields() -> list:
+    ...
+
+def process_fields() -> list:
     ...
 
 def result_table() -> list:

@@ -2,6 +2,7 @@
 
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/output_fields.hpp"
 #include "dexelmill/process.hpp"
 
 #include <algorithm>
@@ -620,23 +621,100 @@ nlohmann::json to_json(const ControlSummary& c) {
   return j;
 }
 
+namespace {
+
+// timeseries.csv: the fields (output_fields.hpp) a run records per cycle, in this order, with the
+// significant digits each is written with (--exact: 17 for every real field).
+struct Column {
+  const char* field;
+  int digits;
+  double (*get)(const Sample&) noexcept;
+};
+constexpr Column kTimeseries[] = {
+    {"t", 9, [](const Sample& s) noexcept { return s.t; }},
+    {"u_x", 12, [](const Sample& s) noexcept { return s.u_x; }},
+    {"u_y", 12, [](const Sample& s) noexcept { return s.u_y; }},
+    {"x", 12, [](const Sample& s) noexcept { return s.x; }},
+    {"y", 12, [](const Sample& s) noexcept { return s.y; }},
+    {"fx", 9, [](const Sample& s) noexcept { return s.fx; }},
+    {"fy", 9, [](const Sample& s) noexcept { return s.fy; }},
+    {"torque", 9, [](const Sample& s) noexcept { return s.torque; }},
+    {"dexels", 0, [](const Sample& s) noexcept { return static_cast<double>(s.dexels); }},
+    {"cutting_dexels", 0, [](const Sample& s) noexcept { return static_cast<double>(s.cutting_dexels); }},
+    {"chip_max", 9, [](const Sample& s) noexcept { return s.chip_max; }},
+    {"fz", 9, [](const Sample& s) noexcept { return s.fz; }},
+    {"chatter", 0, [](const Sample& s) noexcept { return s.chatter_online ? 1.0 : 0.0; }},
+    {"chatter_growth", 4, [](const Sample& s) noexcept { return s.chatter_growth_per_s; }},
+    {"depth", 9, [](const Sample& s) noexcept { return s.depth; }},
+};
+
+}  // namespace
+
+std::string timeseries_header() {
+  std::string h;
+  for (const Column& c : kTimeseries) {
+    const FieldView f = find_field(c.field);
+    if (f.name == nullptr) throw std::logic_error(fmt::format("timeseries.csv: no output field {}", c.field));
+    if (!h.empty()) h += ',';
+    h += csv_column(f);
+  }
+  return h;
+}
+
+std::string outputs_markdown() {
+  std::string s = "| field | unit | type | Python | timeseries.csv | FMU | HAL pin | meaning |\n|---|---|---|---|---|---|---|---|\n";
+  const auto row = [&](const FieldView& f, bool python) {
+    std::string csv, fmu;
+    for (const Column& c : kTimeseries) {
+      if (std::string_view(c.field) == f.name) csv = fmt::format("`{}`", csv_column(f));
+    }
+    for (const char* n : kFmuOutputs) {
+      if (std::string_view(n) == f.name) fmu = "yes";
+    }
+    const char* type = f.type == FieldType::real ? "real" : f.type == FieldType::integer ? "integer"
+                       : f.type == FieldType::boolean ? "boolean" : "bits";
+    s += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} | {} |\n", f.name, f.unit, type, python ? "Output" : "Process",
+                     csv, fmu, f.hal != nullptr ? fmt::format("`dexelmill.{}`", f.hal) : "", f.meaning);
+  };
+  for (const OutputField& f : kOutputFields) row(find_field(f.name), true);
+  for (const ProcessField& f : kProcessFields) row(find_field(f.name), false);
+  return s;
+}
+
+std::string hal_pin_declarations() {
+  std::string s;
+  const auto pin = [&](const FieldView& f) {
+    if (f.hal == nullptr) return;
+    std::string name = f.hal;
+    for (char& c : name) c = c == '-' ? '_' : c;
+    const char* type = f.type == FieldType::real ? "float" : f.type == FieldType::integer ? "s32"
+                       : f.type == FieldType::boolean ? "bit" : "u32";
+    const std::string unit = f.unit[0] != 0 ? fmt::format(" ({})", f.unit) : "";
+    s += fmt::format("pin out {} {} \"{}{}\";\n", type, name, f.meaning, unit);
+  };
+  for (const OutputField& f : kOutputFields) pin(find_field(f.name));
+  for (const ProcessField& f : kProcessFields) pin(find_field(f.name));
+  return s;
+}
+
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact) {
   OutputFile f(path);
-  f.write("t_s,u_x_m,u_y_m,x_m,y_m,fx_n,fy_n,torque_nm,dexels,cutting_dexels,chip_max_m,fz_n,chatter,chatter_growth_per_s,depth_m\n");
+  f.write(timeseries_header() + "\n");
   fmt::memory_buffer line;
   for (const Sample& s : samples) {
     line.clear();
-    if (exact) {  // 17 significant digits: every value reads back to the same double
-      fmt::format_to(std::back_inserter(line),
-                     "{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{},{},{:.17g},{:.17g},{},{:.17g},{:.17g}\n", s.t,
-                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
-                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s, s.depth);
-    } else {
-      fmt::format_to(std::back_inserter(line),
-                     "{:.9g},{:.12g},{:.12g},{:.12g},{:.12g},{:.9g},{:.9g},{:.9g},{},{},{:.9g},{:.9g},{},{:.4g},{:.9g}\n", s.t,
-                     s.u_x, s.u_y, s.x, s.y, s.fx, s.fy, s.torque, s.dexels, s.cutting_dexels, s.chip_max, s.fz,
-                     s.chatter_online ? 1 : 0, s.chatter_growth_per_s, s.depth);
+    bool first = true;
+    for (const Column& c : kTimeseries) {
+      if (!first) line.push_back(',');
+      first = false;
+      const double v = c.get(s);
+      if (c.digits == 0) {
+        fmt::format_to(std::back_inserter(line), "{}", static_cast<long long>(v));
+      } else {  // --exact: 17 significant digits, every value reads back to the same double
+        fmt::format_to(std::back_inserter(line), "{:.{}g}", v, exact ? 17 : c.digits);
+      }
     }
+    line.push_back('\n');
     f.write({line.data(), line.size()});
   }
   f.commit();

@@ -61,3 +61,14 @@ class OutputDir {
 };
 
 }  // namespace dexelmill::analysis
+
+namespace dexelmill::analysis {
+
+// The output fields (dexelmill/output_fields.hpp) as docs/outputs.md's Markdown table: name, unit,
+// type, where each appears (Python, timeseries.csv, FMU, HAL), meaning.
+std::string outputs_markdown();
+// The HAL component's output pins that carry a field, as dexelmill.comp declares them:
+// pin out TYPE NAME "MEANING (UNIT)"; one per line, in the tables' order.
+std::string hal_pin_declarations();
+
+}  // namespace dexelmill::analysis

@@ -218,6 +218,8 @@ void summarise_control(ControlSummary& summary, const std::vector<Sample>& sampl
 // critical_depth_m, stable_rpm, depth_m, chatter (the online flag), chatter_growth_per_s.
 void write_control_csv(const std::string& path, const RunResult& result);
 nlohmann::json to_json(const ControlSummary& control);
+// The header of timeseries.csv: each column a field of dexelmill/output_fields.hpp (csv_column).
+std::string timeseries_header();
 void write_timeseries_csv(const std::string& path, const std::vector<Sample>& samples, bool exact = false);
 // workpiece.csv: axis,at_m,start_m,end_m, one material interval a row (axis x: the line along x at
 // y = at; axis y: along y at x = at).
