@@ -13,11 +13,12 @@ constexpr std::uint64_t kProcessMagic = 0x44584d50726f6331ull;  // "DXMProc1"
 }  // namespace
 
 Process::Process(const Model& model, Direction direction, const ControlParams* control, StabilityTable table)
-    : model_(model), fixed_(direction == Direction::fixed) {
+    : fixed_(direction == Direction::fixed) {
   fixed_direction_ = model.clockwise ? -1 : 1;
   Model m = model;
   if (!fixed_) m.clockwise = false;  // until the first turn says otherwise
   sim_ = std::make_unique<Simulator>(m);
+  model_ = &sim_->compiled()->given[model.clockwise ? 1 : 0];
   if (control != nullptr) control_ = std::make_unique<Controller>(*control, std::move(table), sim_->tool().teeth);
   reset();
 }

@@ -31,20 +31,61 @@ Model Simulator::frame_of(const Model& model) {
   return m;
 }
 
-Simulator::Simulator(const Model& model) : model_(model) {
-  model_.validate();
-  // Both frames, so that the direction can still be decided at the spindle's first turn
-  // (set_clockwise): [0] counter-clockwise (the model as it is), [1] mirrored at y = 0.
+std::shared_ptr<const CompiledModel> CompiledModel::compile(const Model& model) {
+  model.validate();
+  auto c = std::make_shared<CompiledModel>();
+  c->clockwise = model.clockwise;
   for (int cw = 0; cw < 2; ++cw) {
-    Model m = model_;
-    m.clockwise = cw != 0;
-    frames_[static_cast<std::size_t>(cw)] = frame_of(m);
-    tools_[static_cast<std::size_t>(cw)] = Tool::compile(frames_[static_cast<std::size_t>(cw)].tool);
-    shapes_[static_cast<std::size_t>(cw)] = frames_[static_cast<std::size_t>(cw)].workpiece.shape();
+    const auto k = static_cast<std::size_t>(cw);
+    c->given[k] = model;
+    c->given[k].clockwise = cw != 0;
+    c->frames[k] = Simulator::frame_of(c->given[k]);
+    c->tools[k] = Tool::compile(c->frames[k].tool);
+    c->shapes[k] = c->frames[k].workpiece.shape();
   }
-  frame_ = &frames_[model_.clockwise ? 1 : 0];
+  const Model& f = c->frames[model.clockwise ? 1 : 0];
+  const Tool& tool = c->tools[model.clockwise ? 1 : 0];
+  const WorkpieceParams& w = f.workpiece;
+  if (w.layered) {
+    c->end_law = f.cutting.end_edges();
+    // An end edge sampled once per cell of the height field.
+    const double samples = std::ceil(f.tool.radius / w.spacing);
+    c->end_samples = static_cast<std::size_t>(std::clamp(samples, double{kMinEndSamples}, double{kMaxEndSamples}));
+    if (tool.corner > 0.0) {
+      // One sample per cell along the edge's length, on each part.
+      const auto count = [&](double length) {
+        return static_cast<int>(std::clamp(std::ceil(length / w.spacing), double{kMinEndSamples}, double{kMaxEndSamples}));
+      };
+      if (tool.flat > 0.0) {
+        const int n0 = count(tool.flat);
+        for (int i = 0; i < n0; ++i) {
+          c->bottom.push_back({1.0, 0.0, tool.flat / n0, true});
+          c->bottom_rho.push_back((i + 0.5) * tool.flat / n0);
+        }
+      }
+      const int n1 = count(0.5 * kPi * tool.corner);
+      const double dk = 0.5 * kPi / n1;
+      for (int i = 0; i < n1; ++i) {
+        const double kappa = (i + 0.5) * dk;
+        c->bottom.push_back({std::cos(kappa), std::sin(kappa), tool.corner * dk, false});
+        c->bottom_rho.push_back(tool.flat + tool.corner * std::sin(kappa));
+      }
+      c->end_samples = c->bottom.size();
+    }
+  }
+  return c;
+}
+
+Simulator::Simulator(const Model& model) : Simulator(CompiledModel::compile(model)) {}
+
+Simulator::Simulator(std::shared_ptr<const CompiledModel> compiled) : compiled_(std::move(compiled)) {
+  const std::size_t given = compiled_->clockwise ? 1 : 0;
+  model_ = &compiled_->given[given];
+  frame_ = &compiled_->frames[given];
+  hot_ = {model_->cutting, model_->tolerance, model_->scheme, model_->dt, model_->substeps, model_->max_angle_per_step,
+          model_->max_substeps};
   structure_.setup(frame_->structure, frame_->cycle_time(), frame_->steps_per_cycle_limit());
-  tool_ = tools_[model_.clockwise ? 1 : 0];
+  tool_ = compiled_->tools[given];
   general_ = frame_->workpiece.general;
   layered_ = frame_->workpiece.layered;
   linear_law_ = frame_->cutting.linear();
@@ -57,7 +98,7 @@ Simulator::Simulator(const Model& model) : model_(model) {
   slices_.resize(static_cast<std::size_t>(n));
   if (general_) {
     grids_.resize(static_cast<std::size_t>(n));
-    grids_[0].setup(shapes_[model_.clockwise ? 1 : 0], w.spacing, w.intervals, frame_->tool.radius, frame_->tool.teeth, frame_->tolerance);
+    grids_[0].setup(compiled_->shapes[given], w.spacing, w.intervals, frame_->tool.radius, frame_->tool.teeth, frame_->tolerance);
     for (int k = 1; k < n; ++k) grids_[static_cast<std::size_t>(k)] = grids_[0];  // the same material (set-up only)
   } else {
     fields_.resize(static_cast<std::size_t>(n));
@@ -65,40 +106,15 @@ Simulator::Simulator(const Model& model) : model_(model) {
   }
   if (layered_) {
     layer_z_ = w.layers;
-    // The height field's cells at the lines' spacing; an end edge sampled once per cell.
-    floor_.setup(shapes_[model_.clockwise ? 1 : 0], w.z_bottom, w.z_top, w.spacing);
-    end_law_ = frame_->cutting.end_edges();
-    const double samples = std::ceil(frame_->tool.radius / w.spacing);
-    end_chips_.assign(static_cast<std::size_t>(std::clamp(samples, double{kMinEndSamples}, double{kMaxEndSamples})),
-                      0.0);
-    if (tool_.corner > 0.0) {
-      // One sample per cell along the edge's length, on each part.
-      floor_.set_bottom(tool_.flat, tool_.corner);
-      const auto count = [&](double length) {
-        return static_cast<int>(std::clamp(std::ceil(length / w.spacing), double{kMinEndSamples}, double{kMaxEndSamples}));
-      };
-      if (tool_.flat > 0.0) {
-        const int n0 = count(tool_.flat);
-        for (int i = 0; i < n0; ++i) {
-          bottom_.push_back({1.0, 0.0, tool_.flat / n0, true});
-          bottom_rho_.push_back((i + 0.5) * tool_.flat / n0);
-        }
-      }
-      const int n1 = count(0.5 * kPi * tool_.corner);
-      const double dk = 0.5 * kPi / n1;
-      for (int i = 0; i < n1; ++i) {
-        const double kappa = (i + 0.5) * dk;
-        bottom_.push_back({std::cos(kappa), std::sin(kappa), tool_.corner * dk, false});
-        bottom_rho_.push_back(tool_.flat + tool_.corner * std::sin(kappa));
-      }
-      end_chips_.assign(bottom_.size(), 0.0);
-    }
+    // The height field's cells at the lines' spacing.
+    floor_.setup(compiled_->shapes[given], w.z_bottom, w.z_top, w.spacing);
+    if (tool_.corner > 0.0) floor_.set_bottom(tool_.flat, tool_.corner);
+    end_chips_.assign(compiled_->end_samples, 0.0);
   }
   // What a saved state must match: every parameter of its model, the layout (its size, the slices
   // and teeth, the material model) and the state's version.
   for (int cw = 0; cw < 2; ++cw) {
-    Model m = model_;
-    m.clockwise = cw != 0;
+    const Model& m = compiled_->given[static_cast<std::size_t>(cw)];
     std::uint64_t f = 0x44584d53u;  // "DXMS"
     for (const std::uint64_t v : {model_hash(m), static_cast<std::uint64_t>(state_capacity()),
                                   static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(tool_.teeth),
@@ -108,25 +124,25 @@ Simulator::Simulator(const Model& model) : model_(model) {
     }
     fingerprints_[static_cast<std::size_t>(cw)] = f;
   }
-  fingerprint_ = fingerprints_[model_.clockwise ? 1 : 0];
+  fingerprint_ = fingerprints_[given];
   reset();
 }
 
 bool Simulator::set_clockwise(bool cw) noexcept {
-  if (cw == model_.clockwise) return true;
+  if (cw == model_->clockwise) return true;
   if (st_.cut_any || st_.material_changed) return false;  // the material is no longer the initial one
   const std::size_t k = cw ? 1 : 0;
   // The initial material in the other frame, into the buffers of this set-up (same sizes).
   if (general_) {
-    if (!grids_[0].rebuild(shapes_[k])) return false;
+    if (!grids_[0].rebuild(compiled_->shapes[k])) return false;
     for (std::size_t i = 1; i < grids_.size(); ++i) grids_[i].copy_state_from(grids_[0]);
-    if (layered_ && !floor_.rebuild(shapes_[k])) return false;
+    if (layered_ && !floor_.rebuild(compiled_->shapes[k])) return false;
   } else {
-    for (ParallelDexels& m : fields_) m.rebuild(frames_[k].workpiece);
+    for (ParallelDexels& m : fields_) m.rebuild(compiled_->frames[k].workpiece);
   }
-  model_.clockwise = cw;
-  frame_ = &frames_[k];
-  tool_ = tools_[k];
+  model_ = &compiled_->given[k];
+  frame_ = &compiled_->frames[k];
+  tool_ = compiled_->tools[k];
   fingerprint_ = fingerprints_[k];
   // The state, mirrored at y = 0: nothing was cut and the spindle has not turned, so the position,
   // the structure's state and the last output are all there is.
@@ -334,14 +350,14 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
     // The general workpiece has its one layer only once something is cut: before that the tool
     // may go down anywhere its disc meets no material (a pre-drilled hole, beside the block).
-    if (!layered_ && st_.halted == 0 && st_.depth_prev > 0.0 && in.depth > 1.01 * st_.depth_prev + model_.tolerance &&
+    if (!layered_ && st_.halted == 0 && st_.depth_prev > 0.0 && in.depth > 1.01 * st_.depth_prev + hot_.tolerance &&
         over_workpiece(u)) {
       const bool down_in_air = general_ && !st_.cut_any && grid().overlap(st_.tcp_prev, tool_.radius) <=
-                                                            kEntryMarginOfRadius * tool_.radius + model_.tolerance;
+                                                            kEntryMarginOfRadius * tool_.radius + hot_.tolerance;
       if (!down_in_air) st_.halted |= flag::path_not_representable;
     }
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
-    const double cycle = model_.cycle_time();
+    const double cycle = hot_.cycle_time();
     // The general workpiece's removal holds up to kMaxFeedPerToothOfRadius: the commanded advance
     // over the smallest pitch (a whole turn for one tooth).
     if (st_.halted == 0 && general_ && in.depth > 0.0 && omega > 0.0 && over_workpiece(u) &&
@@ -351,11 +367,11 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     }
     // Halted: the tool follows the command, but nothing is cut.
     const double depth = st_.halted != 0 ? 0.0 : in.depth;
-    n = model_.substeps;
-    if (model_.max_angle_per_step > 0.0) {
-      const double wanted = std::ceil(omega * cycle / model_.max_angle_per_step);
-      if (wanted > model_.max_substeps) {
-        n = model_.max_substeps;
+    n = hot_.substeps;
+    if (hot_.max_angle_per_step > 0.0) {
+      const double wanted = std::ceil(omega * cycle / hot_.max_angle_per_step);
+      if (wanted > hot_.max_substeps) {
+        n = hot_.max_substeps;
         st_.step_flags |= flag::substeps_limited;
       } else if (wanted > n) {
         n = static_cast<int>(wanted);
@@ -396,7 +412,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
 std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const noexcept {
   if (!(depth > 0.0)) return 0;  // nothing is cut without a depth of cut
   const double r = tool_.radius;
-  const double tol = model_.tolerance;
+  const double tol = hot_.tolerance;
   const Vec2 a = st_.u_prev;  // place() has set it on the first cycle
   if (!over_workpiece(u)) return 0;
   if (general()) {
@@ -432,7 +448,7 @@ std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
     if (width <= 0.0) continue;
     reach = std::max(reach, entry_reach(k, st_.tcp_prev, r));
   }
-  return reach > kEntryMarginOfRadius * r + model_.tolerance ? flag::path_not_representable : 0;
+  return reach > kEntryMarginOfRadius * r + hot_.tolerance ? flag::path_not_representable : 0;
 }
 
 bool Simulator::over_workpiece(Vec2 u) const noexcept {
@@ -446,7 +462,7 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
 
 std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexcept {
   const double r = tool_.radius;
-  const double tol = model_.tolerance;
+  const double tol = hot_.tolerance;
   // A ball or bull nose placed with material above its corner's surface (below the layers' reach).
   if (placing && tool_.corner > 0.0 && depth > 0.0 &&
       floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > kEntryMarginOfRadius * r + tol) {
@@ -473,7 +489,7 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexce
 std::uint32_t Simulator::check_standing(double depth) const noexcept {
   if (!(depth > 0.0)) return 0;
   if (layered_ && tool_.corner > 0.0 &&
-      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > model_.tolerance) {
+      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > hot_.tolerance) {
     return flag::spindle_stopped_in_material;  // below the layers' reach
   }
   double overlap = 0.0;
@@ -483,7 +499,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
     if (width <= 0.0) continue;
     overlap = std::max(overlap, this->overlap(k, st_.tcp_prev, tool_.radius));
   }
-  return overlap > model_.tolerance ? flag::spindle_stopped_in_material : 0;
+  return overlap > hot_.tolerance ? flag::spindle_stopped_in_material : 0;
 }
 
 // Everything in an Output is the state after the last valid cycle, so a refused input can be
@@ -496,7 +512,7 @@ void Simulator::write_output(Output& out) const noexcept {
   }
   // Back from the simulator's frame (mirrored for a clockwise spindle).
   const double m = mirror_y();
-  out.t = static_cast<double>(st_.cycles) * model_.cycle_time();
+  out.t = static_cast<double>(st_.cycles) * hot_.cycle_time();
   out.u_x = st_.u_prev.x;
   out.u_y = m * st_.u_prev.y;
   out.x = st_.tcp_prev.x;
@@ -540,7 +556,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
   // on the whole (recorded at the step's end, a descent's chips would come out half a step's
   // descent short; 0.75 % in a plunge at 3 teeth, 3000 rev/min, 0.1 ms).
   const double z = 0.5 * (z0 + z1);
-  const double tol = model_.tolerance;
+  const double tol = hot_.tolerance;
   // The periphery first: what enters the disc is the side edges' (their forces come from the
   // layers). While the end edges idle it is swept once the centre has moved a quarter of a cell
   // (what enters meanwhile is lowered a little later: the cells are that coarse anyway).
@@ -582,7 +598,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
     double tangential = 0.0, thrust = 0.0, torque = 0.0;
     for (std::size_t i = 0; i < chips.size(); ++i) {
       if (chips[i] <= 0.0) continue;
-      const ToothForce f = linear_law_ ? tooth_force(end_law_, dr, chips[i]) : tooth_force_kienzle(end_law_, dr, chips[i]);
+      const ToothForce f = linear_law_ ? tooth_force(compiled_->end_law, dr, chips[i]) : tooth_force_kienzle(compiled_->end_law, dr, chips[i]);
       tangential += f.tangential;
       thrust += f.radial;
       torque += (static_cast<double>(i) + 0.5) * dr * f.tangential;
@@ -607,7 +623,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
 void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1,
                             double dphi, double z0, double z1) noexcept {
   const double radius = tool_.radius;
-  const double tol = model_.tolerance;
+  const double tol = hot_.tolerance;
   // As cut_floor, recorded at the step's middle: the tip's height and, since the corner cuts
   // sideways too, the centre's position (each cell is lowered to the surface the edge left
   // when it passed it, on the whole half a step before the step's end).
@@ -639,25 +655,25 @@ void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, doub
   // Each edge: its chips at the step's end, the material as it met it before its pass, then the
   // sector it swept lowered to the tool's surface.
   const std::span<double> chips(end_chips_);
-  const ForceLaw& side_law = model_.cutting;
+  const ForceLaw& side_law = hot_.cutting;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir0 = tool_.direction(j, c0, s0);
     const Vec2 dir1 = tool_.direction(j, c1, s1);
     const Observer me{j, total_now};
-    floor_.profile_chips(tcp1, dir1, z1, me, bottom_rho_, chips);
+    floor_.profile_chips(tcp1, dir1, z1, me, compiled_->bottom_rho, chips);
     double tangential = 0.0, radial = 0.0, thrust = 0.0, torque = 0.0;
     for (std::size_t i = 0; i < chips.size(); ++i) {
       if (chips[i] <= 0.0) continue;
-      const BottomSample& b = bottom_[i];
+      const CompiledModel::BottomSample& b = compiled_->bottom[i];
       // The chip normal to the surface and the edge's length: their product is the axial chip
       // times the radial width the sample stands for (the chip's cross-section).
-      const ForceLaw& law = b.flat ? end_law_ : side_law;
+      const ForceLaw& law = b.flat ? compiled_->end_law : side_law;
       const double h = chips[i] * b.cos_kappa;
       const ToothForce f = linear_law_ ? tooth_force(law, b.ds, h) : tooth_force_kienzle(law, b.ds, h);
       tangential += f.tangential;
       radial += f.radial * b.sin_kappa;  // the normal force: towards the axis, and up
       thrust += f.radial * b.cos_kappa;
-      torque += bottom_rho_[i] * f.tangential;
+      torque += compiled_->bottom_rho[i] * f.tangential;
     }
     sf.force = sf.force + to_xy(dir1, {radial, tangential});
     sf.torque += torque;
@@ -697,7 +713,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
   ctx.dphi = dphi;
   ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
-  ctx.arc = model_.scheme == Scheme::arc && dphi > kMinArcAngle;
+  ctx.arc = hot_.scheme == Scheme::arc && dphi > kMinArcAngle;
   ctx.short_asin = dphi <= kShortAsinAngle;
   // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed;
   // a standing spindle removes nothing either (update() flags it when the tool is in material).
@@ -717,11 +733,11 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         chip = m.cut(ctx, {j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j], {j, total}},
                      sl.chip[j], &report);
       }
-      const ToothForce f = tooth_force(model_.cutting, depth, chip);  // Eq. (7)
+      const ToothForce f = tooth_force(hot_.cutting, depth, chip);  // Eq. (7)
       const Vec2 fxy = to_xy(dir1, f);                                // Eq. (8)
       if (resolve_contact_ && cutting && (chip > 0.0) != (sl.chip[j] > 0.0)) {
         const Vec2 f_contact =
-            chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(model_.cutting, depth, sl.chip[j]));
+            chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(hot_.cutting, depth, sl.chip[j]));
         resolve_contact(m, ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
       }
       sl.chip[j] = chip;
@@ -732,7 +748,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
       sf.torque += radius * f.tangential;  // Eq. (9)
     }
   } else {
-    const ForceLaw& law = model_.cutting;
+    const ForceLaw& law = hot_.cutting;
     double c0 = 1.0, s0 = 0.0;  // the spindle angle at the step's start, for runout
     if (tool_.runout) {
       c0 = std::cos(theta0);
@@ -759,7 +775,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         slice_cuts = slice_cuts && lctx.dphi > 0.0;
         lctx.inv_dphi = lctx.dphi > kMinArcAngle ? 1.0 / lctx.dphi : 0.0;
         lctx.drift = lctx.dT.x * lctx.inv_dphi;
-        lctx.arc = model_.scheme == Scheme::arc && lctx.dphi > kMinArcAngle;
+        lctx.arc = hot_.scheme == Scheme::arc && lctx.dphi > kMinArcAngle;
         lctx.short_asin = lctx.dphi <= kShortAsinAngle;
         sl.lag = lag;
       }

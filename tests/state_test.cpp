@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "dexelmill/analysis/dynamic_validation.hpp"
@@ -180,4 +181,44 @@ TEST(State, AForeignOrDamagedStateIsRefused) {
   EXPECT_EQ(same.load_state(damaged.data(), damaged.size()), Result::invalid_input);
   EXPECT_EQ(same.update(sc.input_at(0.0), out), Result::ok);  // reset, usable
   EXPECT_EQ(out.t, 0.0);
+}
+
+// The compiled model (MuJoCo's mjModel) is shared: simulators built from one CompiledModel, and
+// copies of a simulator, hold the same one (no copy of the model), and each runs as a simulator
+// built alone from the model, bit for bit (==; the chattering Table 2 cut amplifies any
+// difference). A copy made by assignment mid-cut runs on after its source is gone: nothing in it
+// points into the source.
+TEST(State, SimulatorsShareTheirCompiledModelAndCopiesRunOnAlone) {
+  for (const bool general : {false, true}) {
+    Scenario sc = analysis::table2_scenario();
+    sc.depth = 0.03;
+    sc.duration = 0.6;
+    if (general) {
+      sc.model.workpiece.general = true;
+      sc.model.workpiece.spacing = 2e-4;
+    }
+    const char* what = general ? "general" : "single";
+    const auto compiled = CompiledModel::compile(sc.model);
+    Simulator a(compiled), b(compiled), alone(sc.model);
+    EXPECT_EQ(a.compiled().get(), compiled.get()) << what;
+    EXPECT_EQ(b.compiled().get(), compiled.get()) << what;
+    EXPECT_EQ(compiled.use_count(), 3) << what;  // this test's handle, a and b
+    EXPECT_NE(alone.compiled().get(), compiled.get()) << what;
+    const std::size_t mid = sc.cycles() / 2, end = sc.cycles();
+    const Trace ta = run(a, sc, 0, end);
+    expect_identical(ta, run(b, sc, 0, end), what);
+    expect_identical(ta, run(alone, sc, 0, end), what);
+
+    auto source = std::make_unique<Simulator>(compiled);
+    run(*source, sc, 0, mid);
+    Simulator copy = *source;  // the whole simulator, by value
+    EXPECT_EQ(copy.compiled().get(), compiled.get()) << what;
+    source.reset();
+    Trace tail = run(copy, sc, mid, end);
+    Trace expected;
+    expected.fx.assign(ta.fx.begin() + static_cast<std::ptrdiff_t>(mid), ta.fx.end());
+    expected.fy.assign(ta.fy.begin() + static_cast<std::ptrdiff_t>(mid), ta.fy.end());
+    expected.x.assign(ta.x.begin() + static_cast<std::ptrdiff_t>(mid), ta.x.end());
+    expect_identical(expected, tail, what);
+  }
 }

@@ -82,7 +82,7 @@ class Process {
   // The run's direction once the spindle has turned: +1 counter-clockwise, -1 clockwise; 0 before
   // (and under Direction::fixed while it has only turned the wrong way).
   int direction() const noexcept { return chosen_; }
-  const Model& model() const noexcept { return model_; }
+  const Model& model() const noexcept { return *model_; }
 
   // The whole loop's state (simulator, monitor, controller, direction) into or from a buffer; the
   // same contract as Simulator::save_state / load_state (a state of another model is refused).
@@ -91,7 +91,7 @@ class Process {
   Result load_state(const void* buffer, std::size_t size) noexcept;
 
  private:
-  Model model_;
+  const Model* model_ = nullptr;  // as given: in the simulator's compiled model
   std::unique_ptr<Simulator> sim_;
   ChatterMonitor monitor_;
   std::unique_ptr<Controller> control_;

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "dexelmill/dexel_field.hpp"
@@ -44,10 +45,44 @@ inline constexpr int kMinEndSamples = 8;
 inline constexpr int kMaxEndSamples = 256;
 
 
+// The compiled model (MuJoCo's mjModel): everything a simulator derives from its Model at set-up
+// and never changes - the model in both spindle frames (counter-clockwise [0] and mirrored at
+// y = 0 [1], so that the direction can still be decided at the spindle's first turn), each
+// frame's tool and outline, the end edges' force law and the bottom's sample points. Immutable and
+// shared by every simulator built from it (Simulator(compiled), and every copy of a simulator):
+// instances of one model hold their state and material only.
+struct CompiledModel {
+  // Validates the model (throws ConfigError) and compiles it.
+  static std::shared_ptr<const CompiledModel> compile(const Model& model);
+
+  // A ball- or bull-nose bottom (Tool::corner > 0): the points its edges are sampled at, over the
+  // flat part at equal distances and over the corner at equal angles kappa (from the axis'
+  // direction to the surface's normal); ds is the edge's length each stands for, m.
+  struct BottomSample {
+    double cos_kappa = 1.0, sin_kappa = 0.0, ds = 0.0;
+    bool flat = true;  // the flat part: cutting.kt_end, kr_end; the corner: the side's kt, kr
+  };
+
+  std::array<Model, 2> given;   // the model as given, with Model::clockwise false [0] and true [1]
+  std::array<Model, 2> frames;  // the model as the core works with it in each frame (frame_of)
+  std::array<Tool, 2> tools;
+  std::array<Outline, 2> shapes;
+  bool clockwise = false;       // the given model's direction (the simulator's at construction)
+  ForceLaw end_law;             // layered: the end edges' law
+  std::vector<BottomSample> bottom;
+  std::vector<double> bottom_rho;  // m, each sample's distance from the axis
+  std::size_t end_samples = 0;     // layered: the end edges' samples (the scratch each simulator holds)
+};
+
 class Simulator {
  public:
   // Validates the model (throws ConfigError) and allocates everything the run will need.
   explicit Simulator(const Model& model);
+  // A simulator of a compiled model: shares it (no copy of the model), allocates its own state and
+  // material.
+  explicit Simulator(std::shared_ptr<const CompiledModel> compiled);
+  // The compiled model this simulator runs (shared with its copies and siblings).
+  const std::shared_ptr<const CompiledModel>& compiled() const noexcept { return compiled_; }
 
   // Advances one cycle. The first call after construction or reset() only places the tool at the
   // commanded position (t = 0, no cutting).
@@ -61,7 +96,7 @@ class Simulator {
     step_log_capacity_ = capacity;
   }
 
-  const Model& model() const noexcept { return model_; }
+  const Model& model() const noexcept { return *model_; }
   // After the placing call: flag::path_not_representable when a cut that started here, at
   // `depth` (m), would start inside the material (the disc reaches into it by more than
   // kEntryMarginOfRadius of the radius), else 0. Adapters check an initial placement with it.
@@ -89,7 +124,7 @@ class Simulator {
   const HeightField& floor() const noexcept { return floor_; }
   bool general() const noexcept { return frame_->workpiece.general; }
   bool layered() const noexcept { return layered_; }
-  double mirror_y() const noexcept { return model_.clockwise ? -1.0 : 1.0; }
+  double mirror_y() const noexcept { return model_->clockwise ? -1.0 : 1.0; }
   const Tool& tool() const noexcept { return tool_; }
   // Memory held by the state, fixed at construction.
   std::size_t state_bytes() const noexcept;
@@ -189,14 +224,25 @@ class Simulator {
 
   // The model as the core works with it: for a clockwise spindle mirrored at y = 0.
   static Model frame_of(const Model& model);
-  Model model_;   // as given (clockwise: the direction decided)
-  // Both frames, counter-clockwise [0] and clockwise [1], compiled at set-up: the model in the
-  // simulator's frame, its tool, its outline; frame_ points at the one in use.
-  std::array<Model, 2> frames_;
-  std::array<Tool, 2> tools_;
-  std::array<Outline, 2> shapes_;
-  std::array<std::uint64_t, 2> fingerprints_{};
+  friend struct CompiledModel;
+  std::shared_ptr<const CompiledModel> compiled_;
+  // Into *compiled_, for the direction in use: the model as given (clockwise: the direction
+  // decided) and in the simulator's frame.
+  const Model* model_ = nullptr;
   const Model* frame_ = nullptr;
+  // The model's scalars the cycle and the step read, held by value beside the pointers (the same
+  // in both frames).
+  struct Hot {
+    ForceLaw cutting;
+    double tolerance = 0.0;
+    Scheme scheme = Scheme::arc;
+    double dt = 0.0;
+    int substeps = 1;
+    double max_angle_per_step = 0.0;
+    int max_substeps = 1;
+    double cycle_time() const noexcept { return dt * substeps; }
+  } hot_;
+  std::array<std::uint64_t, 2> fingerprints_{};
   Tool tool_;
   // One material per axial slice of the tool (or per workpiece layer): fields_ for the paper's
   // workpiece, grids_ for the general one (the other is empty), and each slice's edges.
@@ -204,20 +250,10 @@ class Simulator {
   std::vector<DexelGrid> grids_;
   // Layered: the layers' z boundaries, layer k from layer_z_[k] to layer_z_[k + 1] (m).
   std::vector<double> layer_z_;
-  // Layered: the block as a height field (state: its cells), the end edges' force law and the
-  // scratch of their axial chips (set-up sized).
+  // Layered: the block as a height field (state: its cells) and the scratch of the end edges'
+  // axial chips (set-up sized).
   HeightField floor_;
-  ForceLaw end_law_;
   std::vector<double> end_chips_;
-  // A ball- or bull-nose bottom (Tool::corner > 0): the points its edges are sampled at, over the
-  // flat part at equal distances and over the corner at equal angles kappa (from the axis'
-  // direction to the surface's normal); ds is the edge's length each stands for, m.
-  struct BottomSample {
-    double cos_kappa = 1.0, sin_kappa = 0.0, ds = 0.0;
-    bool flat = true;  // the flat part: cutting.kt_end, kr_end; the corner: the side's kt, kr
-  };
-  std::vector<BottomSample> bottom_;
-  std::vector<double> bottom_rho_;  // m, each sample's distance from the axis
   bool general_ = false;  // frame_.workpiece.general, at hand for the step
   bool layered_ = false;
   bool linear_law_ = true;
