@@ -253,14 +253,23 @@ bool Key::in_range(double v) const noexcept {
   return true;
 }
 
-bool Key::allows(std::string_view word) const noexcept {
+bool Key::allows(std::string_view word) const noexcept { return choice_index(word) >= 0; }
+
+int Key::choice_index(std::string_view word) const noexcept {
   std::string_view rest = choices;
-  while (!rest.empty()) {
+  for (int i = 0; !rest.empty(); ++i) {
     const auto bar = rest.find('|');
-    if (rest.substr(0, bar) == word) return true;
+    if (rest.substr(0, bar) == word) return i;
     rest = bar == std::string_view::npos ? std::string_view() : rest.substr(bar + 1);
   }
-  return false;
+  return -1;
+}
+
+int Key::choice_count() const noexcept {
+  if (choices.empty()) return 0;
+  int n = 1;
+  for (char c : choices) n += c == '|' ? 1 : 0;
+  return n;
 }
 
 std::string Key::range_text() const {

@@ -128,3 +128,34 @@ TEST(Scenario, StructureErrors) {
   expect_error("[structure]\nmodel = \"modal\"\nmodes = [ {freq = 5} ]\n", {"unknown key structure.modes[0].freq"});
   expect_error("[structure]\ndamping_reference = \"holder\"\n", {"structure.damping_reference", "absolute, relative"});
 }
+
+// Each word of a choice key (keys.cpp) reads as the value it names: the reader lists the values in
+// the key table's order of the words (TableReader::pick), so this pins that order word by word.
+TEST(Scenario, EveryChoiceWordReadsAsItsValue) {
+  const auto sc = [](const std::string& over) { return parse_scenario("", "t.toml", {over}); };
+  EXPECT_EQ(sc("structure.model=\"rigid\"").model.structure.kind, StructureKind::rigid);
+  EXPECT_EQ(sc("structure.model=\"sdof-x\"").model.structure.kind, StructureKind::sdof_x);
+  EXPECT_EQ(sc("structure.damping_reference=\"absolute\"").model.structure.damping_reference, DampingReference::absolute);
+  EXPECT_EQ(sc("structure.damping_reference=\"relative\"").model.structure.damping_reference, DampingReference::relative);
+  EXPECT_EQ(sc("structure.integrator=\"exact\"").model.structure.integrator, Integrator::exact);
+  EXPECT_EQ(sc("structure.integrator=\"double-shot\"").model.structure.integrator, Integrator::double_shot);
+  EXPECT_EQ(sc("structure.integrator=\"double-shot\"").model.structure.force_hold, ForceHold::zero_order);
+  EXPECT_EQ(sc("structure.force_hold=\"first-order\"").model.structure.force_hold, ForceHold::first_order);
+  EXPECT_EQ(sc("structure.force_hold=\"zero-order\"").model.structure.force_hold, ForceHold::zero_order);
+  EXPECT_EQ(sc("simulation.scheme=\"arc\"").model.scheme, Scheme::arc);
+  EXPECT_EQ(sc("simulation.scheme=\"instant\"").model.scheme, Scheme::instant);
+  EXPECT_EQ(sc("simulation.scheme=\"paper\"").model.scheme, Scheme::paper);
+  EXPECT_TRUE(sc("simulation.contact=\"resolved\"").model.resolve_contact);
+  EXPECT_FALSE(sc("simulation.contact=\"step\"").model.resolve_contact);
+  EXPECT_EQ(sc("machine.units=\"mm\"").machine.units_to_m, 1e-3);
+  EXPECT_EQ(sc("machine.units=\"m\"").machine.units_to_m, 1.0);
+  EXPECT_EQ(sc("machine.units=\"inch\"").machine.units_to_m, 0.0254);
+  EXPECT_TRUE(sc("control.avoidance=\"on\"").control.avoidance);
+  EXPECT_FALSE(sc("control.avoidance=\"off\"").control.avoidance);
+  const Scenario modes = parse_scenario(
+      "[structure]\nmodel = \"modal\"\nmodes = [{direction = \"x\", frequency_hz = 100.0, damping = 0.02, stiffness = 1e7},"
+      " {direction = \"y\", frequency_hz = 120.0, damping = 0.02, stiffness = 1e7}]\n", "t.toml");
+  EXPECT_EQ(modes.model.structure.kind, StructureKind::modal);
+  EXPECT_EQ(modes.model.structure.modes[0].direction, 0);
+  EXPECT_EQ(modes.model.structure.modes[1].direction, 1);
+}

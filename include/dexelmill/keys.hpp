@@ -52,6 +52,10 @@ struct Key {
   bool in_range(double v) const noexcept;
   // A choice: whether `word` is one of the allowed words.
   bool allows(std::string_view word) const noexcept;
+  // choice: the position of `word` in `choices` (0 for the first), -1 when it is not one; and how
+  // many words there are.
+  int choice_index(std::string_view word) const noexcept;
+  int choice_count() const noexcept;
   // "[1e-06, 1] m", "[0, 80) deg", "ccw | cw".
   std::string range_text() const;
   // The default as docs/keys.md shows it: "0.01", "[0, 0.2]", "\"arc\"", "tool.radius / 50".

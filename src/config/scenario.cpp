@@ -5,7 +5,9 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <set>
+#include <initializer_list>
 #include <sstream>
+#include <stdexcept>
 #include <toml++/toml.h>
 
 #include "dexelmill/config/gcode.hpp"
@@ -93,6 +95,20 @@ class TableReader {
     std::string words(k.choices);
     for (std::size_t i = words.find('|'); i != std::string::npos; i = words.find('|', i)) words.replace(i, 1, ", ");
     throw ConfigError(fmt::format("{} = \"{}\" is not allowed: use one of {}", path(key), *s, words));
+  }
+
+  // The value a choice stands for: `values` lists them in the key table's order of the words
+  // (keys.cpp), so that the words are written there only. fallback: the word when the key is absent
+  // (nullptr: the key's default).
+  template <class T>
+  T pick(const char* key, std::initializer_list<T> values, const char* fallback = nullptr) const {
+    const Key& k = spec(key);
+    if (static_cast<int>(values.size()) != k.choice_count()) {
+      throw std::logic_error(fmt::format("{}: {} values for the key table's {} choices", path(key), values.size(),
+                                         k.choice_count()));
+    }
+    const std::string word = fallback != nullptr ? choice(key, fallback) : choice(key);
+    return values.begin()[k.choice_index(word)];
   }
 
   // A pair (2 numbers) or a per-tooth array (count numbers); empty when the key is absent.
@@ -803,22 +819,16 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     wp.finish();
 
     TableReader st(table("structure"), "structure");
-    const std::string kind = st.choice("model");
     StructureParams& sp = m.structure;
-    sp.kind = kind == "sdof-x" ? StructureKind::sdof_x
-              : kind == "modal" ? StructureKind::modal
-                                : StructureKind::rigid;
+    sp.kind = st.pick("model", {StructureKind::rigid, StructureKind::sdof_x, StructureKind::modal});
     sp.omega0 = st.number("omega0");
     sp.damping = st.number("damping");
     sp.stiffness = st.number("stiffness");
-    sp.damping_reference = st.choice("damping_reference") == "relative"
-                               ? DampingReference::relative
-                               : DampingReference::absolute;
-    sp.integrator = st.choice("integrator") == "double-shot"
-                        ? Integrator::double_shot
-                        : Integrator::exact;
-    const std::string hold = st.choice("force_hold", sp.integrator == Integrator::exact ? "first-order" : "zero-order");
-    sp.force_hold = hold == "first-order" ? ForceHold::first_order : ForceHold::zero_order;
+    sp.damping_reference = st.pick("damping_reference", {DampingReference::absolute, DampingReference::relative});
+    sp.integrator = st.pick("integrator", {Integrator::exact, Integrator::double_shot});
+    // Not given: first-order with the exact integrator, the paper's zero-order with the double shot.
+    sp.force_hold = st.pick("force_hold", {ForceHold::first_order, ForceHold::zero_order},
+                            sp.integrator == Integrator::exact ? "first-order" : "zero-order");
     sp.mode_count = 0;
     if (const toml::table* stt = table("structure"); stt != nullptr && stt->contains("modes")) {
       const toml::array* modes = stt->get("modes")->as_array();
@@ -832,7 +842,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
         if (mt == nullptr) throw ConfigError(fmt::format("{} must be a table {{direction, frequency_hz, damping, stiffness}}", name));
         TableReader mr(mt, name, "structure.modes");
         Mode& mode = sp.modes[i];
-        mode.direction = mr.choice("direction") == "y" ? 1 : 0;
+        mode.direction = mr.pick("direction", {0, 1});  // x, y
         mode.frequency_hz = mr.number("frequency_hz");
         mode.damping = mr.number("damping");
         mode.stiffness = mr.number("stiffness");
@@ -849,9 +859,8 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     m.dt = sim.number("dt");
     sc.duration = sim.number("duration");
     m.substeps = sim.integer("substeps");
-    const std::string scheme = sim.choice("scheme");
-    m.scheme = scheme == "paper" ? Scheme::paper : scheme == "instant" ? Scheme::instant : Scheme::arc;
-    m.resolve_contact = sim.choice("contact") == "resolved";
+    m.scheme = sim.pick("scheme", {Scheme::arc, Scheme::instant, Scheme::paper});
+    m.resolve_contact = sim.pick("contact", {true, false});  // resolved, step
     m.tolerance = sim.number("tolerance");
     m.max_angle_per_step = sim.number("max_angle_per_step_deg") * kDeg;
     m.max_substeps = sim.integer("max_substeps");
@@ -861,8 +870,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     const auto origin = mach.numbers("origin");
     if (!origin.empty()) sc.machine.origin = {origin[0], origin[1]};
     sc.machine.top_z = mach.number("top_z");
-    const std::string units = mach.choice("units");
-    sc.machine.units_to_m = units == "mm" ? 1e-3 : units == "inch" ? 0.0254 : 1.0;
+    sc.machine.units_to_m = mach.pick("units", {1e-3, 1.0, 0.0254});  // mm, m, inch: metres per unit
     sc.machine.rapid_speed = mach.number("rapid_speed");
     const auto speed_range = mach.numbers("spindle_rpm");
     if (!speed_range.empty()) {
@@ -876,7 +884,7 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
     mach.finish();
 
     TableReader ctl(table("control"), "control");
-    sc.control.avoidance = ctl.choice("avoidance") == "on";
+    sc.control.avoidance = ctl.pick("avoidance", {true, false});  // on, off
     sc.control.margin = ctl.number("margin");
     sc.control.force_limit = ctl.number("force_limit", 0.0);
     sc.control.kp = ctl.number("kp");
