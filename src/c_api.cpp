@@ -80,9 +80,8 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   ProcessInput sim_in;
   sim_in.u_x = in->x_cmd * m.units_to_m - m.origin.x;
   sim_in.u_y = in->y_cmd * m.units_to_m - m.origin.y;
-  // LinuxCNC's sign (spindle.N.speed-out > 0 for M3, clockwise) into dexelmill's (> 0
-  // counter-clockwise); the process takes the direction from it.
-  sim_in.spindle_rpm = -in->rpm;
+  // dexelmill's sign (> 0 counter-clockwise), as the process takes it; the direction comes from it.
+  sim_in.spindle_rpm = in->rpm;
   const double depth = m.top_z - in->z_cmd * m.units_to_m;
   // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;

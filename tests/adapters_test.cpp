@@ -118,7 +118,7 @@ top_z = 0.0
     ASSERT_NE(h, nullptr) << error;
     dexelmill_input in{};
     dexelmill_output o{};
-    in.rpm = rpm;  // LinuxCNC's sign: clockwise (M3); the full slot is symmetric
+    in.rpm = -rpm;  // dexelmill's sign: < 0 clockwise (M3); the full slot is symmetric
     in.on = 1;
     in.z_cmd = -0.01;  // 10 mm deep
     double torque = 0.0;
@@ -172,7 +172,7 @@ top_z = 0.0
     ASSERT_NE(h, nullptr) << error;
     dexelmill_input in{};
     dexelmill_output o{};
-    in.rpm = 2000.0;
+    in.rpm = -2000.0;  // clockwise (M3), as the machine turns it
     in.on = 1;
     in.z_cmd = -0.005;
     std::uint32_t flags = 0;
@@ -208,7 +208,7 @@ TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
   dexelmill_input in{};
   dexelmill_output o{};
   in.x_cmd = -50.0;  // mm: beside the block, not cutting
-  in.rpm = 600.0;
+  in.rpm = -600.0;  // clockwise (M3)
   in.rpm_programmed = 600.0;
   in.on = 1;
   for (int n = 0; n < 600000 && !o.ctl_table_ready; ++n) {  // 600 s of 1 ms cycles at the most
@@ -293,4 +293,61 @@ dt = 2.0e-4
       EXPECT_NE(static_cast<std::uint32_t>(flags) & flag::path_not_representable, 0u) << "single";
     }
   }
+}
+
+// One sign of the spindle speed in every interface (> 0 counter-clockwise seen from +z, < 0
+// clockwise): a clockwise scenario in the FMU cuts at a negative speed - the same force as the C
+// API's clockwise cut of the same slot (mirror-symmetric full slot: fx equal, fy opposite to the
+// counter-clockwise one) - and halts with spindle_reversed at a positive one.
+TEST(Fmu, TheSpindleSpeedIsSignedAsInEveryInterface) {
+  const std::string text = R"([tool]
+radius = 0.01
+teeth = 4
+[cutting]
+depth = 0.005
+[spindle]
+rpm = 2000.0
+direction = "{}"
+[path]
+start = [-0.012, 0.0]
+[workpiece]
+x = [0.0, 0.2]
+y = [-0.05, 0.05]
+[structure]
+model = "rigid"
+[simulation]
+dt = 2.0e-4
+)";
+  const auto run_fmu = [&](const char* direction, double rpm, int* flags) {
+    const TempScenario file(fmt::vformat(text, fmt::make_format_args(direction)));
+    fmu::Instance fmu("sign", "/nonexistent/", nullptr, nullptr);
+    EXPECT_EQ(fmu.set_string(vr_of("scenario_file"), file.path.c_str()), fmu::Status::ok);
+    EXPECT_EQ(fmu.enter_initialization(), fmu::Status::ok);
+    EXPECT_EQ(fmu.exit_initialization(), fmu::Status::ok);
+    double fx = 0.0, fy = 0.0;
+    *flags = 0;
+    for (int j = 1; j <= 1500; ++j) {  // 0.3 s at 20 mm/s: 6 mm into the slot
+      const double t = j * 2e-4;
+      fmu.set_real(vr_of("u_x"), -0.012 + 0.02 * t);
+      fmu.set_real(vr_of("spindle_rpm"), rpm);
+      fmu.do_step(t - 2e-4, 2e-4);
+      int f = 0;
+      fmu.get_integer(vr_of("flags"), f);
+      *flags |= f;
+    }
+    fmu.get_real(vr_of("fx"), fx);
+    fmu.get_real(vr_of("fy"), fy);
+    return Vec2{fx, fy};
+  };
+  int flags_ccw = 0, flags_cw = 0, flags_wrong = 0;
+  const Vec2 ccw = run_fmu("ccw", 2000.0, &flags_ccw);
+  const Vec2 cw = run_fmu("cw", -2000.0, &flags_cw);
+  run_fmu("cw", 2000.0, &flags_wrong);
+  EXPECT_EQ(static_cast<std::uint32_t>(flags_ccw) & flag::halting, 0u);
+  EXPECT_EQ(static_cast<std::uint32_t>(flags_cw) & flag::halting, 0u);
+  EXPECT_NE(static_cast<std::uint32_t>(flags_wrong) & flag::spindle_reversed, 0u);
+  ASSERT_GT(std::abs(ccw.x) + std::abs(ccw.y), 1.0);  // it cuts (N)
+  // Mirror images at y = 0 (the frames are mirrored exactly): to rounding of the forces (1e-9 N).
+  EXPECT_NEAR(cw.x, ccw.x, 1e-9);
+  EXPECT_NEAR(cw.y, -ccw.y, 1e-9);
 }

@@ -339,7 +339,7 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
     in.y_cmd = 0.0;
     in.z_cmd = -30.0;
     in.rpm_programmed = 600.0;
-    in.rpm = 600.0 * o.ctl_override;  // LinuxCNC's sign: > 0 clockwise (M3)
+    in.rpm = -600.0 * o.ctl_override;  // dexelmill's sign: < 0 clockwise (M3)
     in.on = 1;
     dexelmill_update(h, &in, &o);
     flagged |= o.chatter_on;

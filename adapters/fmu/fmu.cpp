@@ -39,7 +39,9 @@ std::vector<Variable> make_variables() {
   input(In::u_z, "u_z", "m", 0.0,
         "commanded tool-tip height (z_input = true): depth = top - u_z, top = workpiece.z[1] or machine.top_z");
   input(In::spindle_rpm, "spindle_rpm", "rev/min", key("spindle.rpm").value,
-        "spindle speed, >= 0, turning in spindle.direction");
+        "spindle speed, signed as in every dexelmill interface: > 0 counter-clockwise seen from +z (M4), < 0 "
+        "clockwise (M3); it must turn as the scenario's spindle.direction (a reversal halts the cut: flag "
+        "spindle_reversed); not set before initialization ends: spindle.rpm in spindle.direction");
   input(In::depth, "depth", "m", key("cutting.depth").value, "axial depth of cut (z_input = false)");
   // The outputs: fields of dexelmill/output_fields.hpp (name, unit, type and meaning from there), and
   // the update's result code.
@@ -432,7 +434,8 @@ double Instance::depth_of(double command_z_or_depth) const noexcept {
 // initialization take the scenario's values at t = 0; the tool is put there, not inside material.
 Status Instance::place() {
   const Input start = scenario_.input_at(0.0);
-  const double from_scenario[5] = {start.u_x, start.u_y, top_z() - start.depth, start.spindle_rpm, start.depth};
+  const double from_scenario[5] = {start.u_x, start.u_y, top_z() - start.depth, direction_ * start.spindle_rpm,
+                                   start.depth};
   for (int k = 0; k < 5; ++k) {
     double& value = num_[in_vr_[k]];
     if (!hold_.set_before_init[k]) value = from_scenario[k];
@@ -440,12 +443,12 @@ Status Instance::place() {
   }
   const bool z_input = num_[vr_z_input_] != 0.0;
   Input in{input(In::u_x), input(In::u_y), input(In::spindle_rpm), depth_of(z_input ? input(In::u_z) : input(In::depth))};
-  const Result r = process_->update({in.u_x, in.u_y, direction_ * in.spindle_rpm, in.depth}, out_);
+  const Result r = process_->update({in.u_x, in.u_y, in.spindle_rpm, in.depth}, out_);
   write_outputs(out_, r);
   if (r == Result::invalid_input) {
     log(Status::error,
         "initial inputs u_x = %g m, u_y = %g m, spindle_rpm = %g, depth = %g m refused (non-finite or out of range: "
-        "|u| <= 1000 m, rpm in [0, 1e5], depth in [0, 1] m)", in.u_x, in.u_y, in.spindle_rpm, in.depth);
+        "|u| <= 1000 m, |rpm| <= 1e5, depth in [0, 1] m)", in.u_x, in.u_y, in.spindle_rpm, in.depth);
     return Status::error;
   }
   if (process_->simulator().placement_conflict(in.depth) != 0) {
@@ -504,7 +507,7 @@ Status Instance::do_step(double t, double h) {
     in.u_y = command(1, c, cycles);
     in.spindle_rpm = command(3, c, cycles);
     in.depth = depth_of(z_input ? command(2, c, cycles) : command(4, c, cycles));
-    const Result r = process_->update({in.u_x, in.u_y, direction_ * in.spindle_rpm, in.depth}, out_);
+    const Result r = process_->update({in.u_x, in.u_y, in.spindle_rpm, in.depth}, out_);
     refused = refused || r == Result::invalid_input;
     halted = halted || r == Result::halted;
     flags |= out_.sim.flags;
@@ -519,13 +522,20 @@ Status Instance::do_step(double t, double h) {
   if (refused) {
     log(Status::warning,
         "t = %.9g s: inputs u_x = %g m, u_y = %g m, spindle_rpm = %g, depth = %g m refused (non-finite or out of "
-        "range: |u| <= 1000 m, rpm in [0, 1e5], depth in [0, 1] m); the outputs hold the last valid cycle's",
+        "range: |u| <= 1000 m, |rpm| <= 1e5, depth in [0, 1] m); the outputs hold the last valid cycle's",
         time_, in.u_x, in.u_y, in.spindle_rpm, in.depth);
     status = Status::warning;
   }
   if (halted) {
-    log(Status::warning, "t = %.9g s: the simulator halted the cut (flags 0x%x): see the flags output", time_,
-        static_cast<unsigned>(out_.sim.flags));
+    if (out_.sim.flags & flag::spindle_reversed) {
+      log(Status::warning,
+          "t = %.9g s: the spindle turns against the scenario's spindle.direction (\"%s\"): spindle_rpm > 0 is "
+          "counter-clockwise, < 0 clockwise; the cut halted (flag spindle_reversed)",
+          time_, scenario_.model.clockwise ? "cw" : "ccw");
+    } else {
+      log(Status::warning, "t = %.9g s: the simulator halted the cut (flags 0x%x): see the flags output", time_,
+          static_cast<unsigned>(out_.sim.flags));
+    }
     status = Status::warning;
   }
   if (flags & flag::unreliable_step) {

@@ -140,7 +140,7 @@ class Instance {
   Scenario scenario_;
   std::unique_ptr<Process> process_;
   ProcessOutput out_;
-  double direction_ = 1.0;  // the process's sign of the speed: -1 for a clockwise scenario
+  double direction_ = 1.0;  // the scenario's direction: -1 clockwise (the sign of the speed it starts at)
   Hold hold_;
   std::size_t vr_scenario_file_ = 0, vr_z_input_ = 0, vr_input_timing_ = 0;
   bool inputs_at_start_ = false;  // input_timing = "step_start"

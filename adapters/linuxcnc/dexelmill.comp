@@ -112,7 +112,7 @@ FUNCTION(update) {
     in.x_cmd = pos_cmd_x;
     in.y_cmd = pos_cmd_y;
     in.z_cmd = pos_cmd_z;
-    in.rpm = spindle_rpm;
+    in.rpm = -spindle_rpm;  /* LinuxCNC's sign (> 0: M3, clockwise) into dexelmill's (> 0: counter-clockwise) */
     in.on = enable;
     in.rpm_programmed = 60.0 * spindle_cmd_rps;
     dexelmill_update(sim, &in, &o);

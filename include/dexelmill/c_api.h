@@ -20,9 +20,11 @@ typedef struct dexelmill_handle dexelmill_handle;
  * macro. */
 typedef struct {
   double x_cmd, y_cmd, z_cmd; /* commanded position, machine units */
-  double rpm;                 /* spindle speed, rev/min, signed as LinuxCNC's spindle.N.speed-out:
-                                 > 0 clockwise (M3), < 0 counter-clockwise (M4); the run takes the
-                                 direction it first turns in, unless the scenario fixes it */
+  double rpm;                 /* spindle speed, rev/min, signed as in every dexelmill interface:
+                                 > 0 counter-clockwise seen from +z (M4), < 0 clockwise (M3); the
+                                 run takes the direction it first turns in, unless the scenario
+                                 fixes it. (LinuxCNC's spindle.N.speed-out has the opposite sign:
+                                 the HAL component negates it.) */
   int on;                     /* 0: no cutting (depth 0); the tool still follows the command */
   double rpm_programmed;      /* rev/min, the programme's speed without override (e.g. 60 x
                                  spindle.0.speed-cmd-rps); 0: unknown, the chatter control does not
