@@ -52,6 +52,36 @@ struct PyCycle {
   ProcessOutput po;  // the monitor's reading and the controller's commands (kProcessFields)
 };
 
+// A Python value as a scenario's Value (config/scenario.hpp): bool, int, float, str, list or
+// tuple, dict; anything else is refused naming where it stands.
+Value value_of(const py::handle& h, const std::string& where) {
+  if (py::isinstance<py::bool_>(h)) return Value::of(h.cast<bool>());
+  if (py::isinstance<py::int_>(h)) return Value::of(h.cast<long long>());
+  if (py::isinstance<py::float_>(h)) return Value::of(h.cast<double>());
+  if (py::isinstance<py::str>(h)) return Value::of(h.cast<std::string>());
+  if (py::isinstance<py::dict>(h)) {
+    Value t;
+    for (const auto& [k, v] : h.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) throw ConfigError(where + ": a key must be a string, got " + std::string(py::repr(k)));
+      const std::string key = k.cast<std::string>();
+      t.fields.emplace_back(key, value_of(v, where.empty() ? key : where + "." + key));
+    }
+    return t;
+  }
+  if (py::isinstance<py::list>(h) || py::isinstance<py::tuple>(h)) {
+    std::vector<Value> items;
+    std::size_t i = 0;
+    for (const auto& e : h) items.push_back(value_of(e, where + "[" + std::to_string(i++) + "]"));
+    return Value::array(std::move(items));
+  }
+  // numpy scalars and arrays: as the Python numbers and lists they hold.
+  if (py::hasattr(h, "dtype") && py::hasattr(h, "tolist")) return value_of(h.attr("tolist")(), where);
+  // other numbers: as a float when they convert to one.
+  if (py::hasattr(h, "__float__")) return Value::of(py::float_(py::reinterpret_borrow<py::object>(h)).cast<double>());
+  throw ConfigError(where + " = " + std::string(py::repr(h)) +
+                    ": allowed numbers, strings, booleans, lists and dicts of them");
+}
+
 // A state as bytes and back (Simulator and Process have the same save/load contract).
 template <class T>
 py::bytes state_bytes_of(const T& object) {
@@ -288,15 +318,33 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Scenario>(m, "Scenario", "A scenario: the model and the run it describes (SI units)")
       .def_static(
-          "load", [](const std::string& path, const std::vector<std::string>& overrides) { return load_scenario(path, overrides); },
-          py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
-          "Reads a scenario file (TOML); overrides are \"table.key=value\" strings. Raises ConfigError naming the key.")
+          "load",
+          [](const std::string& path, const std::vector<std::string>& overrides, const py::object& settings) {
+            if (settings.is_none()) return load_scenario(path, overrides);
+            if (!py::isinstance<py::dict>(settings)) throw ConfigError("settings must be a dict of tables");
+            return load_scenario(path, value_of(settings, ""), overrides);
+          },
+          py::arg("path"), py::arg("overrides") = std::vector<std::string>{}, py::arg("settings") = py::none(),
+          "Reads a scenario file (TOML); settings: a dict of tables whose keys replace the file's "
+          "({\"cutting\": {\"depth\": 0.03}}), also the overrides' (\"table.key=value\" strings). Raises "
+          "ConfigError naming the key.")
       .def_static(
           "from_toml",
           [](const std::string& text, const std::vector<std::string>& overrides) {
             return parse_scenario(text, "<python>", overrides);
           },
           py::arg("text"), py::arg("overrides") = std::vector<std::string>{}, "A scenario from TOML text.")
+      .def_static(
+          "from_dict",
+          [](const py::dict& tables, const std::vector<std::string>& overrides, const py::object& settings) {
+            if (settings.is_none()) return read_scenario(value_of(tables, ""), "<python dict>", overrides);
+            if (!py::isinstance<py::dict>(settings)) throw ConfigError("settings must be a dict of tables");
+            const Value s = value_of(settings, "");
+            return read_scenario(value_of(tables, ""), "<python dict>", overrides, &s);
+          },
+          py::arg("tables"), py::arg("overrides") = std::vector<std::string>{}, py::arg("settings") = py::none(),
+          "A scenario from a dict of tables ({\"tool\": {\"radius\": 0.01}, ...}; [[path.segment]] as a list of "
+          "dicts), read as a scenario file with those tables is. Raises ConfigError naming the key.")
       .def_property_readonly("source", [](const Scenario& s) { return s.source; })
       .def_property_readonly("duration", [](const Scenario& s) { return s.duration; }, "s")
       .def_property_readonly("cycle_time", [](const Scenario& s) { return s.model.cycle_time(); }, "s")

@@ -159,3 +159,80 @@ TEST(Scenario, EveryChoiceWordReadsAsItsValue) {
   EXPECT_EQ(modes.model.structure.modes[0].direction, 0);
   EXPECT_EQ(modes.model.structure.modes[1].direction, 1);
 }
+
+// One reader for every source: the same tables as values (a Python dict's, an FMU's) and as TOML
+// text read to the same scenario (every model parameter: model_hash; and the run's own keys), with
+// the same refusals naming the key; settings replace a file's keys (and the overrides').
+TEST(Scenario, ValuesAndTomlTextAreReadByOneReader) {
+  const std::string text = R"([tool]
+radius = 0.006
+teeth = 4
+pitch_deg = [80, 100, 80, 100]
+[cutting]
+kt = 7.0e8
+depth = 0.004
+[structure]
+model = "modal"
+modes = [{direction = "x", frequency_hz = 800.0, damping = 0.03, stiffness = 2.0e7}]
+[path]
+start = [-0.01, 0.002]
+[simulation]
+contact = "step"
+)";
+  Value tables;
+  tables.set("tool", "radius", Value::of(0.006));
+  tables.set("tool", "teeth", Value::of(4LL));
+  tables.set("tool", "pitch_deg", Value::array({Value::of(80LL), Value::of(100LL), Value::of(80LL), Value::of(100LL)}));
+  tables.set("cutting", "kt", Value::of(7.0e8));
+  tables.set("cutting", "depth", Value::of(0.004));
+  tables.set("structure", "model", Value::of(std::string("modal")));
+  Value mode;
+  mode.fields = {{"direction", Value::of(std::string("x"))}, {"frequency_hz", Value::of(800.0)},
+                 {"damping", Value::of(0.03)}, {"stiffness", Value::of(2.0e7)}};
+  tables.set("structure", "modes", Value::array({mode}));
+  tables.set("path", "start", Value::array({Value::of(-0.01), Value::of(0.002)}));
+  tables.set("simulation", "contact", Value::of(std::string("step")));
+  const Scenario from_text = parse_scenario(text, "t.toml");
+  const Scenario from_values = read_scenario(tables, "values");
+  EXPECT_EQ(model_hash(from_values.model), model_hash(from_text.model));
+  EXPECT_EQ(from_values.depth, from_text.depth);
+  EXPECT_EQ(from_values.start.y, from_text.start.y);
+  EXPECT_EQ(from_values.model.structure.modes[0].frequency_hz, 800.0);
+  // Replacing a key: set() keeps one value per key.
+  tables.set("cutting", "depth", Value::of(0.006));
+  EXPECT_EQ(read_scenario(tables, "values").depth, 0.006);
+  // The same refusal, naming the key and the range.
+  Value bad = tables;
+  bad.set("tool", "radius", Value::of(-1.0));
+  try {
+    read_scenario(bad, "values");
+    ADD_FAILURE() << "a negative radius was read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tool.radius = -1 is out of range"), std::string::npos) << e.what();
+  }
+  bad = tables;
+  bad.set("tool", "teeth", Value::of(std::string("four")));
+  try {
+    read_scenario(bad, "values");
+    ADD_FAILURE() << "a word was read as teeth";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tool.teeth must be an integer"), std::string::npos) << e.what();
+  }
+  // A text with quotes and backslashes stays one text (no TOML text is written on the way): the
+  // choice is refused naming the word as given.
+  bad = tables;
+  bad.set("structure", "model", Value::of(std::string("rigid\" x = \\\"1")));
+  try {
+    read_scenario(bad, "values");
+    ADD_FAILURE() << "a bad choice was read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("structure.model = \"rigid\" x = \\\"1\" is not allowed"), std::string::npos)
+        << e.what();
+  }
+  // A file with settings in place of its keys, after the overrides.
+  const std::string file = DEXELMILL_EXAMPLES + std::string("/table2.toml");
+  Value settings;
+  settings.set("cutting", "depth", Value::of(0.03));
+  EXPECT_EQ(load_scenario(file, settings, {"cutting.depth=0.02"}).depth, 0.03);
+  EXPECT_EQ(model_hash(load_scenario(file, settings).model), model_hash(load_scenario(file, {"cutting.depth=0.03"}).model));
+}

@@ -353,24 +353,26 @@ Status Instance::enter_initialization() {
   return Status::ok;
 }
 
-std::string Instance::override_of(const Variable& v, std::size_t i) const {
+void Instance::setting_of(const Variable& v, std::size_t i, Value& settings) const {
   const Key& k = *v.key;
+  const std::string table(k.table), name(k.name);
   switch (v.type) {
     case Type::real:
       if (v.element >= 0) {  // the pair, once, from its first element
-        if (v.element != 0) return "";
-        if (num_[i] == v.start && num_[i + 1] == variables()[i + 1].start) return "";
-        return fmt::format("{}=[{:.17g}, {:.17g}]", k.dotted(), num_[i], num_[i + 1]);
+        if (v.element != 0) return;
+        if (num_[i] == v.start && num_[i + 1] == variables()[i + 1].start) return;
+        settings.set(table, name, Value::array({Value::of(num_[i]), Value::of(num_[i + 1])}));
+        return;
       }
-      if (num_[i] == v.start) return "";
-      return fmt::format("{}={:.17g}", k.dotted(), num_[i]);
+      if (num_[i] != v.start) settings.set(table, name, Value::of(num_[i]));
+      return;
     case Type::integer:
-      if (num_[i] == v.start) return "";
-      return fmt::format("{}={}", k.dotted(), static_cast<long long>(num_[i]));
+      if (num_[i] != v.start) settings.set(table, name, Value::of(static_cast<long long>(num_[i])));
+      return;
     case Type::string:
-      if (str_[i] == v.start_text) return "";
-      return fmt::format("{}=\"{}\"", k.dotted(), str_[i]);
-    default: return "";
+      if (str_[i] != v.start_text) settings.set(table, name, Value::of(str_[i]));
+      return;
+    default: return;
   }
 }
 
@@ -387,14 +389,13 @@ Status Instance::exit_initialization() {
       std::ifstream probe(resources_ + file);
       if (probe) file = resources_ + file;
     }
-    std::vector<std::string> overrides;
+    // The parameters that differ from their start values, as values in place of the file's keys.
+    Value settings;
     const auto& vars = variables();
     for (std::size_t i = 0; i < vars.size(); ++i) {
-      if (vars[i].key == nullptr) continue;
-      std::string o = override_of(vars[i], i);
-      if (!o.empty()) overrides.push_back(std::move(o));
+      if (vars[i].key != nullptr) setting_of(vars[i], i, settings);
     }
-    scenario_ = load_scenario(file, overrides);
+    scenario_ = load_scenario(file, settings);
     // The importer commands the path: workpiece.model = "auto" takes the general workpiece (as the
     // HAL component), which follows any path.
     follow_any_path(scenario_);

@@ -127,7 +127,8 @@ class Instance {
   Status settable(const Variable& v) const;
   Status set_number(unsigned vr, Type type, double value);
   void write_outputs(const ProcessOutput& o, Result r);
-  std::string override_of(const Variable& v, std::size_t i) const;
+  // The parameter at index i into settings (table.key = its value) when it differs from its start.
+  void setting_of(const Variable& v, std::size_t i, Value& settings) const;
 
   std::string name_;
   std::string resources_;  // directory, with a trailing '/'

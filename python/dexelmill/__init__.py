@@ -69,42 +69,17 @@ def summary(scenario):
     return _json.loads(_run_summary(scenario))
 
 
-def _toml_value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(float(v)) if isinstance(v, float) else str(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise ConfigError(f"scenario value {v!r}: allowed numbers, strings, booleans and lists of them")
+_read_dict = _core.Scenario.from_dict  # the reader itself (C++): the dict's values, no TOML text on the way
 
 
-def _dict_text(d):
-    """A dict of tables as a scenario file's TOML text."""
-    lines = []
-    for table, keys in d.items():
-        if not isinstance(keys, dict):
-            raise ConfigError(f"scenario table {table!r} must be a dict of keys")
-        lines.append(f"[{table}]")
-        arrays = []
-        for k, v in keys.items():
-            if isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-                arrays.append((k, v))
-            else:
-                lines.append(f"{k} = {_toml_value(v)}")
-        for k, items in arrays:
-            for item in items:
-                lines.append(f"[[{table}.{k}]]")
-                lines.extend(f"{ik} = {_toml_value(iv)}" for ik, iv in item.items())
-    return "\n".join(lines) + "\n"
-
-
-def scenario_from_dict(d, overrides=()):
+def scenario_from_dict(d, overrides=(), settings=None):
     """A Scenario from a dict of tables, e.g. {"tool": {"radius": 0.01, "teeth": 2}, "cutting": {...}};
-    [[path.segment]] as {"path": {"segment": [{"to": [x, y]}, ...]}}. Keys and ranges as in a scenario file."""
-    return Scenario.from_toml(_dict_text(d), list(overrides))
+    [[path.segment]] as {"path": {"segment": [{"to": [x, y]}, ...]}}. Keys and ranges as in a scenario file;
+    read by the scenario files' reader from the values themselves. overrides: "table.key=value" strings;
+    settings: a dict of tables whose keys replace the dict's and the overrides'."""
+    if not isinstance(d, dict):
+        raise ConfigError(f"a scenario must be a dict of tables, got {type(d).__name__}")
+    return _read_dict(d, list(overrides), settings)
 
 
 def _keys_doc():

@@ -204,8 +204,8 @@ class Scenario:
     def inputs(self: Scenario) -> numpy.ndarray:
         """The commanded inputs of every cycle of the run, shape (cycles + 1, 4): u_x, u_y (m), spindle_rpm, depth (m)."""
     @staticmethod
-    def load(path: str, overrides: List[str] = []) -> Scenario:
-        """Reads a scenario file (TOML); overrides are "table.key=value" strings. Raises ConfigError naming the key."""
+    def load(path: str, overrides: List[str] = [], settings: object = None) -> Scenario:
+        """Reads a scenario file (TOML); settings: a dict of tables whose keys replace the file's ({"cutting": {"depth": 0.03}}), also the overrides' ("table.key=value" strings). Raises ConfigError naming the key."""
     @property
     def rpm(self) -> float:
         """rev/min"""

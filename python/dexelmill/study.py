@@ -102,18 +102,24 @@ FIGURES = [
 # (0/1); error ("" when the run went through).
 
 
-def _toml_literal(v):
-    if isinstance(v, (bool, np.bool_)):
-        return "true" if v else "false"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return repr(float(v))
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+def _plain(v):
+    """A study value as plain Python (numpy scalars and arrays to numbers and lists)."""
+    if isinstance(v, np.generic):
+        return v.item()
     if isinstance(v, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_toml_literal(x) for x in v) + "]"
+        return [_plain(x) for x in v]
+    if isinstance(v, (bool, int, float, str)):
+        return v
     raise ValueError(f"study value {v!r}: allowed numbers, strings, booleans and lists of them")
+
+
+def _settings(pairs):
+    """{"cutting.depth": 0.03, ...} as a scenario's tables {"cutting": {"depth": 0.03}}."""
+    tables = {}
+    for key, v in pairs:
+        table, _, name = key.partition(".")
+        tables.setdefault(table, {})[name] = _plain(v)
+    return tables
 
 
 def _hash_file(path):
@@ -124,24 +130,23 @@ def _hash_file(path):
 
 
 def _scenario_source(scenario, gcode):
-    """(kind, what, identity): a file path or TOML text, and what makes a point's result its own."""
-    from . import _dict_text
+    """(kind, what, identity): a file path or a dict of tables, and what makes a point's result its own."""
     if isinstance(scenario, dict):
-        text = _dict_text(scenario)
-        source = ("text", text, hashlib.sha256(text.encode()).hexdigest())
+        text = json.dumps(scenario, sort_keys=True, default=_plain)
+        source = ("dict", json.loads(text), hashlib.sha256(text.encode()).hexdigest())
     else:
         path = os.path.abspath(os.fspath(scenario))
         if not os.path.isfile(path):
             raise FileNotFoundError(f"study: scenario file {path} does not exist")
         source = ("file", path, path + ":" + _hash_file(path))
-    sets = []
+    pairs = []
     if gcode:
         g = os.path.abspath(os.fspath(gcode))
         if not os.path.isfile(g):
             raise FileNotFoundError(f"study: G-code programme {g} does not exist")
-        sets.append("path.gcode=" + _toml_literal(g))
+        pairs.append(("path.gcode", g))
         source = (source[0], source[1], source[2] + "|" + g + ":" + _hash_file(g))
-    return source, sets
+    return source, pairs
 
 
 def _layout(vary, points, draws, seed):
@@ -200,9 +205,13 @@ def run_point(task):
     t0 = time.perf_counter()
     record = {"id": task["id"], "overrides": task["overrides"], "ok": False}
     try:
-        sets = list(task["sets"]) + [f"{k}={_toml_literal(v)}" for k, v in task["overrides"].items()]
+        settings = _settings(list(task["pairs"]) + list(task["overrides"].items()))
         kind, what = task["source"]
-        sc = dexelmill.Scenario.load(what, sets) if kind == "file" else dexelmill.Scenario.from_toml(what, sets)
+        # the study's sets, then the point's keys (and the programme) in place of the scenario's
+        if kind == "file":
+            sc = dexelmill.Scenario.load(what, list(task["sets"]), settings=settings)
+        else:
+            sc = dexelmill.Scenario.from_dict(what, list(task["sets"]), settings=settings)
         if task.get("series"):
             text, series = dexelmill._core.run_summary(sc, True)
         else:
@@ -294,14 +303,14 @@ def study(scenario, vary=None, client=None, out=None, *, points=None, draws=None
     ("table.key=value") for every point; gcode: a programme for every point (path.gcode);
     series: also keep each point's time series in out/points/<id>.npz; on_result(record, done, total)
     is called in the client as each point finishes (records of skipped points included)."""
-    source, base_sets = _scenario_source(scenario, gcode)
-    base_sets += list(sets)
+    source, base_pairs = _scenario_source(scenario, gcode)
+    base_sets = [f"{k}={v}" for k, v in base_pairs] + list(sets)  # what the points share, as named
     dims, coords, draw_coords, layout = _layout(vary or {}, points, draws, seed)
     identity = source[2]
     tasks = []
     for _, o in layout:
-        tasks.append({"id": _point_id(identity, base_sets, o), "source": source[:2], "sets": base_sets,
-                      "overrides": o, "out": os.path.abspath(out) if out else None, "series": series})
+        tasks.append({"id": _point_id(identity, base_sets, o), "source": source[:2], "sets": list(sets),
+                      "pairs": base_pairs, "overrides": o, "out": os.path.abspath(out) if out else None, "series": series})
     if out:
         os.makedirs(out, exist_ok=True)
     done = _load_done(out, [t["id"] for t in tasks]) if out else {}

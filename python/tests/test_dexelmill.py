@@ -309,3 +309,20 @@ def test_the_type_stubs_are_the_modules():
     process = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Process")
     update = next(f for f in process.body if isinstance(f, ast.FunctionDef) and f.name == "update")
     assert [a.arg for a in update.args.args] == ["self", "u_x", "u_y", "spindle_rpm", "depth", "programmed_rpm"]
+
+
+def test_a_dict_is_read_from_its_values_not_as_text():
+    # The dict's values go to the scenario reader as values (no TOML text on the way): a text with
+    # quotes stays one text, numpy numbers are numbers, settings replace keys after the overrides.
+    with pytest.raises(ValueError, match=r'structure\.model = "rigid\\" x = "1" is not allowed'):
+        dexelmill.Scenario.from_dict({"structure": {"model": 'rigid\\" x = "1'}})
+    a = dexelmill.Scenario.from_dict({"cutting": {"depth": np.float64(0.004)}, "tool": {"teeth": np.int64(3)}})
+    assert a.depth == 0.004 and a.teeth == 3
+    assert dexelmill.Scenario.from_dict({"path": {"start": np.array([-0.02, 0.0])}}).cycles > 0
+    b = dexelmill.Scenario.from_dict({"cutting": {"depth": 0.004}}, ["cutting.depth=0.002"],
+                                     settings={"cutting": {"depth": 0.006}})
+    assert b.depth == 0.006
+    c = dexelmill.Scenario.load(TABLE2, ["cutting.depth=0.02"], settings={"cutting": {"depth": 0.03}})
+    assert c.depth == 0.03
+    with pytest.raises(ValueError, match=r"tool\.radius = \{1\}: allowed numbers"):
+        dexelmill.Scenario.from_dict({"tool": {"radius": {1}}})

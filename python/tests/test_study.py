@@ -29,7 +29,8 @@ def cli_summary(tmp_path, overrides, sets=SETS):
     name = "cli_" + "_".join(f"{k}{v}" for k, v in sorted(overrides.items())).replace(".", "_")
     out = tmp_path / name
     cmd = [CLI, "run", TABLE2, "--no-plot", "--out", str(out)]
-    for s in list(sets) + [f"{k}={study_module._toml_literal(v)}" for k, v in overrides.items()]:
+    # The CLI's --set takes a TOML value: numbers as Python writes them (repr reads back exactly).
+    for s in list(sets) + [f"{k}={v!r}" for k, v in overrides.items()]:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, capture_output=True)
     with open(out / "summary.json") as f:

@@ -659,17 +659,120 @@ void Scenario::validate() const {
   }
 }
 
-Scenario parse_scenario(std::string_view text, const std::string& source,
-                        const std::vector<std::string>& overrides) {
+namespace {
+
+// The values as TOML's in-memory tables, the one form the reader reads.
+void put(toml::table& t, const std::string& key, const Value& v, const std::string& where);
+toml::array array_of(const Value& v, const std::string& where) {
+  toml::array a;
+  for (std::size_t i = 0; i < v.items.size(); ++i) {
+    const Value& e = v.items[i];
+    const std::string at = fmt::format("{}[{}]", where, i);
+    switch (e.kind) {
+      case Value::Kind::boolean: a.push_back(e.boolean); break;
+      case Value::Kind::integer: a.push_back(static_cast<int64_t>(e.integer)); break;
+      case Value::Kind::number: a.push_back(e.number); break;
+      case Value::Kind::text: a.push_back(e.text); break;
+      case Value::Kind::array: a.push_back(array_of(e, at)); break;
+      case Value::Kind::table: {
+        toml::table t;
+        for (const auto& [k, f] : e.fields) put(t, k, f, at + "." + k);
+        a.push_back(std::move(t));
+        break;
+      }
+    }
+  }
+  return a;
+}
+void put(toml::table& t, const std::string& key, const Value& v, const std::string& where) {
+  switch (v.kind) {
+    case Value::Kind::boolean: t.insert_or_assign(key, v.boolean); break;
+    case Value::Kind::integer: t.insert_or_assign(key, static_cast<int64_t>(v.integer)); break;
+    case Value::Kind::number: t.insert_or_assign(key, v.number); break;
+    case Value::Kind::text: t.insert_or_assign(key, v.text); break;
+    case Value::Kind::array: t.insert_or_assign(key, array_of(v, where)); break;
+    case Value::Kind::table: {
+      toml::table* inner = nullptr;
+      if (toml::node* n = t.get(key); n != nullptr && n->is_table()) {
+        inner = n->as_table();
+      } else {
+        t.insert_or_assign(key, toml::table{});
+        inner = t.get(key)->as_table();
+      }
+      for (const auto& [k, f] : v.fields) put(*inner, k, f, where + "." + k);
+      break;
+    }
+  }
+}
+// The keys of `tables` into root, replacing root's.
+void merge(toml::table& root, const Value& tables) {
+  if (tables.kind != Value::Kind::table) throw ConfigError("a scenario's values must be a table of tables");
+  for (const auto& [name, table] : tables.fields) {
+    if (table.kind != Value::Kind::table) throw ConfigError(fmt::format("{} must be a table of keys", name));
+    put(root, name, table, name);
+  }
+}
+
+// settings (optional): values replacing the tables' keys after the overrides.
+Scenario read_tables(toml::table root, const std::string& source, const std::vector<std::string>& overrides,
+                     const Value* settings = nullptr);
+
+}  // namespace
+
+void Value::set(const std::string& table, const std::string& key, Value value) {
+  for (auto& [name, t] : fields) {
+    if (name != table) continue;
+    for (auto& [k, v] : t.fields) {
+      if (k == key) {
+        v = std::move(value);
+        return;
+      }
+    }
+    t.fields.emplace_back(key, std::move(value));
+    return;
+  }
+  Value t;
+  t.fields.emplace_back(key, std::move(value));
+  fields.emplace_back(table, std::move(t));
+}
+
+Scenario read_scenario(const Value& tables, const std::string& source, const std::vector<std::string>& overrides,
+                       const Value* settings) {
   toml::table root;
   try {
-    root = toml::parse(text, source);
+    merge(root, tables);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: {}", source, e.what()));
+  }
+  return read_tables(std::move(root), source, overrides, settings);
+}
+
+namespace {
+
+toml::table parse_text(std::string_view text, const std::string& source) {
+  try {
+    return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     const auto& r = e.source().begin;
     throw ConfigError(fmt::format("{}:{}:{}: {}", source, r.line, r.column, e.description()));
   }
+}
+
+}  // namespace
+
+Scenario parse_scenario(std::string_view text, const std::string& source,
+                        const std::vector<std::string>& overrides) {
+  return read_tables(parse_text(text, source), source, overrides);
+}
+
+namespace {
+
+// The one reader: a scenario's tables (from TOML text, or values of any other source).
+Scenario read_tables(toml::table root, const std::string& source, const std::vector<std::string>& overrides,
+                     const Value* settings) {
   try {
     for (const auto& o : overrides) apply_override(root, o);
+    if (settings != nullptr) merge(root, *settings);
 
     std::vector<std::string> tables;
     for (std::string_view t : key_tables()) tables.emplace_back(t);
@@ -959,12 +1062,22 @@ Scenario parse_scenario(std::string_view text, const std::string& source,
   }
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+std::string read_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot open scenario file", path));
   std::stringstream buf;
   buf << in.rdbuf();
-  return parse_scenario(buf.str(), path, overrides);
+  return buf.str();
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  return parse_scenario(read_text(path), path, overrides);
+}
+
+Scenario load_scenario(const std::string& path, const Value& settings, const std::vector<std::string>& overrides) {
+  return read_tables(parse_text(read_text(path), path), path, overrides, &settings);
 }
 
 Scenario table1_scenario() {

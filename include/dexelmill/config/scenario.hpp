@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dexelmill/control.hpp"
@@ -93,11 +94,41 @@ CapacityNeed intervals_needed(const Scenario& sc);
 // Most slices the automatic choice takes.
 inline constexpr int kAutoSlices = 128;
 
+// A scenario's tables as plain values, whatever holds them: a scenario file (TOML), a Python dict,
+// an FMU's parameters. One reader reads them all (the key table's names, ranges and choices):
+// a table holds named values - booleans, integers, numbers, texts, arrays, tables.
+struct Value {
+  enum class Kind { boolean, integer, number, text, array, table };
+  Kind kind = Kind::table;
+  bool boolean = false;
+  long long integer = 0;
+  double number = 0.0;
+  std::string text;
+  std::vector<Value> items;                           // an array's elements
+  std::vector<std::pair<std::string, Value>> fields;  // a table's keys, in their order
+
+  static Value of(bool b) { Value v; v.kind = Kind::boolean; v.boolean = b; return v; }
+  static Value of(long long i) { Value v; v.kind = Kind::integer; v.integer = i; return v; }
+  static Value of(double x) { Value v; v.kind = Kind::number; v.number = x; return v; }
+  static Value of(std::string t) { Value v; v.kind = Kind::text; v.text = std::move(t); return v; }
+  static Value array(std::vector<Value> items) { Value v; v.kind = Kind::array; v.items = std::move(items); return v; }
+  // table.key = value, adding the table (and the key) where they are missing, replacing the key's
+  // value where it is there.
+  void set(const std::string& table, const std::string& key, Value value);
+};
+
 // Reads a scenario file; overrides are "table.key=value" with a TOML value (bare words are taken
 // as strings), applied before checking. Throws ConfigError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same with the keys of `settings` (a table of tables: an FMU's parameters, a study's point)
+// replacing the file's and the overrides'.
+Scenario load_scenario(const std::string& path, const Value& settings, const std::vector<std::string>& overrides = {});
 Scenario parse_scenario(std::string_view text, const std::string& source,
                         const std::vector<std::string>& overrides = {});
+// A scenario from its tables as values (a table of tables), read as a file with those tables is
+// (settings: as load_scenario's).
+Scenario read_scenario(const Value& tables, const std::string& source,
+                       const std::vector<std::string>& overrides = {}, const Value* settings = nullptr);
 
 // The paper's Table 1 set-up (one tooth, 2000 rpm, v_x = 0.01 m/s, dt = 1 ms), the built-in default.
 Scenario table1_scenario();
