@@ -52,6 +52,12 @@ CASES = [
     ("slot_programme", ["run", HIL, "--gcode", GCODE + "table2_slot.ngc", "--exact"], RUN, True),
     ("control_twin", ["run", HIL, "--gcode", GCODE + "adaptive_ramp.ngc", "--exact", "--control"],
      RUN + ["control.csv"], True),
+    # The solid block: helical entries (flat end mill, end edges on the height field) and a ball
+    # nose's raster (the corner's edges).
+    ("solid_helix_pocket", ["run", "examples/solid/block.toml", "--gcode", "examples/solid/helix_pocket.ngc", "--exact"],
+     ["timeseries.csv"], True),
+    ("solid_ball_raster", ["run", "examples/solid/ball.toml", "--gcode", "examples/solid/ball_raster.ngc", "--exact"],
+     ["timeseries.csv"], True),
     ("lobes_zoa", ["lobes", "examples/table2.toml", "--rpm", "200:1000:10", "--method", "zoa"], ["lobes.csv"], False),
     ("lobes_sdm", ["lobes", "examples/table2.toml", "--rpm", "300:900:50", "--method", "sdm"], ["lobes.csv"], False),
     ("lobes_sdm_xy", ["lobes", "examples/modal_xy.toml", "--rpm", "4000:12000:2000", "--method", "sdm"], ["lobes.csv"],

@@ -572,18 +572,12 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
   // The end edges cut only where a cell under the disc is above the tip: idle otherwise (a side
   // cut at a constant depth, a retract).
   if (!descends) {
-    st_.end_window = false;
-    if (removed) st_.material_changed = true;
+    end_edges_idle(removed);
     return;
   }
   const double total_now = st_.spindle.total();
-  if (!st_.end_window) {
-    st_.end_window = true;
-    st_.window_start = total_now - dphi;
-    st_.window_max = z;
-  } else {
-    st_.window_max = std::max(st_.window_max, z);
-  }
+  open_end_window(total_now, dphi, z);
+  st_.window_max = std::max(st_.window_max, z);
   // Then each end edge: its axial chip along it at the step's end, the material as it met it
   // before its pass, then the sector it swept lowered to the tip. Runout moves the side edges
   // only; the end edges turn about the spindle axis.
@@ -612,11 +606,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
   }
   // After a whole turn of sweeping every cell under the disc is at or below the window's highest
   // tip (each tooth passed over all of it; what entered meanwhile came in at the tip).
-  if (total_now - st_.window_start >= 2.0 * kPi) {
-    st_.floor_bound = st_.window_max;
-    st_.window_start = total_now;
-    st_.window_max = z;
-  }
+  close_end_window_after_turn(total_now, z);
   if (removed) st_.material_changed = true;
 }
 
@@ -641,16 +631,11 @@ void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, doub
     st_.floor_bound = std::max(st_.floor_bound, entered);
   }
   if (!(z1 < st_.floor_bound - tol)) {
-    st_.end_window = false;
-    if (removed) st_.material_changed = true;
+    end_edges_idle(removed);
     return;
   }
   const double total_now = st_.spindle.total();
-  if (!st_.end_window) {
-    st_.end_window = true;
-    st_.window_start = total_now - dphi;
-    st_.window_max = -std::numeric_limits<double>::infinity();
-  }
+  open_end_window(total_now, dphi, -std::numeric_limits<double>::infinity());
   st_.window_max = std::max(st_.window_max, entered);  // it may enter where the teeth have passed
   // Each edge: its chips at the step's end, the material as it met it before its pass, then the
   // sector it swept lowered to the tool's surface.
@@ -681,11 +666,7 @@ void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, doub
     removed = floor_.sweep_end(mid, dir0, dir1, dphi, radius, z, me, &st_.window_max) || removed;
   }
   // After a whole turn every cell under the disc was swept: none is higher than the highest seen.
-  if (total_now - st_.window_start >= 2.0 * kPi) {
-    st_.floor_bound = st_.window_max;
-    st_.window_start = total_now;
-    st_.window_max = -std::numeric_limits<double>::infinity();
-  }
+  close_end_window_after_turn(total_now, -std::numeric_limits<double>::infinity());
   if (removed) st_.material_changed = true;
 }
 

@@ -199,6 +199,26 @@ class Simulator {
   // and the end edges' forces into sf.
   void cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1, double dphi,
                  double z0, double z1) noexcept;
+  // The end edges' window over the height field (State::end_window), shared by cut_floor and
+  // cut_profile: idle (the tip at or above every cell under the disc) closes it; the first step
+  // that cuts opens it at the step's start with `start_max` as its highest; a whole turn later the
+  // highest seen bounds the cells under the disc (floor_bound) and a new window starts.
+  void end_edges_idle(bool removed) noexcept {
+    st_.end_window = false;
+    if (removed) st_.material_changed = true;
+  }
+  void open_end_window(double total_now, double dphi, double start_max) noexcept {
+    if (st_.end_window) return;
+    st_.end_window = true;
+    st_.window_start = total_now - dphi;
+    st_.window_max = start_max;
+  }
+  void close_end_window_after_turn(double total_now, double restart_max) noexcept {
+    if (total_now - st_.window_start < 2.0 * kPi) return;
+    st_.floor_bound = st_.window_max;
+    st_.window_start = total_now;
+    st_.window_max = restart_max;
+  }
   // The same for a ball- or bull-nose bottom: the corner's edges cut below the periphery's height
   // (tip + corner), each point at its local radius, on the height field.
   void cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1, double dphi,
