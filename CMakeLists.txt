@@ -85,28 +85,37 @@ target_include_directories(dexelmill_stability PUBLIC ${CMAKE_SOURCE_DIR}/includ
 target_compile_options(dexelmill_stability PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_stability PUBLIC dexelmill PRIVATE fmt::fmt Threads::Threads)
 
-# Everything offline: scenario files, the time-domain lobes, analytic references, error metrics,
-# validations.
+# Offline analysis: runs and their summaries and files, the chatter criterion, the time-domain
+# lobes, replay.
 add_library(dexelmill_analysis
-  src/analysis/exact.cpp
-  src/analysis/error_metrics.cpp
   src/analysis/run.cpp
-  src/analysis/static_validation.cpp
   src/analysis/chatter.cpp
   src/analysis/lobes.cpp
-  src/analysis/dynamic_validation.cpp
-  src/analysis/baseline.cpp
-  src/analysis/realtime.cpp
   src/analysis/replay.cpp
   src/analysis/output.cpp
-  src/analysis/path_validation.cpp
-  src/analysis/tool_validation.cpp
-  src/analysis/validation_cases.cpp
 )
 target_include_directories(dexelmill_analysis PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_analysis PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_analysis PUBLIC dexelmill dexelmill_config dexelmill_stability tomlplusplus::tomlplusplus fmt::fmt
   nlohmann_json::nlohmann_json Threads::Threads)
+
+# Validation against the paper, closed forms and independent references: analytic forces, error
+# metrics, the validate commands' cases, the real-time benchmark (bench rtf) and its baseline.
+add_library(dexelmill_validation
+  src/validation/exact.cpp
+  src/validation/error_metrics.cpp
+  src/validation/static_validation.cpp
+  src/validation/dynamic_validation.cpp
+  src/validation/path_validation.cpp
+  src/validation/tool_validation.cpp
+  src/validation/validation_cases.cpp
+  src/validation/baseline.cpp
+  src/validation/realtime.cpp
+)
+target_include_directories(dexelmill_validation PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_options(dexelmill_validation PRIVATE ${DEXELMILL_WARNINGS})
+target_link_libraries(dexelmill_validation PUBLIC dexelmill_analysis PRIVATE fmt::fmt nlohmann_json::nlohmann_json
+  Threads::Threads)
 
 # The C interface for adapters (LinuxCNC HAL component, FMU).
 add_library(dexelmill_c STATIC src/c_api.cpp)
@@ -128,7 +137,7 @@ add_executable(dexelmill_cli
 set_target_properties(dexelmill_cli PROPERTIES OUTPUT_NAME dexelmill)
 
 target_compile_options(dexelmill_cli PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_cli PRIVATE dexelmill_analysis CLI11::CLI11)
+target_link_libraries(dexelmill_cli PRIVATE dexelmill_validation CLI11::CLI11)
 
 # The data the program reads beside itself (apps/dexelmill/common.hpp, data_dir()):
 # <bin>/../share/dexelmill. In the build tree, links into the checkout; `cmake --install` copies.

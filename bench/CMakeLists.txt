@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(dexelmill_bench bench_update.cpp)
 target_compile_options(dexelmill_bench PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_bench PRIVATE dexelmill_analysis benchmark::benchmark)
+target_link_libraries(dexelmill_bench PRIVATE dexelmill_validation benchmark::benchmark)
 target_compile_definitions(dexelmill_bench PRIVATE DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -23,7 +23,7 @@ add_executable(dexelmill_tests
   process_test.cpp
 )
 target_compile_options(dexelmill_tests PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_tests PRIVATE dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(dexelmill_tests PRIVATE dexelmill_validation GTest::gtest GTest::gtest_main)
 target_compile_definitions(dexelmill_tests PRIVATE
   DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   DEXELMILL_CLI="$<TARGET_FILE:dexelmill_cli>"
@@ -37,7 +37,7 @@ target_include_directories(dexelmill_alloc_tests PRIVATE ${CMAKE_SOURCE_DIR}/ada
 # The replaced operator new/delete are malloc/free by design; g++ 12 sees through them once the
 # FMU's headers are included and warns about the (correct) pairing.
 target_compile_options(dexelmill_alloc_tests PRIVATE ${DEXELMILL_WARNINGS} -Wno-mismatched-new-delete)
-target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(dexelmill_alloc_tests PRIVATE dexelmill_c dexelmill_validation GTest::gtest GTest::gtest_main)
 target_compile_definitions(dexelmill_alloc_tests PRIVATE DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(dexelmill_alloc_tests DISCOVERY_TIMEOUT 60)
 
@@ -47,7 +47,7 @@ add_executable(dexelmill_adapters_tests adapters_test.cpp ${CMAKE_SOURCE_DIR}/ad
   ${CMAKE_SOURCE_DIR}/adapters/fmu/model_description.cpp)
 target_include_directories(dexelmill_adapters_tests PRIVATE ${CMAKE_SOURCE_DIR}/adapters/fmu)
 target_compile_options(dexelmill_adapters_tests PRIVATE ${DEXELMILL_WARNINGS})
-target_link_libraries(dexelmill_adapters_tests PRIVATE dexelmill_c dexelmill_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(dexelmill_adapters_tests PRIVATE dexelmill_c dexelmill_validation GTest::gtest GTest::gtest_main)
 target_compile_definitions(dexelmill_adapters_tests PRIVATE DEXELMILL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(dexelmill_adapters_tests DISCOVERY_TIMEOUT 60)
 

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "dexelmill/analysis/chatter.hpp"
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 
 using namespace dexelmill;

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "dexelmill/analysis/chatter.hpp"
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/chatter_monitor.hpp"

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/exact.hpp"
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/config/scenario.hpp"
 

@@ -11,7 +11,7 @@
 #include <sys/wait.h>
 
 #include "dexelmill/analysis/lobes.hpp"
-#include "dexelmill/analysis/path_validation.hpp"
+#include "dexelmill/validation/path_validation.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/dexel_grid.hpp"
 #include "dexelmill/outline.hpp"

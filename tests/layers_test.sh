@@ -6,8 +6,9 @@
 #  - the stability solvers (libdexelmill_stability.a) need the core only: nothing of config,
 #    toml++ or json; the C interface (libdexelmill_c.a: the HAL component) needs the core, config
 #    and the stability solvers: no analysis symbol beyond those libdexelmill_stability.a defines;
-#  - the core's sources include no header of config/ or analysis/ and none of fmt, config's none
-#    of analysis/.
+#  - the core's sources include no header of config/, analysis/ or validation/ and none of fmt,
+#    config's none of analysis/ or validation/, the analysis' none of validation/ (the validations
+#    build on the analysis, not the other way round).
 # usage: layers_test.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src=$1
@@ -40,7 +41,7 @@ if [ -n "$bad" ]; then
   fail=1
 fi
 core_sources=$(cd "$src" && ls src/*.cpp src/*.hpp include/dexelmill/*.hpp | grep -v '^src/c_api.cpp$')
-bad=$(cd "$src" && grep -ln '#include "dexelmill/\(config\|analysis\)/' $core_sources || true)
+bad=$(cd "$src" && grep -ln '#include "dexelmill/\(config\|analysis\|validation\)/' $core_sources || true)
 if [ -n "$bad" ]; then
   echo "core sources that include config/ or analysis/ headers:"
   echo "$bad"
@@ -52,7 +53,13 @@ if [ -n "$bad" ]; then
   echo "$bad"
   fail=1
 fi
-bad=$(cd "$src" && grep -ln '#include "dexelmill/analysis/' src/config/*.cpp include/dexelmill/config/*.hpp || true)
+bad=$(cd "$src" && grep -ln '#include "dexelmill/validation/' src/analysis/*.cpp src/analysis/*.hpp include/dexelmill/analysis/*.hpp || true)
+if [ -n "$bad" ]; then
+  echo "analysis sources that include validation/ headers:"
+  echo "$bad"
+  fail=1
+fi
+bad=$(cd "$src" && grep -ln '#include "dexelmill/\(analysis\|validation\)/' src/config/*.cpp include/dexelmill/config/*.hpp || true)
 if [ -n "$bad" ]; then
   echo "config sources that include analysis/ headers:"
   echo "$bad"

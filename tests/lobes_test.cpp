@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "dexelmill/analysis/chatter.hpp"
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
 

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/process.hpp"
 #include "dexelmill/config/scenario.hpp"
 

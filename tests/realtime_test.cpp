@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/validation/realtime.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/exact.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"

@@ -12,7 +12,7 @@
 #include <memory>
 #include <vector>
 
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 

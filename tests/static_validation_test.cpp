@@ -2,7 +2,7 @@
 // limits as the issue requires them.
 #include <gtest/gtest.h>
 
-#include "dexelmill/analysis/static_validation.hpp"
+#include "dexelmill/validation/static_validation.hpp"
 
 using namespace dexelmill;
 using namespace dexelmill::analysis;

@@ -14,9 +14,9 @@
 #include <unistd.h>
 
 #include "cli_util.hpp"
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
-#include "dexelmill/analysis/tool_validation.hpp"
+#include "dexelmill/validation/tool_validation.hpp"
 #include "dexelmill/force_law.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"

@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "dexelmill/analysis/output.hpp"
-#include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/validation/realtime.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/config/scenario.hpp"
 

@@ -3,13 +3,13 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
-#include "dexelmill/analysis/path_validation.hpp"
-#include "dexelmill/analysis/realtime.hpp"
-#include "dexelmill/analysis/static_validation.hpp"
-#include "dexelmill/analysis/tool_validation.hpp"
+#include "dexelmill/validation/path_validation.hpp"
+#include "dexelmill/validation/realtime.hpp"
+#include "dexelmill/validation/static_validation.hpp"
+#include "dexelmill/validation/tool_validation.hpp"
 
 namespace dexelmill::cli {
 

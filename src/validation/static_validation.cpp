@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/static_validation.hpp"
+#include "dexelmill/validation/static_validation.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/exact.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/run.hpp"

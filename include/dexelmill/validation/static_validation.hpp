@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/analysis/error_metrics.hpp"
+#include "dexelmill/validation/error_metrics.hpp"
 #include "dexelmill/model.hpp"
 #include "dexelmill/config/scenario.hpp"
 

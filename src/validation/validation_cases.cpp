@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/validation_cases.hpp"
+#include "dexelmill/validation/validation_cases.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>

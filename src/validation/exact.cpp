@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/exact.hpp"
 
 #include <cmath>
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "dexelmill/analysis/validation_cases.hpp"
+#include "dexelmill/validation/validation_cases.hpp"
 
 namespace dexelmill::analysis {
 

@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/dynamic_validation.hpp"
+#include "dexelmill/validation/dynamic_validation.hpp"
 
 #include <atomic>
 #include <chrono>

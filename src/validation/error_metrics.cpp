@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/error_metrics.hpp"
+#include "dexelmill/validation/error_metrics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,11 @@
-#include "dexelmill/analysis/tool_validation.hpp"
+#include "dexelmill/validation/tool_validation.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <fmt/format.h>
 
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/exact.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/force_law.hpp"

@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/baseline.hpp"
+#include "dexelmill/validation/baseline.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/path_validation.hpp"
+#include "dexelmill/validation/path_validation.hpp"
 
 #include <cmath>
 #include <cstdlib>

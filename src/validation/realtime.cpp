@@ -1,4 +1,4 @@
-#include "dexelmill/analysis/realtime.hpp"
+#include "dexelmill/validation/realtime.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -14,9 +14,9 @@
 #include <sched.h>
 #include <sys/mman.h>
 
-#include "dexelmill/analysis/baseline.hpp"
-#include "dexelmill/analysis/error_metrics.hpp"
-#include "dexelmill/analysis/exact.hpp"
+#include "dexelmill/validation/baseline.hpp"
+#include "dexelmill/validation/error_metrics.hpp"
+#include "dexelmill/validation/exact.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
 #include "dexelmill/analysis/run.hpp"
