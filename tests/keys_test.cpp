@@ -253,6 +253,8 @@ TEST(Outputs, CsvColumnsAreNameAndUnit) {
   EXPECT_EQ(csv_column(find_field("stable_rpm")), "stable_rpm_rev_per_min");
   EXPECT_EQ(csv_column(find_field("chatter")), "chatter");
   EXPECT_EQ(find_field("no_such_field").name, nullptr);
+  EXPECT_EQ(stat_key(find_field("torque"), "mean"), "torque_mean_nm");  // summary.json's keys
+  EXPECT_EQ(stat_key(find_field("fx"), "min"), "fx_min_n");
   // Every field's name is unique across both tables, and every unit is SI or empty.
   std::set<std::string> names;
   for (const OutputField& f : kOutputFields) EXPECT_TRUE(names.insert(f.name).second) << f.name;

@@ -2,7 +2,8 @@
 // simulator's Output (kOutputFields) and what the process loop adds, the online monitor's reading
 // and the controller's commands (kProcessFields). From these tables come the Python module's
 // Output attributes, Simulator.update_into's columns and its structured runs, the columns of
-// `dexelmill run`'s timeseries.csv (csv_column: name and unit), the FMUs' output variables, the
+// `dexelmill run`'s timeseries.csv (csv_column: name and unit) and the force statistics' keys of its
+// summary.json (stat_key: fx_mean_n), the FMUs' output variables, the
 // HAL component's pin documentation (hal: the pin, checked against dexelmill.comp) and
 // docs/outputs.md's table (`dexelmill outputs`). Each interface chooses which fields it carries;
 // what a field is stands here only. The per-tooth chips are an array beside it (Output::chip).
@@ -131,21 +132,34 @@ inline FieldView find_field(std::string_view name) noexcept {
   return {};
 }
 
-// The column a field has in a CSV file: its name and unit, e.g. fx_n, torque_nm, t_s,
-// chatter_growth_per_s, stable_rpm_rev_per_min (dimensionless fields: the name alone).
-inline std::string csv_column(const FieldView& f) {
-  std::string unit;
-  const char* c = f.unit;
+// A unit as file names and keys write it: lower case, no spaces, "/" as per: N m -> nm,
+// 1/s -> per_s, rev/min -> rev_per_min ("" for none).
+inline std::string unit_suffix(const char* unit) {
+  std::string out;
+  const char* c = unit;
   if (c[0] == '1' && c[1] == '/') ++c;  // 1/s: per_s
   for (; *c != 0; ++c) {
     if (*c == ' ') continue;
     if (*c == '/') {
-      unit += unit.empty() ? "per_" : "_per_";
+      out += out.empty() ? "per_" : "_per_";
       continue;
     }
-    unit += static_cast<char>(*c >= 'A' && *c <= 'Z' ? *c - 'A' + 'a' : *c);
+    out += static_cast<char>(*c >= 'A' && *c <= 'Z' ? *c - 'A' + 'a' : *c);
   }
+  return out;
+}
+
+// The column a field has in a CSV file: its name and unit, e.g. fx_n, torque_nm, t_s,
+// chatter_growth_per_s, stable_rpm_rev_per_min (dimensionless fields: the name alone).
+inline std::string csv_column(const FieldView& f) {
+  const std::string unit = unit_suffix(f.unit);
   return unit.empty() ? std::string(f.name) : std::string(f.name) + "_" + unit;
+}
+
+// The key a statistic of a field has in summary.json: name, statistic, unit (fx_mean_n).
+inline std::string stat_key(const FieldView& f, const char* stat) {
+  const std::string unit = unit_suffix(f.unit);
+  return std::string(f.name) + "_" + stat + (unit.empty() ? std::string() : "_" + unit);
 }
 
 }  // namespace dexelmill

@@ -522,18 +522,20 @@ nlohmann::json to_json(const RunSummary& s, const Scenario& sc) {
     j["workpiece_volume_final_m3"] = s.workpiece_volume_final_m3;
     j["layers_z_m"] = wp.layers;
   }
-  auto put = [&](const char* name, const Stats& st, const char* unit) {
-    j[fmt::format("{}_min_{}", name, unit)] = st.min;
-    j[fmt::format("{}_max_{}", name, unit)] = st.max;
+  // Keys from the field table (output_fields.hpp): name, statistic, unit (fx_min_n, torque_mean_nm).
+  auto put = [&](const char* name, const Stats& st) {
+    const FieldView f = find_field(name);
+    j[stat_key(f, "min")] = st.min;
+    j[stat_key(f, "max")] = st.max;
     if (s.window.found) {
-      j[fmt::format("{}_mean_{}", name, unit)] = st.mean;
+      j[stat_key(f, "mean")] = st.mean;
     } else {
-      j[fmt::format("{}_mean_{}", name, unit)] = nullptr;
+      j[stat_key(f, "mean")] = nullptr;
     }
   };
-  put("fx", s.fx, "n");
-  put("fy", s.fy, "n");
-  put("torque", s.torque, "nm");
+  put("fx", s.fx);
+  put("fy", s.fy);
+  put("torque", s.torque);
   nlohmann::json w;
   w["found"] = s.window.found;
   w["revolutions"] = s.window.revolutions;
