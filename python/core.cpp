@@ -64,7 +64,7 @@ Value value_of(const py::handle& h, const std::string& where) {
     for (const auto& [k, v] : h.cast<py::dict>()) {
       if (!py::isinstance<py::str>(k)) throw ConfigError(where + ": a key must be a string, got " + std::string(py::repr(k)));
       const std::string key = k.cast<std::string>();
-      t.fields.emplace_back(key, value_of(v, where.empty() ? key : where + "." + key));
+      t.fields.push_back({key, value_of(v, where.empty() ? key : where + "." + key)});
     }
     return t;
   }

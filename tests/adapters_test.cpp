@@ -54,6 +54,14 @@ Vec2 entry_then_arc(double s) {
   return {0.018 + 0.04 * std::sin(a), 0.04 * (1.0 - std::cos(a))};
 }
 
+// The FMU tests' scenario: a 4-tooth 20 mm end mill 5 mm deep at 2000 rpm, rigid, from -x into a
+// 200 x 100 mm block; `spindle` and `workpiece`: more keys of those tables.
+std::string fmu_slot_scenario(const std::string& spindle, const std::string& workpiece) {
+  return "[tool]\nradius = 0.01\nteeth = 4\n[cutting]\ndepth = 0.005\n[spindle]\nrpm = 2000.0\n" + spindle +
+         "[path]\nstart = [-0.012, 0.0]\n[workpiece]\nx = [0.0, 0.2]\ny = [-0.05, 0.05]\n" + workpiece +
+         "[structure]\nmodel = \"rigid\"\n[simulation]\ndt = 2.0e-4\n";
+}
+
 }  // namespace
 
 TEST(Fmu, ResultAndFlagsAreDescribedFromTheCodesTables) {
@@ -249,24 +257,7 @@ unsigned vr_of(const char* name) {
 // paper's field would refuse; with "single" the arc halts (path_not_representable).
 TEST(Fmu, AutoFollowsAnyPathTheImporterCommands) {
   for (const char* model : {"", "model = \"single\"\n"}) {
-    const TempScenario file(fmt::format(R"([tool]
-radius = 0.01
-teeth = 4
-[cutting]
-depth = 0.005
-[spindle]
-rpm = 2000.0
-[path]
-start = [-0.012, 0.0]
-[workpiece]
-x = [0.0, 0.2]
-y = [-0.05, 0.05]
-{}[structure]
-model = "rigid"
-[simulation]
-dt = 2.0e-4
-)",
-                                        model));
+    const TempScenario file(fmu_slot_scenario("", model));
     fmu::Instance fmu("auto", "/nonexistent/", nullptr, nullptr);
     ASSERT_EQ(fmu.set_string(vr_of("scenario_file"), file.path.c_str()), fmu::Status::ok);
     ASSERT_EQ(fmu.enter_initialization(), fmu::Status::ok);
@@ -300,26 +291,9 @@ dt = 2.0e-4
 // API's clockwise cut of the same slot (mirror-symmetric full slot: fx equal, fy opposite to the
 // counter-clockwise one) - and halts with spindle_reversed at a positive one.
 TEST(Fmu, TheSpindleSpeedIsSignedAsInEveryInterface) {
-  const std::string text = R"([tool]
-radius = 0.01
-teeth = 4
-[cutting]
-depth = 0.005
-[spindle]
-rpm = 2000.0
-direction = "{}"
-[path]
-start = [-0.012, 0.0]
-[workpiece]
-x = [0.0, 0.2]
-y = [-0.05, 0.05]
-[structure]
-model = "rigid"
-[simulation]
-dt = 2.0e-4
-)";
+
   const auto run_fmu = [&](const char* direction, double rpm, int* flags) {
-    const TempScenario file(fmt::vformat(text, fmt::make_format_args(direction)));
+    const TempScenario file(fmu_slot_scenario(fmt::format("direction = \"{}\"\n", direction), ""));
     fmu::Instance fmu("sign", "/nonexistent/", nullptr, nullptr);
     EXPECT_EQ(fmu.set_string(vr_of("scenario_file"), file.path.c_str()), fmu::Status::ok);
     EXPECT_EQ(fmu.enter_initialization(), fmu::Status::ok);

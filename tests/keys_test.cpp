@@ -22,6 +22,23 @@ using namespace dexelmill;
 
 namespace {
 
+// The text between a page's markers <!-- NAME:begin (generated: COMMAND) --> and <!-- NAME:end -->
+// (a failure, and "", where they are missing).
+std::string generated_section(const std::string& page, const std::string& name, const std::string& command) {
+  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/" + page);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string doc = buf.str();
+  const std::string begin = "<!-- " + name + ":begin (generated: " + command + ") -->\n";
+  const auto b = doc.find(begin);
+  const auto e = doc.find("<!-- " + name + ":end -->");
+  if (b == std::string::npos || e == std::string::npos || e < b) {
+    ADD_FAILURE() << page << " lacks " << begin << " or its end marker";
+    return "";
+  }
+  return doc.substr(b + begin.size(), e - b - begin.size());
+}
+
 std::string error_of(const std::string& toml, const std::vector<std::string>& overrides = {}) {
   try {
     parse_scenario(toml, "keys.toml", overrides);
@@ -176,17 +193,7 @@ TEST(Keys, ModelValidateRefusesWhatTheReaderRefuses) {
 }
 
 TEST(Keys, TheDocumentedTableIsTheGeneratedOne) {
-  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/docs/keys.md");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string readme = buf.str();
-  const std::string begin = "<!-- keys:begin (generated: dexelmill keys --format markdown) -->\n";
-  const std::string end = "<!-- keys:end -->";
-  const auto b = readme.find(begin);
-  const auto e = readme.find(end);
-  ASSERT_NE(b, std::string::npos) << "docs/keys.md lacks " << begin;
-  ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), keys_markdown())
+  EXPECT_EQ(generated_section("docs/keys.md", "keys", "dexelmill keys --format markdown"), keys_markdown())
       << "docs/keys.md's key table is not the generated one: run\n  scripts/update_readme_tables.sh";
 }
 
@@ -232,16 +239,8 @@ TEST(Outputs, TheHalComponentDeclaresItsPinsFromTheFieldTable) {
 }
 
 TEST(Outputs, TheDocumentedTableIsTheGeneratedOne) {
-  std::ifstream in(std::string(DEXELMILL_SOURCE_DIR) + "/docs/outputs.md");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string doc = buf.str();
-  const std::string begin = "<!-- outputs:begin (generated: dexelmill outputs --format markdown) -->\n";
-  const auto b = doc.find(begin);
-  const auto e = doc.find("<!-- outputs:end -->");
-  ASSERT_NE(b, std::string::npos) << "docs/outputs.md lacks " << begin;
-  ASSERT_NE(e, std::string::npos);
-  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), dexelmill::analysis::outputs_markdown())
+  EXPECT_EQ(generated_section("docs/outputs.md", "outputs", "dexelmill outputs --format markdown"),
+            dexelmill::analysis::outputs_markdown())
       << "docs/outputs.md's field table is not the generated one: run\n  scripts/update_readme_tables.sh";
 }
 

@@ -728,12 +728,12 @@ void Value::set(const std::string& table, const std::string& key, Value value) {
         return;
       }
     }
-    t.fields.emplace_back(key, std::move(value));
+    t.fields.push_back({key, std::move(value)});
     return;
   }
   Value t;
-  t.fields.emplace_back(key, std::move(value));
-  fields.emplace_back(table, std::move(t));
+  t.fields.push_back({key, std::move(value)});
+  fields.push_back({table, std::move(t)});
 }
 
 Scenario read_scenario(const Value& tables, const std::string& source, const std::vector<std::string>& overrides,

@@ -99,23 +99,58 @@ inline constexpr int kAutoSlices = 128;
 // a table holds named values - booleans, integers, numbers, texts, arrays, tables.
 struct Value {
   enum class Kind { boolean, integer, number, text, array, table };
+  struct Field;  // a table's key and its value (defined below: Value is complete there)
   Kind kind = Kind::table;
   bool boolean = false;
   long long integer = 0;
   double number = 0.0;
   std::string text;
-  std::vector<Value> items;                           // an array's elements
-  std::vector<std::pair<std::string, Value>> fields;  // a table's keys, in their order
+  std::vector<Value> items;   // an array's elements
+  std::vector<Field> fields;  // a table's keys, in their order
 
-  static Value of(bool b) { Value v; v.kind = Kind::boolean; v.boolean = b; return v; }
-  static Value of(long long i) { Value v; v.kind = Kind::integer; v.integer = i; return v; }
-  static Value of(double x) { Value v; v.kind = Kind::number; v.number = x; return v; }
-  static Value of(std::string t) { Value v; v.kind = Kind::text; v.text = std::move(t); return v; }
-  static Value array(std::vector<Value> items) { Value v; v.kind = Kind::array; v.items = std::move(items); return v; }
+  static Value of(bool b);
+  static Value of(long long i);
+  static Value of(double x);
+  static Value of(std::string t);
+  static Value array(std::vector<Value> items);
   // table.key = value, adding the table (and the key) where they are missing, replacing the key's
   // value where it is there.
   void set(const std::string& table, const std::string& key, Value value);
 };
+struct Value::Field {
+  std::string name;
+  Value value;
+};
+inline Value Value::of(bool b) {
+  Value v;
+  v.kind = Kind::boolean;
+  v.boolean = b;
+  return v;
+}
+inline Value Value::of(long long i) {
+  Value v;
+  v.kind = Kind::integer;
+  v.integer = i;
+  return v;
+}
+inline Value Value::of(double x) {
+  Value v;
+  v.kind = Kind::number;
+  v.number = x;
+  return v;
+}
+inline Value Value::of(std::string t) {
+  Value v;
+  v.kind = Kind::text;
+  v.text = std::move(t);
+  return v;
+}
+inline Value Value::array(std::vector<Value> items) {
+  Value v;
+  v.kind = Kind::array;
+  v.items = std::move(items);
+  return v;
+}
 
 // Reads a scenario file; overrides are "table.key=value" with a TOML value (bare words are taken
 // as strings), applied before checking. Throws ConfigError.
