@@ -82,8 +82,6 @@ Simulator::Simulator(std::shared_ptr<const CompiledModel> compiled) : compiled_(
   const std::size_t given = compiled_->clockwise ? 1 : 0;
   model_ = &compiled_->given[given];
   frame_ = &compiled_->frames[given];
-  hot_ = {model_->cutting, model_->tolerance, model_->scheme, model_->dt, model_->substeps, model_->max_angle_per_step,
-          model_->max_substeps};
   structure_.setup(frame_->structure, frame_->cycle_time(), frame_->steps_per_cycle_limit());
   tool_ = compiled_->tools[given];
   general_ = frame_->workpiece.general;
@@ -350,14 +348,14 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     // rises by 1 um per 1 ms cycle) stays far below 1 % of the depth per cycle.
     // The general workpiece has its one layer only once something is cut: before that the tool
     // may go down anywhere its disc meets no material (a pre-drilled hole, beside the block).
-    if (!layered_ && st_.halted == 0 && st_.depth_prev > 0.0 && in.depth > 1.01 * st_.depth_prev + hot_.tolerance &&
+    if (!layered_ && st_.halted == 0 && st_.depth_prev > 0.0 && in.depth > 1.01 * st_.depth_prev + model_->tolerance &&
         over_workpiece(u)) {
       const bool down_in_air = general_ && !st_.cut_any && grid().overlap(st_.tcp_prev, tool_.radius) <=
-                                                            kEntryMarginOfRadius * tool_.radius + hot_.tolerance;
+                                                            kEntryMarginOfRadius * tool_.radius + model_->tolerance;
       if (!down_in_air) st_.halted |= flag::path_not_representable;
     }
     const double omega = in.spindle_rpm * kTwoPi / 60.0;
-    const double cycle = hot_.cycle_time();
+    const double cycle = model_->cycle_time();
     // The general workpiece's removal holds up to kMaxFeedPerToothOfRadius: the commanded advance
     // over the smallest pitch (a whole turn for one tooth).
     if (st_.halted == 0 && general_ && in.depth > 0.0 && omega > 0.0 && over_workpiece(u) &&
@@ -367,11 +365,11 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
     }
     // Halted: the tool follows the command, but nothing is cut.
     const double depth = st_.halted != 0 ? 0.0 : in.depth;
-    n = hot_.substeps;
-    if (hot_.max_angle_per_step > 0.0) {
-      const double wanted = std::ceil(omega * cycle / hot_.max_angle_per_step);
-      if (wanted > hot_.max_substeps) {
-        n = hot_.max_substeps;
+    n = model_->substeps;
+    if (model_->max_angle_per_step > 0.0) {
+      const double wanted = std::ceil(omega * cycle / model_->max_angle_per_step);
+      if (wanted > model_->max_substeps) {
+        n = model_->max_substeps;
         st_.step_flags |= flag::substeps_limited;
       } else if (wanted > n) {
         n = static_cast<int>(wanted);
@@ -412,7 +410,7 @@ Result Simulator::update(const Input& in, Output& out) noexcept {
 std::uint32_t Simulator::check_motion(Vec2 u, double depth, bool entering) const noexcept {
   if (!(depth > 0.0)) return 0;  // nothing is cut without a depth of cut
   const double r = tool_.radius;
-  const double tol = hot_.tolerance;
+  const double tol = model_->tolerance;
   const Vec2 a = st_.u_prev;  // place() has set it on the first cycle
   if (!over_workpiece(u)) return 0;
   if (general()) {
@@ -448,7 +446,7 @@ std::uint32_t Simulator::placement_conflict(double depth) const noexcept {
     if (width <= 0.0) continue;
     reach = std::max(reach, entry_reach(k, st_.tcp_prev, r));
   }
-  return reach > kEntryMarginOfRadius * r + hot_.tolerance ? flag::path_not_representable : 0;
+  return reach > kEntryMarginOfRadius * r + model_->tolerance ? flag::path_not_representable : 0;
 }
 
 bool Simulator::over_workpiece(Vec2 u) const noexcept {
@@ -462,7 +460,7 @@ bool Simulator::over_workpiece(Vec2 u) const noexcept {
 
 std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexcept {
   const double r = tool_.radius;
-  const double tol = hot_.tolerance;
+  const double tol = model_->tolerance;
   // A ball or bull nose placed with material above its corner's surface (below the layers' reach).
   if (placing && tool_.corner > 0.0 && depth > 0.0 &&
       floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > kEntryMarginOfRadius * r + tol) {
@@ -489,7 +487,7 @@ std::uint32_t Simulator::enter_layers(Vec2 u, double depth, bool placing) noexce
 std::uint32_t Simulator::check_standing(double depth) const noexcept {
   if (!(depth > 0.0)) return 0;
   if (layered_ && tool_.corner > 0.0 &&
-      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > hot_.tolerance) {
+      floor_.intrusion(st_.tcp_prev, frame_->workpiece.z_top - depth) > model_->tolerance) {
     return flag::spindle_stopped_in_material;  // below the layers' reach
   }
   double overlap = 0.0;
@@ -499,7 +497,7 @@ std::uint32_t Simulator::check_standing(double depth) const noexcept {
     if (width <= 0.0) continue;
     overlap = std::max(overlap, this->overlap(k, st_.tcp_prev, tool_.radius));
   }
-  return overlap > hot_.tolerance ? flag::spindle_stopped_in_material : 0;
+  return overlap > model_->tolerance ? flag::spindle_stopped_in_material : 0;
 }
 
 // Everything in an Output is the state after the last valid cycle, so a refused input can be
@@ -512,7 +510,7 @@ void Simulator::write_output(Output& out) const noexcept {
   }
   // Back from the simulator's frame (mirrored for a clockwise spindle).
   const double m = mirror_y();
-  out.t = static_cast<double>(st_.cycles) * hot_.cycle_time();
+  out.t = static_cast<double>(st_.cycles) * model_->cycle_time();
   out.u_x = st_.u_prev.x;
   out.u_y = m * st_.u_prev.y;
   out.x = st_.tcp_prev.x;
@@ -556,7 +554,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
   // on the whole (recorded at the step's end, a descent's chips would come out half a step's
   // descent short; 0.75 % in a plunge at 3 teeth, 3000 rev/min, 0.1 ms).
   const double z = 0.5 * (z0 + z1);
-  const double tol = hot_.tolerance;
+  const double tol = model_->tolerance;
   // The periphery first: what enters the disc is the side edges' (their forces come from the
   // layers). While the end edges idle it is swept once the centre has moved a quarter of a cell
   // (what enters meanwhile is lowered a little later: the cells are that coarse anyway).
@@ -613,7 +611,7 @@ void Simulator::cut_floor(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double
 void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, double s0, double c1, double s1,
                             double dphi, double z0, double z1) noexcept {
   const double radius = tool_.radius;
-  const double tol = hot_.tolerance;
+  const double tol = model_->tolerance;
   // As cut_floor, recorded at the step's middle: the tip's height and, since the corner cuts
   // sideways too, the centre's position (each cell is lowered to the surface the edge left
   // when it passed it, on the whole half a step before the step's end).
@@ -640,7 +638,7 @@ void Simulator::cut_profile(StepForce& sf, Vec2 tcp0, Vec2 tcp1, double c0, doub
   // Each edge: its chips at the step's end, the material as it met it before its pass, then the
   // sector it swept lowered to the tool's surface.
   const std::span<double> chips(end_chips_);
-  const ForceLaw& side_law = hot_.cutting;
+  const ForceLaw& side_law = model_->cutting;
   for (int j = 0; j < tool_.teeth; ++j) {
     const Vec2 dir0 = tool_.direction(j, c0, s0);
     const Vec2 dir1 = tool_.direction(j, c1, s1);
@@ -694,7 +692,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
   ctx.dphi = dphi;
   ctx.inv_dphi = dphi > kMinArcAngle ? 1.0 / dphi : 0.0;
   ctx.drift = ctx.dT.x * ctx.inv_dphi;
-  ctx.arc = hot_.scheme == Scheme::arc && dphi > kMinArcAngle;
+  ctx.arc = model_->scheme == Scheme::arc && dphi > kMinArcAngle;
   ctx.short_asin = dphi <= kShortAsinAngle;
   // With no depth of cut (the tool above the workpiece) the edges move but nothing is removed;
   // a standing spindle removes nothing either (update() flags it when the tool is in material).
@@ -714,11 +712,11 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         chip = m.cut(ctx, {j, sl.edge_prev[j], e1, sl.dir_prev[j], dir1, theta0 + tool_.angle[j], {j, total}},
                      sl.chip[j], &report);
       }
-      const ToothForce f = tooth_force(hot_.cutting, depth, chip);  // Eq. (7)
+      const ToothForce f = tooth_force(model_->cutting, depth, chip);  // Eq. (7)
       const Vec2 fxy = to_xy(dir1, f);                                // Eq. (8)
       if (resolve_contact_ && cutting && (chip > 0.0) != (sl.chip[j] > 0.0)) {
         const Vec2 f_contact =
-            chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(hot_.cutting, depth, sl.chip[j]));
+            chip > 0.0 ? fxy : -1.0 * to_xy(sl.dir_prev[j], tooth_force(model_->cutting, depth, sl.chip[j]));
         resolve_contact(m, ctx, j, sl.dir_prev[j], chip > 0.0, std::max(chip, sl.chip[j]), f_contact, h, &sf.jump);
       }
       sl.chip[j] = chip;
@@ -729,7 +727,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
       sf.torque += radius * f.tangential;  // Eq. (9)
     }
   } else {
-    const ForceLaw& law = hot_.cutting;
+    const ForceLaw& law = model_->cutting;
     double c0 = 1.0, s0 = 0.0;  // the spindle angle at the step's start, for runout
     if (tool_.runout) {
       c0 = std::cos(theta0);
@@ -756,7 +754,7 @@ Simulator::StepForce Simulator::step_pipeline(std::vector<W>& material, Vec2 u, 
         slice_cuts = slice_cuts && lctx.dphi > 0.0;
         lctx.inv_dphi = lctx.dphi > kMinArcAngle ? 1.0 / lctx.dphi : 0.0;
         lctx.drift = lctx.dT.x * lctx.inv_dphi;
-        lctx.arc = hot_.scheme == Scheme::arc && lctx.dphi > kMinArcAngle;
+        lctx.arc = model_->scheme == Scheme::arc && lctx.dphi > kMinArcAngle;
         lctx.short_asin = lctx.dphi <= kShortAsinAngle;
         sl.lag = lag;
       }

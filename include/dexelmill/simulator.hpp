@@ -250,18 +250,6 @@ class Simulator {
   // decided) and in the simulator's frame.
   const Model* model_ = nullptr;
   const Model* frame_ = nullptr;
-  // The model's scalars the cycle and the step read, held by value beside the pointers (the same
-  // in both frames).
-  struct Hot {
-    ForceLaw cutting;
-    double tolerance = 0.0;
-    Scheme scheme = Scheme::arc;
-    double dt = 0.0;
-    int substeps = 1;
-    double max_angle_per_step = 0.0;
-    int max_substeps = 1;
-    double cycle_time() const noexcept { return dt * substeps; }
-  } hot_;
   std::array<std::uint64_t, 2> fingerprints_{};
   Tool tool_;
   // One material per axial slice of the tool (or per workpiece layer): fields_ for the paper's
