@@ -111,6 +111,7 @@ add_library(dexelmill_validation
   src/validation/validation_cases.cpp
   src/validation/baseline.cpp
   src/validation/realtime.cpp
+  src/validation/control_validation.cpp
 )
 target_include_directories(dexelmill_validation PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_validation PRIVATE ${DEXELMILL_WARNINGS})

@@ -52,15 +52,38 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
   }
   if (!started_) {
     started_ = true;
+    // A cut that begins is an engagement change: no growth is told from it for a fit window.
+    settling_ = kBlocks;
     next_angle_ = angle + pitch_;
     slow_mean_ = d.x;
     last_dev_ = 0.0;
   } else {
-    // Once per tooth period, at the exact tooth angle (linear between this call and the last).
-    while (angle >= next_angle_ && angle > prev_angle_) {
-      const double w = (next_angle_ - prev_angle_) / (angle - prev_angle_);
-      const double ts = prev_t_ + w * (t - prev_t_);
-      sample(ts, {prev_d_.x + w * (d.x - prev_d_.x), prev_d_.y + w * (d.y - prev_d_.y)}, feed_per_tooth);
+    // Once per tooth period, at the exact tooth angle: a cubic through the last four calls, in
+    // the interval between the second and the third (one call late), so that the interpolation's
+    // error (the numerics' noise floor: the tooth angle falls anywhere between two steps) is of
+    // the fourth order in the turn per call (linear: of the second, ~1e-3 of a vibration at a
+    // twentieth of its period per call, enough to hide slow chatter's growth).
+    push_call(t, angle, d);
+    while (calls_ >= 3 && next_angle_ < call_a_[2]) {
+      const double a1 = call_a_[1], a2 = call_a_[2];
+      if (!(a2 > a1) || next_angle_ < a1) {
+        next_angle_ += pitch_;  // the spindle stood still or the calls jumped: no sample here
+        continue;
+      }
+      const double w = (next_angle_ - a1) / (a2 - a1);
+      const double ts = call_t_[1] + w * (call_t_[2] - call_t_[1]);
+      Vec2 p{call_d_[1].x + w * (call_d_[2].x - call_d_[1].x), call_d_[1].y + w * (call_d_[2].y - call_d_[1].y)};
+      const double a0 = call_a_[0], a3 = call_a_[3];
+      if (calls_ == 4 && a1 > a0 && a3 > a2) {
+        const double x = next_angle_;
+        const double l0 = (x - a1) * (x - a2) * (x - a3) / ((a0 - a1) * (a0 - a2) * (a0 - a3));
+        const double l1 = (x - a0) * (x - a2) * (x - a3) / ((a1 - a0) * (a1 - a2) * (a1 - a3));
+        const double l2 = (x - a0) * (x - a1) * (x - a3) / ((a2 - a0) * (a2 - a1) * (a2 - a3));
+        const double l3 = (x - a0) * (x - a1) * (x - a2) / ((a3 - a0) * (a3 - a1) * (a3 - a2));
+        p = {l0 * call_d_[0].x + l1 * call_d_[1].x + l2 * call_d_[2].x + l3 * call_d_[3].x,
+             l0 * call_d_[0].y + l1 * call_d_[1].y + l2 * call_d_[2].y + l3 * call_d_[3].y};
+      }
+      sample(ts, p, feed_per_tooth);
       next_angle_ += pitch_;
     }
     // Frequency from zero crossings of x about a slow mean (time constant ~ 200 calls).
@@ -76,9 +99,19 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
     }
     last_dev_ = dev;
   }
-  prev_t_ = t;
-  prev_angle_ = angle;
-  prev_d_ = d;
+  if (calls_ == 0) push_call(t, angle, d);  // the cut's first call
+}
+
+void ChatterMonitor::push_call(double t, double angle, Vec2 d) noexcept {
+  for (int k = 0; k < 3; ++k) {
+    call_t_[static_cast<std::size_t>(k)] = call_t_[static_cast<std::size_t>(k) + 1];
+    call_a_[static_cast<std::size_t>(k)] = call_a_[static_cast<std::size_t>(k) + 1];
+    call_d_[static_cast<std::size_t>(k)] = call_d_[static_cast<std::size_t>(k) + 1];
+  }
+  call_t_[3] = t;
+  call_a_[3] = angle;
+  call_d_[3] = d;
+  calls_ = std::min(calls_ + 1, 4);
 }
 
 void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
@@ -88,6 +121,7 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   hist_[3] = p;
   if (have_ < 4) {
     ++have_;
+    last_sample_t_ = t;
     if (have_ < 4) return;
   }
   // Third difference: p3 - 3 p2 + 3 p1 - p0.
@@ -98,18 +132,24 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   sum_p_.x += p.x;
   sum_p_.y += p.y;
   sum_fz_ += feed_per_tooth;
-  if (++in_block_ < kBlock) return;
-  const double level = std::sqrt(sum_e2_ / kBlock), rms = std::sqrt(sum_p2_ / kBlock);
+  if (in_block_ == 0) block_start_t_ = last_sample_t_;
+  last_sample_t_ = t;
+  ++in_block_;
+  // A block holds kBlock samples, fewer (at least kMinBlock) where the tooth period is long: at
+  // most kBlockTime, so that the fit's window stays within the time chatter must be told in.
+  if (in_block_ < kBlock && !(in_block_ >= kMinBlock && t - block_start_t_ >= kBlockTime)) return;
+  const double nb = in_block_;
+  const double level = std::sqrt(sum_e2_ / nb), rms = std::sqrt(sum_p2_ / nb);
   // The engagement changing (not linearly, as a depth ramp does): the second difference of the
   // block means against the deflection.
-  const Vec2 mean{sum_p_.x / kBlock, sum_p_.y / kBlock};
+  const Vec2 mean{sum_p_.x / nb, sum_p_.y / nb};
   if (means_ >= 2) {
     const double cx = mean.x - 2.0 * mean1_.x + mean2_.x, cy = mean.y - 2.0 * mean1_.y + mean2_.y;
     if (std::hypot(cx, cy) > kEngagementChange * rms) settling_ = kBlocks;
   }
   // The feed per tooth changing (a feed or speed change, the adaptive feed acting) changes the
   // chip, and with it the static deflection: the same.
-  const double fz = sum_fz_ / kBlock;
+  const double fz = sum_fz_ / nb;
   if (means_ >= 1 && std::abs(fz - last_fz_) > kEngagementChange * std::max(fz, last_fz_)) settling_ = kBlocks;
   last_fz_ = fz;
   mean2_ = mean1_;
@@ -119,7 +159,7 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   sum_e2_ = sum_p2_ = 0.0;
   sum_p_ = {};
   in_block_ = 0;
-  block(t, level, 1e-9 * rms, feed_per_tooth);
+  block(t, level, std::max(1e-9 * rms, kNoiseFloor * fz), feed_per_tooth);
   if (settling_ > 0) --settling_;
 }
 
@@ -130,7 +170,6 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
   block_l_[static_cast<std::size_t>(head_)] = l;
   head_ = (head_ + 1) % kBlocks;
   blocks_ = std::min(blocks_ + 1, kBlocks);
-  const bool saturated = level > kSaturated * feed_per_tooth;
   bool growing = false;
   if (blocks_ >= kMinBlocks) {
     // Least squares of l against t over the ring; times relative to the newest for conditioning.
@@ -164,9 +203,24 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
     }
   }
   growing_run_ = growing ? growing_run_ + 1 : 0;
+  // Saturation while the engagement changes may be the change itself (a corner turns the static
+  // deflection, a feed change steps it: the third difference of a step is the step): it counts
+  // once it holds for kPersist blocks. A vibration that decays (a transient: the first contact,
+  // a step in the commanded velocity) is not saturated chatter, however large: saturation waits
+  // for a fit that does not show a clear decay.
+  const bool over = level > kSaturated * feed_per_tooth;
+  saturated_run_ = over ? saturated_run_ + 1 : 0;
+  const bool decaying = blocks_ >= kMinBlocks && growth_ < -kConfidence * growth_se_;
+  // ... nor one that falls from a peak over the last kPersist blocks (by a fifth or more: a step's
+  // transient after a feed change), whatever the fit over the window says.
+  const auto at = [this](int back) {
+    return block_l_[static_cast<std::size_t>((head_ - 1 - back + 2 * kBlocks) % kBlocks)];
+  };
+  const bool falling = blocks_ >= kPersist && at(0) < at(kPersist - 1) - std::log(1.25);
+  const bool saturated = over && blocks_ >= kMinBlocks && !decaying && !falling &&
+                         (settling_ == 0 || saturated_run_ >= kPersist);
   // While the engagement changes, growth is not told from the change: the flag does not rise by
   // growth, and clears only on a clear decay.
-  const bool decaying = blocks_ >= kMinBlocks && growth_ < -kConfidence * growth_se_;
   if (settling_ == 0 || decaying || saturated) quiet_run_ = growing || saturated ? 0 : quiet_run_ + 1;
   if (!chatter_) {
     if (growing_run_ >= kPersist || saturated) {

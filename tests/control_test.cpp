@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <numbers>
 #include <string>
 
 #include "dexelmill/analysis/chatter.hpp"
+#include "dexelmill/validation/control_validation.hpp"
 #include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
@@ -62,7 +64,10 @@ TEST(Monitor, FlagsExponentialGrowthAndMeasuresItsRate) {
   ASSERT_GE(first, 0.0);
   EXPECT_LT(first, 1.0);
   EXPECT_NEAR(s.m.growth_per_s(), sigma, 0.05 * sigma);
-  EXPECT_NEAR(s.m.flagged_at(), first, 1e-3);  // the sample's time, interpolated within the cycle
+  // The sample's time, interpolated between two calls; the sample is taken one call late (a cubic
+  // through four calls), so the flag is up within two 1 ms calls of the time it names.
+  EXPECT_LE(s.m.flagged_at(), first);
+  EXPECT_GE(s.m.flagged_at(), first - 2e-3 - 1e-9);
 }
 
 TEST(Monitor, NoFlagForDecayingSteadyOrStaticChanges) {
@@ -235,6 +240,34 @@ TEST(Monitor, StableTable2CasesOfValidateTransientAreNeverFlagged) {
     const analysis::RunResult r = analysis::run(sc);
     EXPECT_GE(r.summary.online.first_flag_s, 0.0) << sc.source;
   }
+}
+
+// The reduced matrix of `dexelmill validate control` (issue 27 item 1): 28 set-ups, every event
+// (entry, exit, corner, feed and speed change, runout, helix) in a stable and an unstable cut on
+// one mode and on an x/y pair, 50 Hz - 3 kHz, damping 0.005-0.1, N 1-10, 5-100 % immersion,
+// tooth frequency 0.05-3 times the mode. A stable case (at most 90 % of sdm's critical depth at
+// its speed, through its entry and over both legs or speeds of its event) must never raise the
+// flag: no false flag at all. (The unstable cases' delays are printed; those late or missed are
+// the detector's open limits in the README: slow growth below 1.5/s, near-synchronous chatter.)
+TEST(ControlMatrix, NoStableCaseOfTheReducedMatrixRaisesTheFlag) {
+  analysis::ControlOptions o;
+  o.count = analysis::kControlReduced;
+  o.jobs = 2;
+  const analysis::ControlReport rep = analysis::validate_control(o);
+  ASSERT_EQ(rep.results.size(), static_cast<std::size_t>(analysis::kControlReduced));
+  int stable = 0, flagged_in_time = 0;
+  for (const auto& r : rep.results) {
+    if (!r.c.unstable) {
+      ++stable;
+      EXPECT_EQ(r.rises, 0) << r.c.id << " " << r.c.what << ": flag at " << r.first_flag_s << " s";
+    } else {
+      flagged_in_time += r.pass ? 1 : 0;
+      std::printf("%s unstable: %s: flag %+.3f s after the onset (bound %.2f s), sdm growth %.3g/s\n", r.c.id.c_str(),
+                  r.c.what.c_str(), r.first_flag_s < 0.0 ? -1.0 : r.delay_s, r.c.bound_s, r.c.sdm_growth_per_s);
+    }
+  }
+  EXPECT_EQ(stable, analysis::kControlReduced / 2);
+  std::printf("%d of %d unstable cases flagged within their bound\n", flagged_in_time, analysis::kControlReduced / 2);
 }
 
 // --- the controller ---------------------------------------------------------------------------

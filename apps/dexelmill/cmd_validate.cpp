@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "dexelmill/validation/control_validation.hpp"
 #include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/parallel.hpp"
@@ -173,6 +174,61 @@ void add_validate(CLI::App& app, int& exit_code) {
     }
     if (!ta->no_plot) plot("plot_tool.py", {ta->out});
     fmt::print("wrote {}/tool.json, {}/report.md\n", ta->out, ta->out);
+    exit_code = rep.pass() ? 0 : 1;
+  });
+
+  auto* cv = cmd->add_subcommand("control", "The online chatter detector over a matrix of machines and cuts: no false flag, flags within bounds");
+  struct ControlArgs {
+    std::string out = "out/validate-control";
+    unsigned jobs = analysis::default_jobs();
+    int count = analysis::kControlMatrix;
+    std::vector<std::string> only;
+    std::string write;
+    bool no_plot = false;
+  };
+  auto ca = std::make_shared<ControlArgs>();
+  cv->add_option("--out", ca->out, "Output directory")->capture_default_str();
+  cv->add_option("--jobs", ca->jobs, "Threads")->check(CLI::Range(1u, 256u))->capture_default_str();
+  cv->add_option("--cases", ca->count, fmt::format("Cases of the matrix (the first {} take every event both ways on both structures)",
+                                                   analysis::kControlReduced))
+      ->check(CLI::Range(1, 1000))->capture_default_str();
+  cv->add_option("--only", ca->only, "Run only these cases (ids such as c07)");
+  cv->add_option("--write", ca->write, "Write each selected case's scenario file into this directory instead of running");
+  cv->add_flag("--no-plot", ca->no_plot, "Do not draw control.png");
+  cv->callback([ca, &exit_code] {
+    if (!ca->write.empty()) {
+      analysis::make_directories(ca->write);
+      for (const auto& c : analysis::control_cases(ca->count)) {
+        if (!ca->only.empty() && std::find(ca->only.begin(), ca->only.end(), c.id) == ca->only.end()) continue;
+        analysis::write_file(ca->write + "/" + c.id + ".toml", c.toml);
+        fmt::print("wrote {}/{}.toml: {}\n", ca->write, c.id, c.what);
+      }
+      exit_code = 0;
+      return;
+    }
+    const analysis::OutputDir out(ca->out);
+    Progress progress("validate control");
+    analysis::ControlOptions opt;
+    opt.count = ca->count;
+    opt.only = ca->only;
+    opt.jobs = ca->jobs;
+    opt.progress = [&progress](double f) { progress(f); };
+    const auto rep = analysis::validate_control(opt);
+    analysis::write_control_report(rep, ca->out);
+    for (const auto& r : rep.results) {
+      const auto& c = r.c;
+      const std::string flag =
+          r.first_flag_s < 0.0 ? "no flag"
+                               : (c.unstable ? fmt::format("flag {:+.3f} s after the onset (bound {:.2f} s)", r.delay_s, c.bound_s)
+                                             : fmt::format("FALSE FLAG at {:.3f} s (onset {:.3f} s), {} rises", r.first_flag_s,
+                                                           c.onset_s, r.rises));
+      fmt::print("{:<4} {} {:<8} {}: {}; sdm growth {:.3g}/s at {:.0f} Hz; time domain: {}\n", r.pass ? "ok" : "FAIL", c.id,
+                 c.unstable ? "unstable" : "stable", c.what, flag, c.sdm_growth_per_s, c.sdm_frequency_hz, r.verdict);
+    }
+    fmt::print("{} cases: {} false flags, {} unstable cases missed or late\n", rep.results.size(), rep.false_flags(),
+               rep.missed());
+    if (!ca->no_plot) plot("plot_control_matrix.py", {ca->out});
+    fmt::print("wrote {}/control.csv, {}/control.json, {}/report.md\n", ca->out, ca->out, ca->out);
     exit_code = rep.pass() ? 0 : 1;
   });
 

@@ -38,12 +38,18 @@ namespace dexelmill {
 class ChatterMonitor {
  public:
   static constexpr int kBlock = 8;       // tooth periods per block
+  static constexpr int kMinBlock = 2;    // ... at least, where the period is long
+  static constexpr double kBlockTime = 0.075;  // s: a block of kMinBlock or more closes after this
   static constexpr int kBlocks = 8;      // blocks in the fit (0.64 s at 100 Hz tooth frequency)
   static constexpr int kMinBlocks = 6;   // blocks before a first decision
   static constexpr int kPersist = 3;     // growing blocks in a row before the flag rises
   static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears
   static constexpr double kConfidence = 2.5;   // standard errors
   static constexpr double kSaturated = 0.3;    // of the feed per tooth
+  // The level below which growth is not told (of the feed per tooth): the numerics' noise (the
+  // dexels' resolution, a tooth's contact timed within a step) reaches a few 1e-4 of it, a
+  // machine's sensors more; a vibration of a thousandth of the chip marks no surface.
+  static constexpr double kNoiseFloor = 0.0;
   static constexpr double kEngagementChange = 1e-3;  // block means' curvature over the deflection
 
   // pitch: the period angle of the cut (rad): a tooth pitch, a revolution for variable pitch.
@@ -70,6 +76,7 @@ class ChatterMonitor {
   void sample(double t, Vec2 d, double feed_per_tooth) noexcept;
   void block(double t, double level, double floor, double feed_per_tooth) noexcept;
   void rest() noexcept;
+  void push_call(double t, double angle, Vec2 d) noexcept;
 
   double pitch_ = 0.0;
   int teeth_ = 1;
@@ -78,9 +85,10 @@ class ChatterMonitor {
   double next_angle_ = 0.0;
   bool started_ = false;
   double last_cut_angle_ = 0.0;
-  // previous call, for the interpolation to the tooth angle
-  double prev_t_ = 0.0, prev_angle_ = 0.0;
-  Vec2 prev_d_{};
+  // the last four calls (newest last), for the interpolation to the tooth angle
+  std::array<double, 4> call_t_{}, call_a_{};
+  std::array<Vec2, 4> call_d_{};
+  int calls_ = 0;
   // the last four samples (newest last) and how many there are
   std::array<Vec2, 4> hist_{};
   int have_ = 0;
@@ -92,6 +100,8 @@ class ChatterMonitor {
   int means_ = 0, settling_ = 0;
   double sum_fz_ = 0.0, last_fz_ = 0.0;  // the commanded feed per tooth, this block and the last
   int in_block_ = 0;
+  double block_start_t_ = 0.0, last_sample_t_ = 0.0;  // the sample before the block's first, the last
+  int saturated_run_ = 0;
   // the fit's ring of (time, log level)
   std::array<double, kBlocks> block_t_{}, block_l_{};
   int blocks_ = 0, head_ = 0;
