@@ -54,7 +54,7 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
     started_ = true;
     // A cut that begins is an engagement change: no growth is told from it for a fit window.
     settling_ = kBlocks;
-    next_angle_ = angle + pitch_;
+    next_angle_ = angle + pitch_ / kPhases;
     slow_mean_ = d.x;
     last_dev_ = 0.0;
   } else {
@@ -67,7 +67,7 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
     while (calls_ >= 3 && next_angle_ < call_a_[2]) {
       const double a1 = call_a_[1], a2 = call_a_[2];
       if (!(a2 > a1) || next_angle_ < a1) {
-        next_angle_ += pitch_;  // the spindle stood still or the calls jumped: no sample here
+        next_angle_ += pitch_ / kPhases;  // the spindle stood still or the calls jumped: no sample here
         continue;
       }
       const double w = (next_angle_ - a1) / (a2 - a1);
@@ -84,7 +84,7 @@ void ChatterMonitor::update(double t, double angle, Vec2 d, double feed_per_toot
              l0 * call_d_[0].y + l1 * call_d_[1].y + l2 * call_d_[2].y + l3 * call_d_[3].y};
       }
       sample(ts, p, feed_per_tooth);
-      next_angle_ += pitch_;
+      next_angle_ += pitch_ / kPhases;
     }
     // Frequency from zero crossings of x about a slow mean (time constant ~ 200 calls).
     slow_mean_ += (d.x - slow_mean_) / 200.0;
@@ -115,18 +115,24 @@ void ChatterMonitor::push_call(double t, double angle, Vec2 d) noexcept {
 }
 
 void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
-  hist_[0] = hist_[1];
-  hist_[1] = hist_[2];
-  hist_[2] = hist_[3];
-  hist_[3] = p;
+  // kPhases samples per period, each phase a sequence of its own (one sample per period): the
+  // third difference of a phase's last four samples cancels what repeats every period, at every
+  // phase; the block's RMS over all phases is the vibration's, not one phase's projection of it.
+  const auto j = static_cast<std::size_t>(phase_);
+  phase_ = (phase_ + 1) % kPhases;
+  auto& h = hist_[j];
+  h[0] = h[1];
+  h[1] = h[2];
+  h[2] = h[3];
+  h[3] = p;
   if (have_ < 4) {
-    ++have_;
+    if (phase_ == 0) ++have_;  // a whole period of samples
     last_sample_t_ = t;
-    if (have_ < 4) return;
+    return;
   }
   // Third difference: p3 - 3 p2 + 3 p1 - p0.
-  const double ex = hist_[3].x - 3.0 * hist_[2].x + 3.0 * hist_[1].x - hist_[0].x;
-  const double ey = hist_[3].y - 3.0 * hist_[2].y + 3.0 * hist_[1].y - hist_[0].y;
+  const double ex = h[3].x - 3.0 * h[2].x + 3.0 * h[1].x - h[0].x;
+  const double ey = h[3].y - 3.0 * h[2].y + 3.0 * h[1].y - h[0].y;
   sum_e2_ += ex * ex + ey * ey;
   sum_p2_ += p.x * p.x + p.y * p.y;
   sum_p_.x += p.x;
@@ -135,9 +141,11 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   if (in_block_ == 0) block_start_t_ = last_sample_t_;
   last_sample_t_ = t;
   ++in_block_;
-  // A block holds kBlock samples, fewer (at least kMinBlock) where the tooth period is long: at
+  // A block holds kBlock whole periods, fewer (at least kMinBlock) where the period is long: at
   // most kBlockTime, so that the fit's window stays within the time chatter must be told in.
-  if (in_block_ < kBlock && !(in_block_ >= kMinBlock && t - block_start_t_ >= kBlockTime)) return;
+  if (phase_ != 0) return;
+  const int periods = in_block_ / kPhases;
+  if (periods < kBlock && !(periods >= kMinBlock && t - block_start_t_ >= kBlockTime)) return;
   const double nb = in_block_;
   const double level = std::sqrt(sum_e2_ / nb), rms = std::sqrt(sum_p2_ / nb);
   // The engagement changing (not linearly, as a depth ramp does): the second difference of the

@@ -71,18 +71,30 @@ void Controller::update(const In& in, Out& out) noexcept {
   out.spindle_override = s_.override_factor;
   out.speed_changes = s_.speed_changes;
 
-  // Adaptive feed: the resultant force over about one tooth period, then PI with anti-windup.
+  // Adaptive feed: the resultant force over about one tooth period. The chip, and with it the
+  // force, is proportional to the feed (F = s L: the load L is what the cut would take at the
+  // programmed feed), so the scale that holds the limit is F_limit / L, with L the filtered force
+  // over the scale as the force saw it (the chip follows the scale over a tooth period, the filter
+  // another: the scale through the same filter twice). That feed-forward follows any ramp of the
+  // load within the filter's lag; a PI on the relative error, as a factor on it, takes what is not
+  // proportional (edge forces, the structure's deflection) out, with anti-windup.
   const double f = std::hypot(in.fx, in.fy);
   const double tooth_period = in.rpm > 0.0 ? 60.0 / (in.rpm * teeth_) : 0.0;
   const double alpha = dt > 0.0 && tooth_period > 0.0 ? dt / (tooth_period + dt) : 1.0;
   s_.force += alpha * (f - s_.force);
+  s_.scale_seen1 += alpha * (s_.scale - s_.scale_seen1);
+  s_.scale_seen2 += alpha * (s_.scale_seen1 - s_.scale_seen2);
   out.force = s_.force;
   if (params_.force_limit > 0.0) {
     const double e = (params_.force_limit - s_.force) / params_.force_limit;
-    const double raw = params_.kp * e + s_.integral;
+    const double load = s_.force / std::max(s_.scale_seen2, params_.min_feed);
+    const double feed_forward = load > 1e-9 * params_.force_limit ? params_.force_limit / load : 1.0 / params_.min_feed;
+    const double trim = params_.kp * e + s_.integral;
+    const double raw = feed_forward * trim;
     const double scale = std::clamp(raw, params_.min_feed, 1.0);
     const bool pushing_out = (raw > 1.0 && e > 0.0) || (raw < params_.min_feed && e < 0.0);
-    if (!pushing_out) s_.integral += params_.ki * e * dt;
+    if (!pushing_out) s_.integral = std::clamp(s_.integral + params_.ki * e * dt, 0.2, 5.0);
+    s_.scale = scale;
     out.feed_scale = scale;
   } else {
     out.feed_scale = 1.0;

@@ -1,5 +1,6 @@
 // The chatter control of issue 12: the online detector (ChatterMonitor), the controller
 // (stable speed, override, adaptive feed) and their offline twin (run with RunOptions::control).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -13,6 +14,7 @@
 #include "dexelmill/validation/control_validation.hpp"
 #include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
+#include "dexelmill/analysis/output.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/chatter_monitor.hpp"
 #include "dexelmill/control.hpp"
@@ -455,6 +457,54 @@ TEST(ControlRun, AdaptiveRampHoldsTheForceWithinFivePercent) {
   // deepest point, within the hold's 5 %.
   EXPECT_NEAR(c.min_feed_scale, sc.control.force_limit / peak, 0.05 * sc.control.force_limit / peak);
   EXPECT_GT(c.programme_stretch, 1.0);
+}
+
+// Issue 27 item 2: the adaptive feed on a matrix of loads, in hil.toml (N = 10, 600 rpm, Table 2's
+// force law and structure, force limit 700 N; avoidance off: no speed change), each a programme as
+// a CAM post writes it (M52 P1 around the cut): depth ramps from 8 to 15 mm and back at 2, 5 and
+// 10 mm/s (adaptive_ramp.ngc's is 1.75 mm/s), and a slot whose radial engagement steps from 50 %
+// (beside a first pass) to the full slot. Held within 3 % of the limit from 0.25 s after it is
+// first reached, the feed back at 1 when the depth falls: the ramps up to 5 mm/s and the step. The
+// 10 mm/s ramp is printed: at its knees the feed in the plane steps by 12 % (the ramp's F is
+// along its slope) faster than the force's filter over a tooth period follows (5.1 %, open).
+std::string adaptive_programme(double ramp_mm_s) {
+  std::string g = "G21 G90 G17 G94 G61\nS600 M3\nG0 Z5\n";
+  if (ramp_mm_s > 0.0) {
+    const double len = 20.0 * 7.0 / ramp_mm_s;  // mm of X for 7 mm of depth at F1200 (20 mm/s)
+    g += fmt::format(
+        "G0 X-15 Y0\nG1 Z-8 F600\nM52 P1\nG64 P0.01\nG1 X20 F1200\nG1 X{:.3f} Z-15\nG1 X{:.3f}\n"
+        "G1 X{:.3f} Z-8\nG1 X{:.3f}\nG61\nM52 P0\n",
+        20.0 + len, 30.0 + len, 30.0 + 2.0 * len, 50.0 + 2.0 * len);
+  } else {
+    g += "G0 X-15 Y0\nG1 Z-6 F600\nG1 X60 F1200\nG0 Z5\nG0 X-15 Y10\nG1 Z-14 F600\nM52 P1\nG64 P0.01\n"
+         "G1 X200 F1200\nG61\nM52 P0\n";
+  }
+  return g + "G0 Z5\nM5\nM2\n";
+}
+
+TEST(ControlRun, AdaptiveFeedHoldsRampsAndAnEngagementStepWithin3Percent) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string dir = ::testing::TempDir();
+  for (const double rate : {2.0, 5.0, 10.0, 0.0}) {
+    const std::string ngc = dir + fmt::format("/adaptive_{}.ngc", rate);
+    analysis::write_file(ngc, adaptive_programme(rate));
+    const Scenario sc = load_scenario(kHil, {"path.gcode=\"" + ngc + "\"", "control.avoidance=\"off\""});
+    analysis::RunOptions opt;
+    opt.control = true;
+    const analysis::RunResult r = analysis::run(sc, opt);
+    const analysis::ControlSummary& c = r.control_summary;
+    const std::string what = rate > 0.0 ? fmt::format("the {} mm/s ramp", rate) : "the engagement step";
+    ASSERT_GE(c.limit_reached_s, 0.0) << what;
+    EXPECT_LT(c.min_feed_scale, 0.9) << what;  // the limit was held, not just touched
+    if (rate <= 5.0) {
+      EXPECT_LT(c.held_max_deviation, 0.03) << what;
+    }
+    if (rate > 0.0) {
+      EXPECT_DOUBLE_EQ(c.last_feed_scale, 1.0) << what;  // the depth fell: the feed is back
+    }
+    std::printf("%s: held within %.2f %% of the limit, feed scale down to %.3f, %.3f at the end\n", what.c_str(),
+                100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale);
+  }
 }
 
 // --- bad input --------------------------------------------------------------------------------

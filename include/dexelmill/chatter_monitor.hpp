@@ -37,6 +37,7 @@ namespace dexelmill {
 
 class ChatterMonitor {
  public:
+  static constexpr int kPhases = 8;      // samples per tooth period, at equally spaced angles
   static constexpr int kBlock = 8;       // tooth periods per block
   static constexpr int kMinBlock = 2;    // ... at least, where the period is long
   static constexpr double kBlockTime = 0.075;  // s: a block of kMinBlock or more closes after this
@@ -89,9 +90,10 @@ class ChatterMonitor {
   std::array<double, 4> call_t_{}, call_a_{};
   std::array<Vec2, 4> call_d_{};
   int calls_ = 0;
-  // the last four samples (newest last) and how many there are
-  std::array<Vec2, 4> hist_{};
-  int have_ = 0;
+  // each phase's last four samples (newest last), the phase of the next sample, and how many
+  // whole periods there are (up to 4)
+  std::array<std::array<Vec2, 4>, kPhases> hist_{};
+  int phase_ = 0, have_ = 0;
   // the current block
   double sum_e2_ = 0.0, sum_p2_ = 0.0;
   Vec2 sum_p_{};

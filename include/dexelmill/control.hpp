@@ -83,7 +83,9 @@ class Controller {
   struct State {
     double last_t = -1.0;
     double force = 0.0;
-    double integral = 1.0;
+    double integral = 1.0;     // the PI's factor on the feed-forward
+    double scale = 1.0;        // the feed scale last put out
+    double scale_seen1 = 1.0, scale_seen2 = 1.0;  // ... through the force's filter once and twice
     double override_factor = 1.0;
     double latched_programmed = 0.0;  // the programmed speed the override was chosen for
     bool last_chatter = false;
