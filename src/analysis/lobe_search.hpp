@@ -99,6 +99,51 @@ LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unst
   return {rpm, 0.5 * (lo + hi), f};
 }
 
+// The critical depth near `guess` (a neighbouring speed's): scan from it by 5 % steps to the
+// change of stability, then bisect. Checked below at half and three quarters of the result (an
+// unstable band below, a flip lobe's island at low immersion): where one of them is unstable the
+// full scan from `start` decides, as bisect_depth does.
+template <class Unstable>
+LobePoint bisect_near(double rpm, double guess, double start, double rel_tol, Unstable&& unstable) {
+  double f = 0.0;
+  if (!(guess > 0.0) || !std::isfinite(guess)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+  double lo = 0.0, hi = 0.0;
+  double d = std::min(guess, kMaxSearchDepth);
+  if (unstable(d, &f)) {
+    hi = d;
+    while (true) {
+      d /= 1.05;
+      if (d < 0.5 * start) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+      if (!unstable(d, nullptr)) break;
+      hi = d;
+    }
+    lo = d;
+    unstable(hi, &f);
+  } else {
+    lo = d;
+    while (true) {
+      d *= 1.05;
+      if (d > kMaxSearchDepth) return {rpm, kInf, 0.0};
+      if (unstable(d, &f)) break;
+      lo = d;
+    }
+    hi = d;
+  }
+  while ((hi - lo) > rel_tol * hi) {
+    const double mid = 0.5 * (lo + hi);
+    double fm = 0.0;
+    if (unstable(mid, &fm)) {
+      hi = mid;
+      f = fm;
+    } else {
+      lo = mid;
+    }
+  }
+  const double a = 0.5 * (lo + hi);
+  if (unstable(0.75 * a, nullptr) || unstable(0.5 * a, nullptr)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+  return {rpm, a, f};
+}
+
 template <class PerSpeed>
 std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
   std::vector<LobePoint> out(opt.rpms.size());

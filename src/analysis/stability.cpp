@@ -3,6 +3,7 @@
 #include "dexelmill/analysis/stability.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <Eigen/Dense>
@@ -440,11 +441,35 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
     say("Kienzle's law (cutting.mt, mr > 0): the stability table needs the linear law; the chatter control is disabled");
     return t;
   }
-  LobeOptions opt;
-  opt.jobs = std::max(1u, jobs);
-  opt.cancel = cancel;
-  for (int k = 0; k < c.speeds; ++k) opt.rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
-  const std::vector<LobePoint> pts = lobes_sdm(sc, opt);
+  // sdm over the speeds, along runs of neighbouring speeds, each speed's search started at
+  // its neighbour's critical depth (the lobes are continuous between their peaks: a few steps
+  // instead of the scan up from half zoa's minimum), to 1 % (the control's margin is 20 %).
+  const auto t0 = std::chrono::steady_clock::now();
+  require_flexible(sc.model);
+  engagement_of(sc);
+  const double a_min = zoa_minimum_depth(sc);
+  const double start = std::isfinite(a_min) ? 0.5 * a_min : 1e-4;
+  std::vector<double> rpms;
+  for (int k = 0; k < c.speeds; ++k) rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+  std::vector<LobePoint> pts(rpms.size());
+  // Runs of 8 speeds, taken by the threads as they come free (the low speeds cost the most: more
+  // intervals per tooth period); each run's first speed is searched from the bottom.
+  constexpr std::size_t kRun = 8;
+  const std::size_t runs = (rpms.size() + kRun - 1) / kRun;
+  const std::size_t threads = std::min<std::size_t>(std::max(1u, jobs), runs);
+  parallel_for(runs, static_cast<unsigned>(threads), [&](std::size_t chunk) {
+    const std::size_t b = chunk * kRun, e = std::min(rpms.size(), b + kRun);
+    double guess = 0.0;
+    for (std::size_t i = b; i < e; ++i) {
+      if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
+      const double rpm = rpms[i];
+      const int m = sdm_default_intervals(sc, rpm);
+      const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq) > 1.0; };
+      pts[i] = bisect_near(rpm, guess, start, 0.01, unstable);
+      guess = pts[i].critical_depth_m;
+    }
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double deepest = 0.0, at = 0.0;
   for (const LobePoint& p : pts) {
     // Beyond the search range there is no chatter: the input's largest depth stands for it.
@@ -456,9 +481,9 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
       at = p.rpm;
     }
   }
-  say(fmt::format("stability table (the straight cut's engagement): {} speeds by sdm in [{:g}, {:g}] rev/min; the deepest stable cut is {:.4g} mm at "
+  say(fmt::format("stability table (the straight cut's engagement): {} speeds by sdm in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
                   "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
-                  pts.size(), c.rpm_min, c.rpm_max, deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+                  pts.size(), c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
   return t;
 }
 
