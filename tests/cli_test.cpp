@@ -66,6 +66,20 @@ TEST(Cli, BadScenarioFailsWithTheKeyNamed) {
   EXPECT_NE(missing.output.find("nonexistent.toml"), std::string::npos);
 }
 
+TEST(Cli, ValidateControlWritesACasesScenarioAndRefusesAnUnknownCase) {
+  // --write: the case's scenario file, which reads back as a scenario with the matrix's tool.
+  const std::string dir = temp_dir("control_cases");
+  const Command w = run_cli("validate control --cases 2 --only c01 --write " + dir);
+  ASSERT_EQ(w.status, 0) << w.output;
+  const dexelmill::Scenario sc = dexelmill::load_scenario(dir + "/c01.toml");
+  EXPECT_DOUBLE_EQ(sc.model.tool.radius, 0.006);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/c00.toml"));
+  const Command bad = run_cli("validate control --cases 2 --only c02 --write " + dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.output.find("--only c02: no such case; the matrix's first 2 cases are c00 to c01"), std::string::npos)
+      << bad.output;
+}
+
 TEST(Cli, ValidateStaticWritesReport) {
   const std::string out = temp_dir("validate");
   const Command c = run_cli("validate static --rpm-step 2000 --no-plot --out " + out);

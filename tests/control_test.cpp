@@ -253,10 +253,16 @@ TEST(Monitor, StableTable2CasesOfValidateTransientAreNeverFlagged) {
 // the detector's open limits in the README: slow growth below 1.5/s, near-synchronous chatter.)
 TEST(ControlMatrix, NoStableCaseOfTheReducedMatrixRaisesTheFlag) {
   analysis::ControlOptions o;
+  // Under AddressSanitizer the 28 simulations take over 10 minutes: there the first 4 (an entry and
+  // an exit, stable and unstable) exercise the same code; the release build runs all 28.
+#if defined(__SANITIZE_ADDRESS__)
+  o.count = 4;
+#else
   o.count = analysis::kControlReduced;
+#endif
   o.jobs = 2;
   const analysis::ControlReport rep = analysis::validate_control(o);
-  ASSERT_EQ(rep.results.size(), static_cast<std::size_t>(analysis::kControlReduced));
+  ASSERT_EQ(rep.results.size(), static_cast<std::size_t>(o.count));
   int stable = 0, flagged_in_time = 0;
   for (const auto& r : rep.results) {
     if (!r.c.unstable) {
@@ -268,8 +274,8 @@ TEST(ControlMatrix, NoStableCaseOfTheReducedMatrixRaisesTheFlag) {
                   r.c.what.c_str(), r.first_flag_s < 0.0 ? -1.0 : r.delay_s, r.c.bound_s, r.c.sdm_growth_per_s);
     }
   }
-  EXPECT_EQ(stable, analysis::kControlReduced / 2);
-  std::printf("%d of %d unstable cases flagged within their bound\n", flagged_in_time, analysis::kControlReduced / 2);
+  EXPECT_EQ(stable, o.count / 2);
+  std::printf("%d of %d unstable cases flagged within their bound\n", flagged_in_time, o.count / 2);
 }
 
 // --- the controller ---------------------------------------------------------------------------

@@ -197,9 +197,9 @@ void add_validate(CLI::App& app, int& exit_code) {
   cv->add_flag("--no-plot", ca->no_plot, "Do not draw control.png");
   cv->callback([ca, &exit_code] {
     if (!ca->write.empty()) {
+      const auto cases = analysis::select_control_cases(ca->count, ca->only);
       analysis::make_directories(ca->write);
-      for (const auto& c : analysis::control_cases(ca->count)) {
-        if (!ca->only.empty() && std::find(ca->only.begin(), ca->only.end(), c.id) == ca->only.end()) continue;
+      for (const auto& c : cases) {
         analysis::write_file(ca->write + "/" + c.id + ".toml", c.toml);
         fmt::print("wrote {}/{}.toml: {}\n", ca->write, c.id, c.what);
       }

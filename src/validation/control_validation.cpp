@@ -14,6 +14,7 @@
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/config/scenario.hpp"
+#include "dexelmill/error.hpp"
 
 namespace dexelmill::analysis {
 
@@ -301,13 +302,22 @@ int ControlReport::missed() const noexcept {
   }));
 }
 
-ControlReport validate_control(const ControlOptions& options) {
-  std::vector<ControlCase> cases = control_cases(options.count);
-  if (!options.only.empty()) {
-    std::erase_if(cases, [&](const ControlCase& c) {
-      return std::find(options.only.begin(), options.only.end(), c.id) == options.only.end();
-    });
+std::vector<ControlCase> select_control_cases(int count, const std::vector<std::string>& only) {
+  std::vector<ControlCase> cases = control_cases(count);
+  for (const std::string& id : only) {
+    if (std::none_of(cases.begin(), cases.end(), [&](const ControlCase& c) { return c.id == id; })) {
+      throw ConfigError(fmt::format("--only {}: no such case; the matrix's first {} cases are c00 to c{:02} (--cases)", id,
+                                    cases.size(), cases.size() - 1));
+    }
   }
+  if (!only.empty()) {
+    std::erase_if(cases, [&](const ControlCase& c) { return std::find(only.begin(), only.end(), c.id) == only.end(); });
+  }
+  return cases;
+}
+
+ControlReport validate_control(const ControlOptions& options) {
+  const std::vector<ControlCase> cases = select_control_cases(options.count, options.only);
   ControlReport rep;
   rep.results.resize(cases.size());
   parallel_for(

@@ -65,6 +65,9 @@ struct ControlReport {
 // The cases: `count` of the matrix (the first ones take every event in both verdicts on both
 // structure kinds: 28 cover them all).
 std::vector<ControlCase> control_cases(int count);
+// The first `count` cases, only those named in `only` when it is not empty (ConfigError naming an
+// id the matrix does not have).
+std::vector<ControlCase> select_control_cases(int count, const std::vector<std::string>& only);
 inline constexpr int kControlMatrix = 84;   // validate control
 inline constexpr int kControlReduced = 28;  // make test
 
