@@ -66,6 +66,22 @@ inline void require_speeds(const std::vector<double>& rpms) {
 // Largest depth a lobe search looks at (m); above it the speed counts as free of chatter (+inf).
 constexpr double kMaxSearchDepth = 1.0;
 
+// Bisects [lo, hi] (stable at lo, unstable at hi) to rel_tol of hi; f: the frequency at the
+// newest unstable depth.
+template <class Unstable>
+void bisect_between(double& lo, double& hi, double rel_tol, Unstable&& unstable, double& f) {
+  while ((hi - lo) > rel_tol * hi) {
+    const double mid = 0.5 * (lo + hi);
+    double fm = 0.0;
+    if (unstable(mid, &fm)) {
+      hi = mid;
+      f = fm;
+    } else {
+      lo = mid;
+    }
+  }
+}
+
 template <class Unstable>
 LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unstable,
                        double* frequency_at_hi) {
@@ -85,16 +101,7 @@ LobePoint bisect_depth(double rpm, double start, double rel_tol, Unstable&& unst
     }
   }
   double f = *frequency_at_hi;
-  while ((hi - lo) > rel_tol * hi) {
-    const double mid = 0.5 * (lo + hi);
-    double fm = 0.0;
-    if (unstable(mid, &fm)) {
-      hi = mid;
-      f = fm;
-    } else {
-      lo = mid;
-    }
-  }
+  bisect_between(lo, hi, rel_tol, unstable, f);
   *frequency_at_hi = f;
   return {rpm, 0.5 * (lo + hi), f};
 }
@@ -129,16 +136,7 @@ LobePoint bisect_near(double rpm, double guess, double start, double rel_tol, Un
     }
     hi = d;
   }
-  while ((hi - lo) > rel_tol * hi) {
-    const double mid = 0.5 * (lo + hi);
-    double fm = 0.0;
-    if (unstable(mid, &fm)) {
-      hi = mid;
-      f = fm;
-    } else {
-      lo = mid;
-    }
-  }
+  bisect_between(lo, hi, rel_tol, unstable, f);
   const double a = 0.5 * (lo + hi);
   if (unstable(0.75 * a, nullptr) || unstable(0.5 * a, nullptr)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
   return {rpm, a, f};
