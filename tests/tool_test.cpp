@@ -431,6 +431,16 @@ dt = 5.0e-4
   ASSERT_EQ(sc.model.workpiece.layers.size(), 4u);  // -20, -10, -5, 0 mm
   EXPECT_NEAR(sc.model.workpiece.layers[1], -0.01, 1e-12);
   EXPECT_NEAR(sc.model.workpiece.layers[2], -0.005, 1e-12);
+  {
+    // A helical tool: the layers above the deepest cut are its axial slices (thinner), the block
+    // below it, which no tooth reaches, stays one layer.
+    const Scenario helical = load_scenario(dir + "/block.toml", {"tool.helix_deg=30"});
+    const std::vector<double>& z = helical.model.workpiece.layers;
+    ASSERT_GT(z.size(), 4u);
+    EXPECT_EQ(z[0], -0.02);
+    EXPECT_NEAR(z[1], -0.01, 1e-12);
+    EXPECT_LT(z[2] - z[1], 0.005);
+  }
   Simulator sim(sc.model);
   Output out;
   const double v0 = sim.volume();

@@ -571,8 +571,9 @@ void resolve_slices(Scenario& sc) {
   for (std::size_t i = 1; i < levels.size(); ++i) {
     const double gap = levels[i] - layers.back();
     if (gap <= 1e-9) continue;
-    // Below the deepest cut the material is never reached: one layer.
-    const bool reached = levels[i] > top - depth - 1e-9;
+    // Below the deepest cut the material is never reached: one layer (the gap is reached when
+    // its lower end lies above the deepest tip).
+    const bool reached = layers.back() > top - depth - 1e-9;
     const int parts = reached ? static_cast<int>(std::ceil(gap / thickest - 1e-9)) : 1;
     if (static_cast<int>(layers.size()) - 1 + parts > kMaxSlices) {
       throw ConfigError(fmt::format(
