@@ -146,9 +146,11 @@ gcode = "plunge.ngc"
 )";
   const Command c = run_cli("run " + dir + "/block.toml --out " + dir + "/out");
   ASSERT_EQ(c.status, 0) << c.output;
-  for (const char* png : {"forces.png", "workpiece.png", "height_map.png"}) {
+  for (const char* png : {"forces.png", "height_map.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + png)) << png << "\n" << c.output;
   }
+  // The block's picture is its height map, not the top layer's dexels.
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/workpiece.png")) << c.output;
   const auto j = nlohmann::json::parse(read(dir + "/out/summary.json"))["height_map"];
   const int nx = j["nx"].get<int>(), ny = j["ny"].get<int>();
   EXPECT_EQ(nx, 334);  // 20 mm / (3 mm / 50)

@@ -5,7 +5,7 @@ Usage: plot_height_map.py DIR [OUT.png]   (reads DIR/height_map.npy, DIR/summary
 DIR/timeseries.csv; writes DIR/height_map.png)
 Left: the depth below the block's top (mm) as colour over a hill-shade, so that walls, floors,
 ramps and helices show; the commanded tool-centre path on top where the tool was in the block.
-Right: the block in 3D (the material's top, every fourth cell at most 200 x 200). Needs Debian's
+Right: the block in 3D (the material's top, at most 64 x 64 cells of the cut region). Needs Debian's
 python3-matplotlib and python3-numpy (run with /usr/bin/python3).
 """
 import json
@@ -59,7 +59,8 @@ def main(run_dir, out=None):
         mj, mi = max(2, ny // 10), max(2, nx // 10)
         j0, i0 = max(0, cut_cells[:, 0].min() - mj), max(0, cut_cells[:, 1].min() - mi)
         j1, i1 = min(ny, cut_cells[:, 0].max() + mj + 1), min(nx, cut_cells[:, 1].max() + mi + 1)
-    step = max(1, int(np.ceil(max(i1 - i0, j1 - j0) / 110)))
+    # At most 64 cells a side: plot_surface builds each quad in Python (110 a side took 0.3 s).
+    step = max(1, int(np.ceil(max(i1 - i0, j1 - j0) / 64)))
     sub = tops[j0:j1:step, i0:i1:step] * 1e3
     X, Y = np.meshgrid(x0 * 1e3 + (np.arange(i0, i1, step) + 0.5) * cell * 1e3,
                        y0 * 1e3 + (np.arange(j0, j1, step) + 0.5) * cell * 1e3)
@@ -73,7 +74,8 @@ def main(run_dir, out=None):
     ax3.view_init(elev=35, azim=-55)
     ax3.set_title("the block")
     fig.suptitle(os.path.basename(os.path.abspath(run_dir)) + ": the solid block after the programme")
-    fig.tight_layout()
+    # Fixed margins (tight_layout would draw the figure, its 3D axes too, once more to measure it).
+    fig.subplots_adjust(left=0.05, right=0.95, bottom=0.06, top=0.92, wspace=0.02)
     fig.savefig(out or os.path.join(run_dir, "height_map.png"), dpi=110)
 
 

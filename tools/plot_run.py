@@ -63,7 +63,8 @@ def main(out_dir: str) -> None:
     ax[3].legend(loc="center right")
     ax[3].grid(alpha=0.3)
     fig.suptitle(f"dexelmill run: {out_dir}")
-    fig.tight_layout()
+    # Fixed margins (tight_layout would draw the figure once more to measure it: a third of the time).
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.05, top=0.95, hspace=0.08)
     fig.savefig(f"{out_dir}/forces.png", dpi=110)
 
 

@@ -141,9 +141,10 @@ void add_run(CLI::App& app, int& exit_code) {
     // The plots start now (matplotlib's import overlaps the run) and draw once the files are there.
     std::unique_ptr<Plotter> plotter;
     if (!args->no_plot) {
-      std::vector<PlotJob> jobs = {{"plot_run.py", {args->out}}, {"plot_workpiece.py", {args->out}}};
+      // A solid block's picture is its height map (the dexels' plot would show its top layer only).
+      std::vector<PlotJob> jobs = {{"plot_run.py", {args->out}}};
+      jobs.push_back({sc.model.workpiece.layered ? "plot_height_map.py" : "plot_workpiece.py", {args->out}});
       if (args->control) jobs.push_back({"plot_control.py", {args->out}});
-      if (sc.model.workpiece.layered) jobs.push_back({"plot_height_map.py", {args->out}});
       plotter = std::make_unique<Plotter>(jobs);
     }
     Progress progress("run");

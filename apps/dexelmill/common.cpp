@@ -89,59 +89,69 @@ Plotter::Plotter(const std::vector<PlotJob>& jobs) {
   std::signal(SIGPIPE, SIG_IGN);  // a plotter that died is a warning, not the end of the run
   const std::string python = "/usr/bin/python3";
   const std::string launcher = data_dir() + "/tools/plot_when_ready.py";
+  if (!std::filesystem::exists(python) || !std::filesystem::exists(launcher)) {
+    fmt::print(stderr, "warning: plots skipped ({} or {} not found)\n", python, launcher);
+    ok_ = false;
+    return;
+  }
+  // One process for all: it imports matplotlib once and forks a child per script to draw.
+  std::vector<std::string> argv_s = {python, launcher};
   for (const PlotJob& j : jobs) {
     const std::string path = data_dir() + "/tools/" + j.script;
-    if (!std::filesystem::exists(python) || !std::filesystem::exists(path) || !std::filesystem::exists(launcher)) {
-      fmt::print(stderr, "warning: plots skipped ({}, {} or {} not found)\n", python, launcher, path);
+    if (!std::filesystem::exists(path)) {
+      fmt::print(stderr, "warning: plot skipped ({} not found)\n", path);
       ok_ = false;
       continue;
     }
-    std::vector<std::string> argv_s = {python, launcher, path};
+    if (argv_s.size() > 2) argv_s.push_back("--");
+    argv_s.push_back(path);
     argv_s.insert(argv_s.end(), j.args.begin(), j.args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    int pipe_fd[2];
-    if (pipe2(pipe_fd, O_CLOEXEC) != 0) {  // the write end stays out of the other plotters
-      fmt::print(stderr, "warning: could not start {} for {} (no pipe)\n", python, j.script);
-      ok_ = false;
-      continue;
-    }
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_adddup2(&actions, pipe_fd[0], STDIN_FILENO);
-    posix_spawn_file_actions_addclose(&actions, pipe_fd[1]);
-    pid_t pid = 0;
-    const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    close(pipe_fd[0]);
-    if (rc != 0) {
-      close(pipe_fd[1]);
-      fmt::print(stderr, "warning: could not start {} for {}\n", python, j.script);
-      ok_ = false;
-      continue;
-    }
-    running_.push_back({pid, pipe_fd[1], j.script});
+    scripts_ += (scripts_.empty() ? "" : ", ") + j.script;
   }
+  if (argv_s.size() == 2) return;
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int pipe_fd[2];
+  if (pipe2(pipe_fd, O_CLOEXEC) != 0) {
+    fmt::print(stderr, "warning: could not start {} for the plots (no pipe)\n", python);
+    ok_ = false;
+    return;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fd[0], STDIN_FILENO);
+  posix_spawn_file_actions_addclose(&actions, pipe_fd[1]);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(pipe_fd[0]);
+  if (rc != 0) {
+    close(pipe_fd[1]);
+    fmt::print(stderr, "warning: could not start {} for the plots\n", python);
+    ok_ = false;
+    return;
+  }
+  pid_ = pid;
+  fd_ = pipe_fd[1];
 }
 
 bool Plotter::finish(bool go) {
-  for (Process& p : running_) {  // all told first, so that they draw at the same time
-    const char* word = go ? "go\n" : "stop\n";
-    if (write(p.fd, word, std::char_traits<char>::length(word)) < 0 && go) ok_ = false;
-    close(p.fd);
+  if (pid_ < 0) return ok_;
+  const char* word = go ? "go\n" : "stop\n";
+  if (write(fd_, word, std::char_traits<char>::length(word)) < 0 && go) ok_ = false;
+  close(fd_);
+  int status = 0;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
   }
-  for (const Process& p : running_) {
-    int status = 0;
-    while (waitpid(p.pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    if (go && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
-      fmt::print(stderr, "warning: plotting with {} failed (exit {}); is python3-matplotlib installed?\n", p.script,
-                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-      ok_ = false;
-    }
+  if (go && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
+    // The launcher names each script that failed; its status counts them.
+    fmt::print(stderr, "warning: plotting ({}) failed (exit {}); is python3-matplotlib installed?\n", scripts_,
+               WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    ok_ = false;
   }
-  running_.clear();
+  pid_ = -1;
+  fd_ = -1;
   return ok_;
 }
 

@@ -31,18 +31,19 @@ const std::string& data_dir();
 // Runs tools/<script> with Debian's python3 (which sees python3-matplotlib). Returns false, after
 // a warning, when plotting is not possible; plots are never a reason to fail a run.
 bool plot(const std::string& script, const std::vector<std::string>& args);
-// Several plots at once, each its own python3 process (matplotlib's start-up and the reading of
-// the time series overlap: `run`'s three plots take the time of the slowest, not their sum);
-// waits for all. False, after a warning each, when one could not be drawn.
+// Several plots at once: one python3 process imports matplotlib, then draws each in a child of
+// its own, side by side (tools/plot_when_ready.py); waits for all. False, after a warning, when
+// one could not be drawn.
 struct PlotJob {
   std::string script;
   std::vector<std::string> args;
 };
 bool plots(const std::vector<PlotJob>& jobs);
 
-// Plot scripts started before a run: each imports matplotlib and numpy at once (through
-// tools/plot_when_ready.py), while the run goes on, and draws when draw() says the files are
-// written. Destroyed without draw() (the run failed), they exit without drawing.
+// Plot scripts started before a run: one process (tools/plot_when_ready.py) imports matplotlib
+// and numpy at once, while the run goes on, and draws every script, each in a child of its own,
+// when draw() says the files are written. Destroyed without draw() (the run failed), it exits
+// without drawing.
 class Plotter {
  public:
   explicit Plotter(const std::vector<PlotJob>& jobs);
@@ -53,13 +54,10 @@ class Plotter {
   bool draw() { return finish(true); }
 
  private:
-  struct Process {
-    int pid = -1;
-    int fd = -1;  // its stdin
-    std::string script;
-  };
   bool finish(bool go);
-  std::vector<Process> running_;
+  int pid_ = -1;
+  int fd_ = -1;           // its stdin
+  std::string scripts_;   // the scripts' names, for the warning
   bool ok_ = true;
 };
 
