@@ -57,6 +57,7 @@ add_library(dexelmill
   src/outline.cpp
   src/chatter_monitor.cpp
   src/control.cpp
+  src/engagement.cpp
   src/keys.cpp
 )
 target_include_directories(dexelmill PUBLIC ${CMAKE_SOURCE_DIR}/include)
@@ -80,7 +81,7 @@ target_link_libraries(dexelmill_config PUBLIC dexelmill PRIVATE tomlplusplus::to
 
 # The frequency-domain stability solvers (zoa, sdm) and the chatter control's stability table, on
 # a StabilityProblem: the core and nothing of the configuration (the CNC adapters link it).
-add_library(dexelmill_stability src/analysis/stability.cpp)
+add_library(dexelmill_stability src/analysis/stability.cpp src/analysis/engagement_tables.cpp)
 target_include_directories(dexelmill_stability PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_stability PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_stability PUBLIC dexelmill PRIVATE fmt::fmt Threads::Threads)
@@ -224,7 +225,7 @@ endif()
 if(NOT DEXELMILL_SANITIZE AND NOT DEXELMILL_FUZZ)
   set(DEXELMILL_FMU_SOURCES
     src/geometry.cpp src/dexel_field.cpp src/tool.cpp src/structure.cpp src/model.cpp src/simulator.cpp
-    src/parallel_dexels.cpp src/dexel_grid_sweep.cpp src/process.cpp src/control.cpp src/dexel_grid.cpp src/height_field.cpp src/outline.cpp src/chatter_monitor.cpp
+    src/parallel_dexels.cpp src/dexel_grid_sweep.cpp src/process.cpp src/control.cpp src/engagement.cpp src/dexel_grid.cpp src/height_field.cpp src/outline.cpp src/chatter_monitor.cpp
     src/keys.cpp src/config/path.cpp src/config/scenario.cpp src/config/gcode.cpp adapters/fmu/fmu.cpp)
   set(DEXELMILL_FMU_FLAGS -fvisibility=hidden -fvisibility-inlines-hidden -fno-math-errno)
   add_library(dexelmill_fmu_core OBJECT ${DEXELMILL_FMU_SOURCES} adapters/fmu/model_description.cpp)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "dexelmill/analysis/engagement_tables.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "dexelmill/chatter_monitor.hpp"
@@ -46,6 +47,9 @@ struct PyProcess {
   std::unique_ptr<Process> process;
   std::string note;
   int teeth = 1;
+  // The tables of the engagements the controller asks for, computed in update() when it does
+  // (Python is not a real-time loop: the cycle that asks waits for them, as `run --control` does).
+  std::unique_ptr<analysis::EngagementTables> tables;
 };
 struct PyCycle {
   PyOutput output;
@@ -236,7 +240,7 @@ PYBIND11_MODULE(_core, m) {
           [](PyController& p, double t, double programmed_rpm, double rpm, double depth, double fx, double fy,
              bool chatter) {
             Controller::Out o;
-            p.control->update({t, programmed_rpm, rpm, depth, fx, fy, chatter}, o);
+            p.control->update({t, programmed_rpm, rpm, depth, fx, fy, chatter, {}}, o);
             py::dict d;
             d["critical_depth"] = o.critical_depth;
             d["stable_rpm"] = o.stable_rpm;
@@ -286,8 +290,10 @@ PYBIND11_MODULE(_core, m) {
                py::gil_scoped_release release;
                table = analysis::stability_table(sc, &p->note, jobs);
              }
+             const bool serve = control && !table.empty();
              p->process = std::make_unique<Process>(commanded_model(sc), d, control ? &sc.control : nullptr,
                                                     std::move(table));
+             if (serve) p->tables = std::make_unique<analysis::EngagementTables>(sc.straight_cut(), sc.control, jobs);
              p->teeth = sc.model.tool.teeth;
              return p;
            }),
@@ -298,6 +304,14 @@ PYBIND11_MODULE(_core, m) {
             ProcessOutput po;
             PyCycle c;
             c.output.result = static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm}, po));
+            if (p.tables && po.control.table_request.valid) {
+              const StabilityTable* t = nullptr;
+              {
+                py::gil_scoped_release release;
+                t = p.tables->get(po.control.table_request.e);
+              }
+              if (t != nullptr) p.process->adopt_table(t);
+            }
             c.output.o = po.sim;
             c.output.teeth = p.teeth;
             c.po = po;

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "dexelmill/analysis/engagement_tables.hpp"
 #include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/process.hpp"
 #include "dexelmill/config/scenario.hpp"
@@ -28,6 +29,13 @@ struct dexelmill_handle {
   std::string control_note;
   std::atomic<bool> ready{false}, cancel{false};
   bool adopted = false;  // the servo thread's
+  // The tables of the engagements the controller measures in the cut (Controller::Out::
+  // table_request): the servo thread posts the rounded engagement in `request`, the worker computes
+  // its table after the straight cut's and offers it; the servo thread adopts what is offered.
+  std::unique_ptr<dexelmill::analysis::EngagementTables> tables;  // the worker's
+  std::atomic<std::uint64_t> request{0};
+  std::atomic<const dexelmill::StabilityTable*> offered{nullptr};
+  const dexelmill::StabilityTable* in_use = nullptr;  // the servo thread's
   std::thread worker;
   ~dexelmill_handle() {
     cancel.store(true);
@@ -63,7 +71,29 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       raw->control_note = fmt::format("{} (computed in {:.2f} s on 2 threads, beside the servo thread, from load)",
                                       note, seconds);
+      const bool serve = !raw->table.empty();
       raw->ready.store(true, std::memory_order_release);
+      if (!serve) return;
+      // Then the engagements the controller asks for, as they come (polled: the servo thread only
+      // stores a word).
+      raw->tables = std::make_unique<dexelmill::analysis::EngagementTables>(raw->scenario.straight_cut(),
+                                                                           raw->scenario.control, 2);
+      std::uint64_t served = 0;
+      while (!raw->cancel.load(std::memory_order_relaxed)) {
+        const std::uint64_t want = raw->request.load(std::memory_order_relaxed);
+        if (want == 0 || want == served) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          continue;
+        }
+        served = want;
+        try {
+          const dexelmill::StabilityTable* t =
+              raw->tables->get(dexelmill::analysis::EngagementTables::unpack(want), nullptr, &raw->cancel);
+          if (t != nullptr) raw->offered.store(t, std::memory_order_release);
+        } catch (const dexelmill::analysis::LobesCancelled&) {
+          return;
+        }
+      }
     });
     return h.release();
   } catch (const std::exception& e) {
@@ -91,6 +121,15 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
     h->adopted = true;
   }
   const Result r = h->process->update(sim_in, h->out);
+  // The controller asks for the lobes of the engagement it measures: posted to the worker; what it
+  // has computed is taken up (a pointer swap, the table stays with the handle).
+  if (h->out.control.table_request.valid) {
+    h->request.store(analysis::EngagementTables::pack(h->out.control.table_request.e), std::memory_order_relaxed);
+  }
+  if (const StabilityTable* t = h->offered.load(std::memory_order_acquire); t != nullptr && t != h->in_use) {
+    h->process->adopt_table(t);
+    h->in_use = t;
+  }
   const Output& out = h->out.sim;
   const ChatterReading& ch = h->out.chatter;
   const Controller::Out& co = h->out.control;

@@ -56,9 +56,12 @@ void Controller::update(const In& in, Out& out) noexcept {
     s_.override_factor = 1.0;
     s_.latched_programmed = 0.0;
   }
+  const bool matches = in.engagement.valid && !table_->empty() && same_engagement(in.engagement.e, table_->engagement);
+  out.table_matches = matches;
   if (params_.avoidance && in.chatter && !s_.last_chatter && !table_->empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
     // The table says the present speed is stable but the process chatters (another engagement
-    // than the table's): take the nearest stable speed at least 2 % away.
+    // than the table's, or the table's margin too small): take the nearest stable speed at least
+    // 2 % away.
     double target = found;
     if (target >= 0.0 && std::abs(target - in.rpm) <= 0.02 * in.rpm) target = nearest_stable(in.rpm, in.depth, 0.02 * in.rpm);
     if (target > 0.0) {
@@ -66,7 +69,30 @@ void Controller::update(const In& in, Out& out) noexcept {
       s_.latched_programmed = in.programmed_rpm;
       ++s_.speed_changes;
     }
+    // Chosen from another engagement's lobes (or none found there): to be checked against the
+    // cut's own once they are here.
+    s_.pending = !matches;
+    s_.pending_programmed = in.programmed_rpm;
   }
+  if (s_.pending && std::abs(in.programmed_rpm - s_.pending_programmed) > 1e-9 * s_.pending_programmed) {
+    s_.pending = false;  // a new programmed speed: the programme has the spindle again
+  }
+  // The table of the engagement cut, adopted after the choice: the choice again where the speed
+  // chosen (the programmed one times the override: the spindle may still be on its way) is not
+  // stable for it.
+  if (params_.avoidance && matches && s_.pending && in.programmed_rpm > 0.0 && in.depth > 0.0) {
+    s_.pending = false;
+    if (!(critical_depth_at(s_.override_factor * in.programmed_rpm) >= in.depth * (1.0 + params_.margin))) {
+      const double target = found;  // this table's nearest stable speed
+      if (target > 0.0) {
+        s_.override_factor = target / in.programmed_rpm;
+        s_.latched_programmed = in.programmed_rpm;
+        ++s_.speed_changes;
+      }
+    }
+  }
+  out.table_request = MeasuredEngagement{};
+  if (params_.avoidance && s_.pending && in.engagement.valid && !matches && !table_->empty()) out.table_request = in.engagement;
   s_.last_chatter = in.chatter;
   out.spindle_override = s_.override_factor;
   out.speed_changes = s_.speed_changes;

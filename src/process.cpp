@@ -9,7 +9,7 @@
 namespace dexelmill {
 
 namespace {
-constexpr std::uint64_t kProcessMagic = 0x44584d50726f6331ull;  // "DXMProc1"
+constexpr std::uint64_t kProcessMagic = 0x44584d50726f6332ull;  // "DXMProc2"
 }  // namespace
 
 Process::Process(const Model& model, Direction direction, const ControlParams* control, StabilityTable table)
@@ -29,6 +29,7 @@ void Process::reset() noexcept {
   chosen_ = 0;
   reversed_ = false;
   monitor_.reset(simulator().tool().period_angle, simulator().tool().teeth);
+  meter_.reset();
   if (control_) control_->reset();
 }
 
@@ -58,6 +59,7 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
   }
   monitor_.observe(out.sim, in.spindle_rpm);
   out.chatter = {monitor_.chatter(), monitor_.frequency_rad_s(), monitor_.level_m(), monitor_.growth_per_s()};
+  meter_.observe(out.sim, sim_->mirror_y(), sim_->tool(), in.depth);
   if (control_) {
     Controller::In ci;
     ci.t = out.sim.t;
@@ -67,6 +69,7 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
     ci.fx = out.sim.fx;
     ci.fy = out.sim.fy;
     ci.chatter = monitor_.chatter();
+    ci.engagement = meter_.last();
     control_->update(ci, out.control);
   } else {
     out.control = Controller::Out{};
@@ -75,15 +78,18 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
 }
 
 std::size_t Process::state_capacity() const noexcept {
-  return sizeof(kProcessMagic) + sizeof(ChatterMonitor) + sizeof(Controller::State) + 2 * sizeof(int) +
+  return sizeof(kProcessMagic) + sizeof(ChatterMonitor) + sizeof(EngagementMeter) + sizeof(Controller::State) +
+         2 * sizeof(int) +
          sim_->state_capacity();
 }
 
 std::size_t Process::save_state(void* buffer, std::size_t size) const noexcept {
-  static_assert(std::is_trivially_copyable_v<ChatterMonitor> && std::is_trivially_copyable_v<Controller::State>);
+  static_assert(std::is_trivially_copyable_v<ChatterMonitor> && std::is_trivially_copyable_v<Controller::State> &&
+                std::is_trivially_copyable_v<EngagementMeter>);
   StateWriter w(buffer, size);
   w.value(kProcessMagic);
   w.value(monitor_);
+  w.value(meter_);
   w.value(control_ ? control_->state() : Controller::State{});
   w.value(chosen_);
   w.value(static_cast<int>(reversed_ ? 1 : 0));
@@ -97,10 +103,12 @@ Result Process::load_state(const void* buffer, std::size_t size) noexcept {
   StateReader r(buffer, size);
   std::uint64_t magic = 0;
   ChatterMonitor monitor;
+  EngagementMeter meter;
   Controller::State cs;
   int chosen = 0, reversed = 0;
   r.value(magic);
   r.value(monitor);
+  r.value(meter);
   r.value(cs);
   r.value(chosen);
   r.value(reversed);
@@ -119,6 +127,7 @@ Result Process::load_state(const void* buffer, std::size_t size) noexcept {
     return Result::invalid_input;
   }
   monitor_ = monitor;
+  meter_ = meter;
   if (control_) control_->set_state(cs);
   chosen_ = chosen;
   reversed_ = reversed != 0;

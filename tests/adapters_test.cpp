@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <fmt/format.h>
 #include <fstream>
 #include <string>
@@ -241,6 +242,57 @@ TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
   dexelmill_close(quick);
 }
 
+
+// In the loop, the lobes of the engagement cut (issue 27 item 4): examples/finishing_pass.toml
+// through the C API as the HAL component drives it. The pass chatters; the controller asks for its
+// engagement's table, the worker beside the loop computes it (the loop waits a millisecond per
+// cycle meanwhile, as a real servo thread would run on), and the override goes to a speed sdm
+// calls stable for the pass (the slot's table at load has none for 15 mm).
+TEST(CApi, TheLoopGetsTheTableOfTheEngagementItCuts) {
+  if (access("/usr/bin/rs274", X_OK) != 0) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const std::string file = DEXELMILL_SOURCE_DIR "/examples/finishing_pass.toml";
+  char error[512] = "";
+  dexelmill_handle* h = dexelmill_open(file.c_str(), error, sizeof error);
+  ASSERT_NE(h, nullptr) << error;
+  dexelmill_input in{};
+  dexelmill_output o{};
+  in.x_cmd = -10.0;  // mm, beside the block
+  in.y_cmd = 5.4;
+  in.z_cmd = -15.0;
+  in.rpm = 7000.0;  // counter-clockwise (M4)
+  in.rpm_programmed = 7000.0;
+  in.on = 1;
+  for (int n = 0; n < 600000 && !o.ctl_table_ready; ++n) {  // the slot's table first (seconds)
+    ASSERT_EQ(dexelmill_update(h, &in, &o), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_EQ(o.ctl_table_ready, 1);
+  const double cycle = dexelmill_cycle_time(h);
+  bool flagged = false;
+  int waited = 0;
+  for (int n = 0; n < 250000 && o.ctl_override == 1.0; ++n) {  // 5 s of the pass at 10 mm/s
+    in.x_cmd = -10.0 + 10.0 * n * cycle;
+    in.rpm = 7000.0 * o.ctl_override;
+    ASSERT_LE(dexelmill_update(h, &in, &o), 1);
+    flagged = flagged || o.chatter_on;
+    if (o.chatter_on && waited < 60000) {  // the worker computes the engagement's table meanwhile
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      ++waited;
+    }
+  }
+  dexelmill_close(h);
+  ASSERT_TRUE(flagged);
+  ASSERT_NE(o.ctl_override, 1.0) << "the spindle was never moved";
+  const double rpm = 7000.0 * o.ctl_override;
+  const Scenario sc = load_scenario(file);
+  const StabilityProblem problem = sc.straight_cut();
+  const analysis::Engagement pass{-0.5 * std::numbers::pi, std::asin(-0.9), 0.0};
+  EXPECT_LT(analysis::sdm_spectral_radius(problem, rpm, 0.015 * (1.0 + sc.control.margin),
+                                          analysis::sdm_default_intervals(problem, rpm), nullptr, &pass),
+            1.0)
+      << rpm << " rev/min";
+  std::printf("in the loop: 7000 -> %.0f rev/min after waiting %d ms for the engagement's table\n", rpm, waited);
+}
 
 namespace {
 unsigned vr_of(const char* name) {

@@ -23,7 +23,9 @@
 #include "dexelmill/simulator.hpp"
 
 namespace {
-std::atomic<long> g_allocations{0};
+// The allocations of the calling thread: the loop's. The HAL component's worker beside it
+// (the stability tables, dexelmill_open's thread) allocates as it likes; the loop must not.
+thread_local long g_allocations = 0;
 }
 
 void* operator new(std::size_t n) {
@@ -76,7 +78,7 @@ Model model_for(Scheme scheme, StructureKind kind, std::size_t capacity, int sub
 // Drives one simulator through a programme of cycles; returns the allocations counted meanwhile.
 long drive(Simulator& sim) {
   Output out;
-  const long before = g_allocations.load();
+  const long before = g_allocations;
   double x = -0.01, rpm = 100.0;
   // 3 um per cycle, whatever the cycle: the programme stays inside the 0.2 m block (the stop at
   // cycle 50000 is at x = 0.095 m, in material).
@@ -96,7 +98,7 @@ long drive(Simulator& sim) {
   }
   EXPECT_TRUE(flags & flag::invalid_input);
   EXPECT_TRUE(flags & flag::spindle_stopped_in_material);
-  return g_allocations.load() - before;
+  return g_allocations - before;
 }
 
 }  // namespace
@@ -131,11 +133,11 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
       m.workpiece.outline.holes = {{{0.15, 0.0}, {0.16, 0.0}, {0.155, 0.01}}};
       ControlParams control;
       control.force_limit = 200.0;  // the adaptive feed acts too
-      StabilityTable table{{1000.0, 3000.0}, {0.001, 0.004}};
+      StabilityTable table{{1000.0, 3000.0}, {0.001, 0.004}, {}};
       Process sim(m, Process::Direction::from_machine, &control, table);
       ProcessOutput po;
       const Output& out = po.sim;
-      const long before = g_allocations.load();
+      const long before = g_allocations;
       std::uint32_t flags = 0;
       double x = -0.012, y = 0.0;
       for (int n = 0; n < 40000; ++n) {
@@ -159,7 +161,7 @@ TEST(NoAllocation, TheGeneralWorkpieceNeverAllocates) {
         sim.update(in, po);
         flags |= out.flags;
       }
-      EXPECT_EQ(g_allocations.load() - before, 0) << to_string(kind) << " intervals " << intervals;
+      EXPECT_EQ(g_allocations - before, 0) << to_string(kind) << " intervals " << intervals;
       EXPECT_TRUE(flags & flag::spindle_reversed);
       EXPECT_TRUE(flags & flag::invalid_input);
       if (intervals == 2) {
@@ -230,7 +232,7 @@ depth = 0.008
   Simulator sim(sc.model);
   Output out;
   const double v0 = sim.volume();
-  const long before = g_allocations.load();
+  const long before = g_allocations;
   std::uint32_t flags = 0;
   for (std::size_t n = 0; n <= sc.cycles(); ++n) {
     Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
@@ -238,7 +240,7 @@ depth = 0.008
     sim.update(in, out);
     flags |= out.flags;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(g_allocations - before, 0);
   EXPECT_TRUE(flags & flag::invalid_input);
   EXPECT_FALSE(flags & flag::halting);
   EXPECT_LT(sim.volume(), v0 - 1e-6) << corner;  // it cut (more than 1 cm^3)
@@ -260,13 +262,13 @@ TEST(NoAllocation, SavingRestoringAndCopyingTheStateNeverAllocate) {
     std::vector<unsigned char> buffer(sim.state_capacity());
     Output out;
     for (int n = 0; n < 3000; ++n) sim.update({-0.012 + n * 1e-5, 0.0, 3000.0, 0.002}, out);  // inserts dexels
-    const long before = g_allocations.load();
+    const long before = g_allocations;
     const std::size_t bytes = sim.save_state(buffer.data(), buffer.size());
     for (int n = 3000; n < 4000; ++n) sim.update({-0.012 + n * 1e-5, 0.0, 3000.0, 0.002}, out);
     EXPECT_EQ(other.copy_state_from(sim), Result::ok);  // more dexels than `other` had
     EXPECT_EQ(sim.load_state(buffer.data(), bytes), Result::ok);
     EXPECT_EQ(other.load_state(buffer.data(), bytes), Result::ok);
-    EXPECT_EQ(g_allocations.load() - before, 0) << general;
+    EXPECT_EQ(g_allocations - before, 0) << general;
     EXPECT_GT(bytes, 0u);
   }
 }
@@ -297,7 +299,7 @@ TEST(NoAllocation, TheFmuStepAndStateNeverAllocate) {
   long counted = 0;
   for (int n = 0; n < 2000; ++n) {
     x += 3 * cycle * 0.01;
-    const long before = g_allocations.load();
+    const long before = g_allocations;
     f.set_real(vr("u_x"), n == 700 ? std::nan("") : x);
     const fmu::Status s = f.do_step(t, 3 * cycle);
     if (n == 1000) {
@@ -308,7 +310,7 @@ TEST(NoAllocation, TheFmuStepAndStateNeverAllocate) {
       f.load_state(state.data(), state.size());
       x = x_saved;  // the path goes on from the restored state's position
     }
-    counted += g_allocations.load() - before;
+    counted += g_allocations - before;
     if (n == 700) {
       EXPECT_EQ(s, fmu::Status::warning);
     }
@@ -322,7 +324,8 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
   // dexelmill_update as the HAL component calls it, on the HIL scenario (general workpiece, the
   // stability table of machine.spindle_rpm, the adaptive feed's limit): the Table 2 slot at
   // 30 mm chatters, the flag rises, the control sets the override and the spindle follows it
-  // (as halui would), the adaptive feed runs; no allocation in any of it.
+  // (as halui would), the adaptive feed runs; no allocation in any of it. The controller also asks
+  // for the table of the engagement it measures, which the worker computes beside the loop.
   char error[512];
   dexelmill_handle* h = dexelmill_open(DEXELMILL_SOURCE_DIR "/adapters/linuxcnc/hil.toml", error, sizeof error);
   ASSERT_NE(h, nullptr) << error;
@@ -333,7 +336,7 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
   dexelmill_output o{};
   double override_seen = 1.0, feed_seen = 1.0;
   int flagged = 0;
-  const long before = g_allocations.load();
+  const long before = g_allocations;
   for (int n = 0; n < 8000; ++n) {
     in.x_cmd = -15.0 + 0.02 * n;  // mm: 20 mm/s at 1 ms
     in.y_cmd = 0.0;
@@ -346,7 +349,7 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
     override_seen = std::min(override_seen, o.ctl_override);
     feed_seen = std::min(feed_seen, o.ctl_feed_scale);
   }
-  const long counted = g_allocations.load() - before;
+  const long counted = g_allocations - before;
   dexelmill_close(h);
   EXPECT_EQ(counted, 0);
   EXPECT_TRUE(flagged);
@@ -357,13 +360,13 @@ TEST(NoAllocation, TheHalComponentsUpdateWithTheControlNeverAllocates) {
 TEST(NoAllocation, CapacityOverflowIsFlaggedWithoutAllocating) {
   Simulator sim(model_for(Scheme::arc, StructureKind::rigid, 210, 1));
   Output out;
-  const long before = g_allocations.load();
+  const long before = g_allocations;
   Result worst = Result::ok;
   for (int n = 0; n < 20000; ++n) {
     const Result r = sim.update({-0.01 + n * 4e-6, 0.0, 100.0, 0.002}, out);
     if (r == Result::capacity_reached) worst = r;
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(g_allocations - before, 0);
   EXPECT_EQ(worst, Result::capacity_reached);
   EXPECT_EQ(sim.field().size(), 210u);
 }
@@ -373,10 +376,10 @@ TEST(NoAllocation, TheCounterCounts) {
   // cannot fail).
   // The pointers escape through a volatile store, so that the compiler may not elide the
   // new/delete pairs (C++14 allows it for new-expressions; g++ 12 did it for the outer one).
-  const long before = g_allocations.load();
+  const long before = g_allocations;
   static std::vector<int>* volatile escape = nullptr;
   escape = new std::vector<int>(100);
   EXPECT_EQ(escape->size(), 100u);
   delete escape;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(g_allocations - before, 2);
 }

@@ -559,5 +559,51 @@ TEST(ControlInput, LimitsWithoutAStableSpeedKeepTheProgrammedOne) {
   EXPECT_NE(r.control_summary.note.find("find no stable speed"), std::string::npos) << r.control_summary.note;
 }
 
+// Issue 27 item 4: the stable speed of the engagement actually cut. examples/finishing_pass.toml
+// loads the stability table of its straight cut, a full slot, and runs a finishing pass at 5 %
+// radial immersion 15 mm deep, deeper than any speed of the range is stable for a slot. The pass
+// chatters at 7000 rev/min; the controller measures its engagement, the run computes that
+// engagement's table, and the spindle goes to a speed sdm calls stable for the pass at the depth
+// and with the margin, after which the flag stays down. The slot's table alone would have kept
+// the chattering speed (no stable speed).
+TEST(ControlRun, AFinishingPassGetsTheLobesOfItsOwnEngagement) {
+  if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+  const Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml");
+  analysis::RunOptions opt;
+  opt.control = true;
+  opt.jobs = 2;
+  const analysis::RunResult r = analysis::run(sc, opt);
+  const analysis::ControlSummary& c = r.control_summary;
+  ASSERT_EQ(c.engagement_tables.size(), 1u) << c.note;
+  EXPECT_NE(c.engagement_tables[0].find("measured in the cut"), std::string::npos) << c.engagement_tables[0];
+  ASSERT_EQ(c.speed_changes, 1) << c.note;
+  EXPECT_NEAR(c.rpm_from, 7000.0, 1e-6);
+  // Independently of the tables: sdm for the pass's nominal engagement (the band of 0.6 mm of the
+  // 6 mm radius against the feed +x: entry -90 deg, exit asin(-0.9)).
+  const StabilityProblem problem = sc.straight_cut();
+  const Engagement pass{-0.5 * std::numbers::pi, std::asin(-0.9), 0.0};
+  const double depth = 0.015;
+  EXPECT_GT(analysis::sdm_spectral_radius(problem, 7000.0, depth, analysis::sdm_default_intervals(problem, 7000.0),
+                                          nullptr, &pass),
+            1.0);
+  const int m = analysis::sdm_default_intervals(problem, c.rpm_to);
+  EXPECT_LT(analysis::sdm_spectral_radius(problem, c.rpm_to, depth, m, nullptr, &pass), 1.0);
+  EXPECT_LT(analysis::sdm_spectral_radius(problem, c.rpm_to, depth * (1.0 + sc.control.margin), m, nullptr, &pass), 1.0);
+  // The slot's table has no speed for the pass's depth with the margin.
+  const StabilityTable slot = analysis::stability_table(sc, nullptr, 2);
+  ASSERT_FALSE(slot.empty());
+  EXPECT_LT(*std::max_element(slot.depth.begin(), slot.depth.end()), depth * (1.0 + sc.control.margin));
+  // The flag is down from half a second after the change to the end of the cut.
+  double last_in_cut = 0.0, last_flag = -1.0;
+  for (const analysis::Sample& s : r.samples) {
+    if (s.chip_max > 0.0) last_in_cut = s.t;
+    if (s.chatter_online) last_flag = s.t;
+  }
+  EXPECT_GT(last_in_cut, c.change_s + 1.0);
+  EXPECT_LT(last_flag, c.change_s + 0.5);
+  std::printf("finishing pass: %.0f -> %.0f rev/min at t = %.3f s, flag last up at %.3f s, cut until %.3f s\n",
+              c.rpm_from, c.rpm_to, c.change_s, last_flag, last_in_cut);
+}
+
 }  // namespace
 }  // namespace dexelmill

@@ -6,8 +6,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <numbers>
+#include <string>
 #include <vector>
 
+#include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/process.hpp"
 #include "dexelmill/config/scenario.hpp"
@@ -33,11 +37,12 @@ ControlParams control_of(const Scenario& sc) {
 }
 
 // A small stability table: the controller's code path, independent of the lobe solver.
-StabilityTable table() { return {{400.0, 600.0, 800.0, 1000.0}, {0.01, 0.05, 0.02, 0.04}}; }
+StabilityTable table() { return {{400.0, 600.0, 800.0, 1000.0}, {0.01, 0.05, 0.02, 0.04}, {}}; }
 
 }  // namespace
 
-// The loop = Simulator -> ChatterMonitor -> Controller, as c_api.cpp wired them by hand before.
+// The loop = Simulator -> ChatterMonitor, EngagementMeter -> Controller, as c_api.cpp wired them by
+// hand before.
 TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
   const Scenario sc = chattering();
   const ControlParams params = control_of(sc);
@@ -45,6 +50,7 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
   Simulator sim(sc.model);
   ChatterMonitor monitor;
   monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+  EngagementMeter meter;
   Controller control(params, table(), sim.tool().teeth);
   ProcessOutput po;
   Output out;
@@ -54,8 +60,9 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
     const Result a = process.update({in.u_x, in.u_y, in.spindle_rpm, in.depth, 650.0}, po);
     const Result b = sim.update(in, out);
     monitor.observe(out, in.spindle_rpm);
+    meter.observe(out, sim.mirror_y(), sim.tool(), in.depth);
     Controller::Out co;
-    control.update({out.t, 650.0, in.spindle_rpm, in.depth, out.fx, out.fy, monitor.chatter()}, co);
+    control.update({out.t, 650.0, in.spindle_rpm, in.depth, out.fx, out.fy, monitor.chatter(), meter.last()}, co);
     ASSERT_EQ(a, b) << n;
     ASSERT_EQ(po.sim.fx, out.fx) << n;
     ASSERT_EQ(po.sim.fy, out.fy) << n;
@@ -65,6 +72,7 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
     ASSERT_EQ(po.control.feed_scale, co.feed_scale) << n;
     ASSERT_EQ(po.control.spindle_override, co.spindle_override) << n;
     ASSERT_EQ(po.control.critical_depth, co.critical_depth) << n;
+    ASSERT_EQ(po.control.table_request.valid, co.table_request.valid) << n;
     flagged = flagged || po.chatter.on;
     moved = moved || po.control.spindle_override != 1.0;
   }
@@ -209,4 +217,49 @@ TEST(Process, ItsStateIsOneValueAndAnotherModelsIsRefused) {
   Process foreign(other, Process::Direction::from_machine, &params, table());
   EXPECT_EQ(foreign.load_state(buffer.data(), bytes), Result::invalid_input);
   EXPECT_EQ(p.load_state(buffer.data(), bytes - 1), Result::invalid_input);  // truncated
+}
+
+// The engagement meter (engagement.hpp) against the geometry: at the end of a straight cut the
+// arc of tooth angles it measured equals engagement_of()'s, the straight path's band of material,
+// within the controller's tolerance (0.05 rad), for up- and down-milling at 5 % immersion, a full
+// slot, a clockwise spindle (the simulator's mirrored frame), a cut fed along y on the general
+// workpiece and a helical tool (whose tip leads its slices: the lag is taken off the exit).
+TEST(Engagement, TheMeterReadsTheStraightCutsArc) {
+  const std::string root = DEXELMILL_SOURCE_DIR;
+  struct Case {
+    const char* file;
+    std::vector<std::string> sets;
+  };
+  const Case cases[] = {
+      {"/examples/low_immersion.toml", {}},
+      // Faster than the file's 1 mm/s, so that the disc is fully in the band (from t = 0.23 s).
+      {"/examples/low_immersion_down.toml", {"path.feed=0.01", "simulation.duration=0.5"}},
+      {"/examples/low_immersion_down.toml", {"path.feed=0.01", "simulation.duration=0.5", "spindle.direction=\"cw\""}},
+      {"/examples/table2.toml", {"cutting.depth=0.005", "simulation.duration=1.2"}},
+      {"/examples/table2.toml",
+       {"cutting.depth=0.005", "simulation.duration=1.2", "workpiece.model=\"general\"", "path.direction_deg=90",
+        "path.start=[0.1, -0.06]"}},
+      {"/examples/table2.toml", {"cutting.depth=0.005", "simulation.duration=1.2", "tool.helix_deg=30"}},
+  };
+  for (const Case& c : cases) {
+    const Scenario sc = load_scenario(root + c.file, c.sets);
+    const Engagement want = analysis::engagement_of(sc.straight_cut());
+    Process p(sc.model, Process::Direction::fixed);
+    ProcessOutput po;
+    const double sign = sc.model.clockwise ? -1.0 : 1.0;
+    for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+      const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+      p.update({in.u_x, in.u_y, sign * in.spindle_rpm, in.depth}, po);
+    }
+    const MeasuredEngagement& got = p.engagement();
+    const std::string what = std::string(c.file) + (c.sets.empty() ? "" : " " + c.sets.back());
+    ASSERT_TRUE(got.valid) << what;
+    EXPECT_NEAR(got.e.entry, want.entry, kEngagementTolerance) << what;
+    EXPECT_NEAR(got.e.exit, want.exit, kEngagementTolerance) << what;
+    EXPECT_NEAR(std::remainder(got.e.feed_angle - want.feed_angle, 2.0 * std::numbers::pi), 0.0, 1e-9) << what;
+    EXPECT_TRUE(same_engagement(got.e, want)) << what;
+    std::printf("%s: measured %.2f .. %.2f deg, the geometry's %.2f .. %.2f deg\n", what.c_str(),
+                got.e.entry * 180 / std::numbers::pi, got.e.exit * 180 / std::numbers::pi,
+                want.entry * 180 / std::numbers::pi, want.exit * 180 / std::numbers::pi);
+  }
 }

@@ -26,6 +26,7 @@ std::string toml_string(const std::string& s) {
 }
 void print_control(const analysis::ControlSummary& c) {
   fmt::print("control: {}\n", c.note);
+  for (const std::string& t : c.engagement_tables) fmt::print("control: for the cut's own engagement: {}\n", t);
   if (c.change_s >= 0.0) {
     fmt::print("control: spindle {:.0f} -> {:.0f} rev/min at t = {:.3f} s ({:.3f} s after the flag); vibration "
                "{:.3g} um in the second before, {:.3g} um in the last second of the cut\n",

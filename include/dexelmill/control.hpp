@@ -11,6 +11,11 @@
 // When the chatter flag rises and the structure has modes, the spindle override becomes
 // stable_rpm / programmed speed and stays there while the programmed speed does not change (a new
 // S word gives the programme the spindle back). A rising flag at the chosen speed chooses again.
+// The table is for one engagement (the straight cut's at load). When the engagement measured in
+// the cut (EngagementMeter) is another while the flag is up or a choice holds, the controller asks
+// for that engagement's table (Out::table_request); the caller computes it outside the loop and
+// hands it over (adopt); the choice is then checked against it, and made again where the speed
+// chosen is not stable for the engagement actually cut.
 //
 // Adaptive feed: the resultant force |F| is low-passed over one tooth period, and a PI law on the
 // relative error e = (force_limit - |F|) / force_limit gives the feed scale
@@ -21,6 +26,8 @@
 
 #include <cstddef>
 #include <vector>
+
+#include "dexelmill/engagement.hpp"
 
 namespace dexelmill {
 
@@ -36,9 +43,10 @@ struct ControlParams {
   double rpm_min = 0.0, rpm_max = 0.0;  // rev/min, [machine] spindle_rpm; 0, 0: not given
 };
 
-// Critical depth (m) against spindle speed (rev/min, ascending).
+// Critical depth (m) against spindle speed (rev/min, ascending), for one engagement.
 struct StabilityTable {
   std::vector<double> rpm, depth;
+  Engagement engagement;  // the cut's the lobes are for (the straight cut's, or one measured)
   bool empty() const noexcept { return rpm.empty(); }
 };
 
@@ -57,6 +65,7 @@ class Controller {
     double depth = 0.0;           // m
     double fx = 0.0, fy = 0.0;    // N
     bool chatter = false;         // the online flag (ChatterMonitor)
+    MeasuredEngagement engagement;  // of the present cut (EngagementMeter), for the stable speed
   };
   struct Out {
     double critical_depth = 0.0;  // m at the present speed (0: no table)
@@ -66,6 +75,10 @@ class Controller {
     double feed_scale = 1.0;        // factor on the programmed feed (LinuxCNC's adaptive feed)
     double force = 0.0;             // N, the filtered resultant
     int speed_changes = 0;          // how often the override was set
+    // Valid: the stability table of this engagement is wanted (the present cut's, while a choice
+    // made with another engagement's table awaits its check).
+    MeasuredEngagement table_request;
+    bool table_matches = false;     // the table in use is for the engagement measured now
   };
   void update(const In& in, Out& out) noexcept;
   void reset() noexcept;
@@ -90,6 +103,10 @@ class Controller {
     double latched_programmed = 0.0;  // the programmed speed the override was chosen for
     bool last_chatter = false;
     int speed_changes = 0;
+    // A choice (or the finding that there is none) made with another engagement's table than the
+    // cut's, for the programmed speed pending_programmed: checked once the cut's table is in use.
+    bool pending = false;
+    double pending_programmed = 0.0;
   };
   const State& state() const noexcept { return s_; }
   void set_state(const State& s) noexcept { s_ = s; }

@@ -1,7 +1,8 @@
 // The process loop every adapter runs, once per cycle (Ruckig's update(input, output)):
 //
 //   spindle direction -> simulator (kinematics -> cutting -> forces -> structure)
-//                     -> online chatter monitor -> controller (stable speed, adaptive feed)
+//                     -> online chatter monitor, engagement meter
+//                     -> controller (stable speed, adaptive feed)
 //
 // The HAL component (through the C API), the FMU, Python, `dexelmill run` and `dexelmill replay`
 // all call Process::update, so that all of them flag the same cycle and hold the same force.
@@ -26,6 +27,7 @@
 
 #include "dexelmill/chatter_monitor.hpp"
 #include "dexelmill/control.hpp"
+#include "dexelmill/engagement.hpp"
 #include "dexelmill/io.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -73,6 +75,8 @@ class Process {
   const Simulator& simulator() const noexcept { return *sim_; }
   Simulator& simulator() noexcept { return *sim_; }
   const ChatterMonitor& monitor() const noexcept { return monitor_; }
+  // The engagement of the present cut, measured over the last revolutions (the controller's).
+  const MeasuredEngagement& engagement() const noexcept { return meter_.last(); }
   const Controller* controller() const noexcept { return control_.get(); }
   // The controller's stability table from now on (Controller::adopt): one computed outside the
   // real-time loop after set-up. A pointer swap; *table must outlive the process's use of it.
@@ -94,6 +98,7 @@ class Process {
   const Model* model_ = nullptr;  // as given: in the simulator's compiled model
   std::unique_ptr<Simulator> sim_;
   ChatterMonitor monitor_;
+  EngagementMeter meter_;
   std::unique_ptr<Controller> control_;
   bool fixed_ = false;
   int fixed_direction_ = 1;

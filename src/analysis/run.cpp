@@ -1,5 +1,7 @@
 #include "dexelmill/analysis/run.hpp"
 
+#include "dexelmill/analysis/engagement_tables.hpp"
+
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/output_fields.hpp"
@@ -164,6 +166,13 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
   if (options.control) table = stability_table(scenario, &cs.note, options.jobs);
   Process process(scenario.model, Process::Direction::fixed, options.control ? &scenario.control : nullptr,
                   std::move(table));
+  // The tables of the engagements the controller measures in the cut, when it asks for them
+  // (computed here, between two cycles: the run is offline, its result the same as if the HIL's
+  // worker had computed them beside the loop in no time).
+  std::unique_ptr<EngagementTables> tables;
+  if (options.control && !process.controller()->table().empty()) {
+    tables = std::make_unique<EngagementTables>(scenario.straight_cut(), scenario.control, options.jobs);
+  }
   const Simulator& sim = process.simulator();
   const double direction = scenario.model.clockwise ? -1.0 : 1.0;  // the process's signed speed
   const bool control = options.control;
@@ -205,6 +214,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     }
     const bool was_flagged = po.chatter.on;
     const Result r = process.update({in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm}, po);
+    if (tables && po.control.table_request.valid) {
+      const StabilityTable* t = tables->get(po.control.table_request.e);
+      if (t != nullptr) process.adopt_table(t);
+    }
     if (control) {
       // As LinuxCNC: the adaptive feed scales the moves after M52 P1 only (a straight-path
       // scenario has no M-codes: always).
@@ -267,6 +280,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       options.progress(control ? std::min(1.0, path_t / scenario.duration) : static_cast<double>(n) / cycles);
     }
   }
+  if (tables) cs.engagement_tables = tables->notes();
   if (control) {
     summarise_control(cs, result.samples, result.control, sim.tool().teeth);
     cs.programme_stretch = scenario.duration > 0.0 ? out.t / scenario.duration : 1.0;
@@ -608,7 +622,8 @@ nlohmann::json to_json(const ControlSummary& c) {
                       {"speed_changes", c.speed_changes},
                       {"no_stable_speed", c.no_stable_speed},
                       {"override_not_applied_s", opt(c.unapplied_s, c.unapplied_s >= 0.0)},
-                      {"programme_stretch", c.programme_stretch}};
+                      {"programme_stretch", c.programme_stretch},
+                      {"engagement_tables", c.engagement_tables}};
   if (c.change_s >= 0.0) {
     j["speed_change"] = {{"t_s", c.change_s}, {"rpm_from", c.rpm_from}, {"rpm_to", c.rpm_to},
                          {"vibration_before_m", c.vibration_before_m}, {"vibration_after_m", c.vibration_after_m}};

@@ -146,14 +146,14 @@ struct ZoaCurvePoint {
   bool valid[2];
 };
 
-std::vector<ZoaCurvePoint> zoa_curve(const StabilityProblem& sc, int points) {
+std::vector<ZoaCurvePoint> zoa_curve(const StabilityProblem& sc, int points, const Engagement* given = nullptr) {
   const auto osc = oscillators(sc.model.structure);
   double wmin = kInf, wmax = 0.0;
   for (const auto& o : osc) {
     wmin = std::min(wmin, o.omega);
     wmax = std::max(wmax, o.omega);
   }
-  const auto a0 = mean_directional_matrix(sc.model.cutting, sc.model.tool.teeth, engagement_of(sc));
+  const auto a0 = mean_directional_matrix(sc.model.cutting, sc.model.tool.teeth, given != nullptr ? *given : engagement_of(sc));
   std::vector<ZoaCurvePoint> curve(points);
   const double lo = std::log(0.3 * wmin), hi = std::log(4.0 * wmax);
   cd prev[2] = {0.0, 0.0};
@@ -233,9 +233,9 @@ std::vector<LobePoint> lobes_zoa(const StabilityProblem& sc, const std::vector<d
   return out;
 }
 
-double zoa_minimum_depth(const StabilityProblem& sc) {
+double zoa_minimum_depth(const StabilityProblem& sc, const Engagement* given) {
   require_flexible(sc.model);
-  const auto curve = zoa_curve(sc, 200000);
+  const auto curve = zoa_curve(sc, 200000, given);
   double best = 0.0;
   for (const auto& c : curve) {
     for (int b = 0; b < 2; ++b) best = std::max(best, c.lambda[b].real());
@@ -424,7 +424,7 @@ std::vector<LobePoint> lobes_sdm(const StabilityProblem& sc, const LobeOptions& 
 }
 
 StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& c, std::string* note,
-                               unsigned jobs, const std::atomic<bool>* cancel) {
+                               unsigned jobs, const std::atomic<bool>* cancel, const Engagement* given) {
   StabilityTable t;
   auto say = [note](std::string s) {
     if (note != nullptr) *note = std::move(s);
@@ -446,8 +446,11 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   // instead of the scan up from half zoa's minimum), to 1 % (the control's margin is 20 %).
   const auto t0 = std::chrono::steady_clock::now();
   require_flexible(sc.model);
-  engagement_of(sc);
-  const double a_min = zoa_minimum_depth(sc);
+  const Engagement e = given != nullptr ? *given : engagement_of(sc);
+  t.engagement = e;
+  // zoa's minimum for this engagement: at a finishing pass's low immersion the limits lie far
+  // above the slot's, and the scan up from its half would take many steps.
+  const double a_min = zoa_minimum_depth(sc, &e);
   const double start = std::isfinite(a_min) ? 0.5 * a_min : 1e-4;
   std::vector<double> rpms;
   for (int k = 0; k < c.speeds; ++k) rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
@@ -458,13 +461,13 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   const std::size_t runs = (rpms.size() + kRun - 1) / kRun;
   const std::size_t threads = std::min<std::size_t>(std::max(1u, jobs), runs);
   parallel_for(runs, static_cast<unsigned>(threads), [&](std::size_t chunk) {
-    const std::size_t b = chunk * kRun, e = std::min(rpms.size(), b + kRun);
+    const std::size_t b = chunk * kRun, end = std::min(rpms.size(), b + kRun);
     double guess = 0.0;
-    for (std::size_t i = b; i < e; ++i) {
+    for (std::size_t i = b; i < end; ++i) {
       if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
       const double rpm = rpms[i];
       const int m = sdm_default_intervals(sc, rpm);
-      const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq) > 1.0; };
+      const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq, &e) > 1.0; };
       pts[i] = bisect_near(rpm, guess, start, 0.01, unstable);
       guess = pts[i].critical_depth_m;
     }
@@ -481,9 +484,12 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
       at = p.rpm;
     }
   }
-  say(fmt::format("stability table (the straight cut's engagement): {} speeds by sdm in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
+  const double deg = 180.0 / kPi;
+  const std::string which = given != nullptr ? fmt::format("the engagement measured in the cut, {:.1f} to {:.1f} deg from a feed at {:.0f} deg", e.entry * deg, e.exit * deg, e.feed_angle * deg)
+                                             : std::string("the straight cut's engagement");
+  say(fmt::format("stability table ({}): {} speeds by sdm in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
                   "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
-                  pts.size(), c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+                  which, pts.size(), c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
   return t;
 }
 

@@ -131,6 +131,9 @@ struct ControlSample {
 struct ControlSummary {
   bool on = false;
   std::string note;             // the stability table, or why there is none
+  // The tables of the engagements measured in the cut that the controller asked for, each one's
+  // note (EngagementTables), in order.
+  std::vector<std::string> engagement_tables;
   double force_limit = 0.0;     // N (0: no adaptive feed)
   int speed_changes = 0;
   double first_flag_s = -1.0;   // the online flag

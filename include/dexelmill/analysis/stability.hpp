@@ -22,16 +22,13 @@
 #include <vector>
 
 #include "dexelmill/control.hpp"
+#include "dexelmill/engagement.hpp"
 #include "dexelmill/io.hpp"
 #include "dexelmill/stability_problem.hpp"
 
 namespace dexelmill::analysis {
 
-struct Engagement {
-  double entry = -1.5707963267948966;  // rad, from the feed direction
-  double exit = 1.5707963267948966;    // rad
-  double feed_angle = 0.0;  // rad, the feed direction from +x in the simulator's frame
-};
+using Engagement = dexelmill::Engagement;  // dexelmill/engagement.hpp
 
 // Entry and exit angles of the problem's straight cut, in any direction, measured from the feed
 // direction: the band of material the tool meets across its path, half-way along the path's chord
@@ -90,12 +87,15 @@ std::vector<LobePoint> lobes_sdm(const StabilityProblem& problem, const LobeOpti
 // with the reason in *note, when the range is not given, the structure is rigid or the force law
 // is not linear; otherwise *note says the deepest stable cut of the range.
 // cancel: as LobeOptions::cancel.
+// engagement: the lobes of this engagement (one the chatter control measured in the cut,
+// EngagementMeter) instead of the problem's straight cut; the table records which it is for.
 StabilityTable stability_table(const StabilityProblem& problem, const ControlParams& control,
                                std::string* note = nullptr, unsigned jobs = 1,
-                               const std::atomic<bool>* cancel = nullptr);
+                               const std::atomic<bool>* cancel = nullptr, const Engagement* engagement = nullptr);
 
-// Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L).
-double zoa_minimum_depth(const StabilityProblem& problem);
+// Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L);
+// for the problem's straight cut, or the engagement given.
+double zoa_minimum_depth(const StabilityProblem& problem, const Engagement* engagement = nullptr);
 
 // Spectral radius of the SDM monodromy matrix at one speed and depth (exposed for tests).
 double sdm_spectral_radius(const StabilityProblem& problem, double rpm, double depth, int intervals,
