@@ -27,6 +27,7 @@ struct dexelmill_handle {
   // set, the note is written before that and read after it.
   dexelmill::StabilityTable table;
   std::string control_note;
+  std::string pending_note;  // what dexelmill_control_note says until the table is ready
   std::atomic<bool> ready{false}, cancel{false};
   bool adopted = false;  // the servo thread's
   // The tables of the engagements the controller measures in the cut (Controller::Out::
@@ -57,6 +58,19 @@ extern "C" dexelmill_handle* dexelmill_open(const char* path, char* error, size_
         h->scenario.direction_given ? dexelmill::Process::Direction::fixed : dexelmill::Process::Direction::from_machine,
         &h->scenario.control);
     dexelmill_handle* raw = h.get();
+    {
+      double estimate = 0.0;
+      try {
+        estimate = dexelmill::analysis::stability_table_estimated_seconds(raw->scenario.straight_cut(),
+                                                                          raw->scenario.control, 2);
+      } catch (const std::exception&) {
+        estimate = 0.0;  // the worker says what is wrong
+      }
+      raw->pending_note = fmt::format(
+          "stability table: being computed beside the servo thread (estimated {:.3g} s on 2 threads; HAL pin "
+          "dexelmill.table-ready rises when it is in use; until then the chatter control has no stable speed)",
+          estimate);
+    }
     raw->worker = std::thread([raw] {
       const auto t0 = std::chrono::steady_clock::now();
       std::string note;
@@ -170,10 +184,7 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
 extern "C" double dexelmill_cycle_time(const dexelmill_handle* h) { return h->scenario.model.cycle_time(); }
 
 extern "C" const char* dexelmill_control_note(const dexelmill_handle* h) {
-  if (!h->ready.load(std::memory_order_acquire)) {
-    return "stability table: being computed beside the servo thread (HAL pin dexelmill.table-ready rises when it is "
-           "in use; until then the chatter control has no stable speed)";
-  }
+  if (!h->ready.load(std::memory_order_acquire)) return h->pending_note.c_str();
   return h->control_note.c_str();
 }
 

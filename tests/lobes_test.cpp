@@ -193,6 +193,44 @@ Scenario variable_pitch(int teeth, std::vector<double> pitch_deg) {
 }
 }  // namespace
 
+// sdm keeps of the past only the displacements in the directions the modes move the tool (x, y)
+// where there are more modes than directions: the same spectral radius as with the modal history
+// (the same nonzero eigenvalues; 1e-8 relative: the rounding of 60-200 interval products), for
+// five modes in x and y at low and full immersion, a helical tool and a variable pitch, at depths
+// either side of the limit (the helix and the variable pitch cost most: one speed). Five modes in two directions: 2 rows per delayed sample
+// instead of 5.
+TEST(Lobes, SdmWithTheDisplacementHistoryIsTheModalOne) {
+  Scenario sc = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/modal_xy.toml");
+  const double f[] = {600, 660, 1450, 2100, 2900}, k[] = {2e7, 3e7, 4e7, 6e7, 9e7};
+  for (int i = 0; i < 5; ++i) sc.model.structure.modes[static_cast<std::size_t>(i)] = {i % 2, f[i], 0.03, k[i]};
+  sc.model.structure.mode_count = 5;
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer the modal history of the helix and the variable pitch takes minutes.
+  for (const char* variant : {"slot", "low immersion"}) {
+#else
+  for (const char* variant : {"slot", "low immersion", "helix", "variable pitch"}) {
+#endif
+    Scenario c = sc;
+    if (std::string(variant) == "low immersion") c.model.workpiece.y_end = -0.008;  // 10 % up-milling
+    if (std::string(variant) == "helix") c.model.tool.helix = 30.0 * M_PI / 180.0;
+    if (std::string(variant) == "variable pitch") {
+      c.model.tool.pitch = {};
+      const double p[] = {0.0, 80.0, 180.0, 260.0};
+      for (int j = 1; j < 4; ++j) c.model.tool.pitch[static_cast<std::size_t>(j)] = (p[j] - p[j - 1]) * M_PI / 180.0;
+    }
+    const StabilityProblem problem = c.straight_cut();
+    for (double rpm : {9000.0}) {
+      const int m = sdm_default_intervals(problem, rpm);
+      for (double depth : {0.5e-3, 6e-3}) {
+        const double full = sdm_spectral_radius_with(problem, rpm, depth, m, nullptr, nullptr, false);
+        const double reduced = sdm_spectral_radius_with(problem, rpm, depth, m, nullptr, nullptr, true);
+        EXPECT_NEAR(reduced, full, 1e-8 * full) << variant << " at " << rpm << " rpm, " << depth << " m";
+        EXPECT_EQ(reduced, sdm_spectral_radius(problem, rpm, depth, m)) << "sdm_spectral_radius is the reduced one";
+      }
+    }
+  }
+}
+
 TEST(Lobes, ZoaRefusesVariablePitch) {
   const Scenario sc = variable_pitch(4, {70, 110, 70});
   EXPECT_THROW(lobes_zoa(sc, {400.0}), ConfigError);

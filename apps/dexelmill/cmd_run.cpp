@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "dexelmill/analysis/run.hpp"
+#include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/config/scenario.hpp"
 
 namespace dexelmill::cli {
@@ -153,6 +154,20 @@ void add_run(CLI::App& app, int& exit_code) {
     opt.progress = [&progress](double f) { progress(f); };
     opt.control = args->control;
     opt.jobs = std::max(1u, std::thread::hardware_concurrency());
+    if (args->control) {
+      // A long table is said before it starts (many modes, many speeds).
+      double estimate = 0.0;
+      try {
+        estimate = analysis::stability_table_estimated_seconds(sc.straight_cut(), sc.control, opt.jobs);
+      } catch (const std::exception&) {
+        estimate = 0.0;  // the run says what is wrong
+      }
+      if (estimate > 2.0) {
+        fmt::print("control: the stability table ({} speeds by sdm) takes about {:.3g} s on {} threads\n",
+                   sc.control.speeds, estimate, opt.jobs);
+        std::fflush(stdout);
+      }
+    }
     if (args->control && sc.control.force_limit <= 0.0 && !(sc.control.rpm_max > sc.control.rpm_min)) {
       fmt::print("WARNING: --control without [machine] spindle_rpm and [control] force_limit does nothing\n");
     }

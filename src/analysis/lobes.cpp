@@ -143,15 +143,8 @@ double lobes_estimated_seconds(const Scenario& sc, const LobeOptions& opt, LobeM
   constexpr double kEvaluations = 20.0;  // the scan up and the bisection to 0.4 %, per speed
   double total = 0.0;
   if (method == LobeMethod::sdm) {
-    const double M = static_cast<double>(oscillators(sc.model.structure).size());
-    const double teeth = sc.model.tool.uniform_pitch() ? 1.0 : sc.model.tool.teeth;
-    for (double rpm : opt.rpms) {
-      const double m = opt.sdm_intervals > 0 ? opt.sdm_intervals : sdm_default_intervals(sc, rpm);
-      const double intervals = m * teeth;
-      const double n = 2.0 * M + m * M;
-      // Calibrated here: Table 2 at 800 intervals (n = 802) takes 9.5 s per speed on one core.
-      total += kEvaluations * (intervals * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
-    }
+    const StabilityProblem problem = stability_problem(sc);
+    for (double rpm : opt.rpms) total += kEvaluations * sdm_evaluation_seconds(problem, rpm, opt.sdm_intervals);
   } else if (method == LobeMethod::time_domain) {
     for (double rpm : opt.rpms) {
       const Scenario run_sc = time_domain_scenario(sc, rpm, 0.01);

@@ -262,9 +262,52 @@ int sdm_default_intervals(const StabilityProblem& sc, double rpm) {
 
 double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth, int m,
                            double* chatter_frequency, const Engagement* given) {
+  return sdm_spectral_radius_with(sc, rpm, depth, m, chatter_frequency, given, true);
+}
+
+double sdm_evaluation_seconds(const StabilityProblem& sc, double rpm, int intervals) {
+  const auto osc = oscillators(sc.model.structure);
+  const double M = static_cast<double>(osc.size());
+  bool has[2] = {false, false};
+  for (const auto& o : osc) has[o.direction] = true;
+  const double D = (has[0] ? 1.0 : 0.0) + (has[1] ? 1.0 : 0.0);
+  const double H = D < M ? D : M;  // rows per delayed sample (sdm_spectral_radius_with)
+  const double teeth = sc.model.tool.uniform_pitch() ? 1.0 : sc.model.tool.teeth;
+  const double m = intervals > 0 ? intervals : sdm_default_intervals(sc, rpm);
+  const double steps = m * teeth;
+  const double n = 2.0 * M + m * H;  // the history spans about one (the longest) delay
+  // Calibrated here: Table 2 at 800 intervals (n = 802) took 9.5 s per speed (20 evaluations) on
+  // one core; 16 modes at 200 intervals (n = 434) 0.22 s per evaluation, 4 modes (n = 194) 0.014 s.
+  return (steps * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
+}
+
+double stability_table_estimated_seconds(const StabilityProblem& sc, const ControlParams& c, unsigned jobs) {
+  if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0 || sc.model.structure.kind == StructureKind::rigid) return 0.0;
+  constexpr double kEvaluations = 8.0;  // per speed, warm-started (7-10 measured)
+  double total = 0.0;
+  for (int k = 0; k < c.speeds; ++k) {
+    total += kEvaluations * sdm_evaluation_seconds(sc, c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+  }
+  return total / std::max(1u, jobs);
+}
+
+double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double depth, int m,
+                                double* chatter_frequency, const Engagement* given, bool reduced) {
   const auto osc = oscillators(sc.model.structure);
   const int M = static_cast<int>(osc.size());
   const int ny = 2 * M;
+  // What the delayed terms need of the past: the tool's displacement in the directions the modes
+  // move it (the force on the present state depends on x(t - tau), y(t - tau) only): D = 1 or 2
+  // values per sample instead of the M modal coordinates. With more modes than directions the
+  // state is that much smaller (16 modes in x and y: 2 rows per sample instead of 16, the
+  // eigenvalue problem some 400 times cheaper); the monodromy's nonzero eigenvalues are the same
+  // (the modal history's matrix has the reduced one's and zeros). With M <= D the modal history
+  // is kept: it is the same size, and its results stay those of before, bit for bit.
+  bool has[2] = {false, false};
+  for (const auto& o : osc) has[o.direction] = true;
+  const int D = (has[0] ? 1 : 0) + (has[1] ? 1 : 0);
+  const bool by_direction = reduced && D < M;
+  const int H = by_direction ? D : M;  // rows per history sample
   const int teeth = sc.model.tool.teeth;
   const Tool tool = Tool::compile(sc.model.tool);
   const Engagement e = given != nullptr ? *given : engagement_of(sc);
@@ -310,9 +353,10 @@ double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth,
     g.weight = s - g.back;
     history = std::max(history, g.back + 1);
   }
-  const int n = ny + history * M;
-  // Rows of q_{i-k} in the state z = [y; q_{i-1}; ...; q_{i-history}] (q_i is the top of y).
-  const auto row_of = [&](int k) { return k == 0 ? 0 : ny + (k - 1) * M; };
+  const int n = ny + history * H;
+  // Rows of q_{i-k} in the state z = [y; q_{i-1}; ...; q_{i-history}] (q_i is the top of y), or of
+  // the displacements w_{i-k} = S q_{i-k} in the D directions (by_direction).
+  const auto row_of = [&](int k) { return k == 0 ? 0 : ny + (k - 1) * H; };
 
   Eigen::MatrixXd L = Eigen::MatrixXd::Zero(ny, ny);
   Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, M);   // modal q -> xy displacement
@@ -324,10 +368,22 @@ double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth,
     P(osc[i].direction, i) = 1.0;
     W(i) = osc[i].omega * osc[i].omega / osc[i].stiffness;
   }
+  // by_direction: S (D x M) takes q to the displacements in the directions present, T (2 x D)
+  // puts them back into x and y: P = T S.
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(D, M), T = Eigen::MatrixXd::Zero(2, D);
+  {
+    int r = 0;
+    for (int dir = 0; dir < 2; ++dir) {
+      if (!has[dir]) continue;
+      for (int i = 0; i < M; ++i) S(r, i) = osc[i].direction == dir ? 1.0 : 0.0;
+      T(dir, r) = 1.0;
+      ++r;
+    }
+  }
 
   Eigen::MatrixXd Z = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(2 * ny, 2 * ny);
-  std::vector<Eigen::MatrixXd> R(groups.size());
+  std::vector<Eigen::MatrixXd> R(groups.size()), B(by_direction ? groups.size() : 0);
   Eigen::MatrixXd next(n, n);
   for (int i = 0; i < intervals; ++i) {
     // Each group's directional matrix averaged over the interval: q -> q'' gains R_g.
@@ -345,6 +401,8 @@ double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth,
       h /= omega_spindle * dt * slices;  // time average, and the mean over the slices
       R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
       R_sum += R[g];
+      // On the displacements: R_g q = B_g S q with B_g = depth W P^T h T.
+      if (by_direction) B[g] = depth * W.asDiagonal() * P.transpose() * h * T;
     }
     // y' = A y - sum_g R~_g q(t - delay_g), A = L + R~: over the interval, with the delayed
     // values held, y_{i+1} = exp(A dt) y_i + int_0^dt exp(A s) ds B_g q_g, B_g = [0; -R_g].
@@ -357,14 +415,27 @@ double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth,
     const Eigen::MatrixXd Phi = E.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
     next.topRows(ny) = Pi * Z.topRows(ny);
     for (std::size_t g = 0; g < groups.size(); ++g) {
-      const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
       const DelayGroup& d = groups[g];
-      next.topRows(ny) += Q * ((1.0 - d.weight) * Z.middleRows(row_of(d.back), M) +
-                               d.weight * Z.middleRows(row_of(d.back + 1), M));
+      if (!by_direction) {
+        const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
+        next.topRows(ny) += Q * ((1.0 - d.weight) * Z.middleRows(row_of(d.back), M) +
+                                 d.weight * Z.middleRows(row_of(d.back + 1), M));
+        continue;
+      }
+      const Eigen::MatrixXd Q = -Phi.rightCols(M) * B[g];  // ny x D
+      // The delayed displacement: interpolated between two samples (w_i = S q_i, the top of y).
+      const auto sample = [&](int k) -> Eigen::MatrixXd {
+        return k == 0 ? Eigen::MatrixXd(S * Z.topRows(M)) : Eigen::MatrixXd(Z.middleRows(row_of(k), D));
+      };
+      next.topRows(ny) += Q * ((1.0 - d.weight) * sample(d.back) + d.weight * sample(d.back + 1));
     }
-    // Shift the history: q_{i} becomes q_{(i+1)-1}, and so on.
-    next.middleRows(ny, M) = Z.topRows(M);
-    if (history > 1) next.middleRows(ny + M, (history - 1) * M) = Z.middleRows(ny, (history - 1) * M);
+    // Shift the history: q_{i} (or w_i) becomes the sample one back, and so on.
+    if (by_direction) {
+      next.middleRows(ny, D) = S * Z.topRows(M);
+    } else {
+      next.middleRows(ny, M) = Z.topRows(M);
+    }
+    if (history > 1) next.middleRows(ny + H, (history - 1) * H) = Z.middleRows(ny, (history - 1) * H);
     Z.swap(next);
   }
   const Eigen::VectorXcd mu = Z.eigenvalues();

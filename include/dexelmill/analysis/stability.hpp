@@ -100,7 +100,19 @@ double zoa_minimum_depth(const StabilityProblem& problem, const Engagement* enga
 // Spectral radius of the SDM monodromy matrix at one speed and depth (exposed for tests).
 double sdm_spectral_radius(const StabilityProblem& problem, double rpm, double depth, int intervals,
                            double* chatter_frequency_rad_s = nullptr, const Engagement* engagement = nullptr);
+// The same with the history kept as the modal coordinates (reduced = false: the state of M rows
+// per delayed sample) or, as sdm_spectral_radius does, as the displacements in the directions the
+// modes move the tool where there are more modes than directions. For the tests: the two agree.
+double sdm_spectral_radius_with(const StabilityProblem& problem, double rpm, double depth, int intervals,
+                                double* chatter_frequency_rad_s, const Engagement* engagement, bool reduced);
 int sdm_default_intervals(const StabilityProblem& problem, double rpm);
+// The estimated time of one sdm evaluation (seconds on one core of this machine: a cost model of
+// its products, exponentials and eigenvalues, calibrated on Table 2 at 800 intervals and checked
+// within 1.5x on 4 and 16 modes), at `intervals` per tooth period (0: the default).
+double sdm_evaluation_seconds(const StabilityProblem& problem, double rpm, int intervals = 0);
+// The estimated time of stability_table (seconds, on `jobs` threads): about 8 sdm evaluations per
+// speed with the warm start. Said before a long computation starts.
+double stability_table_estimated_seconds(const StabilityProblem& problem, const ControlParams& control, unsigned jobs);
 // Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
 int sdm_axial_slices(const StabilityProblem& problem, double rpm, double depth, int intervals);
 
