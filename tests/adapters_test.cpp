@@ -11,6 +11,7 @@
 #include <numbers>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <unistd.h>
@@ -250,7 +251,24 @@ TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
 // calls stable for the pass (the slot's table at load has none for 15 mm).
 TEST(CApi, TheLoopGetsTheTableOfTheEngagementItCuts) {
   if (access("/usr/bin/rs274", X_OK) != 0) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer the tables of 201 speeds took minutes: the scenario with 41 (the checks
+  // below do not depend on the grid).
+  const std::string example = DEXELMILL_SOURCE_DIR "/examples/finishing_pass.toml";
+  std::string text;
+  {
+    std::ifstream in_file(example);
+    text.assign(std::istreambuf_iterator<char>(in_file), std::istreambuf_iterator<char>());
+  }
+  const std::string relative = "gcode = \"gcode/finishing_pass.ngc\"";
+  ASSERT_NE(text.find(relative), std::string::npos);
+  text.replace(text.find(relative), relative.size(),
+               "gcode = \"" DEXELMILL_SOURCE_DIR "/examples/gcode/finishing_pass.ngc\"");
+  const TempScenario temp(text + "\n[control]\nspeeds = 41\n");
+  const std::string file = temp.path;
+#else
   const std::string file = DEXELMILL_SOURCE_DIR "/examples/finishing_pass.toml";
+#endif
   char error[512] = "";
   dexelmill_handle* h = dexelmill_open(file.c_str(), error, sizeof error);
   ASSERT_NE(h, nullptr) << error;

@@ -568,7 +568,13 @@ TEST(ControlInput, LimitsWithoutAStableSpeedKeepTheProgrammedOne) {
 // the chattering speed (no stable speed).
 TEST(ControlRun, AFinishingPassGetsTheLobesOfItsOwnEngagement) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer the two tables of 201 speeds took 4 min: 41 speeds (every 300 rev/min;
+  // the checks below do not depend on the grid).
+  const Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml", {"control.speeds=41"});
+#else
   const Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml");
+#endif
   analysis::RunOptions opt;
   opt.control = true;
   opt.jobs = 2;
