@@ -34,6 +34,10 @@ if [ -x /usr/bin/rs274 ]; then
   echo "== The chatter control's offline twin: Table 2's slots, the 30 mm pass moved to a stable speed"
   "$bin" run adapters/linuxcnc/hil.toml --gcode adapters/linuxcnc/gcode/table2_slot.ngc --control --out "$out/control"
   echo "Control:       $out/control/control.png"
+  echo
+  echo "== A finishing pass at 5 % immersion: the stable speed from the lobes of the engagement cut"
+  "$bin" run examples/finishing_pass.toml --control --out "$out/finishing_pass"
+  echo "Finishing:     $out/finishing_pass/control.png"
 fi
 echo "Lobe diagram:  $out/validate-lobes/fig15.png   (report: $out/validate-lobes/report.md)"
 echo "Low immersion: $out/validate-lobes/low_immersion_{up,down}.png"
