@@ -304,13 +304,9 @@ PYBIND11_MODULE(_core, m) {
             ProcessOutput po;
             PyCycle c;
             c.output.result = static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm}, po));
-            if (p.tables && po.control.table_request.valid) {
-              const StabilityTable* t = nullptr;
-              {
-                py::gil_scoped_release release;
-                t = p.tables->get(po.control.table_request.e);
-              }
-              if (t != nullptr) p.process->adopt_table(t);
+            if (p.tables) {
+              py::gil_scoped_release release;
+              p.tables->serve(po, *p.process);
             }
             c.output.o = po.sim;
             c.output.teeth = p.teeth;

@@ -57,7 +57,6 @@ void Controller::update(const In& in, Out& out) noexcept {
     s_.latched_programmed = 0.0;
   }
   const bool matches = in.engagement.valid && !table_->empty() && same_engagement(in.engagement.e, table_->engagement);
-  out.table_matches = matches;
   if (params_.avoidance && in.chatter && !s_.last_chatter && !table_->empty() && in.programmed_rpm > 0.0 && in.depth > 0.0) {
     // The table says the present speed is stable but the process chatters (another engagement
     // than the table's, or the table's margin too small): take the nearest stable speed at least

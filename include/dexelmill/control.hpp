@@ -78,7 +78,6 @@ class Controller {
     // Valid: the stability table of this engagement is wanted (the present cut's, while a choice
     // made with another engagement's table awaits its check).
     MeasuredEngagement table_request;
-    bool table_matches = false;     // the table in use is for the engagement measured now
   };
   void update(const In& in, Out& out) noexcept;
   void reset() noexcept;

@@ -214,10 +214,7 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
     }
     const bool was_flagged = po.chatter.on;
     const Result r = process.update({in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm}, po);
-    if (tables && po.control.table_request.valid) {
-      const StabilityTable* t = tables->get(po.control.table_request.e);
-      if (t != nullptr) process.adopt_table(t);
-    }
+    if (tables) tables->serve(po, process);
     if (control) {
       // As LinuxCNC: the adaptive feed scales the moves after M52 P1 only (a straight-path
       // scenario has no M-codes: always).

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dexelmill/analysis/stability.hpp"
+#include "dexelmill/process.hpp"
 
 namespace dexelmill::analysis {
 
@@ -27,6 +28,12 @@ class EngagementTables {
   // computed (the reason in the notes; not tried again). *note, when given, says what was done.
   // cancel: as LobeOptions::cancel (LobesCancelled is thrown, nothing is kept).
   const StabilityTable* get(const Engagement& e, std::string* note = nullptr, const std::atomic<bool>* cancel = nullptr);
+  // Between two cycles of a loop that may wait (run --control, Python): the table the controller
+  // asked for in `out` (if it did) computed now and handed to the process.
+  void serve(const ProcessOutput& out, Process& process) {
+    if (!out.control.table_request.valid) return;
+    if (const StabilityTable* t = get(out.control.table_request.e)) process.adopt_table(t);
+  }
   static Engagement rounded(const Engagement& e) noexcept;
   // The rounded engagement as one word (never 0) and back: a request passed from a real-time loop
   // to the thread that computes the tables through one atomic (c_api.cpp). No allocation.
@@ -38,7 +45,8 @@ class EngagementTables {
 
  private:
   using Key = std::tuple<long, long, long>;
-  static Key key_of(const Engagement& rounded) noexcept;
+  static Key key_of(const Engagement& e) noexcept;
+  static Engagement engagement_of(const Key& key) noexcept;
   StabilityProblem problem_;
   ControlParams control_;
   unsigned jobs_ = 1;
