@@ -78,6 +78,11 @@ void EngagementMeter::observe(const Output& out, double mirror_y, const Tool& to
   }
   // The slices lag behind the tip: a tooth is in the cut while its tip is up to the lag past the exit.
   if (m.valid) m.valid = hi - lag > lo;
+  constexpr double kSide = 0.5 * std::numbers::pi + kBackHalfTolerance;
+  if (m.valid && (lo < -kSide || hi - lag > kSide)) {
+    m.valid = false;
+    m.back_half = true;
+  }
   m.e = {lo, m.valid ? hi - lag : hi, feed};
   last_ = m;
 }

@@ -263,3 +263,63 @@ TEST(Engagement, TheMeterReadsTheStraightCutsArc) {
                 want.entry * 180 / std::numbers::pi, want.exit * 180 / std::numbers::pi);
   }
 }
+
+// A helical entry into the solid block (examples/solid/helix_pocket.ngc: a 2 mm helix with a D6
+// tool, material all round its lowest slices) cuts behind the tool's centre line, where no
+// straight cut's lobes hold: the meter says so (back_half, not valid) for the revolutions in which
+// a tooth had a chip more than kBackHalfTolerance past +-90 deg - counted here from the outputs'
+// tooth chips and angles, independently of the meter - and still reads the pocket's straight
+// passes on the front half (valid measurements within +-(90 deg + the tolerance)).
+TEST(Engagement, CuttingBehindTheCentreLineIsNoStraightCutsEngagement) {
+  const std::string root = DEXELMILL_SOURCE_DIR;
+  const Scenario sc = load_scenario(root + "/examples/solid/block.toml",
+                                    {"path.gcode=\"" + root + "/examples/solid/helix_pocket.ngc\""});
+  Process p(sc.model, Process::Direction::fixed);
+  const double sign = sc.model.clockwise ? -1.0 : 1.0;  // M3: clockwise
+  ProcessOutput po;
+  const double side = 0.5 * std::numbers::pi + kBackHalfTolerance;
+  const Tool tool = Tool::compile(sc.model.tool);
+  const double tan_helix = std::tan(sc.model.tool.helix);
+  // behind[n]: cycles up to n with a chip behind the line (a running count).
+  std::vector<std::size_t> behind(sc.cycles() + 1, 0);
+  std::size_t back_flags = 0, valid = 0, valid_after_behind = 0;
+  double prev_x = 0.0, prev_y = 0.0;
+  for (std::size_t n = 0; n <= sc.cycles(); ++n) {
+    const Input in = sc.input_at(static_cast<double>(n) * sc.model.cycle_time());
+    ASSERT_EQ(p.update({in.u_x, in.u_y, sign * in.spindle_rpm, in.depth}, po), Result::ok) << n;
+    const double dx = in.u_x - prev_x, dy = in.u_y - prev_y;
+    prev_x = in.u_x;
+    prev_y = in.u_y;
+    bool now = false;
+    if (n > 0 && (dx != 0.0 || dy != 0.0)) {
+      const double feed = std::atan2(sign * dy, dx);  // the simulator's frame (mirrored for cw)
+      for (int j = 0; j < tool.teeth; ++j) {
+        if (!(po.sim.chip[static_cast<std::size_t>(j)] > 0.0)) continue;
+        const double phi = std::remainder(po.sim.spindle_angle + tool.angle[static_cast<std::size_t>(j)] - feed,
+                                          2.0 * std::numbers::pi);
+        // The exit side allows the helix's lag (the tip leads its slices), as the meter does.
+        if (phi < -side || phi > side + in.depth * tan_helix / tool.radius) now = true;
+      }
+    }
+    behind[n] = (n > 0 ? behind[n - 1] : 0) + (now ? 1 : 0);
+    const MeasuredEngagement& m = p.engagement();
+    if (m.back_half) ++back_flags;
+    if (!m.valid) continue;
+    ++valid;
+    EXPECT_GE(m.e.entry, -side);
+    EXPECT_LE(m.e.exit, side);
+    // The reading at n was published at a revolution's end b in (n - rev, n] from the 4
+    // revolutions before b: they hold the cycles (n - 3 rev, n - rev], none of which cut behind.
+    const auto rev = static_cast<std::size_t>(std::ceil(60.0 / in.spindle_rpm / sc.model.cycle_time()));
+    if (n < 3 * rev) continue;
+    EXPECT_EQ(behind[n - rev], behind[n - 3 * rev]) << "cycle " << n;
+    if (behind[n] > 0) ++valid_after_behind;
+  }
+  std::printf("cycles with a chip behind the centre line %zu, back_half readings %zu, valid ones %zu\n",
+              behind.back(), back_flags, valid);
+  // Measured: 82 cycles cut behind the line (the helices' lowest slices, where the ramp leaves
+  // material round the tool), 120 readings say back_half, 71160 of 102868 are valid.
+  EXPECT_GT(behind.back(), 0u);
+  EXPECT_GT(back_flags, 0u);
+  EXPECT_GT(valid_after_behind, 10000u);  // and the offset passes after them are read
+}

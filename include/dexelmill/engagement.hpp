@@ -28,9 +28,18 @@ inline constexpr double kEngagementTolerance = 0.05;    // rad
 inline constexpr double kFeedAngleTolerance = 0.0873;   // rad (5 deg)
 bool same_engagement(const Engagement& a, const Engagement& b) noexcept;
 
-// A measured engagement: valid once a whole revolution of steady cutting has been seen.
+// How far past +-pi/2 a straight cut's chip reaches: the tooth's trochoid meets the previous
+// tooth's about fz / (2 R) rad behind the centre line, at most 0.1 rad within the feed per tooth
+// the material models take (0.2 R), plus the engagement tolerance (0.05 rad). Teeth cutting
+// further back (a plunge, a ramp or a helical entry with material all round, a tool buried in a
+// corner) cut a chip the stability solvers' law (h = f sin phi on the front half) does not model.
+inline constexpr double kBackHalfTolerance = 0.15;  // rad
+
+// A measured engagement: valid once whole revolutions of steady cutting on the front half have
+// been seen.
 struct MeasuredEngagement {
   bool valid = false;
+  bool back_half = false;  // teeth cut beyond +-(pi/2 + kBackHalfTolerance): not valid
   Engagement e;
 };
 
@@ -46,8 +55,9 @@ class EngagementMeter {
   // slices lag the tip by up to depth tan(helix) / R: the tip's angle overstates the exit by it).
   void observe(const Output& out, double mirror_y, const Tool& tool, double depth) noexcept;
   // The last whole revolution's engagement; not valid after a revolution in the air, without
-  // feed, with the feed turning by more than 30 deg (a corner) or with steps of more than a
-  // quarter turn (the angles say too little).
+  // feed, with the feed turning by more than 30 deg (a corner), with steps of more than a
+  // quarter turn (the angles say too little) or with teeth cutting behind the centre line
+  // (back_half: no straight cut's lobes stand for it).
   const MeasuredEngagement& last() const noexcept { return last_; }
 
  private:
