@@ -230,7 +230,7 @@ PYBIND11_MODULE(_core, m) {
                py::gil_scoped_release release;
                table = analysis::stability_table(sc, &p->note, jobs);
              }
-             p->control = std::make_unique<Controller>(sc.control, std::move(table), sc.model.tool.teeth);
+             p->control = std::make_unique<Controller>(sc.control, std::move(table), Tool::compile(sc.model.tool));
              return p;
            }),
            py::arg("scenario"), py::arg("jobs") = 2)
@@ -300,10 +300,12 @@ PYBIND11_MODULE(_core, m) {
            py::arg("scenario"), py::arg("control") = false, py::arg("direction") = "scenario", py::arg("jobs") = 2)
       .def(
           "update",
-          [](PyProcess& p, double u_x, double u_y, double rpm, double depth, double programmed_rpm) {
+          [](PyProcess& p, double u_x, double u_y, double rpm, double depth, double programmed_rpm,
+             double programmed_feed) {
             ProcessOutput po;
             PyCycle c;
-            c.output.result = static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm}, po));
+            c.output.result =
+                static_cast<int>(p.process->update({u_x, u_y, rpm, depth, programmed_rpm, programmed_feed}, po));
             if (p.tables) {
               py::gil_scoped_release release;
               p.tables->serve(po, *p.process);
@@ -314,9 +316,12 @@ PYBIND11_MODULE(_core, m) {
             return c;
           },
           py::arg("u_x"), py::arg("u_y"), py::arg("spindle_rpm"), py::arg("depth"), py::arg("programmed_rpm") = -1.0,
+          py::arg("programmed_feed") = -1.0,
           "One cycle: commanded position (m), signed speed (rev/min, > 0 counter-clockwise seen from +z, < 0 "
           "clockwise: a clockwise scenario takes negative speeds), depth (m), the programme's speed without the "
-          "override (rev/min; < 0: |spindle_rpm|). Returns a Cycle.")
+          "override (rev/min; < 0: |spindle_rpm|), the programme's path speed at feed scale 1 (m/s, F along the "
+          "move; the adaptive feed's reference; < 0: unknown, the feed scale put out is taken as applied). "
+          "Returns a Cycle.")
       .def("reset", [](PyProcess& p) { p.process->reset(); })
       .def_property_readonly("direction", [](const PyProcess& p) { return p.process->direction(); },
                              "+1 counter-clockwise, -1 clockwise, 0 not decided yet")

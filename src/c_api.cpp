@@ -130,6 +130,8 @@ extern "C" int dexelmill_update(dexelmill_handle* h, const dexelmill_input* in, 
   // No cut above the top or while disabled; a non-finite Z is passed on so that it is refused.
   sim_in.depth = !std::isfinite(depth) ? depth : (in->on != 0 && depth > 0.0) ? depth : 0.0;
   sim_in.programmed_rpm = std::isfinite(in->rpm_programmed) ? std::abs(in->rpm_programmed) : 0.0;
+  sim_in.programmed_feed =
+      std::isfinite(in->feed_programmed) && in->feed_programmed > 0.0 ? in->feed_programmed * m.units_to_m : -1.0;
   if (!h->adopted && h->ready.load(std::memory_order_acquire)) {
     h->process->adopt_table(&h->table);  // a pointer swap: the table was computed beside this loop
     h->adopted = true;

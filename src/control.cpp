@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <utility>
 
 namespace dexelmill {
 
-Controller::Controller(const ControlParams& params, StabilityTable table, int teeth)
-    : params_(params), own_(std::move(table)), teeth_(std::max(1, teeth)) {
+Controller::Controller(const ControlParams& params, StabilityTable table, const Tool& tool)
+    : params_(params), own_(std::move(table)),
+      period_angle_(tool.period_angle > 0.0 && tool.period_angle <= 2.0 * std::numbers::pi ? tool.period_angle
+                                                                                          : 2.0 * std::numbers::pi),
+      before_share_(std::min(0.5, std::numbers::pi / std::max(1, tool.teeth) / period_angle_)) {
   reset();
 }
 
@@ -96,24 +100,67 @@ void Controller::update(const In& in, Out& out) noexcept {
   out.spindle_override = s_.override_factor;
   out.speed_changes = s_.speed_changes;
 
-  // Adaptive feed: the resultant force over about one tooth period. The chip, and with it the
-  // force, is proportional to the feed (F = s L: the load L is what the cut would take at the
-  // programmed feed), so the scale that holds the limit is F_limit / L, with L the filtered force
-  // over the scale as the force saw it (the chip follows the scale over a tooth period, the filter
-  // another: the scale through the same filter twice). That feed-forward follows any ramp of the
-  // load within the filter's lag; a PI on the relative error, as a factor on it, takes what is not
-  // proportional (edge forces, the structure's deflection) out, with anti-windup.
-  const double f = std::hypot(in.fx, in.fy);
-  const double tooth_period = in.rpm > 0.0 ? 60.0 / (in.rpm * teeth_) : 0.0;
-  const double alpha = dt > 0.0 && tooth_period > 0.0 ? dt / (tooth_period + dt) : 1.0;
-  s_.force += alpha * (f - s_.force);
-  s_.scale_seen1 += alpha * (s_.scale - s_.scale_seen1);
-  s_.scale_seen2 += alpha * (s_.scale_seen1 - s_.scale_seen2);
+  // Adaptive feed. The chip, and with it the force, is proportional to the XY feed (F = v L: the
+  // load L is the force per unit feed), so the scale that holds the limit is F_limit / (L v_p),
+  // v_p the XY feed the programme asks for at scale 1. The force is taken as its mean over each
+  // period the cut repeats with (a tooth pitch; a revolution for a variable pitch or runout):
+  // the tooth-passing ripple, which a low-pass passes in part and the feed-forward would turn
+  // into a ripple of the scale, averages out exactly. A tooth's chip is the feed over the pitch
+  // before it, so a period's mean force answers to the feed over that period and the one before:
+  // with the feed held over each period, the share of the one before is half a pitch over the
+  // period (a half for a uniform pitch, 1 / (2N) over a revolution). The feed is measured from
+  // the commanded positions, so that L holds whatever the CNC's planner did with the scale
+  // (acceleration limits, blends); v_p is the programme's path speed times the XY share of the
+  // present motion (a ramp's F is along its slope: at its knee the XY feed steps by
+  // 1 / cos(slope), v_p with it, in the same cycle). Without the programme's speed the scale put
+  // out is taken as applied (L = force / scale). A PI on the relative error, as a factor on it,
+  // takes what is not proportional (edge forces, the structure's deflection) out, with
+  // anti-windup.
+  double feed_xy = 0.0, share_xy = 0.0;  // m/s; the XY share of the motion's speed
+  if (s_.placed && dt > 0.0) {
+    const double dx = in.u_x - s_.last_x, dy = in.u_y - s_.last_y, dz = in.depth - s_.last_depth;
+    const double xy = std::hypot(dx, dy), xyz = std::sqrt(dx * dx + dy * dy + dz * dz);
+    feed_xy = xy / dt;
+    share_xy = xyz > 0.0 ? xy / xyz : 0.0;
+  }
+  s_.placed = true;
+  s_.last_x = in.u_x;
+  s_.last_y = in.u_y;
+  s_.last_depth = in.depth;
+  s_.time += dt;
+  s_.force_sum += std::hypot(in.fx, in.fy) * dt;
+  s_.feed_sum += feed_xy * dt;
+  s_.scale_sum += s_.scale * dt;
+  s_.turn += 2.0 * std::numbers::pi * in.rpm / 60.0 * dt;
+  if (s_.turn >= period_angle_ && s_.time > 0.0) {
+    s_.feed_before = s_.measured ? s_.feed : s_.feed_sum / s_.time;
+    s_.scale_before = s_.measured ? s_.scale_mean : s_.scale_sum / s_.time;
+    s_.force = s_.force_sum / s_.time;
+    s_.feed = s_.feed_sum / s_.time;
+    s_.scale_mean = s_.scale_sum / s_.time;
+    s_.measured = true;
+    s_.turn = std::fmod(s_.turn, period_angle_);
+    s_.time = s_.force_sum = s_.feed_sum = s_.scale_sum = 0.0;
+  } else if (in.rpm <= 0.0 && s_.time > 0.5) {
+    s_.force = s_.force_sum / s_.time;  // a standing spindle: the mean over half a second
+    s_.measured = true;
+    s_.time = s_.force_sum = s_.feed_sum = s_.scale_sum = 0.0;
+  }
   out.force = s_.force;
   if (params_.force_limit > 0.0) {
     const double e = (params_.force_limit - s_.force) / params_.force_limit;
-    const double load = s_.force / std::max(s_.scale_seen2, params_.min_feed);
-    const double feed_forward = load > 1e-9 * params_.force_limit ? params_.force_limit / load : 1.0 / params_.min_feed;
+    const double asked_xy = in.programmed_feed > 0.0 ? in.programmed_feed * share_xy : 0.0;  // m/s
+    const double feed_seen = (1.0 - before_share_) * s_.feed + before_share_ * s_.feed_before;
+    const double scale_seen = (1.0 - before_share_) * s_.scale_mean + before_share_ * s_.scale_before;
+    double feed_forward = 1.0 / params_.min_feed;
+    if (s_.measured && asked_xy > 0.0 && feed_seen > params_.min_feed * asked_xy) {
+      // Measured: the force per unit XY feed, times the feed asked for.
+      const double load = s_.force / feed_seen * asked_xy;
+      if (load > 1e-9 * params_.force_limit) feed_forward = params_.force_limit / load;
+    } else if (s_.measured) {
+      const double load = s_.force / std::max(scale_seen, params_.min_feed);
+      if (load > 1e-9 * params_.force_limit) feed_forward = params_.force_limit / load;
+    }
     const double trim = params_.kp * e + s_.integral;
     const double raw = feed_forward * trim;
     const double scale = std::clamp(raw, params_.min_feed, 1.0);

@@ -19,7 +19,7 @@ Process::Process(const Model& model, Direction direction, const ControlParams* c
   if (!fixed_) m.clockwise = false;  // until the first turn says otherwise
   sim_ = std::make_unique<Simulator>(m);
   model_ = &sim_->compiled()->given[model.clockwise ? 1 : 0];
-  if (control != nullptr) control_ = std::make_unique<Controller>(*control, std::move(table), sim_->tool().teeth);
+  if (control != nullptr) control_ = std::make_unique<Controller>(*control, std::move(table), sim_->tool());
   reset();
 }
 
@@ -66,8 +66,11 @@ Result Process::update(const ProcessInput& pin, ProcessOutput& out) noexcept {
     ci.programmed_rpm = pin.programmed_rpm >= 0.0 ? pin.programmed_rpm : in.spindle_rpm;
     ci.rpm = in.spindle_rpm;
     ci.depth = pin.depth;  // as commanded (a reversed spindle's cut is stopped by the simulator's input)
-    ci.fx = out.sim.fx;
-    ci.fy = out.sim.fy;
+    ci.fx = out.sim.fx_mean;  // over the cycle's steps: the controller takes the mean over the cut's period
+    ci.fy = out.sim.fy_mean;
+    ci.u_x = pin.u_x;
+    ci.u_y = pin.u_y;
+    ci.programmed_feed = pin.programmed_feed;
     ci.chatter = monitor_.chatter();
     ci.engagement = meter_.last();
     control_->update(ci, out.control);

@@ -233,7 +233,7 @@ TEST(CApi, TheStabilityTableIsComputedBesideTheServoLoop) {
   const std::string note = dexelmill_control_note(h);
   EXPECT_NE(note.find("computed in"), std::string::npos) << note;
   Scenario sc = load_scenario(file);
-  Controller reference(sc.control, analysis::stability_table(sc, nullptr, 2), sc.model.tool.teeth);
+  Controller reference(sc.control, analysis::stability_table(sc, nullptr, 2), Tool::compile(sc.model.tool));
   EXPECT_GT(o.ctl_critical_depth, 0.0);
   EXPECT_EQ(o.ctl_critical_depth, reference.critical_depth_at(600.0));
   dexelmill_close(h);

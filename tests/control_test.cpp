@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cmath>
 #include <numbers>
@@ -287,10 +288,18 @@ StabilityTable table_of(std::vector<double> rpm, std::vector<double> depth) {
   return t;
 }
 
+// The compiled tool of the controller tests: ten teeth of uniform pitch (the cut repeats every
+// 36 deg).
+Tool ten_teeth() {
+  ToolParams p;
+  p.teeth = 10;
+  return Tool::compile(p);
+}
+
 TEST(Controller, StableSpeedAndCriticalDepthFromTheTable) {
   ControlParams p;
   p.margin = 0.2;
-  Controller c(p, table_of({400, 500, 600, 700, 800}, {0.040, 0.050, 0.016, 0.015, 0.030}), 10);
+  Controller c(p, table_of({400, 500, 600, 700, 800}, {0.040, 0.050, 0.016, 0.015, 0.030}), ten_teeth());
   EXPECT_DOUBLE_EQ(c.critical_depth_at(550), 0.033);  // linear between 500 and 600
   EXPECT_DOUBLE_EQ(c.critical_depth_at(300), 0.040);  // clamped to the range
   // 20 mm needs 24 mm: 400, 500 and 800 qualify; nearest to 600 is 500.
@@ -301,7 +310,7 @@ TEST(Controller, StableSpeedAndCriticalDepthFromTheTable) {
 
 TEST(Controller, OverrideOnARisingFlagUntilTheProgrammeChangesTheSpeed) {
   ControlParams p;
-  Controller c(p, table_of({400, 500, 600, 700}, {0.040, 0.050, 0.016, 0.015}), 10);
+  Controller c(p, table_of({400, 500, 600, 700}, {0.040, 0.050, 0.016, 0.015}), ten_teeth());
   Controller::In in;
   in.programmed_rpm = in.rpm = 600;
   in.depth = 0.030;
@@ -339,7 +348,7 @@ TEST(Controller, AFlagAtASpeedTheTableCallsStableChoosesAnother) {
   // Chatter where the table says stable (another engagement than the table's): the nearest stable
   // speed at least 2 % away.
   ControlParams p;
-  Controller c(p, table_of({480, 500, 505, 700}, {0.050, 0.050, 0.050, 0.050}), 10);
+  Controller c(p, table_of({480, 500, 505, 700}, {0.050, 0.050, 0.050, 0.050}), ten_teeth());
   Controller::In in;
   in.programmed_rpm = in.rpm = 500;
   in.depth = 0.030;
@@ -350,27 +359,38 @@ TEST(Controller, AFlagAtASpeedTheTableCallsStableChoosesAnother) {
 }
 
 TEST(Controller, AdaptiveFeedHoldsTheForceAndRecoversWithoutWindup) {
-  // Plant: the force is proportional to the feed scale (the linear law: the chip thickness is),
-  // F = s F_full(t) with F_full rising 500 -> 1000 N at 100 N/s (adaptive_ramp.ngc's rate), held,
-  // then falling to 300 N. Once the limit (700 N) is reached the filtered force must stay within
-  // 5 % of it (the issue's figure; a PI follows a ramp with the error e = (dF_full/dt) / (ki
-  // F_full): 100 / (5 x 850) = 2.4 %); when F_full falls below the limit the feed returns to 1. Then 2 s at 100x the limit (the scale
-  // sits at min_feed) and a drop to 300 N: conditional integration keeps I near min_feed, so the
-  // feed is back to 1 within 0.5 s.
+  // Plant: the force is proportional to the feed (the linear law: the chip thickness is), and a
+  // tooth's chip is the feed over the tooth period before it: F = F_full(t) times the scale's mean
+  // over the last tooth period (10 ms: 600 rpm, 10 teeth; 10 cycles of 1 ms), with F_full rising
+  // 500 -> 1000 N at 100 N/s (adaptive_ramp.ngc's rate), held, then falling to 300 N. Once the
+  // limit (700 N) is reached the force over a tooth period must stay within 5 % of it (the
+  // issue's figure; the feed-forward follows the ramp within a period, 100 N/s x 10 ms = 0.14 %);
+  // when F_full falls below the limit the feed returns to 1. Then 2 s at 100x the limit (the
+  // scale sits at min_feed) and a drop to 300 N: conditional integration keeps I near min_feed,
+  // so the feed is back to 1 within 0.5 s.
   ControlParams p;
   p.force_limit = 700.0;
-  Controller c(p, {}, 10);
+  Controller c(p, {}, ten_teeth());
   Controller::In in;
   in.programmed_rpm = in.rpm = 600;
   in.depth = 0.01;
   Controller::Out out;
   double scale = 1.0, reached = -1.0, worst = 0.0;
+  std::array<double, 10> past{1, 1, 1, 1, 1, 1, 1, 1, 1, 1};  // the scale over the last tooth period
+  std::size_t next = 0;
+  const auto chip_scale = [&] {
+    past[next] = scale;
+    next = (next + 1) % past.size();
+    double sum = 0.0;
+    for (const double v : past) sum += v;
+    return sum / static_cast<double>(past.size());
+  };
   const auto full = [](double t) {
     return t < 5.0 ? 500.0 + 100.0 * t : t < 6.0 ? 1000.0 : t < 13.0 ? 1000.0 - 100.0 * (t - 6.0) : 300.0;
   };
   for (double t = 0.0; t < 14.0; t += 1e-3) {
     in.t = t;
-    in.fx = scale * full(t);
+    in.fx = chip_scale() * full(t);
     in.fy = 0.0;
     c.update(in, out);
     scale = out.feed_scale;
@@ -384,7 +404,7 @@ TEST(Controller, AdaptiveFeedHoldsTheForceAndRecoversWithoutWindup) {
   EXPECT_DOUBLE_EQ(scale, 1.0);
   for (double t = 14.0; t < 16.0; t += 1e-3) {
     in.t = t;
-    in.fx = scale * 70000.0;
+    in.fx = chip_scale() * 70000.0;
     c.update(in, out);
     scale = out.feed_scale;
   }
@@ -392,13 +412,14 @@ TEST(Controller, AdaptiveFeedHoldsTheForceAndRecoversWithoutWindup) {
   double back = -1.0;
   for (double t = 16.0; t < 18.0 && back < 0.0; t += 1e-3) {
     in.t = t;
-    in.fx = scale * 300.0;
+    in.fx = chip_scale() * 300.0;
     c.update(in, out);
     scale = out.feed_scale;
     if (scale >= 1.0) back = t - 16.0;
   }
   EXPECT_GE(back, 0.0);
   EXPECT_LT(back, 0.5);
+  std::printf("held within %.2f %% of the limit; back at 1 %.3f s after the overload\n", 100.0 * worst, back);
 }
 
 // --- the offline twin -------------------------------------------------------------------------
@@ -468,22 +489,30 @@ TEST(ControlRun, AdaptiveRampHoldsTheForceWithinFivePercent) {
 // Issue 27 item 2: the adaptive feed on a matrix of loads, in hil.toml (N = 10, 600 rpm, Table 2's
 // force law and structure, force limit 700 N; avoidance off: no speed change), each a programme as
 // a CAM post writes it (M52 P1 around the cut): depth ramps from 8 to 15 mm and back at 2, 5 and
-// 10 mm/s (adaptive_ramp.ngc's is 1.75 mm/s), and a slot whose radial engagement steps from 50 %
-// (beside a first pass) to the full slot. Held within 3 % of the limit from 0.25 s after it is
-// first reached, the feed back at 1 when the depth falls: the ramps up to 5 mm/s and the step. The
-// 10 mm/s ramp is printed: at its knees the feed in the plane steps by 12 % (the ramp's F is
-// along its slope) faster than the force's filter over a tooth period follows (5.1 %, open).
-std::string adaptive_programme(double ramp_mm_s) {
+// 10 mm/s of depth per 20 mm/s of X (adaptive_ramp.ngc's is 1.75 mm/s), each at F 1200, 1800 and
+// 2400 mm/min (the ramp's slope fixed, its rate with the feed: up to 20 mm/s), and a slot whose
+// radial engagement steps from 50 % (beside a first pass) to the full slot. Held within 3 % of
+// the limit from 0.25 s after it is first reached, the feed back at 1 when the depth falls, and
+// without oscillation: the feed scale turns (swings of more than 0.02 against its last extreme;
+// smaller ones are the PI settling within the 3 % hold: the step's scale rebounds once by 0.010
+// to 0.011 while its load still rises) no more often than the load it holds does. The step: down and back up, 2. A ramp: down on the
+// flat at 8 mm (where its load exceeds the limit, at F 1800 and 2400), up at the knee into the
+// descent (the feed in the plane falls by cos(slope): F is along the slope), down along it, up
+// along the climb, down at the knee onto the flat (the plane's feed rises again), up at the end:
+// 6. An oscillating scale turns at every period (with the low-pass over a tooth period the
+// controller had before the mean over the period, the step at F 1800 ran the scale up and down
+// by 0.08 at the tooth frequency: total variation 36 against 0.87 down and up).
+std::string adaptive_programme(double ramp_mm_s, double feed_mm_min) {
   std::string g = "G21 G90 G17 G94 G61\nS600 M3\nG0 Z5\n";
   if (ramp_mm_s > 0.0) {
-    const double len = 20.0 * 7.0 / ramp_mm_s;  // mm of X for 7 mm of depth at F1200 (20 mm/s)
+    const double len = 20.0 * 7.0 / ramp_mm_s;  // mm of X for 7 mm of depth
     g += fmt::format(
-        "G0 X-15 Y0\nG1 Z-8 F600\nM52 P1\nG64 P0.01\nG1 X20 F1200\nG1 X{:.3f} Z-15\nG1 X{:.3f}\n"
+        "G0 X-15 Y0\nG1 Z-8 F600\nM52 P1\nG64 P0.01\nG1 X20 F{:.0f}\nG1 X{:.3f} Z-15\nG1 X{:.3f}\n"
         "G1 X{:.3f} Z-8\nG1 X{:.3f}\nG61\nM52 P0\n",
-        20.0 + len, 30.0 + len, 30.0 + 2.0 * len, 50.0 + 2.0 * len);
+        feed_mm_min, 20.0 + len, 30.0 + len, 30.0 + 2.0 * len, 50.0 + 2.0 * len);
   } else {
-    g += "G0 X-15 Y0\nG1 Z-6 F600\nG1 X60 F1200\nG0 Z5\nG0 X-15 Y10\nG1 Z-14 F600\nM52 P1\nG64 P0.01\n"
-         "G1 X200 F1200\nG61\nM52 P0\n";
+    g += fmt::format("G0 X-15 Y0\nG1 Z-6 F600\nG1 X60 F1200\nG0 Z5\nG0 X-15 Y10\nG1 Z-14 F600\nM52 P1\nG64 P0.01\n"
+                     "G1 X200 F{:.0f}\nG61\nM52 P0\n", feed_mm_min);
   }
   return g + "G0 Z5\nM5\nM2\n";
 }
@@ -491,25 +520,40 @@ std::string adaptive_programme(double ramp_mm_s) {
 TEST(ControlRun, AdaptiveFeedHoldsRampsAndAnEngagementStepWithin3Percent) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   const std::string dir = ::testing::TempDir();
-  for (const double rate : {2.0, 5.0, 10.0, 0.0}) {
-    const std::string ngc = dir + fmt::format("/adaptive_{}.ngc", rate);
-    analysis::write_file(ngc, adaptive_programme(rate));
-    const Scenario sc = load_scenario(kHil, {"path.gcode=\"" + ngc + "\"", "control.avoidance=\"off\""});
-    analysis::RunOptions opt;
-    opt.control = true;
-    const analysis::RunResult r = analysis::run(sc, opt);
-    const analysis::ControlSummary& c = r.control_summary;
-    const std::string what = rate > 0.0 ? fmt::format("the {} mm/s ramp", rate) : "the engagement step";
-    ASSERT_GE(c.limit_reached_s, 0.0) << what;
-    EXPECT_LT(c.min_feed_scale, 0.9) << what;  // the limit was held, not just touched
-    if (rate <= 5.0) {
+  for (const double feed : {1200.0, 1800.0, 2400.0}) {
+    for (const double rate : {2.0, 5.0, 10.0, 0.0}) {
+      const std::string ngc = dir + fmt::format("/adaptive_{}_{}.ngc", rate, feed);
+      analysis::write_file(ngc, adaptive_programme(rate, feed));
+      const Scenario sc = load_scenario(kHil, {"path.gcode=\"" + ngc + "\"", "control.avoidance=\"off\""});
+      analysis::RunOptions opt;
+      opt.control = true;
+      const analysis::RunResult r = analysis::run(sc, opt);
+      const analysis::ControlSummary& c = r.control_summary;
+      const std::string what = (rate > 0.0 ? fmt::format("the {} mm/s ramp", rate * feed / 1200.0)
+                                           : std::string("the engagement step")) + fmt::format(" at F{:.0f}", feed);
+      ASSERT_GE(c.limit_reached_s, 0.0) << what;
+      EXPECT_LT(c.min_feed_scale, 0.9) << what;  // the limit was held, not just touched
       EXPECT_LT(c.held_max_deviation, 0.03) << what;
+      EXPECT_DOUBLE_EQ(c.last_feed_scale, 1.0) << what;  // the load fell: the feed is back
+      int turns = 0, direction = 1;  // -1 falling, +1 rising (the scale starts at its top, 1)
+      double extreme = 1.0;
+      for (const analysis::ControlSample& k : r.control) {
+        const double v = k.feed_scale;
+        if (direction > 0 ? v > extreme : v < extreme) extreme = v;
+        if (direction > 0 && extreme - v > 0.02) {
+          ++turns;
+          direction = -1;
+          extreme = v;
+        } else if (direction < 0 && v - extreme > 0.02) {
+          ++turns;
+          direction = 1;
+          extreme = v;
+        }
+      }
+      EXPECT_LE(turns, rate > 0.0 ? 6 : 2) << what;
+      std::printf("%s: held within %.2f %% of the limit, feed scale down to %.3f, %.3f at the end, %d turns\n",
+                  what.c_str(), 100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale, turns);
     }
-    if (rate > 0.0) {
-      EXPECT_DOUBLE_EQ(c.last_feed_scale, 1.0) << what;  // the depth fell: the feed is back
-    }
-    std::printf("%s: held within %.2f %% of the limit, feed scale down to %.3f, %.3f at the end\n", what.c_str(),
-                100.0 * c.held_max_deviation, c.min_feed_scale, c.last_feed_scale);
   }
 }
 

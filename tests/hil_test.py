@@ -228,8 +228,9 @@ class Hil(unittest.TestCase):
         self.assertIsNone(rep["passes"][0]["flag_t_s"])
 
     def test_adaptive_feed_holds_the_force_in_the_loop_and_offline(self):
-        """adaptive_ramp.ngc (M52 P1) with motion.adaptive-feed driven by dexelmill: once the
-        force reaches control.force_limit it is held within 5 %; the feed recovers as the depth
+        """adaptive_ramp.ngc (M52 P1) with motion.adaptive-feed driven by dexelmill and
+        motion.requested-vel as its reference: once the force reaches control.force_limit it is
+        held within 3 % (the issue's figure; measured 0.33 %); the feed recovers as the depth
         falls; the offline twin (dexelmill run --control) slows the feed as much (3 %)."""
         # The adaptive feed alone, in the loop and offline: avoidance off in both (offline the
         # numerical floor is lower and a slow growth near 11 mm raises the flag, docs/paper-notes.md
@@ -244,7 +245,7 @@ class Hil(unittest.TestCase):
         self.assertNotIn("speed_change", rep["control"])
         a = rep["control"]["adaptive_feed"]
         self.assertIsNotNone(a["limit_reached_s"], a)
-        self.assertLess(a["held_max_deviation"], 0.05, a)
+        self.assertLess(a["held_max_deviation"], 0.03, a)
         self.assertLess(a["min_feed_scale"], 0.9, a)
         self.assertGreaterEqual(a["last_feed_scale"], 0.999, a)
         off = tempfile.mkdtemp(prefix="hil-adaptive-offline-")

@@ -51,7 +51,7 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
   ChatterMonitor monitor;
   monitor.reset(sim.tool().period_angle, sim.tool().teeth);
   EngagementMeter meter;
-  Controller control(params, table(), sim.tool().teeth);
+  Controller control(params, table(), sim.tool());
   ProcessOutput po;
   Output out;
   bool flagged = false, moved = false;
@@ -62,7 +62,9 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
     monitor.observe(out, in.spindle_rpm);
     meter.observe(out, sim.mirror_y(), sim.tool(), in.depth);
     Controller::Out co;
-    control.update({out.t, 650.0, in.spindle_rpm, in.depth, out.fx, out.fy, monitor.chatter(), meter.last()}, co);
+    control.update({out.t, 650.0, in.spindle_rpm, in.depth, out.fx_mean, out.fy_mean, monitor.chatter(), meter.last(),
+                    in.u_x, in.u_y, -1.0},
+                   co);
     ASSERT_EQ(a, b) << n;
     ASSERT_EQ(po.sim.fx, out.fx) << n;
     ASSERT_EQ(po.sim.fy, out.fy) << n;

@@ -15,6 +15,7 @@ pin in float pos_cmd_z "commanded Z (machine units); depth of cut = workpiece to
 pin in float spindle_rpm "spindle speed (rev/min), e.g. spindle.0.speed-out: > 0 clockwise (M3), < 0 counter-clockwise (M4); the run keeps the direction the spindle first turns in, or the scenario's spindle.direction; a reversal stops the cut (flag spindle_reversed)";
 pin in bit enable "0: nothing is cut (the tool still follows the command), e.g. motion.motion-enabled";
 pin in float spindle_cmd_rps "the programmed spindle speed without override (rev/s), spindle.0.speed-cmd-rps: the chatter control's reference; 0 (not connected): the control does not move the spindle";
+pin in float requested_vel "the programme's path speed at feed scale 1 (machine units/s), motion.requested-vel: the adaptive feed's reference (a ramp's F is along its slope); 0 (not connected): the feed scale put out is taken as applied";
 pin out float pos_fb_x "tool-centre X including the simulated deflection (machine units)";
 pin out float pos_fb_y "tool-centre Y including the simulated deflection (machine units)";
 pin out float force_x "force on the tool x, last process step (N)";
@@ -34,7 +35,7 @@ pin out float spindle_override "spindle override the chatter control asks for (f
 pin out s32 spindle_override_counts "the same in thousandths (e.g. for halui.spindle.0.override.counts with scale 0.001 and direct-value)";
 pin out s32 speed_changes "how often the chatter control changed the spindle speed";
 pin out float adaptive_feed "feed scale holding control.force_limit (LinuxCNC's adaptive feed, M52 P1); 1 without a limit";
-pin out float force "resultant cutting force over about one tooth period (the chatter control's filter) (N)";
+pin out float force "mean resultant cutting force over the last period the cut repeats with (a tooth pitch; a revolution for a variable pitch or runout): the adaptive feed's measure (N)";
 pin out bit table_ready "the chatter control's stability table (sdm over [machine] spindle_rpm, computed beside the servo thread from load on) is in use; before it rises the control has no stable speed and critical_depth is 0";
 pin out s32 exec_time_ns "time spent in this function (ns)";
 pin out s32 period_ns "measured time between calls (ns)";
@@ -115,6 +116,7 @@ FUNCTION(update) {
     in.rpm = -spindle_rpm;  /* LinuxCNC's sign (> 0: M3, clockwise) into dexelmill's (> 0: counter-clockwise) */
     in.on = enable;
     in.rpm_programmed = 60.0 * spindle_cmd_rps;
+    in.feed_programmed = requested_vel;
     dexelmill_update(sim, &in, &o);
     pos_fb_x = o.x_fb;
     pos_fb_y = o.y_fb;

@@ -29,6 +29,10 @@ typedef struct {
   double rpm_programmed;      /* rev/min, the programme's speed without override (e.g. 60 x
                                  spindle.0.speed-cmd-rps); 0: unknown, the chatter control does not
                                  move the spindle */
+  double feed_programmed;     /* machine units/s, the programme's path speed at feed scale 1 (F
+                                 without override along the move's XYZ direction, e.g. LinuxCNC's
+                                 motion.requested-vel): the adaptive feed's reference; 0: unknown,
+                                 the feed scale put out is taken as applied */
 } dexelmill_input;
 
 typedef struct {

@@ -17,17 +17,23 @@
 // hands it over (adopt); the choice is then checked against it, and made again where the speed
 // chosen is not stable for the engagement actually cut.
 //
-// Adaptive feed: the resultant force |F| is low-passed over one tooth period, and a PI law on the
-// relative error e = (force_limit - |F|) / force_limit gives the feed scale
-//   s = clamp(kp e + I, min_feed, 1),   dI/dt = ki e,
+// Adaptive feed: the resultant force |F| is averaged over each period the cut repeats with (a
+// tooth pitch, a revolution for a variable pitch or runout); the load L = mean |F| / (the XY feed
+// measured from the commanded positions over that period and, by half a pitch, the one before)
+// gives the feed-forward force_limit / (L v_p), v_p the programme's XY feed at scale 1
+// (In::programmed_feed times the motion's XY share; unknown: L = |F| / the scale put out), and a
+// PI factor on the relative error e = (force_limit - |F|) / force_limit trims it:
+//   s = clamp(ff (kp e + I), min_feed, 1),   dI/dt = ki e,
 // with conditional integration as anti-windup (I is frozen while s is clamped and e would push it
 // further out), so the feed recovers at once when the depth falls. Out of the cut the scale is 1.
+// Details in control.cpp and docs/control.md.
 #pragma once
 
 #include <cstddef>
 #include <vector>
 
 #include "dexelmill/engagement.hpp"
+#include "dexelmill/tool.hpp"
 
 namespace dexelmill {
 
@@ -52,9 +58,10 @@ struct StabilityTable {
 
 class Controller {
  public:
-  // teeth: for the tooth period of the force filter. An empty table: no stable speed (the
-  // spindle is never moved; critical_depth is 0).
-  Controller(const ControlParams& params, StabilityTable table, int teeth);
+  // tool: the compiled tool, whose period_angle (the spindle's turn after which the cut repeats:
+  // a pitch, a whole revolution for a variable pitch or runout) the adaptive feed takes the mean
+  // force over. An empty table: no stable speed (the spindle is never moved; critical_depth is 0).
+  Controller(const ControlParams& params, StabilityTable table, const Tool& tool);
   Controller(const Controller&) = delete;  // it may point at a table it does not own
   Controller& operator=(const Controller&) = delete;
 
@@ -66,6 +73,13 @@ class Controller {
     double fx = 0.0, fy = 0.0;    // N
     bool chatter = false;         // the online flag (ChatterMonitor)
     MeasuredEngagement engagement;  // of the present cut (EngagementMeter), for the stable speed
+    // The commanded tool-centre position (m) this cycle: the feed the cut gets is measured from
+    // it (whatever the CNC's planner made of the feed scale asked for).
+    double u_x = 0.0, u_y = 0.0;
+    // m/s, the programme's path speed at feed scale 1 (F without override, along the move's
+    // XYZ direction: LinuxCNC's motion.requested-vel); < 0: unknown (the feed scale put out is
+    // taken as applied).
+    double programmed_feed = -1.0;
   };
   struct Out {
     double critical_depth = 0.0;  // m at the present speed (0: no table)
@@ -94,10 +108,17 @@ class Controller {
   // Everything update() changes: plain data, copied as one value (a process's saved state).
   struct State {
     double last_t = -1.0;
-    double force = 0.0;
     double integral = 1.0;     // the PI's factor on the feed-forward
     double scale = 1.0;        // the feed scale last put out
-    double scale_seen1 = 1.0, scale_seen2 = 1.0;  // ... through the force's filter once and twice
+    // The period being summed (spindle turn, s, and the integrals of the resultant force, the
+    // XY feed and the scale over it), and the last whole periods' means: the force (N), the
+    // feed (m/s) and the scale, with the period before's feed and scale.
+    double turn = 0.0, time = 0.0, force_sum = 0.0, feed_sum = 0.0, scale_sum = 0.0;
+    double force = 0.0, feed = 0.0, feed_before = 0.0, scale_mean = 1.0, scale_before = 1.0;
+    bool measured = false;  // a whole period has been seen
+    // The last commanded position and depth (m); placed: a position has been seen.
+    double last_x = 0.0, last_y = 0.0, last_depth = 0.0;
+    bool placed = false;
     double override_factor = 1.0;
     double latched_programmed = 0.0;  // the programmed speed the override was chosen for
     bool last_chatter = false;
@@ -117,7 +138,10 @@ class Controller {
   ControlParams params_;
   StabilityTable own_;
   const StabilityTable* table_ = &own_;
-  int teeth_ = 1;
+  double period_angle_ = 0.0;  // rad
+  // The share of a period's mean force that the period before's feed cut: half a (mean) pitch
+  // over the period.
+  double before_share_ = 0.5;
   State s_;
 };
 

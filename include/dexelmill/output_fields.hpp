@@ -98,7 +98,7 @@ inline constexpr std::array<ProcessField, 12> kProcessFields = {{
      [](const ProcessOutput& o) noexcept { return o.control.spindle_override; }, FieldType::real, "spindle-override"},
     {"adaptive_feed", "", "feed scale holding control.force_limit (LinuxCNC's adaptive feed, M52 P1); 1 without a limit",
      [](const ProcessOutput& o) noexcept { return o.control.feed_scale; }, FieldType::real, "adaptive-feed"},
-    {"force", "N", "resultant cutting force over about one tooth period (the chatter control's filter)",
+    {"force", "N", "mean resultant cutting force over the last period the cut repeats with (a tooth pitch; a revolution for a variable pitch or runout): the adaptive feed's measure",
      [](const ProcessOutput& o) noexcept { return o.control.force; }, FieldType::real, "force"},
     {"speed_changes", "", "how often the chatter control changed the spindle speed",
      [](const ProcessOutput& o) noexcept { return static_cast<double>(o.control.speed_changes); }, FieldType::integer,

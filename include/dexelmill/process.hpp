@@ -40,6 +40,9 @@ struct ProcessInput {
   // rev/min, the programme's speed without the override (magnitude), for the controller;
   // < 0: |spindle_rpm|.
   double programmed_rpm = -1.0;
+  // m/s, the programme's path speed at feed scale 1 (F without override, along the move's XYZ
+  // direction; LinuxCNC's motion.requested-vel), for the adaptive feed; < 0: unknown.
+  double programmed_feed = -1.0;
 };
 
 // The online monitor's reading after the cycle.

@@ -60,7 +60,7 @@ class Cycle:
         """depth of cut the simulator was given (0 after a spindle reversal) (m)"""
     @property
     def force(self) -> object:
-        """resultant cutting force over about one tooth period (the chatter control's filter) (N)"""
+        """mean resultant cutting force over the last period the cut repeats with (a tooth pitch; a revolution for a variable pitch or runout): the adaptive feed's measure (N)"""
     @property
     def no_stable_rpm(self) -> object:
         """no speed of machine.spindle_rpm is stable at the present depth: the programmed speed is kept"""
@@ -179,8 +179,8 @@ class Process:
         ...
     def state(self: Process) -> bytes:
         """The loop's whole mutable state (simulator, monitor, controller, direction) as bytes."""
-    def update(self: Process, u_x: float, u_y: float, spindle_rpm: float, depth: float, programmed_rpm: float = -1.0) -> Cycle:
-        """One cycle: commanded position (m), signed speed (rev/min, > 0 counter-clockwise seen from +z, < 0 clockwise: a clockwise scenario takes negative speeds), depth (m), the programme's speed without the override (rev/min; < 0: |spindle_rpm|). Returns a Cycle."""
+    def update(self: Process, u_x: float, u_y: float, spindle_rpm: float, depth: float, programmed_rpm: float = -1.0, programmed_feed: float = -1.0) -> Cycle:
+        """One cycle: commanded position (m), signed speed (rev/min, > 0 counter-clockwise seen from +z, < 0 clockwise: a clockwise scenario takes negative speeds), depth (m), the programme's speed without the override (rev/min; < 0: |spindle_rpm|), the programme's path speed at feed scale 1 (m/s, F along the move; the adaptive feed's reference; < 0: unknown, the feed scale put out is taken as applied). Returns a Cycle."""
 
 class Scenario:
     """A scenario: the model and the run it describes (SI units)"""

@@ -254,6 +254,38 @@ def test_the_online_monitor_and_the_controller_are_the_hal_components():
     assert limit >= 0.98 * 0.03 * 1.2, (out, limit)
 
 
+def test_the_adaptive_feed_holds_a_limit_below_the_cuts_force_by_the_feed_it_asks_for():
+    # Table 2's stable 10 mm slot (600 rpm, 20 mm/s) with a force limit of 0.7 times its force at
+    # full feed: the force is proportional to the feed, so the held scale is 0.7; the loop here
+    # moves the tool at the scale the process asks for, as a CNC would, and tells it the
+    # programme's feed (programmed_feed) or not (the scale taken as applied). Both hold the mean
+    # force within 3 % of the limit over the last half second (the issue's figure) and the scale
+    # within 3 % of 0.7 (the mean force of a slot is proportional to the feed per tooth, Eq. 8).
+    # The measure at full feed: the controller's own (a limit it never reaches).
+    free = dexelmill.Scenario.load(TABLE2, [SINGLE, "simulation.duration=1.5", "control.force_limit=1e7",
+                                            'control.avoidance="off"'])
+    p = dexelmill.Process(free, control=True)
+    force = [p.update(*row).force for row in free.inputs()]
+    full = float(np.mean(force[-300:]))  # N, the mean over the last 0.3 s at full feed (steady)
+    limit = 0.7 * full
+    sc = dexelmill.Scenario.load(TABLE2, [SINGLE, "simulation.duration=1.5", f"control.force_limit={limit}",
+                                          'control.avoidance="off"'])
+    feed, cycle = 0.02, sc.cycle_time
+    for told in (True, False):
+        p = dexelmill.Process(sc, control=True)
+        x, scale, forces, scales = -0.01, 1.0, [], []
+        for n in range(int(1.5 / cycle) + 1):
+            c = p.update(x, 0.0, 600.0, 0.01, 600.0, feed if told else -1.0)
+            scale = c.adaptive_feed
+            x += scale * feed * cycle
+            forces.append(c.force)
+            scales.append(scale)
+        last = int(0.5 / cycle)
+        held = np.abs(np.array(forces[-last:]) - limit) / limit
+        assert held.max() < 0.03, (told, held.max())
+        assert np.mean(scales[-last:]) == pytest.approx(0.7, rel=0.03), told
+
+
 def test_the_process_loop_is_the_one_dexelmill_run_runs():
     # Table 2 at 600 rpm, 30 mm (chatter): dexelmill.Process fed cycle by cycle gives the forces of
     # the vectorised run bit for bit, and its online flag rises as often as `dexelmill run`'s.
@@ -308,7 +340,8 @@ def test_the_type_stubs_are_the_modules():
     assert public <= names, public - names
     process = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Process")
     update = next(f for f in process.body if isinstance(f, ast.FunctionDef) and f.name == "update")
-    assert [a.arg for a in update.args.args] == ["self", "u_x", "u_y", "spindle_rpm", "depth", "programmed_rpm"]
+    assert [a.arg for a in update.args.args] == ["self", "u_x", "u_y", "spindle_rpm", "depth", "programmed_rpm",
+                                                 "programmed_feed"]
 
 
 def test_a_dict_is_read_from_its_values_not_as_text():

@@ -213,7 +213,18 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       in.spindle_rpm = spindle;
     }
     const bool was_flagged = po.chatter.on;
-    const Result r = process.update({in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm}, po);
+    // The programme's path speed at scale 1 (as LinuxCNC's motion.requested-vel): the segment's F.
+    double programmed_feed = -1.0;
+    if (control) {
+      if (scenario.straight()) {
+        programmed_feed = scenario.feed;
+      } else {
+        const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(path_t));
+        if (seg.kind == PathSegment::Kind::feed || seg.kind == PathSegment::Kind::arc) programmed_feed = seg.speed;
+      }
+    }
+    const Result r = process.update(
+        {in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm, programmed_feed}, po);
     if (tables) tables->serve(po, process);
     if (control) {
       // As LinuxCNC: the adaptive feed scales the moves after M52 P1 only (a straight-path
