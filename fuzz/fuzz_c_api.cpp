@@ -60,8 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t pos = 0; pos + 33 <= size; pos += 33) {
     double v[4];
     std::memcpy(v, data + pos, sizeof v);
-    // The programmed speed is the commanded one: the control's override path is taken too.
-    dexelmill_input in{v[0], v[1], v[2], v[3], data[pos + 32] & 1, v[3]};
+    // The programmed speed is the commanded one: the control's override path is taken too; the
+    // programmed feed any bytes (the adaptive feed's reference: negative, huge, non-finite).
+    dexelmill_input in{v[0], v[1], v[2], v[3], data[pos + 32] & 1, v[3], v[0] - v[1]};
     dexelmill_output out{};
     const int r = dexelmill_update(h, &in, &out);
     if (r == 2) continue;  // refused input
