@@ -245,8 +245,10 @@ TEST(Lobes, SdmWithOneDelayPerToothAgreesWithTheTimeDomainForVariablePitch) {
   // Speeds where the stable cut keeps every tooth in contact (linear theory holds; at depths
   // above ~110 mm the forced vibration alone lifts teeth out of the cut and the limit becomes
   // a nonlinear one that no linear method predicts). Not 400 rpm for the four teeth: there the
-  // dexel model settles, 10-15 % above the sdm limit, into a small steady chatter (6 um, 1 % of
-  // the feed per tooth) that the present criterion calls stable (see the low-immersion issue).
+  // dexel model decays up to 8 % above sdm's limit and then settles into a small steady chatter
+  // (6 um, 1 % of the feed per tooth) that the present criterion calls stable (issue 27 item 5,
+  // open); the linear delay equation integrated directly agrees with sdm there (python test
+  // test_sdm_for_a_variable_pitch_is_the_delay_equation_integrated_directly).
   const Case cases[] = {{4, {70, 110, 70}, {250, 500, 625}}, {3, {100, 120}, {250, 500, 1000}}};
   for (const Case& c : cases) {
     const Scenario sc = variable_pitch(c.teeth, c.pitch);

@@ -359,3 +359,57 @@ def test_a_dict_is_read_from_its_values_not_as_text():
     assert c.depth == 0.03
     with pytest.raises(ValueError, match=r"tool\.radius = \{1\}: allowed numbers"):
         dexelmill.Scenario.from_dict({"tool": {"radius": {1}}})
+
+
+def _delay_equation_growth(rpm, depth, pitch_deg, kt, kr, w0, zeta, k, seconds=4.0, dt=2e-5):
+    """Growth rate (1/s) of the free vibration of the linear regenerative delay equation, integrated
+    directly (no sdm, no dexels): one mode in x, a full slot fed along +x, teeth turning
+    counter-clockwise at angle theta from the feed, each cutting h = (x(t) - x(t - tau_j)) cos theta
+    on the front half (|theta| < 90 deg) with the force F_x = a h (kt sin theta - kr cos theta), tau_j
+    the time the tooth ahead took to the same angle. The static chip is left out: its forced
+    response does not change the growth of a linear equation."""
+    m = k / w0 ** 2
+    c = 2.0 * zeta * w0 * m
+    om = 2.0 * np.pi * rpm / 60.0
+    ang = np.radians(np.cumsum([0.0] + list(pitch_deg[:-1])))
+    teeth = len(pitch_deg)
+    tau = np.array([np.radians(pitch_deg[j]) / om for j in range(teeth)])  # tooth j+1 leads j by pitch j
+    nd = int(tau.max() / dt) + 3
+    n = int(seconds / dt)
+    x = np.zeros(n + nd)
+    x[:nd] = 1e-6 * np.sin(300.0 * dt * np.arange(nd))  # a history to start from
+    i0, xv, v = nd - 1, x[nd - 1], 0.0
+    lags = tau / dt
+    for i in range(i0, n + nd - 1):
+        t = (i - i0) * dt
+        f = 0.0
+        for j in range(teeth):
+            th = (om * t + ang[j] + np.pi) % (2.0 * np.pi) - np.pi
+            if -0.5 * np.pi < th < 0.5 * np.pi:
+                back = i - lags[j]
+                ia = int(back)
+                w = back - ia
+                h = (xv - (x[ia] * (1.0 - w) + x[ia + 1] * w)) * np.cos(th)
+                f += depth * h * (kt * np.sin(th) - kr * np.cos(th))
+        v += (f - c * v - k * xv) / m * dt
+        xv += v * dt
+        x[i + 1] = xv
+    per = int(round(2.0 * np.pi / om / dt))  # one revolution, the period of a variable pitch
+    peaks = np.array([np.abs(x[nd + q:nd + q + per]).max() for q in range(0, n - per, per)])
+    half = len(peaks) // 2
+    return np.polyfit(np.arange(half, len(peaks)) * per * dt, np.log(peaks[half:]), 1)[0]
+
+
+def test_sdm_for_a_variable_pitch_is_the_delay_equation_integrated_directly():
+    # Table 2's structure and force law with four teeth at 70/110/70/110 deg, 400 rev/min: the
+    # near-synchronous case (chatter 1.5 rad/s off the 13th spindle harmonic) where the dexel
+    # model's time-domain limit is 8-20 % above sdm's (issue 27 item 5, open). The linear equation
+    # integrated directly decays 3 % below sdm's critical depth and grows 3 % above it (the
+    # issue's bound): sdm is the linear theory here, the difference is the dexel model's. Measured:
+    # the direct integration crosses zero at 35.3 mm, sdm 35.33 mm.
+    pitch = [70.0, 110.0, 70.0, 110.0]
+    sc = dexelmill.Scenario.load(TABLE2, ["tool.teeth=4", "tool.pitch_deg=[70, 110, 70, 110]"])
+    limit = dexelmill.lobes(sc, [400.0], "sdm")["critical_depth"][0]
+    law = dict(kt=1.0e8, kr=0.6e8, w0=500.0, zeta=0.1, k=1.0e7)  # examples/table2.toml
+    assert _delay_equation_growth(400.0, 0.97 * limit, pitch, **law) < 0.0
+    assert _delay_equation_growth(400.0, 1.03 * limit, pitch, **law) > 0.0
