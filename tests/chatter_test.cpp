@@ -52,10 +52,19 @@ TEST(Chatter, GrowthIsMeasuredWithItsConfidence) {
   const ChatterResult down = verdict(synthetic(-3.0, 1e-6, 1.0), 4.3e-6);
   EXPECT_TRUE(down.stable) << down.reason;
   EXPECT_NEAR(down.growth_per_s, -3.0, 0.06) << down.reason;
-  // Steady and small (1 % of the deflection): stable, not "saturated".
-  const ChatterResult steady = verdict(synthetic(0.0, 3e-7, 1.0), 4.3e-6);
+  // Steady and small, at the level of the numerics' residue (0.2 % of the deflection): stable,
+  // not "saturated".
+  const ChatterResult steady = verdict(synthetic(0.0, 5e-8, 1.0), 4.3e-6);
   EXPECT_TRUE(steady.stable) << steady.reason;
   EXPECT_NE(steady.reason.find("steady small"), std::string::npos) << steady.reason;
+  // Steady at 3 % of the deflection, neither growing nor decaying: a limit cycle, chatter (issue
+  // 27 item 5: a stable cut's free vibration decays).
+  const ChatterResult cycle = verdict(synthetic(0.0, 8e-7, 1.0), 4.3e-6);
+  EXPECT_FALSE(cycle.stable) << cycle.reason;
+  EXPECT_NE(cycle.reason.find("limit cycle"), std::string::npos) << cycle.reason;
+  // Decaying slowly but surely (-0.1 1/s, 1.4 % of the deflection): not a limit cycle.
+  const ChatterResult slow = verdict(synthetic(-0.1, 4e-7, 1.0), 4.3e-6);
+  EXPECT_TRUE(slow.stable) << slow.reason;
 }
 
 TEST(Chatter, ASlowGrowthFromASmallSeedIsChatterButRoundingIsNot) {

@@ -244,12 +244,13 @@ TEST(Lobes, SdmWithOneDelayPerToothAgreesWithTheTimeDomainForVariablePitch) {
   };
   // Speeds where the stable cut keeps every tooth in contact (linear theory holds; at depths
   // above ~110 mm the forced vibration alone lifts teeth out of the cut and the limit becomes
-  // a nonlinear one that no linear method predicts). Not 400 rpm for the four teeth: there the
-  // dexel model decays up to 8 % above sdm's limit and then settles into a small steady chatter
-  // (6 um, 1 % of the feed per tooth) that the present criterion calls stable (issue 27 item 5,
-  // open); the linear delay equation integrated directly agrees with sdm there (python test
-  // test_sdm_for_a_variable_pitch_is_the_delay_equation_integrated_directly).
-  const Case cases[] = {{4, {70, 110, 70}, {250, 500, 625}}, {3, {100, 120}, {250, 500, 1000}}};
+  // a nonlinear one that no linear method predicts). 400 rpm for the four teeth is the
+  // near-synchronous case (chatter 1.5 rad/s off the 13th spindle harmonic) where the dexel model
+  // settles above sdm's limit into a small steady chatter (7.7-17 % of the deflection, 6 um): a
+  // limit cycle, chatter in the verdict (issue 27 item 5; before, called stable, the time domain
+  // said 42.4 mm against sdm's 35.3 mm). The linear delay equation integrated directly agrees
+  // with sdm there (python test test_sdm_for_a_variable_pitch_is_the_delay_equation_integrated_directly).
+  const Case cases[] = {{4, {70, 110, 70}, {250, 400, 500, 625}}, {3, {100, 120}, {250, 500, 1000}}};
   for (const Case& c : cases) {
     const Scenario sc = variable_pitch(c.teeth, c.pitch);
     LobeOptions opt;

@@ -230,6 +230,11 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
   // over the fitted span (smaller drifts of a steady vibration are not chatter).
   constexpr double kZ = 3.0;
   const double relevant = std::log(1.25) / span;
+  // A steady non-synchronous vibration above this fraction of the deflection is a limit cycle; below
+  // it, the dexel model's own residue: measured up to 0.23 % of the deflection (the low-immersion
+  // benchmark, 5 % up-milling at 18000 rpm, at 0.5 and 2 mm, 11 and 45 % of the critical depth),
+  // limit cycles from 7.7 % (the variable-pitch cutter at 400 rev/min).
+  constexpr double kLimitCycleLevel = 0.01;
   const double nominal_in = nominal_out_of_cut >= 0.0 ? 1.0 - nominal_out_of_cut : 1.0;
   const double lost = nominal_out_of_cut >= 0.0 ? r.out_of_cut_fraction - nominal_out_of_cut : 0.0;
   const bool growing = slope > kZ * se && slope > relevant;
@@ -275,10 +280,20 @@ ChatterResult detect_chatter(const std::vector<Sample>& s, std::size_t begin, st
     r.stable = false;
     r.reason = fmt::format("saturated non-synchronous vibration ({:.0f} % of the feed per tooth)",
                            100.0 * r3 / feed_per_tooth);
+  } else if (std::abs(slope) + kZ * se < relevant && slope > -kZ * se && r3 > kLimitCycleLevel * scale) {
+    // Neither growing nor decaying (not even slowly: no decay 3 standard errors from zero), and
+    // above what the numerics leave: a limit cycle. A stable cut's free vibration decays (at the
+    // rate of sdm's spectral radius); one that keeps its level is self-excited and held there by
+    // a nonlinearity: chatter, however small (the variable-pitch cutter at 400 rev/min: 7.7-17 %
+    // of the deflection, where sdm and the delay equation integrated directly grow).
+    r.stable = false;
+    r.reason = fmt::format("steady non-synchronous vibration, a limit cycle ({:.2g} % of the deflection, neither "
+                           "growing nor decaying: {:.3g} +- {:.2g} 1/s)",
+                           100.0 * r3 / scale, r.growth_per_s, r.growth_se_per_s);
   } else if (std::abs(slope) + kZ * se < relevant) {
     r.stable = true;
     r.reason = fmt::format("steady small non-synchronous vibration ({:.2g} % of the deflection, not growing: "
-                           "{:.3g} +- {:.2g} 1/s)",
+                           "{:.3g} +- {:.2g} 1/s): the numerics' residue",
                            100.0 * r3 / scale, r.growth_per_s, r.growth_se_per_s);
   } else {
     // Neither clearly growing nor clearly steady: the best guess, and a longer run would tell.
