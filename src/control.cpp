@@ -114,8 +114,9 @@ void Controller::update(const In& in, Out& out) noexcept {
   // present motion (a ramp's F is along its slope: at its knee the XY feed steps by
   // 1 / cos(slope), v_p with it, in the same cycle). Without the programme's speed the scale put
   // out is taken as applied (L = force / scale). A PI on the relative error, as a factor on it,
-  // takes what is not proportional (edge forces, the structure's deflection) out, with
-  // anti-windup.
+  // takes out what the feed-forward misses (the structure's deflection, a lagging applied scale),
+  // with anti-windup; an edge force (F = a v + b) needs none: the measured load a + b / v at the
+  // feed it holds gives the limit exactly.
   double feed_xy = 0.0, share_xy = 0.0;  // m/s; the XY share of the motion's speed
   if (s_.placed && dt > 0.0) {
     const double dx = in.u_x - s_.last_x, dy = in.u_y - s_.last_y, dz = in.depth - s_.last_depth;
