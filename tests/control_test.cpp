@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/validation/control_validation.hpp"
@@ -520,7 +521,13 @@ std::string adaptive_programme(double ramp_mm_s, double feed_mm_min) {
 TEST(ControlRun, AdaptiveFeedHoldsRampsAndAnEngagementStepWithin3Percent) {
   if (!have_rs274()) GTEST_SKIP() << "rs274 (linuxcnc-uspace) not installed";
   const std::string dir = ::testing::TempDir();
-  for (const double feed : {1200.0, 1800.0, 2400.0}) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer the 12 runs took 262 s: the F1200 row (the checks are the same).
+  const std::vector<double> feeds = {1200.0};
+#else
+  const std::vector<double> feeds = {1200.0, 1800.0, 2400.0};
+#endif
+  for (const double feed : feeds) {
     for (const double rate : {2.0, 5.0, 10.0, 0.0}) {
       const std::string ngc = dir + fmt::format("/adaptive_{}_{}.ngc", rate, feed);
       analysis::write_file(ngc, adaptive_programme(rate, feed));
