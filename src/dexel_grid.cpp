@@ -51,7 +51,7 @@ DexelGrid::Box DexelGrid::bounding_box(const Outline& outline) noexcept {
 }
 
 int DexelGrid::lines_over(double extent) const noexcept {
-  return std::max(1, static_cast<int>(std::ceil(extent / spacing_ - 1e-9)));
+  return std::max(1, line_ceil(extent / spacing_ - 1e-9));
 }
 
 bool DexelGrid::fill(const Outline& outline, int* bad_family, int* bad_line, std::size_t* bad_pieces) noexcept {
@@ -216,8 +216,8 @@ double DexelGrid::area() const noexcept { return 0.5 * (area(0) + area(1)); }
 double DexelGrid::overlap(Vec2 c, double r) const noexcept {
   const Family& fam = family_[0];
   double best = 0.0;
-  const int k0 = std::max(0, static_cast<int>(std::floor((c.y - r - fam.v0) * fam.inv_dv - 0.5)));
-  const int k1 = std::min(fam.lines - 1, static_cast<int>(std::ceil((c.y + r - fam.v0) * fam.inv_dv - 0.5)));
+  const int k0 = std::max(0, line_floor((c.y - r - fam.v0) * fam.inv_dv - 0.5));
+  const int k1 = std::min(fam.lines - 1, line_ceil((c.y + r - fam.v0) * fam.inv_dv - 0.5));
   for (int k = k0; k <= k1; ++k) {
     const double dy = fam.v(k) - c.y;
     if (std::abs(dy) >= r) continue;
@@ -234,8 +234,8 @@ void DexelGrid::clear_disc(Vec2 c, double r, Observer by, bool* overflow) noexce
   for (int f = 0; f < 2; ++f) {
     const Family& fam = family_[f];
     const double cu = f == 0 ? c.x : c.y, cv = f == 0 ? c.y : c.x;
-    const int k0 = std::max(0, static_cast<int>(std::floor((cv - r - fam.v0) * fam.inv_dv - 0.5)));
-    const int k1 = std::min(fam.lines - 1, static_cast<int>(std::ceil((cv + r - fam.v0) * fam.inv_dv - 0.5)));
+    const int k0 = std::max(0, line_floor((cv - r - fam.v0) * fam.inv_dv - 0.5));
+    const int k1 = std::min(fam.lines - 1, line_ceil((cv + r - fam.v0) * fam.inv_dv - 0.5));
     for (int k = k0; k <= k1; ++k) {
       const double d = fam.v(k) - cv;
       if (std::abs(d) >= r) continue;

@@ -81,8 +81,8 @@ std::uint32_t DexelGrid::remove_crossings_wide(const StepContext& ctx, int f, do
   const Vec2 drift = ctx.inv_dphi * ctx.dT;  // m/rad, the centre's motion per radian of spindle turn
   return edge::for_each_wide_piece(ctx, phi0, radius_, f, [&](const edge::Piece& p, double pa, double pb, double mid) {
     const double lo = std::min(p.va, p.vb), hi = std::max(p.va, p.vb);
-    const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
-    const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
+    const int k0 = std::max(0, line_ceil((lo - fam.v0) * fam.inv_dv - 0.5));
+    const int k1 = std::min(fam.lines - 1, line_floor((hi - fam.v0) * fam.inv_dv - 0.5));
     std::uint32_t count = 0;
     for (int k = k0; k <= k1; ++k) {
       edge::Crossing c;
@@ -116,8 +116,8 @@ std::uint32_t DexelGrid::remove_piece(const StepContext& step, int f, const edge
   const double radius = radius_, inv_radius = 1.0 / radius, r2 = radius * radius;
   const Vec2 tcp0 = ctx.tcp0, dT = ctx.dT;
   const double lo = std::min(p.va, p.vb), hi = std::max(p.va, p.vb);
-  const int k0 = std::max(0, static_cast<int>(std::ceil((lo - fam.v0) * fam.inv_dv - 0.5)));
-  const int k1 = std::min(fam.lines - 1, static_cast<int>(std::floor((hi - fam.v0) * fam.inv_dv - 0.5)));
+  const int k0 = std::max(0, line_ceil((lo - fam.v0) * fam.inv_dv - 0.5));
+  const int k1 = std::min(fam.lines - 1, line_floor((hi - fam.v0) * fam.inv_dv - 0.5));
   if (k1 < k0) return 0;
   const Vec2 drift = ctx.inv_dphi * dT;  // m/rad, the centre's motion per radian of spindle turn
   const bool moving = across(dT, f) != 0.0;
@@ -193,13 +193,13 @@ double DexelGrid::chip(Vec2 tcp1, Vec2 e0, Vec2 e1, Vec2 dir1, Observer me, bool
   const double du = along(dir1, f), dv = across(dir1, f);
   const double kf = (v - fam.v0) * fam.inv_dv - 0.5;  // fractional line index of the tip
   const bool upwards = across(e1, f) >= across(e0, f);
-  const int ahead = upwards ? static_cast<int>(std::floor(kf)) + 1 : static_cast<int>(std::ceil(kf)) - 1;
+  const int ahead = upwards ? line_floor(kf) + 1 : line_ceil(kf) - 1;
   // The surface between two lines is where both records put it: the line ahead (not yet crossed
   // in this pass) as it is, the line behind as it was before this tooth's pass; material at the
   // tip only where both have it, bounded by the nearer end of the two (every recorded surface
   // bounds a region the teeth have swept). A line missing (beyond the outermost) or split by this
   // pass says nothing.
-  const int behind = upwards ? static_cast<int>(std::floor(kf)) : static_cast<int>(std::ceil(kf));
+  const int behind = upwards ? line_floor(kf) : line_ceil(kf);
   DexelGrid::Span sa, sb;
   const Seen a = (ahead >= 0 && ahead < fam.lines) ? material_at(f, ahead, u, v, me, ahead_as_before, &sa) : Seen::unknown;
   const Seen bh = (behind >= 0 && behind < fam.lines && behind != ahead)

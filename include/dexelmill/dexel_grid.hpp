@@ -29,6 +29,14 @@
 
 namespace dexelmill {
 
+// A fractional line index to an int, floor or ceil, held within +-1e9 first (NaN to -1e9): a
+// degenerate extent or position (a workpiece 1e-109 m wide) makes the index overflow an int, which
+// the callers then clamp to their lines.
+inline double line_index_held(double x) noexcept { return x > 1e9 ? 1e9 : (x > -1e9 ? x : -1e9); }
+inline int line_floor(double x) noexcept { return static_cast<int>(std::floor(line_index_held(x))); }
+inline int line_ceil(double x) noexcept { return static_cast<int>(std::ceil(line_index_held(x))); }
+
+
 // The default spacing of the lines (workpiece.spacing): the tool radius over this.
 inline constexpr double kDefaultSpacingPerRadius = 50.0;
 
