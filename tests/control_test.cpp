@@ -664,3 +664,46 @@ TEST(ControlRun, AFinishingPassGetsTheLobesOfItsOwnEngagement) {
 
 }  // namespace
 }  // namespace dexelmill
+
+namespace dexelmill {
+
+// Issue 27 item 3: the stability table computes sdm at some of its speeds (a few per lobe, and
+// towards the lobes' cusps down to the grid) and interpolates between them. Against sdm at every
+// speed of the grid (lobes_sdm, the search to 0.4 %), for the finishing pass's set-up (N 4, one
+// 800 Hz mode, 3000-15000 rev/min: 5 lobes) in a slot and in the 5 % pass: every speed within
+// 3 % (the interpolation's 1.5 %, the table's own search to 1 %, the reference's to 0.4 %), and
+// fewer than two thirds of the speeds computed.
+TEST(StabilityTable, InterpolatedSpeedsAgreeWithSdmAtEverySpeed) {
+  Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml");
+#if defined(__SANITIZE_ADDRESS__)
+  sc.control.speeds = 41;  // the same checks on a coarser grid (201 speeds twice took minutes)
+#endif
+  const StabilityProblem problem = sc.straight_cut();
+  const Engagement pass{-0.5 * std::numbers::pi, std::asin(-0.9), 0.0};
+  for (const Engagement* e : {static_cast<const Engagement*>(nullptr), &pass}) {
+    std::string note;
+    const StabilityTable t = analysis::stability_table(problem, sc.control, &note, 2, nullptr, e);
+    ASSERT_EQ(t.rpm.size(), static_cast<std::size_t>(sc.control.speeds));
+    analysis::LobeOptions opt;
+    opt.rpms = t.rpm;
+    opt.jobs = 2;
+    if (e != nullptr) opt.engagement = *e;
+    const std::vector<analysis::LobePoint> ref = analysis::lobes_sdm(problem, opt);
+    double worst = 0.0, at = 0.0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      const double r = std::min(ref[i].critical_depth_m, kMaxInputDepth);
+      const double d = t.depth[i];
+      const double dev = std::abs(d - r) / r;
+      if (dev > worst) {
+        worst = dev;
+        at = t.rpm[i];
+      }
+      EXPECT_LE(dev, 0.03) << t.rpm[i] << " rev/min: table " << d * 1e3 << " mm, sdm " << r * 1e3 << " mm";
+    }
+    EXPECT_LT(t.computed, 2 * t.rpm.size() / 3) << note;
+    std::printf("%s: %zu of %zu speeds computed, worst %.2f %% at %g rev/min\n", e ? "5 % pass" : "slot", t.computed,
+                t.rpm.size(), 100.0 * worst, at);
+  }
+}
+
+}  // namespace dexelmill

@@ -163,8 +163,8 @@ void add_run(CLI::App& app, int& exit_code) {
         estimate = 0.0;  // the run says what is wrong
       }
       if (estimate > 2.0) {
-        fmt::print("control: the stability table ({} speeds by sdm) takes about {:.3g} s on {} threads\n",
-                   sc.control.speeds, estimate, opt.jobs);
+        fmt::print("control: the stability table ({} speeds, sdm at {} of them and the gaps refined) takes about {:.3g} s on {} threads\n",
+                   sc.control.speeds, analysis::table_coarse_indices(sc.straight_cut(), sc.control).size(), estimate, opt.jobs);
         std::fflush(stdout);
       }
     }

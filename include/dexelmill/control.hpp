@@ -53,6 +53,7 @@ struct ControlParams {
 struct StabilityTable {
   std::vector<double> rpm, depth;
   Engagement engagement;  // the cut's the lobes are for (the straight cut's, or one measured)
+  std::size_t computed = 0;  // speeds sdm computed; the others interpolated (analysis::stability_table)
   bool empty() const noexcept { return rpm.empty(); }
 };
 

@@ -281,12 +281,37 @@ double sdm_evaluation_seconds(const StabilityProblem& sc, double rpm, int interv
   return (steps * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
 }
 
+std::vector<std::size_t> table_coarse_indices(const StabilityProblem& sc, const ControlParams& c) {
+  const std::size_t n = static_cast<std::size_t>(std::max(c.speeds, 2));
+  double f_max = 0.0;  // Hz
+  for (const auto& o : oscillators(sc.model.structure)) f_max = std::max(f_max, o.omega / (2.0 * kPi));
+  // The principal period: a tooth period (uniform pitch) or a revolution.
+  const double periods_per_rev = sc.model.tool.uniform_pitch() ? sc.model.tool.teeth : 1.0;
+  const double fine = (c.rpm_max - c.rpm_min) / static_cast<double>(n - 1);
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < n - 1;) {
+    out.push_back(i);
+    // Lobe k lies where k + eps chatter periods fit a principal period, rpm = 60 f / (p (k + eps)):
+    // the next one is rpm^2 p / (60 f) away. The mode of the highest frequency has the narrowest.
+    const double rpm = c.rpm_min + fine * static_cast<double>(i);
+    const double lobe = f_max > 0.0 ? rpm * rpm * periods_per_rev / (60.0 * f_max) : c.rpm_max - c.rpm_min;
+    const double step = std::floor(lobe / (kTableSpeedsPerLobe * fine));
+    i += static_cast<std::size_t>(std::clamp(step, 1.0, static_cast<double>(n)));
+  }
+  out.push_back(n - 1);
+  return out;
+}
+
 double stability_table_estimated_seconds(const StabilityProblem& sc, const ControlParams& c, unsigned jobs) {
   if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0 || sc.model.structure.kind == StructureKind::rigid) return 0.0;
   constexpr double kEvaluations = 8.0;  // per speed, warm-started (7-10 measured)
+  // The speeds computed: the coarse ones and, refining towards the cusps, about as many again
+  // (none where every speed is coarse).
+  const std::vector<std::size_t> coarse = table_coarse_indices(sc, c);
+  const double refined = coarse.size() == static_cast<std::size_t>(c.speeds) ? 1.0 : 2.0;
   double total = 0.0;
-  for (int k = 0; k < c.speeds; ++k) {
-    total += kEvaluations * sdm_evaluation_seconds(sc, c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+  for (std::size_t k : coarse) {
+    total += refined * kEvaluations * sdm_evaluation_seconds(sc, c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
   }
   return total / std::max(1u, jobs);
 }
@@ -526,23 +551,74 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   std::vector<double> rpms;
   for (int k = 0; k < c.speeds; ++k) rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
   std::vector<LobePoint> pts(rpms.size());
-  // Runs of 8 speeds, taken by the threads as they come free (the low speeds cost the most: more
-  // intervals per tooth period); each run's first speed is searched from the bottom.
+  const auto solve = [&](std::size_t i, double guess) {
+    if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
+    const double rpm = rpms[i];
+    const int m = sdm_default_intervals(sc, rpm);
+    const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq, &e) > 1.0; };
+    return bisect_near(rpm, guess, start, 0.01, unstable);
+  };
+  // The speeds sdm is asked for first (table_coarse_indices: several per lobe, where the lobes
+  // are far apart fewer of the grid's speeds), in runs of 8 taken by the threads as they come
+  // free (the low speeds cost the most: more intervals per tooth period); each run's first speed
+  // is searched from the bottom, the others from their neighbour's critical depth.
+  const std::vector<std::size_t> coarse = table_coarse_indices(sc, c);
   constexpr std::size_t kRun = 8;
-  const std::size_t runs = (rpms.size() + kRun - 1) / kRun;
+  const std::size_t runs = (coarse.size() + kRun - 1) / kRun;
   const std::size_t threads = std::min<std::size_t>(std::max(1u, jobs), runs);
   parallel_for(runs, static_cast<unsigned>(threads), [&](std::size_t chunk) {
-    const std::size_t b = chunk * kRun, end = std::min(rpms.size(), b + kRun);
+    const std::size_t b = chunk * kRun, end = std::min(coarse.size(), b + kRun);
     double guess = 0.0;
-    for (std::size_t i = b; i < end; ++i) {
-      if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
-      const double rpm = rpms[i];
-      const int m = sdm_default_intervals(sc, rpm);
-      const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq, &e) > 1.0; };
-      pts[i] = bisect_near(rpm, guess, start, 0.01, unstable);
-      guess = pts[i].critical_depth_m;
+    for (std::size_t k = b; k < end; ++k) {
+      pts[coarse[k]] = solve(coarse[k], guess);
+      guess = pts[coarse[k]].critical_depth_m;
     }
   });
+  // Between them, level by level: the middle speed of each gap is computed; where it lies on the
+  // line through the gap's ends (within kTableInterpolation of its depth) both halves are
+  // interpolated, otherwise each half is a gap of the next level. A lobe's cusp between two
+  // speeds lies above their line, so the gaps around the peaks (the stable speeds the control
+  // looks for) are refined down to the grid.
+  std::size_t computed = coarse.size();
+  std::vector<std::pair<std::size_t, std::size_t>> gaps;
+  for (std::size_t k = 0; k + 1 < coarse.size(); ++k) {
+    if (coarse[k + 1] - coarse[k] >= 2) gaps.emplace_back(coarse[k], coarse[k + 1]);
+  }
+  const auto depth_of = [&](std::size_t i) { return pts[i].critical_depth_m; };
+  const auto lerp = [&](std::size_t a, std::size_t b, std::size_t i) {
+    const double w = static_cast<double>(i - a) / static_cast<double>(b - a);
+    return (1.0 - w) * depth_of(a) + w * depth_of(b);
+  };
+  while (!gaps.empty()) {
+    parallel_for(gaps.size(), static_cast<unsigned>(std::min<std::size_t>(std::max(1u, jobs), gaps.size())),
+                 [&](std::size_t g) {
+                   const auto [a, b] = gaps[g];
+                   const std::size_t mid = (a + b) / 2;
+                   const bool fa = std::isfinite(depth_of(a)), fb = std::isfinite(depth_of(b));
+                   const double guess = fa && fb ? lerp(a, b, mid) : (fa ? depth_of(a) : (fb ? depth_of(b) : 0.0));
+                   pts[mid] = solve(mid, guess);
+                 });
+    computed += gaps.size();
+    std::vector<std::pair<std::size_t, std::size_t>> next;
+    for (const auto& [a, b] : gaps) {
+      const std::size_t mid = (a + b) / 2;
+      const double dm = depth_of(mid);
+      const bool all_finite = std::isfinite(depth_of(a)) && std::isfinite(dm) && std::isfinite(depth_of(b));
+      const bool none_finite = !std::isfinite(depth_of(a)) && !std::isfinite(dm) && !std::isfinite(depth_of(b));
+      const bool on_line = all_finite && std::abs(dm - lerp(a, b, mid)) <= kTableInterpolation * dm;
+      if (on_line || none_finite) {
+        for (std::size_t i = a + 1; i < b; ++i) {
+          if (i == mid) continue;
+          const std::size_t l = i < mid ? a : mid, r = i < mid ? mid : b;
+          pts[i] = {rpms[i], none_finite ? kInf : lerp(l, r, i), 0.0};
+        }
+        continue;
+      }
+      if (mid - a >= 2) next.emplace_back(a, mid);
+      if (b - mid >= 2) next.emplace_back(mid, b);
+    }
+    gaps.swap(next);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double deepest = 0.0, at = 0.0;
   for (const LobePoint& p : pts) {
@@ -558,9 +634,11 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   const double deg = 180.0 / kPi;
   const std::string which = given != nullptr ? fmt::format("the engagement measured in the cut, {:.1f} to {:.1f} deg from a feed at {:.0f} deg", e.entry * deg, e.exit * deg, e.feed_angle * deg)
                                              : std::string("the straight cut's engagement");
-  say(fmt::format("stability table ({}): {} speeds by sdm in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
+  const std::string how = computed == pts.size() ? "by sdm" : fmt::format("({} by sdm, the others on the line between two within {:g} %)", computed, 100.0 * kTableInterpolation);
+  say(fmt::format("stability table ({}): {} speeds {} in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
                   "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
-                  which, pts.size(), c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+                  which, pts.size(), how, c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+  t.computed = computed;
   return t;
 }
 

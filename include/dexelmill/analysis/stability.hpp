@@ -93,6 +93,17 @@ StabilityTable stability_table(const StabilityProblem& problem, const ControlPar
                                std::string* note = nullptr, unsigned jobs = 1,
                                const std::atomic<bool>* cancel = nullptr, const Engagement* engagement = nullptr);
 
+// The table is computed at a subset of its speeds and interpolated between them where that holds:
+// the speeds of table_coarse_indices first (kTableSpeedsPerLobe per lobe at the highest mode's
+// lobe spacing, rpm^2 p / (60 f) with p principal periods per revolution, and no fewer than the
+// grid where the lobes are narrower), then the middle of each gap between two, until the middle
+// lies on the line through the gap's ends within kTableInterpolation of its depth (the halves are
+// then interpolated). The search's own tolerance is 1 % (a bracket's midpoint: 0.5 %); the
+// control's margin is 20 %.
+inline constexpr double kTableSpeedsPerLobe = 8.0;
+inline constexpr double kTableInterpolation = 0.015;
+std::vector<std::size_t> table_coarse_indices(const StabilityProblem& problem, const ControlParams& control);
+
 // Zeroth-order absolute minimum of the critical depth over all spindle speeds: 1 / (2 max Re L);
 // for the problem's straight cut, or the engagement given.
 double zoa_minimum_depth(const StabilityProblem& problem, const Engagement* engagement = nullptr);
