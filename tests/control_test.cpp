@@ -676,7 +676,10 @@ namespace dexelmill {
 TEST(StabilityTable, InterpolatedSpeedsAgreeWithSdmAtEverySpeed) {
   Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml");
 #if defined(__SANITIZE_ADDRESS__)
-  sc.control.speeds = 41;  // the same checks on a coarser grid (201 speeds twice took minutes)
+  // The same checks and grid spacing (60 rev/min) over 12000-15000 rev/min: the whole range's four
+  // tables would take minutes under AddressSanitizer.
+  sc.control.rpm_min = 12000.0;
+  sc.control.speeds = 51;
 #endif
   const StabilityProblem problem = sc.straight_cut();
   const Engagement pass{-0.5 * std::numbers::pi, std::asin(-0.9), 0.0};
