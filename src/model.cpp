@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <type_traits>
 #include "text.hpp"
 
@@ -147,6 +148,16 @@ void Model::validate() const {
   check("workpiece.y", workpiece.y_begin, "workpiece.y[0]");
   check("workpiece.y", workpiece.y_end, "workpiece.y[1]");
   check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin, 100.0, "m (after y[0])", true);
+  // A workpiece narrower than workpiece.spacing's lower bound (1 um) holds no dexel line worth the
+  // name, and its line indices (extent / spacing) would lose all precision (a fuzzed 5e-109 m).
+  for (const auto& [name, lo, hi] : {std::tuple{"workpiece.x", workpiece.x_begin, workpiece.x_end},
+                                     std::tuple{"workpiece.y", workpiece.y_begin, workpiece.y_end}}) {
+    if (!(hi - lo >= kMinWorkpieceExtent)) {
+      throw ConfigError(text::format("{} = [{:g}, {:g}] m is {:g} m wide: allowed at least {:g} m (the outline's "
+                                     "extent where workpiece.outline is given)",
+                                     name, lo, hi, hi - lo, kMinWorkpieceExtent));
+    }
+  }
   check("workpiece.capacity", static_cast<double>(workpiece.capacity));
   check("workpiece.dexels", workpiece.initial_dexels);
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,

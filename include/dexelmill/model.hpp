@@ -32,6 +32,8 @@ const char* to_string(Scheme scheme) noexcept;
 
 // Most memory the general workpiece (DexelGrid) may take, bytes.
 inline constexpr double kMaxGridBytes = 2.0e9;
+// The smallest extent of the workpiece in x and y (m): workpiece.spacing's lower bound.
+inline constexpr double kMinWorkpieceExtent = 1.0e-6;
 
 struct Model {
   ToolParams tool;
