@@ -25,6 +25,13 @@ double thread_cpu_seconds() noexcept {
 }
 
 namespace {
+// The path speed the scenario asks for at time t (m/s): the straight path's feed, the programme's
+// move's F, -1 on a rapid or a dwell (no programmed feed).
+double feed_at(const Scenario& sc, double t) {
+  if (sc.straight()) return sc.feed;
+  const PathSegment& seg = sc.program.segment(sc.program.segment_at(t));
+  return seg.kind == PathSegment::Kind::feed || seg.kind == PathSegment::Kind::arc ? seg.speed : -1.0;
+}
 // The out-of-cut share of a stable cut by geometry, for the chatter criterion; -1 where the
 // engagement is not defined (a path not along +x).
 double nominal_out_of_cut(const Scenario& sc) {
@@ -213,16 +220,9 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       in.spindle_rpm = spindle;
     }
     const bool was_flagged = po.chatter.on;
-    // The programme's path speed at scale 1 (as LinuxCNC's motion.requested-vel): the segment's F.
-    double programmed_feed = -1.0;
-    if (control) {
-      if (scenario.straight()) {
-        programmed_feed = scenario.feed;
-      } else {
-        const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(path_t));
-        if (seg.kind == PathSegment::Kind::feed || seg.kind == PathSegment::Kind::arc) programmed_feed = seg.speed;
-      }
-    }
+    // The programme's path speed at scale 1 (as LinuxCNC's motion.requested-vel): the segment's F;
+    // unknown (-1) on a rapid or a dwell.
+    const double programmed_feed = control ? feed_at(scenario, path_t) : -1.0;
     const Result r = process.update(
         {in.u_x, in.u_y, direction * in.spindle_rpm, in.depth, programmed_rpm, programmed_feed}, po);
     if (tables) tables->serve(po, process);
@@ -261,14 +261,10 @@ RunResult run(const Scenario& scenario, const RunOptions& options) {
       if (seg.kind == PathSegment::Kind::rapid && sideways) s.rapid_in_material = {out.t, out.x, out.y, seg.line};
     }
     if (out.chip_max > s.largest_chip.max_m) {
-      double speed = scenario.feed;
-      int line = 0;
-      if (!scenario.straight()) {
-        const PathSegment& seg = scenario.program.segment(scenario.program.segment_at(out.t - 0.5 * cycle));
-        const bool feeding = seg.kind == PathSegment::Kind::feed || seg.kind == PathSegment::Kind::arc;
-        speed = feeding ? seg.speed : 0.0;
-        line = seg.line;
-      }
+      // The move that ran during this cycle (the end of the previous one).
+      const double at = out.t - 0.5 * cycle;
+      const double speed = std::max(0.0, feed_at(scenario, at));
+      const int line = scenario.straight() ? 0 : scenario.program.segment(scenario.program.segment_at(at)).line;
       const double turns_per_tooth_s = std::abs(in.spindle_rpm) / 60.0 * scenario.model.tool.teeth;
       s.largest_chip = {out.chip_max, out.t, turns_per_tooth_s > 0.0 ? std::abs(speed) / turns_per_tooth_s : 0.0, line};
     }
