@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <complex>
+#include <random>
 
 #include "dexelmill/analysis/chatter.hpp"
 #include "dexelmill/validation/dynamic_validation.hpp"
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
+#include "../src/analysis/dominant_eigenvalue.hpp"
 
 using namespace dexelmill;
 using namespace dexelmill::analysis;
@@ -276,3 +280,55 @@ TEST(Lobes, SdmWithOneDelayPerToothAgreesWithTheTimeDomainForVariablePitch) {
   const double a_variable = lobes_sdm(variable_pitch(4, {70, 110, 70}), at1000)[0].critical_depth_m;
   EXPECT_GT(a_variable, 1.5 * a_uniform);
 }
+
+namespace dexelmill {
+
+// The spectral radius sdm decides stability with is Arnoldi's largest Ritz value
+// (src/analysis/dominant_eigenvalue.hpp). Against all eigenvalues (Eigen's QR) on matrices with a
+// monodromy's kind of spectrum, made non-normal by a random similarity: a complex pair of modulus
+// r in [0.8, 1.2], a second pair within 1e-3..1e-6 of that modulus below it (the closest case for
+// the method), a real multiplier of 0.7 and a cluster within 0.3 of zero; n from 25 to 385. The
+// modulus within 1e-8 of QR's (the residual asked for is 1e-10; the similarity's condition
+// number, below some 10^2 here, scales the difference) and the same angle within 1e-6 rad.
+TEST(Lobes, ArnoldiFindsTheLargestEigenvalueAsQrDoes) {
+  std::mt19937 rng(2026);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  int by_arnoldi = 0;
+  Eigen::Index max_steps = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int n = 25 + 15 * trial;
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, n);
+    const double r = 0.8 + 0.4 * pos(rng), th = 0.1 + 3.0 * pos(rng);
+    const double r2 = r * (1.0 - std::pow(10.0, -3.0 - 3.0 * pos(rng))), th2 = 0.1 + 3.0 * pos(rng);
+    const auto pair = [&](int at, double m, double a) {
+      B(at, at) = m * std::cos(a);
+      B(at, at + 1) = -m * std::sin(a);
+      B(at + 1, at) = m * std::sin(a);
+      B(at + 1, at + 1) = m * std::cos(a);
+    };
+    pair(0, r, th);
+    pair(2, r2, th2);
+    B(4, 4) = 0.7;
+    for (int i = 5; i < n; ++i) {
+      B(i, i) = 0.3 * u(rng);
+      for (int j = i + 1; j < std::min(n, i + 3); ++j) B(i, j) = 0.2 * u(rng);
+    }
+    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) S(i, j) += 0.3 * u(rng) / std::sqrt(static_cast<double>(n));
+    const Eigen::MatrixXd Z = S * B * S.inverse();
+    const std::complex<double> qr = analysis::largest_of(Z.eigenvalues());
+    Eigen::Index steps = 0;
+    const std::complex<double> ar = analysis::dominant_eigenvalue(Z, &steps);
+    if (steps > 0) ++by_arnoldi;
+    max_steps = std::max(max_steps, steps);
+    EXPECT_NEAR(std::abs(ar), std::abs(qr), 1e-8 * std::abs(qr)) << "n = " << n << ", r = " << r << ", r2 = " << r2;
+    EXPECT_NEAR(std::abs(std::arg(ar)), std::abs(std::arg(qr)), 1e-6) << "n = " << n;
+    EXPECT_NEAR(std::abs(ar), r, 1e-8 * r) << "n = " << n;  // the pair put there
+  }
+  // The method itself answered (not its fallback to QR) in most trials.
+  std::printf("Arnoldi converged in %d of 24 matrices, at most %ld steps\n", by_arnoldi, static_cast<long>(max_steps));
+  EXPECT_GE(by_arnoldi, 20);
+}
+
+}  // namespace dexelmill

@@ -11,6 +11,7 @@
 #include <limits>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "dominant_eigenvalue.hpp"
 #include "lobe_search.hpp"
 
 namespace dexelmill::analysis {
@@ -18,6 +19,7 @@ namespace dexelmill::analysis {
 using namespace search;
 
 namespace {
+
 
 using cd = std::complex<double>;
 
@@ -277,8 +279,11 @@ double sdm_evaluation_seconds(const StabilityProblem& sc, double rpm, int interv
   const double steps = m * teeth;
   const double n = 2.0 * M + m * H;  // the history spans about one (the longest) delay
   // Calibrated here: Table 2 at 800 intervals (n = 802) took 9.5 s per speed (20 evaluations) on
-  // one core; 16 modes at 200 intervals (n = 434) 0.22 s per evaluation, 4 modes (n = 194) 0.014 s.
-  return (steps * (8.0 * M * M * n + n * M) + n * n * n) / 1e9;
+  // one core; 16 modes at 200 intervals (n = 434) 0.22 s per evaluation, 4 modes (n = 194) 0.014 s,
+  // with all eigenvalues (n^3 here). Arnoldi's at most kArnoldiSteps (90) steps cost 180 n^2 +
+  // 16200 n flops against QR's 10 n^3: 18 n^2 + 1620 n here (its worst; most converge sooner).
+  const double eigen = n <= static_cast<double>(kArnoldiMinRows) ? n * n * n : std::min(n * n * n, 18.0 * n * n + 1620.0 * n);
+  return (steps * (8.0 * M * M * n + n * M) + eigen) / 1e9;
 }
 
 std::vector<std::size_t> table_coarse_indices(const StabilityProblem& sc, const ControlParams& c) {
@@ -463,15 +468,14 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
     if (history > 1) next.middleRows(ny + H, (history - 1) * H) = Z.middleRows(ny, (history - 1) * H);
     Z.swap(next);
   }
-  const Eigen::VectorXcd mu = Z.eigenvalues();
-  Eigen::Index k = 0;
-  const double rho = mu.cwiseAbs().maxCoeff(&k);
+  const std::complex<double> mu_max = dominant_eigenvalue(Z);
+  const double rho = std::abs(mu_max);
   if (chatter_frequency != nullptr) {
     // The eigenvalue fixes w only up to multiples of the tooth frequency: w = +-arg(mu)/tau +
     // 2 pi j / tau. Take the alias at which the regenerative loop has the most negative real
     // response (largest Re of the zeroth-order eigenvalue), where chatter physically occurs.
     const double tau = period;  // aliases are 2 pi / period apart
-    const double base = std::abs(std::arg(mu(k))) / tau;
+    const double base = std::abs(std::arg(mu_max)) / tau;
     double wmax = 0.0;
     for (const auto& o : osc) wmax = std::max(wmax, o.omega);
     const auto a0 = mean_directional_matrix(sc.model.cutting, teeth, e);
