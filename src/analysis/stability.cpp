@@ -415,6 +415,8 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
   Eigen::MatrixXd aug = Eigen::MatrixXd::Zero(2 * ny, 2 * ny);
   std::vector<Eigen::MatrixXd> R(groups.size()), B(by_direction ? groups.size() : 0);
   Eigen::MatrixXd next(n, n);
+  Eigen::MatrixXd E, E_free;
+  bool have_free = false;
   for (int i = 0; i < intervals; ++i) {
     // Each group's directional matrix averaged over the interval: q -> q'' gains R_g.
     const double t0 = i * dt;
@@ -436,16 +438,27 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
     }
     // y' = A y - sum_g R~_g q(t - delay_g), A = L + R~: over the interval, with the delayed
     // values held, y_{i+1} = exp(A dt) y_i + int_0^dt exp(A s) ds B_g q_g, B_g = [0; -R_g].
-    aug.setZero();
-    aug.topLeftCorner(ny, ny) = L;
-    aug.block(M, 0, M, M) += R_sum;
-    aug.topRightCorner(ny, ny).setIdentity();
-    const Eigen::MatrixXd E = (aug * dt).exp();
-    const Eigen::MatrixXd Pi = E.topLeftCorner(ny, ny);
-    const Eigen::MatrixXd Phi = E.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
+    // With no tooth in the cut over the interval (most of them at a low immersion) A is the free
+    // structure's L: its exponential, the same for all such intervals, is computed once.
+    const bool free_flow = R_sum.isZero(0.0);
+    if (!free_flow || !have_free) {
+      aug.setZero();
+      aug.topLeftCorner(ny, ny) = L;
+      aug.block(M, 0, M, M) += R_sum;
+      aug.topRightCorner(ny, ny).setIdentity();
+      E = (aug * dt).exp();
+      if (free_flow) {
+        E_free = E;
+        have_free = true;
+      }
+    }
+    const Eigen::MatrixXd& Ei = free_flow ? E_free : E;
+    const auto Pi = Ei.topLeftCorner(ny, ny);
+    const auto Phi = Ei.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
     next.topRows(ny) = Pi * Z.topRows(ny);
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const DelayGroup& d = groups[g];
+      if (R[g].isZero(0.0)) continue;  // this group's teeth are out of the cut: no delayed term
       if (!by_direction) {
         const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
         next.topRows(ny) += Q * ((1.0 - d.weight) * Z.middleRows(row_of(d.back), M) +
