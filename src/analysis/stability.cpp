@@ -20,7 +20,6 @@ using namespace search;
 
 namespace {
 
-
 using cd = std::complex<double>;
 
 // Integrals of cos^2, sin^2 and sin cos over [a, b].
