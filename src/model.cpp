@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <tuple>
 #include <type_traits>
 #include "text.hpp"
 
@@ -144,20 +143,17 @@ void Model::validate() const {
 
   check("workpiece.x", workpiece.x_begin, "workpiece.x[0]");
   check("workpiece.x", workpiece.x_end, "workpiece.x[1]");
-  check("workpiece.x[1]", workpiece.x_end, workpiece.x_begin, 100.0, "m (after x[0])", true);
+  // The far side at least kMinWorkpieceExtent after the near one: a narrower workpiece holds no
+  // dexel line worth the name, and its line indices (extent / spacing) lose all precision (a
+  // fuzzed 5e-109 m). An outline's bounding box stands for x and y here.
+  const auto after = [](const char* near) {
+    return text::format("m (at least {:g} m after {}; workpiece.outline's extent where the outline is given)",
+                        kMinWorkpieceExtent, near);
+  };
+  check("workpiece.x[1]", workpiece.x_end, workpiece.x_begin + kMinWorkpieceExtent, 100.0, after("x[0]").c_str());
   check("workpiece.y", workpiece.y_begin, "workpiece.y[0]");
   check("workpiece.y", workpiece.y_end, "workpiece.y[1]");
-  check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin, 100.0, "m (after y[0])", true);
-  // A workpiece narrower than workpiece.spacing's lower bound (1 um) holds no dexel line worth the
-  // name, and its line indices (extent / spacing) would lose all precision (a fuzzed 5e-109 m).
-  for (const auto& [name, lo, hi] : {std::tuple{"workpiece.x", workpiece.x_begin, workpiece.x_end},
-                                     std::tuple{"workpiece.y", workpiece.y_begin, workpiece.y_end}}) {
-    if (!(hi - lo >= kMinWorkpieceExtent)) {
-      throw ConfigError(text::format("{} = [{:g}, {:g}] m is {:g} m wide: allowed at least {:g} m (the outline's "
-                                     "extent where workpiece.outline is given)",
-                                     name, lo, hi, hi - lo, kMinWorkpieceExtent));
-    }
-  }
+  check("workpiece.y[1]", workpiece.y_end, workpiece.y_begin + kMinWorkpieceExtent, 100.0, after("y[0]").c_str());
   check("workpiece.capacity", static_cast<double>(workpiece.capacity));
   check("workpiece.dexels", workpiece.initial_dexels);
   check("workpiece.dexels", workpiece.initial_dexels, 1.0,

@@ -70,8 +70,8 @@ TEST(Scenario, CrossFieldChecks) {
   expect_error("[workpiece]\ndexels = 300\ncapacity = 200\n", {"workpiece.dexels = 300", "capacity"});
   expect_error("[workpiece]\nx = [0.2, 0.1]\n", {"workpiece.x[1] = 0.1", "after x[0]"});
   // The fuzzer's workpiece (fuzz/corpus/scenario/degenerate_workpiece_width) and a tiny outline.
-  expect_error("[workpiece]\nx = [0.0, 5e-109]\n", {"workpiece.x = [0, 5e-109] m", "at least 1e-06 m"});
-  expect_error("[workpiece]\noutline = [[0.0, 0.0], [1e-7, 0.0], [1e-7, 1e-7]]\n", {"workpiece.x = [0, 1e-07] m", "at least 1e-06 m"});
+  expect_error("[workpiece]\nx = [0.0, 5e-109]\n", {"workpiece.x[1] = 5e-109", "at least 1e-06 m after x[0]"});
+  expect_error("[workpiece]\noutline = [[0.0, 0.0], [1e-7, 0.0], [1e-7, 1e-7]]\n", {"workpiece.x[1] = 1e-07", "workpiece.outline's extent"});
   expect_error("[simulation]\ndt = 1e-3\nduration = 1e-4\n", {"simulation.duration", "shorter than one cycle"});
   expect_error("[tool]\nteeth = 3\npitch_deg = [100, 100, 100]\n", {"tool.pitch_deg adds up to 300"});
   expect_error("[tool]\nteeth = 3\npitch_deg = [180, 180]\n", {"tool.pitch_deg has 2 elements"});

@@ -36,7 +36,6 @@ inline double line_index_held(double x) noexcept { return x > 1e9 ? 1e9 : (x > -
 inline int line_floor(double x) noexcept { return static_cast<int>(std::floor(line_index_held(x))); }
 inline int line_ceil(double x) noexcept { return static_cast<int>(std::ceil(line_index_held(x))); }
 
-
 // The default spacing of the lines (workpiece.spacing): the tool radius over this.
 inline constexpr double kDefaultSpacingPerRadius = 50.0;
 
