@@ -81,7 +81,7 @@ target_link_libraries(dexelmill_config PUBLIC dexelmill PRIVATE tomlplusplus::to
 
 # The frequency-domain stability solvers (zoa, sdm) and the chatter control's stability table, on
 # a StabilityProblem: the core and nothing of the configuration (the CNC adapters link it).
-add_library(dexelmill_stability src/analysis/stability.cpp src/analysis/engagement_tables.cpp)
+add_library(dexelmill_stability src/analysis/stability.cpp src/analysis/sdm.cpp src/analysis/engagement_tables.cpp)
 target_include_directories(dexelmill_stability PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_stability PRIVATE ${DEXELMILL_WARNINGS})
 target_link_libraries(dexelmill_stability PUBLIC dexelmill PRIVATE fmt::fmt Threads::Threads)

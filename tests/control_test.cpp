@@ -671,8 +671,9 @@ namespace dexelmill {
 // towards the lobes' cusps down to the grid) and interpolates between them. Against sdm at every
 // speed of the grid (lobes_sdm, the search to 0.4 %), for the finishing pass's set-up (N 4, one
 // 800 Hz mode, 3000-15000 rev/min: 5 lobes) in a slot and in the 5 % pass: every speed within
-// 3 % (the interpolation's 1.5 %, the table's own search to 1 %, the reference's to 0.4 %), and
-// fewer than two thirds of the speeds computed.
+// 3 % (the interpolation's 1.5 % at a gap's middle and somewhat more between, the table's own
+// search to 0.5 % with the split form of sdm, within 0.06 % of the exact one, the reference's to
+// 0.4 %), and fewer than two thirds of the speeds computed.
 TEST(StabilityTable, InterpolatedSpeedsAgreeWithSdmAtEverySpeed) {
   Scenario sc = load_scenario(kSource + "/examples/finishing_pass.toml");
 #if defined(__SANITIZE_ADDRESS__)

@@ -11,6 +11,7 @@
 #include "dexelmill/analysis/lobes.hpp"
 #include "dexelmill/analysis/run.hpp"
 #include "../src/analysis/dominant_eigenvalue.hpp"
+#include "../src/analysis/sdm.hpp"
 
 using namespace dexelmill;
 using namespace dexelmill::analysis;
@@ -233,6 +234,80 @@ TEST(Lobes, SdmWithTheDisplacementHistoryIsTheModalOne) {
       }
     }
   }
+}
+
+namespace {
+// The depth (m) at which a spectral radius crosses one, bisected in the logarithm to 1e-5 between
+// depths where it is below and above one.
+template <class Rho>
+double crossing(Rho&& rho, double lo, double hi) {
+  while (rho(lo) > 1.0) lo *= 0.5;
+  while (rho(hi) <= 1.0) hi *= 2.0;
+  while (hi / lo > 1.0 + 1e-5) {
+    const double mid = std::sqrt(lo * hi);
+    (rho(mid) > 1.0 ? hi : lo) = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+}  // namespace
+
+// The split form of sdm (src/analysis/sdm.hpp: Strang's splitting of the interval map, applied
+// matrix-free inside Arnoldi), which the stability table uses, against the exact form: critical
+// depths (the crossing of rho = 1, bisected to 1e-5) on one mode in x (Table 2, slot), five modes
+// in x and y at a slot, 10 % immersion, a 30 deg helix and a variable pitch, and the aluminium
+// finishing pass's 800 Hz mode at 5 % immersion, at speeds from the lobes' flanks to their peaks.
+// The splitting's error is of the second order in the interval, as the discretisation's own
+// (tooth period / m): within 0.3 %, the converged default's own resolution error
+// (Lobes.SdmDefaultResolutionIsConverged) and a tenth of the table's 0.5 % search.
+TEST(Lobes, SplitSdmAgreesWithTheExactOne) {
+  struct Case {
+    std::string name;
+    Scenario sc;
+    std::vector<double> rpms;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"table 2", table2_scenario(), {300.0, 600.0, 900.0}});
+  Scenario five = load_scenario(std::string(DEXELMILL_EXAMPLES) + "/modal_xy.toml");
+  const double f[] = {600, 660, 1450, 2100, 2900}, k[] = {2e7, 3e7, 4e7, 6e7, 9e7};
+  for (int i = 0; i < 5; ++i) five.model.structure.modes[static_cast<std::size_t>(i)] = {i % 2, f[i], 0.03, k[i]};
+  five.model.structure.mode_count = 5;
+  cases.push_back({"five modes, slot", five, {6000.0, 9000.0}});
+  Scenario low = five;
+  low.model.workpiece.y_end = -0.008;  // 10 % up-milling
+  cases.push_back({"five modes, 10 %", low, {9000.0}});
+#if !defined(__SANITIZE_ADDRESS__)  // the exact form's helix and variable pitch take minutes there
+  Scenario helix = five;
+  helix.model.tool.helix = 30.0 * M_PI / 180.0;
+  cases.push_back({"five modes, helix", helix, {9000.0}});
+  Scenario vp = five;
+  vp.model.tool.pitch = {};
+  const double p[] = {0.0, 80.0, 180.0, 260.0};
+  for (int j = 1; j < 4; ++j) vp.model.tool.pitch[static_cast<std::size_t>(j)] = (p[j] - p[j - 1]) * M_PI / 180.0;
+  cases.push_back({"five modes, variable pitch", vp, {9000.0}});
+#endif
+  cases.push_back({"finishing pass", load_scenario(std::string(DEXELMILL_EXAMPLES) + "/finishing_pass.toml"), {6000.0, 7000.0, 12000.0}});
+  double worst = 0.0;
+  for (const Case& c : cases) {
+    const StabilityProblem problem = c.sc.straight_cut();
+    for (double rpm : c.rpms) {
+      const int m = sdm_default_intervals(problem, rpm);
+      const double exact = crossing([&](double a) { return sdm_spectral_radius(problem, rpm, a, m); }, 1e-3, 4e-3);
+      const double split = crossing([&](double a) { return sdm_split_spectral_radius(problem, rpm, a, m); }, 1e-3, 4e-3);
+      const double err = split / exact - 1.0;
+      worst = std::max(worst, std::abs(err));
+      std::printf("split sdm, %s at %g rev/min: %.4f mm, exact %.4f mm (%+.3f %%)\n", c.name.c_str(), rpm, split * 1e3,
+                  exact * 1e3, 100.0 * err);
+      EXPECT_NEAR(split, exact, 0.003 * exact) << c.name << " at " << rpm << " rev/min";
+      // Its Arnoldi (a residual of 1e-7, lean checks, restarts) against all eigenvalues of the
+      // same monodromy formed column by column, at the critical depth: within 1e-6 (the residual
+      // times the eigenvector's condition, of order 10 for these matrices).
+      sdm::SplitMonodromy z(problem, rpm, m, engagement_of(problem));
+      const std::complex<double> arnoldi = z.dominant(split);
+      const std::complex<double> qr = largest_of(z.matrix(split).eigenvalues());
+      EXPECT_NEAR(std::abs(arnoldi), std::abs(qr), 1e-6 * std::abs(qr)) << c.name << " at " << rpm << " rev/min";
+    }
+  }
+  std::printf("split sdm: largest difference %.3f %%\n", 100.0 * worst);
 }
 
 TEST(Lobes, ZoaRefusesVariablePitch) {

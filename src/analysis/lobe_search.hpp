@@ -142,6 +142,100 @@ LobePoint bisect_near(double rpm, double guess, double start, double rel_tol, Un
   return {rpm, a, f};
 }
 
+// The critical depth near `guess` from the multiplier itself (the stability table's search, where
+// a speed's neighbour is often far off: dense lobes at low speed): g(a) = log |mu(a)| is negative
+// where stable, positive where unstable and smooth between the lobes' kinks, so the secant through
+// the last two depths (in log a) predicts the change of stability: steps from the guess, at least
+// doubling in log a, until the sign changes; then within the bracket the secant's estimate and a
+// step of half the tolerance beyond it towards the change (where the estimate is good, the two
+// close the bracket), bisection where two steps did not halve it. The same result as bisect_near
+// to the tolerance ([lo, hi] within rel_tol of hi, the midpoint), its guards below at a half and
+// three quarters, its fallback to the full scan. mu_of(a): the multiplier of largest modulus;
+// freq_of(mu): its chatter frequency (rad/s).
+template <class Multiplier, class Frequency>
+LobePoint secant_near(double rpm, double guess, double start, double rel_tol, Multiplier&& mu_of, Frequency&& freq_of) {
+  const auto unstable = [&](double a, double* f) {
+    const std::complex<double> mu = mu_of(a);
+    if (f != nullptr) *f = freq_of(mu);
+    return std::abs(mu) > 1.0;
+  };
+  double f = 0.0;
+  if (!(guess > 0.0) || !std::isfinite(guess)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+  const auto g_of = [&](double a, std::complex<double>* mu) {
+    *mu = mu_of(a);
+    return std::log(std::abs(*mu));
+  };
+  std::complex<double> mu0, mu1, mu_hi;
+  double a0 = std::min(guess, kMaxSearchDepth);
+  double g0 = g_of(a0, &mu0);
+  const double dir = g0 > 0.0 ? -1.0 : 1.0;  // down from an unstable guess, up from a stable one
+  double step = dir * std::log(1.05);
+  double a1 = a0 * std::exp(step);
+  double g1 = g_of(a1, &mu1);
+  while ((g0 > 0.0) == (g1 > 0.0)) {
+    // Towards the secant's zero beyond a1 (a fifth past it, to bracket it), at least the last
+    // step again and at most four times it; twice the step where g moved away from zero.
+    double next = 2.0 * step;
+    if (std::abs(g1) < std::abs(g0)) {
+      const double to_zero = std::abs(g1 * step / (g1 - g0));
+      next = dir * std::clamp(1.2 * to_zero, std::abs(step), 4.0 * std::abs(step));
+    }
+    a0 = a1;
+    g0 = g1;
+    mu0 = mu1;
+    step = next;
+    a1 = a0 * std::exp(step);
+    if (a1 > kMaxSearchDepth) {
+      if (dir > 0.0) return {rpm, kInf, 0.0};
+      a1 = kMaxSearchDepth;
+    }
+    if (a1 < 0.5 * start) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+    g1 = g_of(a1, &mu1);
+  }
+  double lo = a0, glo = g0, hi = a1, ghi = g1;
+  mu_hi = mu1;
+  if (g0 > 0.0) {
+    std::swap(lo, hi);
+    std::swap(glo, ghi);
+    mu_hi = mu0;
+  }
+  bool nudge = false, last_unstable = false;
+  double last = 0.0;
+  int slow = 0;
+  while ((hi - lo) > rel_tol * hi) {
+    const double width = hi - lo;
+    double x = 0.0;
+    if (slow >= 2) {
+      x = 0.5 * (lo + hi);
+      nudge = false;
+      slow = 0;
+    } else if (nudge) {
+      x = last * (last_unstable ? 1.0 - 0.5 * rel_tol : 1.0 + 0.5 * rel_tol);
+      nudge = false;
+    } else {
+      x = std::exp(std::log(lo) - glo * (std::log(hi) - std::log(lo)) / (ghi - glo));
+      nudge = true;
+    }
+    x = std::clamp(x, lo + 0.02 * width, hi - 0.02 * width);
+    std::complex<double> mu;
+    const double g = g_of(x, &mu);
+    last = x;
+    last_unstable = g > 0.0;
+    if (g > 0.0) {
+      hi = x;
+      ghi = g;
+      mu_hi = mu;
+    } else {
+      lo = x;
+      glo = g;
+    }
+    slow = hi - lo > 0.5 * width ? slow + 1 : 0;
+  }
+  const double a = 0.5 * (lo + hi);
+  if (unstable(0.75 * a, nullptr) || unstable(0.5 * a, nullptr)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+  return {rpm, a, freq_of(mu_hi)};
+}
+
 template <class PerSpeed>
 std::vector<LobePoint> sweep(const LobeOptions& opt, PerSpeed&& per_speed) {
   std::vector<LobePoint> out(opt.rpms.size());

@@ -11,7 +11,9 @@
 #include <limits>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "directional_matrix.hpp"
 #include "dominant_eigenvalue.hpp"
+#include "sdm.hpp"
 #include "lobe_search.hpp"
 
 namespace dexelmill::analysis {
@@ -21,54 +23,8 @@ using namespace search;
 namespace {
 
 using cd = std::complex<double>;
-
-// Integrals of cos^2, sin^2 and sin cos over [a, b].
-struct TrigIntegrals {
-  double c2 = 0.0, s2 = 0.0, sc = 0.0;
-};
-TrigIntegrals integrate(double a, double b) {
-  TrigIntegrals t;
-  if (b <= a) return t;
-  t.c2 = 0.5 * (b - a) + 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
-  t.s2 = 0.5 * (b - a) - 0.25 * (std::sin(2.0 * b) - std::sin(2.0 * a));
-  t.sc = 0.5 * (std::sin(b) * std::sin(b) - std::sin(a) * std::sin(a));
-  return t;
-}
-
-// The directional matrix integrated over an angle range: H = int g(phi) [..] dphi.
-Eigen::Matrix2d directional(const ForceLaw& law, const TrigIntegrals& t) {
-  Eigen::Matrix2d h;
-  h << -law.kr * t.c2 + law.kt * t.sc, -law.kr * t.sc + law.kt * t.s2,
-      -law.kr * t.sc - law.kt * t.c2, -law.kr * t.s2 - law.kt * t.sc;
-  return h;
-}
-
-// A directional matrix of the feed's frame (force and displacement along and across the feed) in
-// x and y: R H R^T with R the turn by the feed angle.
-Eigen::Matrix2d to_xy(const Eigen::Matrix2d& h, double feed_angle) {
-  if (feed_angle == 0.0) return h;
-  Eigen::Matrix2d rot;
-  rot << std::cos(feed_angle), -std::sin(feed_angle), std::sin(feed_angle), std::cos(feed_angle);
-  return rot * h * rot.transpose();
-}
-
-// Integral of g over [p0, p1] (a span shorter than 2 pi) against the engagement [entry, exit].
-TrigIntegrals engaged(double p0, double p1, Engagement e) {
-  const double shift = 2.0 * kPi * std::floor((p0 + kPi) / (2.0 * kPi));
-  p0 -= shift;
-  p1 -= shift;  // p0 in [-pi, pi)
-  TrigIntegrals total;
-  auto add = [&](double a, double b) {
-    const TrigIntegrals t = integrate(std::max(a, e.entry), std::min(b, e.exit));
-    total.c2 += t.c2;
-    total.s2 += t.s2;
-    total.sc += t.sc;
-  };
-  add(p0, std::min(p1, kPi));
-  if (p1 > kPi) add(p0 - 2.0 * kPi, p1 - 2.0 * kPi);
-  return total;
-}
-
+using directional::integrate;
+using directional::to_xy;
 
 }  // namespace
 
@@ -135,7 +91,7 @@ Frf frf(const StructureParams& s, double omega) {
 
 std::array<std::array<double, 2>, 2> mean_directional_matrix(const ForceLaw& law, int teeth,
                                                              Engagement e) {
-  const Eigen::Matrix2d h = to_xy(directional(law, integrate(e.entry, e.exit)), e.feed_angle) * (teeth / (2.0 * kPi));
+  const Eigen::Matrix2d h = to_xy(directional::matrix(law, integrate(e.entry, e.exit)), e.feed_angle) * (teeth / (2.0 * kPi));
   return {{{h(0, 0), h(0, 1)}, {h(1, 0), h(1, 1)}}};
 }
 
@@ -266,6 +222,15 @@ double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth,
   return sdm_spectral_radius_with(sc, rpm, depth, m, chatter_frequency, given, true);
 }
 
+double sdm_split_spectral_radius(const StabilityProblem& sc, double rpm, double depth, int m,
+                                 double* chatter_frequency, const Engagement* given) {
+  const Engagement e = given != nullptr ? *given : engagement_of(sc);
+  sdm::SplitMonodromy z(sc, rpm, m, e);
+  const std::complex<double> mu = z.dominant(depth);
+  if (chatter_frequency != nullptr) *chatter_frequency = sdm::chatter_frequency(sc, e, mu, z.period());
+  return std::abs(mu);
+}
+
 double sdm_evaluation_seconds(const StabilityProblem& sc, double rpm, int intervals) {
   const auto osc = oscillators(sc.model.structure);
   const double M = static_cast<double>(osc.size());
@@ -306,16 +271,35 @@ std::vector<std::size_t> table_coarse_indices(const StabilityProblem& sc, const 
   return out;
 }
 
+double sdm_split_evaluation_seconds(const StabilityProblem& sc, double rpm) {
+  const auto osc = oscillators(sc.model.structure);
+  const double M = static_cast<double>(osc.size());
+  bool has[2] = {false, false};
+  for (const auto& o : osc) has[o.direction] = true;
+  const double D = (has[0] ? 1.0 : 0.0) + (has[1] ? 1.0 : 0.0);
+  const bool uniform = sc.model.tool.uniform_pitch();
+  const double teeth = sc.model.tool.teeth;
+  const double intervals = sdm_default_intervals(sc, rpm) * (uniform ? 1.0 : teeth);
+  const double n = 2.0 * M + intervals * D;
+  // Calibrated here (one core, 2026-12-22): Arnoldi's steps s grow with the modes (16 for one or
+  // two modes, 35-42 for 16); each step one product, intervals x (M + 2) x 3 ns, and its
+  // orthogonalisation, n s x 1.5 ns; the directional matrices intervals x N x 50 ns. 16 modes at
+  // 3000/8000/15000 rev/min: 1.30/1.23/1.43 ms measured, 1.2/1.2/1.4 ms by this; one mode
+  // (finishing pass) 0.14/0.08/0.07 ms, 0.15/0.09/0.07 ms.
+  const double s = std::min(60.0, 14.0 + 1.7 * M);
+  return s * (intervals * (M + 2.0) * 3e-9 + n * s * 1.5e-9) + intervals * teeth * 50e-9 + 4e-5;
+}
+
 double stability_table_estimated_seconds(const StabilityProblem& sc, const ControlParams& c, unsigned jobs) {
   if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0 || sc.model.structure.kind == StructureKind::rigid) return 0.0;
-  constexpr double kEvaluations = 8.0;  // per speed, warm-started (7-10 measured)
+  constexpr double kEvaluations = 7.0;  // per speed, from the neighbour's depth (secant_near: 5-8)
   // The speeds computed: the coarse ones and, refining towards the cusps, about as many again
   // (none where every speed is coarse).
   const std::vector<std::size_t> coarse = table_coarse_indices(sc, c);
   const double refined = coarse.size() == static_cast<std::size_t>(c.speeds) ? 1.0 : 2.0;
   double total = 0.0;
   for (std::size_t k : coarse) {
-    total += refined * kEvaluations * sdm_evaluation_seconds(sc, c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
+    total += refined * kEvaluations * sdm_split_evaluation_seconds(sc, c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
   }
   return total / std::max(1u, jobs);
 }
@@ -337,51 +321,17 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
   const int D = (has[0] ? 1 : 0) + (has[1] ? 1 : 0);
   const bool by_direction = reduced && D < M;
   const int H = by_direction ? D : M;  // rows per history sample
-  const int teeth = sc.model.tool.teeth;
   const Tool tool = Tool::compile(sc.model.tool);
   const Engagement e = given != nullptr ? *given : engagement_of(sc);
-  const double omega_spindle = rpm * 2.0 * kPi / 60.0;
-  // The principal period and the delays. Uniform pitch: the system repeats every tooth period
-  // and every tooth cuts what the one before it left one tooth period earlier: one delay, m
-  // intervals. Variable pitch (Altintas, Engin, Budak 1999; Insperger & Stepan 2004): it repeats
-  // once a revolution, and tooth j cuts the surface left by the tooth ahead of it (j + 1), so its
-  // delay is the pitch between them over the spindle speed: one delay per tooth, m intervals per
-  // mean tooth period, m N per revolution.
-  struct DelayGroup {
-    double delay = 0.0;       // s
-    std::vector<int> teeth;   // the teeth with this delay
-    int back = 0;             // the delayed value lies between q_{i-back} and q_{i-back-1} ...
-    double weight = 0.0;      // ... with this weight on q_{i-back-1} (linear interpolation)
-  };
-  std::vector<DelayGroup> groups;
-  const bool uniform = sc.model.tool.uniform_pitch();
-  const double tooth_period = 2.0 * kPi / (omega_spindle * teeth);
-  const double period = uniform ? tooth_period : 2.0 * kPi / omega_spindle;
-  const int intervals = uniform ? m : m * teeth;
-  const double dt = period / intervals;
-  if (uniform) {
-    DelayGroup g{tooth_period, {}, 0, 0.0};
-    for (int j = 0; j < teeth; ++j) g.teeth.push_back(j);
-    groups.push_back(g);
-  } else {
-    for (int j = 0; j < teeth; ++j) {
-      const double ahead = j + 1 < teeth ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi;
-      groups.push_back({(ahead - tool.angle[j]) / omega_spindle, {j}, 0, 0.0});
-    }
-  }
+  const sdm::Timing timing = sdm::timing(sc, tool, rpm, m);
+  const std::vector<sdm::DelayGroup>& groups = timing.groups;
+  const int intervals = timing.intervals, history = timing.history;
   // A helical tool (axial discretisation): the directional matrix is the mean over axial slices,
   // slice k's teeth lagging by (k + 1/2) a tan(helix) / (K r); K so that a slice lags by no more
   // than a tenth of an interval's turn, at least 8 (sdm_axial_slices).
   const int slices = sdm_axial_slices(sc, rpm, depth, m);
   const double lag_per_slice = depth * tool.tan_helix_over_radius / slices;
-  int history = 1;  // samples q_{i-1} .. q_{i-history} kept in the state
-  for (DelayGroup& g : groups) {
-    // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).
-    const double s = g.delay / dt - 0.5;
-    g.back = static_cast<int>(std::floor(s));
-    g.weight = s - g.back;
-    history = std::max(history, g.back + 1);
-  }
+  const double dt = timing.dt;
   const int n = ny + history * H;
   // Rows of q_{i-k} in the state z = [y; q_{i-1}; ...; q_{i-history}] (q_i is the top of y), or of
   // the displacements w_{i-k} = S q_{i-k} in the D directions (by_direction).
@@ -418,18 +368,9 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
   bool have_free = false;
   for (int i = 0; i < intervals; ++i) {
     // Each group's directional matrix averaged over the interval: q -> q'' gains R_g.
-    const double t0 = i * dt;
     Eigen::MatrixXd R_sum = Eigen::MatrixXd::Zero(M, M);
     for (std::size_t g = 0; g < groups.size(); ++g) {
-      Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
-      for (int j : groups[g].teeth) {
-        // The tooth's angle from the feed direction; a helical tooth's axial slice k lags it.
-        for (int k = 0; k < slices; ++k) {
-          const double p0 = omega_spindle * t0 + tool.angle[j] - e.feed_angle - (k + 0.5) * lag_per_slice;
-          h += to_xy(directional(sc.model.cutting, engaged(p0, p0 + omega_spindle * dt, e)), e.feed_angle);
-        }
-      }
-      h /= omega_spindle * dt * slices;  // time average, and the mean over the slices
+      const Eigen::Matrix2d h = sdm::interval_directional(sc, tool, e, timing, groups[g], i, slices, lag_per_slice);
       R[g] = depth * W.asDiagonal() * P.transpose() * h * P;
       R_sum += R[g];
       // On the displacements: R_g q = B_g S q with B_g = depth W P^T h T.
@@ -456,7 +397,7 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
     const auto Phi = Ei.topRightCorner(ny, ny);  // int_0^dt exp(A s) ds
     next.topRows(ny) = Pi * Z.topRows(ny);
     for (std::size_t g = 0; g < groups.size(); ++g) {
-      const DelayGroup& d = groups[g];
+      const sdm::DelayGroup& d = groups[g];
       if (R[g].isZero(0.0)) continue;  // this group's teeth are out of the cut: no delayed term
       if (!by_direction) {
         const Eigen::MatrixXd Q = -Phi.rightCols(M) * R[g];  // ny x M
@@ -482,31 +423,7 @@ double sdm_spectral_radius_with(const StabilityProblem& sc, double rpm, double d
   }
   const std::complex<double> mu_max = dominant_eigenvalue(Z);
   const double rho = std::abs(mu_max);
-  if (chatter_frequency != nullptr) {
-    // The eigenvalue fixes w only up to multiples of the tooth frequency: w = +-arg(mu)/tau +
-    // 2 pi j / tau. Take the alias at which the regenerative loop has the most negative real
-    // response (largest Re of the zeroth-order eigenvalue), where chatter physically occurs.
-    const double tau = period;  // aliases are 2 pi / period apart
-    const double base = std::abs(std::arg(mu_max)) / tau;
-    double wmax = 0.0;
-    for (const auto& o : osc) wmax = std::max(wmax, o.omega);
-    const auto a0 = mean_directional_matrix(sc.model.cutting, teeth, e);
-    double best = 0.0, best_re = -kInf;
-    for (int j = 0; j < 400; ++j) {
-      for (double w : {base + 2.0 * kPi * j / tau, -base + 2.0 * kPi * (j + 1) / tau}) {
-        if (w <= 0.0 || w > 4.0 * wmax) continue;
-        const Frf g = frf(sc.model.structure, w);
-        const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
-        const cd tr = m00 + m11, disc = std::sqrt(tr * tr * 0.25 - (m00 * m11 - m01 * m10));
-        const double re = std::max((tr * 0.5 + disc).real(), (tr * 0.5 - disc).real());
-        if (re > best_re) {
-          best_re = re;
-          best = w;
-        }
-      }
-    }
-    *chatter_frequency = best;
-  }
+  if (chatter_frequency != nullptr) *chatter_frequency = sdm::chatter_frequency(sc, e, mu_max, timing.period);
   return rho;
 }
 
@@ -553,9 +470,10 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
     say("Kienzle's law (cutting.mt, mr > 0): the stability table needs the linear law; the chatter control is disabled");
     return t;
   }
-  // sdm over the speeds, along runs of neighbouring speeds, each speed's search started at
-  // its neighbour's critical depth (the lobes are continuous between their peaks: a few steps
-  // instead of the scan up from half zoa's minimum), to 1 % (the control's margin is 20 %).
+  // sdm (its split form, sdm.hpp) over the speeds, along runs of neighbouring speeds, each
+  // speed's search started at its neighbour's critical depth (the lobes are continuous between
+  // their peaks: a few secant steps instead of the scan up from half zoa's minimum), to 0.5 %
+  // (the control's margin is 20 %).
   const auto t0 = std::chrono::steady_clock::now();
   require_flexible(sc.model);
   const Engagement e = given != nullptr ? *given : engagement_of(sc);
@@ -571,8 +489,12 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
     const double rpm = rpms[i];
     const int m = sdm_default_intervals(sc, rpm);
-    const auto unstable = [&](double a, double* freq) { return sdm_spectral_radius(sc, rpm, a, m, freq, &e) > 1.0; };
-    return bisect_near(rpm, guess, start, 0.01, unstable);
+    // sdm in split form: one speed's free-flow exponentials and directional matrices shared by
+    // the depths of its search.
+    sdm::SplitMonodromy z(sc, rpm, m, e);
+    return secant_near(
+        rpm, guess, start, 0.005, [&](double a) { return z.dominant(a); },
+        [&](std::complex<double> mu) { return sdm::chatter_frequency(sc, e, mu, z.period()); });
   };
   // The speeds sdm is asked for first (table_coarse_indices: several per lobe, where the lobes
   // are far apart fewer of the grid's speeds), in runs of 8 taken by the threads as they come

@@ -98,7 +98,7 @@ StabilityTable stability_table(const StabilityProblem& problem, const ControlPar
 // lobe spacing, rpm^2 p / (60 f) with p principal periods per revolution, and no fewer than the
 // grid where the lobes are narrower), then the middle of each gap between two, until the middle
 // lies on the line through the gap's ends within kTableInterpolation of its depth (the halves are
-// then interpolated). The search's own tolerance is 1 % (a bracket's midpoint: 0.5 %); the
+// then interpolated). The search's own tolerance is 0.5 % (a bracket's midpoint: 0.25 %); the
 // control's margin is 20 %.
 inline constexpr double kTableSpeedsPerLobe = 8.0;
 inline constexpr double kTableInterpolation = 0.015;
@@ -116,13 +116,22 @@ double sdm_spectral_radius(const StabilityProblem& problem, double rpm, double d
 // modes move the tool where there are more modes than directions. For the tests: the two agree.
 double sdm_spectral_radius_with(const StabilityProblem& problem, double rpm, double depth, int intervals,
                                 double* chatter_frequency_rad_s, const Engagement* engagement, bool reduced);
+// The same in split form (src/analysis/sdm.hpp): Strang's splitting of each interval's map and the
+// monodromy applied matrix-free inside Arnoldi, O(m (M + D)) per product instead of the exact
+// form's interval exponentials and n x n matrix; second order in the interval like the exact
+// form's own discretisation, and within a small part of it (tests/lobes_test.cpp). The stability
+// table uses it.
+double sdm_split_spectral_radius(const StabilityProblem& problem, double rpm, double depth, int intervals,
+                                 double* chatter_frequency_rad_s = nullptr, const Engagement* engagement = nullptr);
 int sdm_default_intervals(const StabilityProblem& problem, double rpm);
 // The estimated time of one sdm evaluation (seconds on one core of this machine: a cost model of
 // its products, exponentials and eigenvalues, calibrated on Table 2 at 800 intervals and checked
 // within 1.5x on 4 and 16 modes), at `intervals` per tooth period (0: the default).
 double sdm_evaluation_seconds(const StabilityProblem& problem, double rpm, int intervals = 0);
-// The estimated time of stability_table (seconds, on `jobs` threads): about 8 sdm evaluations per
-// speed with the warm start. Said before a long computation starts.
+// The same for the split form (sdm_split_spectral_radius) at the default intervals.
+double sdm_split_evaluation_seconds(const StabilityProblem& problem, double rpm);
+// The estimated time of stability_table (seconds, on `jobs` threads): about 7 evaluations of the
+// split form per speed with the warm start. Said before a long computation starts.
 double stability_table_estimated_seconds(const StabilityProblem& problem, const ControlParams& control, unsigned jobs);
 // Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
 int sdm_axial_slices(const StabilityProblem& problem, double rpm, double depth, int intervals);

@@ -1,0 +1,286 @@
+// The semi-discretization method's shared pieces and its split, matrix-free form (src/analysis/sdm.hpp).
+#include "sdm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "directional_matrix.hpp"
+#include "dominant_eigenvalue.hpp"
+#include "lobe_search.hpp"
+
+namespace dexelmill::analysis::sdm {
+
+using search::kInf;
+using search::kPi;
+
+Timing timing(const StabilityProblem& sc, const Tool& tool, double rpm, int m) {
+  Timing t;
+  const int teeth = sc.model.tool.teeth;
+  t.omega_spindle = rpm * 2.0 * kPi / 60.0;
+  const bool uniform = sc.model.tool.uniform_pitch();
+  const double tooth_period = 2.0 * kPi / (t.omega_spindle * teeth);
+  t.period = uniform ? tooth_period : 2.0 * kPi / t.omega_spindle;
+  t.intervals = uniform ? m : m * teeth;
+  t.dt = t.period / t.intervals;
+  if (uniform) {
+    DelayGroup g{tooth_period, {}, 0, 0.0};
+    for (int j = 0; j < teeth; ++j) g.teeth.push_back(j);
+    t.groups.push_back(g);
+  } else {
+    for (int j = 0; j < teeth; ++j) {
+      const double ahead = j + 1 < teeth ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi;
+      t.groups.push_back({(ahead - tool.angle[j]) / t.omega_spindle, {j}, 0, 0.0});
+    }
+  }
+  t.history = 1;
+  for (DelayGroup& g : t.groups) {
+    // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).
+    const double s = g.delay / t.dt - 0.5;
+    g.back = static_cast<int>(std::floor(s));
+    g.weight = s - g.back;
+    t.history = std::max(t.history, g.back + 1);
+  }
+  return t;
+}
+
+Eigen::Matrix2d interval_directional(const StabilityProblem& sc, const Tool& tool, const Engagement& e,
+                                     const Timing& timing, const DelayGroup& group, int interval, int slices,
+                                     double lag_per_slice) {
+  const double w = timing.omega_spindle, dt = timing.dt;
+  const double t0 = interval * dt;
+  Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+  for (int j : group.teeth) {
+    // The tooth's angle from the feed direction; a helical tooth's axial slice k lags it.
+    for (int k = 0; k < slices; ++k) {
+      const double p0 = w * t0 + tool.angle[j] - e.feed_angle - (k + 0.5) * lag_per_slice;
+      h += directional::to_xy(directional::matrix(sc.model.cutting, directional::engaged(p0, p0 + w * dt, e)),
+                              e.feed_angle);
+    }
+  }
+  h /= w * dt * slices;  // time average, and the mean over the slices
+  return h;
+}
+
+double chatter_frequency(const StabilityProblem& sc, const Engagement& e, std::complex<double> mu, double period) {
+  // w = +-arg(mu)/tau + 2 pi j / tau, tau the principal period.
+  const double tau = period;
+  const double base = std::abs(std::arg(mu)) / tau;
+  double wmax = 0.0;
+  for (const auto& o : search::oscillators(sc.model.structure)) wmax = std::max(wmax, o.omega);
+  const auto a0 = mean_directional_matrix(sc.model.cutting, sc.model.tool.teeth, e);
+  double best = 0.0, best_re = -kInf;
+  for (int j = 0; j < 400; ++j) {
+    for (double w : {base + 2.0 * kPi * j / tau, -base + 2.0 * kPi * (j + 1) / tau}) {
+      if (w <= 0.0 || w > 4.0 * wmax) continue;
+      const Frf g = frf(sc.model.structure, w);
+      using cd = std::complex<double>;
+      const cd m00 = a0[0][0] * g.xx, m01 = a0[0][1] * g.yy, m10 = a0[1][0] * g.xx, m11 = a0[1][1] * g.yy;
+      const cd tr = m00 + m11, disc = std::sqrt(tr * tr * 0.25 - (m00 * m11 - m01 * m10));
+      const double re = std::max((tr * 0.5 + disc).real(), (tr * 0.5 - disc).real());
+      if (re > best_re) {
+        best_re = re;
+        best = w;
+      }
+    }
+  }
+  return best;
+}
+
+SplitMonodromy::SplitMonodromy(const StabilityProblem& sc, double rpm, int m, const Engagement& e)
+    : problem_(sc), rpm_(rpm), intervals_per_tooth_(m), tool_(Tool::compile(sc.model.tool)), e_(e) {
+  timing_ = timing(sc, tool_, rpm, m);
+  const auto osc = search::oscillators(sc.model.structure);
+  M_ = static_cast<int>(osc.size());
+  ny_ = 2 * M_;
+  int row[2] = {-1, -1};
+  for (const auto& o : osc) {
+    if (row[o.direction] < 0) {
+      row[o.direction] = D_++;
+      xy_of_row_.push_back(o.direction);
+    }
+  }
+  row_x_ = row[0];
+  row_y_ = row[1];
+  n_ = ny_ + static_cast<Eigen::Index>(timing_.history) * D_;
+  const double dt = timing_.dt;
+  for (const auto& o : osc) {
+    const double x = o.direction == 0 ? 1.0 : 0.0;
+    in_x_.push_back(x);
+    in_y_.push_back(1.0 - x);
+    gain_x_.push_back(x * o.omega * o.omega / o.stiffness);
+    gain_y_.push_back((1.0 - x) * o.omega * o.omega / o.stiffness);
+    // One mode's free flow, q'' + 2 zeta w q' + w^2 q = 0, and int_0^dt exp(L s) ds from the
+    // exponential of [L I; 0 0] dt (Van Loan).
+    Eigen::Matrix2d L;
+    L << 0.0, 1.0, -o.omega * o.omega, -2.0 * o.zeta * o.omega;
+    const Eigen::Matrix2d half = (L * (0.5 * dt)).exp();
+    Eigen::Matrix4d aug = Eigen::Matrix4d::Zero();
+    aug.topLeftCorner<2, 2>() = L;
+    aug.topRightCorner<2, 2>().setIdentity();
+    const Eigen::Matrix4d E = (aug * dt).exp();
+    half_qq_.push_back(half(0, 0));
+    half_qv_.push_back(half(0, 1));
+    half_vq_.push_back(half(1, 0));
+    half_vv_.push_back(half(1, 1));
+    full_qq_.push_back(E(0, 0));
+    full_qv_.push_back(E(0, 1));
+    full_vq_.push_back(E(1, 0));
+    full_vv_.push_back(E(1, 1));
+    forced_q_.push_back(E(0, 3));
+    forced_v_.push_back(E(1, 3));
+  }
+  const std::size_t intervals = static_cast<std::size_t>(timing_.intervals);
+  h_sum_.assign(intervals, Eigen::Matrix2d::Zero());
+  h_group_.assign(intervals * timing_.groups.size(), Eigen::Matrix2d::Zero());
+  cuts_.assign(intervals, 0);
+  group_cuts_.assign(intervals * timing_.groups.size(), 0);
+  timeline_.assign((static_cast<std::size_t>(timing_.history) + intervals) * static_cast<std::size_t>(D_), 0.0);
+  q_.assign(static_cast<std::size_t>(M_), 0.0);
+  v_.assign(static_cast<std::size_t>(M_), 0.0);
+}
+
+void SplitMonodromy::set_depth(double depth) {
+  depth_ = depth;
+  // The directional matrices do not depend on the depth but through a helix's slices.
+  const int slices = sdm_axial_slices(problem_, rpm_, depth, intervals_per_tooth_);
+  const double lag = depth * tool_.tan_helix_over_radius / slices;
+  if (slices == slices_ && lag == lag_per_slice_) return;
+  slices_ = slices;
+  lag_per_slice_ = lag;
+  const std::size_t G = timing_.groups.size();
+  for (int i = 0; i < timing_.intervals; ++i) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    h_sum_[ii].setZero();
+    cuts_[ii] = 0;
+    for (std::size_t g = 0; g < G; ++g) {
+      const Eigen::Matrix2d h = interval_directional(problem_, tool_, e_, timing_, timing_.groups[g], i, slices, lag);
+      h_group_[ii * G + g] = h;
+      group_cuts_[ii * G + g] = h.isZero(0.0) ? 0 : 1;
+      cuts_[ii] = static_cast<char>(cuts_[ii] | group_cuts_[ii * G + g]);
+      h_sum_[ii] += h;
+    }
+  }
+}
+
+void SplitMonodromy::apply(Eigen::Ref<const Eigen::VectorXd> in, Eigen::VectorXd& out) {
+  const int M = M_, D = D_, hist = timing_.history, intervals = timing_.intervals;
+  const std::size_t G = timing_.groups.size();
+  const double dt = timing_.dt, depth = depth_;
+  double* q = q_.data();
+  double* v = v_.data();
+  double* tl = timeline_.data();
+  const double *in_x = in_x_.data(), *in_y = in_y_.data(), *gain_x = gain_x_.data(), *gain_y = gain_y_.data();
+  // The state [q; q'; w_{-1}; ...; w_{-hist}] in time order on the timeline: sample k at row k - hist.
+  for (int i = 0; i < M; ++i) {
+    q[i] = in(i);
+    v[i] = in(M + i);
+  }
+  for (int k = 1; k <= hist; ++k) {
+    for (int r = 0; r < D; ++r) tl[(hist - k) * D + r] = in(ny_ + (k - 1) * D + r);
+  }
+  const auto flow = [M, q, v](const double* qq, const double* qv, const double* vq, const double* vv) {
+    for (int m = 0; m < M; ++m) {
+      const double qm = qq[m] * q[m] + qv[m] * v[m];
+      v[m] = vq[m] * q[m] + vv[m] * v[m];
+      q[m] = qm;
+    }
+  };
+  // The tool's displacement in x and y: the sum of the modes' in each direction.
+  const auto displacement = [M, q, in_x, in_y](double* x, double* y) {
+    double sx = 0.0, sy = 0.0;
+    for (int m = 0; m < M; ++m) {
+      sx += in_x[m] * q[m];
+      sy += in_y[m] * q[m];
+    }
+    *x = sx;
+    *y = sy;
+  };
+  for (int i = 0; i < intervals; ++i) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    double* w = tl + (hist + i) * D;  // this interval's displacement sample w_i = S q_i
+    {
+      double x = 0.0, y = 0.0;
+      displacement(&x, &y);
+      if (row_x_ >= 0) w[row_x_] = x;
+      if (row_y_ >= 0) w[row_y_] = y;
+    }
+    if (!cuts_[ii]) {
+      flow(full_qq_.data(), full_qv_.data(), full_vq_.data(), full_vv_.data());
+      continue;
+    }
+    // The delayed terms' force (x, y per unit depth): each group's matrix on its interpolated sample.
+    double fx = 0.0, fy = 0.0;
+    for (std::size_t g = 0; g < G; ++g) {
+      if (!group_cuts_[ii * G + g]) continue;
+      const DelayGroup& d = timing_.groups[g];
+      const double* a = tl + (hist + i - d.back) * D;
+      const double* b = a - D;
+      double xy[2] = {0.0, 0.0};
+      for (int r = 0; r < D; ++r) xy[xy_of_row_[static_cast<std::size_t>(r)]] = (1.0 - d.weight) * a[r] + d.weight * b[r];
+      const Eigen::Matrix2d& h = h_group_[ii * G + g];
+      fx += h(0, 0) * xy[0] + h(0, 1) * xy[1];
+      fy += h(1, 0) * xy[0] + h(1, 1) * xy[1];
+    }
+    // exp(L dt/2) (I + C dt) exp(L dt/2): C q'' += R q with R = depth W P^T h P.
+    flow(half_qq_.data(), half_qv_.data(), half_vq_.data(), half_vv_.data());
+    double x = 0.0, y = 0.0;
+    displacement(&x, &y);
+    const Eigen::Matrix2d& h = h_sum_[ii];
+    const double kx = dt * depth * (h(0, 0) * x + h(0, 1) * y), ky = dt * depth * (h(1, 0) * x + h(1, 1) * y);
+    for (int m = 0; m < M; ++m) v[m] += gain_x[m] * kx + gain_y[m] * ky;
+    flow(half_qq_.data(), half_qv_.data(), half_vq_.data(), half_vv_.data());
+    // The delayed terms, held over the interval: + int_0^dt exp(L s) ds [0; -R_g q_delayed].
+    const double* fq = forced_q_.data();
+    const double* fv = forced_v_.data();
+    for (int m = 0; m < M; ++m) {
+      const double f = -depth * (gain_x[m] * fx + gain_y[m] * fy);
+      q[m] += fq[m] * f;
+      v[m] += fv[m] * f;
+    }
+  }
+  for (int i = 0; i < M; ++i) {
+    out(i) = q[i];
+    out(M + i) = v[i];
+  }
+  for (int k = 1; k <= hist; ++k) {
+    for (int r = 0; r < D; ++r) out(ny_ + (k - 1) * D + r) = tl[(hist + intervals - k) * D + r];
+  }
+}
+
+Eigen::MatrixXd SplitMonodromy::matrix(double depth) {
+  set_depth(depth);
+  Eigen::MatrixXd Z(n_, n_);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(n_), col(n_);
+  for (Eigen::Index j = 0; j < n_; ++j) {
+    e(j) = 1.0;
+    apply(e, col);
+    Z.col(j) = col;
+    e(j) = 0.0;
+  }
+  return Z;
+}
+
+std::complex<double> SplitMonodromy::dominant(double depth, Eigen::Index* steps) {
+  set_depth(depth);
+  // Z's size for Arnoldi's invariant-subspace test: the image of a unit vector (a lower bound).
+  Eigen::VectorXd probe = Eigen::VectorXd::Constant(n_, 1.0 / std::sqrt(static_cast<double>(n_))), image(n_);
+  apply(probe, image);
+  // The table's search needs rho against one to a part in 1e4 (its 0.5 % in depth): a residual
+  // of 1e-7 of the Ritz value is far below that (the exact form's 1e-10 costs a third more
+  // steps). 16 modes converge within 58 steps above 3000 rev/min; at low speeds, where many
+  // multipliers of nearly the same modulus crowd the largest (every mode's lobes are dense),
+  // up to 120 (measured at 500-600 rev/min, 2850 Hz the highest mode); two restarts before the
+  // fallback to the matrix's eigenvalues, which costs as much as some hundred Arnoldi runs.
+  ArnoldiOptions o;
+  o.residual = 1e-7;
+  o.steps = 120;
+  o.restarts = 2;
+  o.lean_checks = true;
+  return dominant_eigenvalue_of(
+      n_, [this](const auto& x, Eigen::VectorXd& y) { apply(x, y); }, image.norm(),
+      [this, depth] { return largest_of(matrix(depth).eigenvalues()); }, steps, o);
+}
+
+}  // namespace dexelmill::analysis::sdm
