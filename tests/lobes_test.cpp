@@ -12,6 +12,7 @@
 #include "dexelmill/analysis/run.hpp"
 #include "../src/analysis/dominant_eigenvalue.hpp"
 #include "../src/analysis/sdm.hpp"
+#include "../src/analysis/directional_matrix.hpp"
 
 using namespace dexelmill;
 using namespace dexelmill::analysis;
@@ -236,6 +237,38 @@ TEST(Lobes, SdmWithTheDisplacementHistoryIsTheModalOne) {
   }
 }
 
+// A helical tooth's directional integrals averaged over its continuous lag (the split sdm's, in
+// closed form through the second antiderivative) against the midpoint rule over 20000 slices of
+// the direct integral (error of the rule: (lag/20000)^2 / 24 of the integrand's curvature, and
+// the entry's and exit's kinks, below 1e-9): within 1e-9 rad for slots, low immersion up and down,
+// spans across the -pi/pi wrap, lags from 1e-5 to 3 rad and spans up to a turn.
+TEST(Lobes, TheHelixLagAverageIsTheSliceSumsLimit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Engagement engagements[] = {{-M_PI / 2, M_PI / 2, 0.0}, {-M_PI / 2, -1.12, 0.0}, {1.12, M_PI / 2, 0.0}, {-0.3, 1.4, 0.0}};
+  double worst = 0.0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Engagement e = engagements[trial % 4];
+    const double p0 = -12.0 + 24.0 * u(rng), span = (trial % 5 == 0 ? 6.0 : 0.3) * u(rng);
+    const double lag = std::pow(10.0, -5.0 + 5.5 * u(rng));
+    const directional::TrigIntegrals closed = directional::engaged_lagged(p0, p0 + span, lag, e);
+    directional::TrigIntegrals sum;
+    constexpr int kSlices = 20000;
+    for (int k = 0; k < kSlices; ++k) {
+      const double s = (k + 0.5) * lag / kSlices;
+      const directional::TrigIntegrals t = directional::engaged(p0 - s, p0 + span - s, e);
+      sum.c2 += t.c2 / kSlices;
+      sum.s2 += t.s2 / kSlices;
+      sum.sc += t.sc / kSlices;
+    }
+    for (const auto& [a, b] : {std::pair{closed.c2, sum.c2}, std::pair{closed.s2, sum.s2}, std::pair{closed.sc, sum.sc}}) {
+      worst = std::max(worst, std::abs(a - b));
+      EXPECT_NEAR(a, b, 1e-9) << "p0 " << p0 << " span " << span << " lag " << lag << " entry " << e.entry;
+    }
+  }
+  std::printf("helix lag average: largest difference %.2e rad\n", worst);
+}
+
 namespace {
 // The depth (m) at which a spectral radius crosses one, bisected in the logarithm to 1e-5 between
 // depths where it is below and above one.
@@ -279,6 +312,9 @@ TEST(Lobes, SplitSdmAgreesWithTheExactOne) {
   Scenario helix = five;
   helix.model.tool.helix = 30.0 * M_PI / 180.0;
   cases.push_back({"five modes, helix", helix, {9000.0}});
+  Scenario low_helix = low;  // where the lag matters: 10 % immersion, 45 deg
+  low_helix.model.tool.helix = 45.0 * M_PI / 180.0;
+  cases.push_back({"five modes, 10 %, helix 45 deg", low_helix, {9000.0, 12000.0}});
   Scenario vp = five;
   vp.model.tool.pitch = {};
   const double p[] = {0.0, 80.0, 180.0, 260.0};

@@ -59,4 +59,63 @@ inline TrigIntegrals engaged(double p0, double p1, Engagement e) {
   return total;
 }
 
+// The mean of engaged(p0 - s, p1 - s, e) over the lags s in [0, lag] (a helical tooth's axial
+// slices, continuously): (Phi(p1) - Phi(p1 - lag) - Phi(p0) + Phi(p0 - lag)) / lag with Phi the
+// second antiderivative of the engaged integrand, periodic but for the turns' growth. For lags
+// below 1e-6 rad the slice in the middle (the error is of the lag's square).
+namespace detail {
+// Phi(x) = int_{-pi}^{x} F, F(y) = int_{-pi}^{y} f, for the three integrands f (cos^2, sin^2,
+// sin cos on [entry, exit], zero elsewhere in [-pi, pi), periodic; F grows by its turn's integral
+// each turn), at one x.
+inline TrigIntegrals second_antiderivative(double x, Engagement e) {
+  const double turns = std::floor((x + kPi) / (2.0 * kPi));
+  const double x0 = x - 2.0 * kPi * turns;  // in [-pi, pi)
+  const double a = std::max(e.entry, -kPi), b = std::min(e.exit, kPi);
+  const TrigIntegrals full = integrate(a, b);  // F over one turn
+  // int_a^y of the integrands (y in [a, b]) integrated again from a to y.
+  const auto twice = [a](double y) {
+    const double d = y - a, s2a = std::sin(2.0 * a), c2 = (std::cos(2.0 * a) - std::cos(2.0 * y)) / 8.0;
+    TrigIntegrals t;
+    t.c2 = d * d / 4.0 + c2 - d * s2a / 4.0;
+    t.s2 = d * d / 4.0 - c2 + d * s2a / 4.0;
+    t.sc = d / 4.0 - (std::sin(2.0 * y) - s2a) / 8.0 - d * std::sin(a) * std::sin(a) / 2.0;
+    return t;
+  };
+  TrigIntegrals Phi0;
+  if (b > a && x0 > a) {
+    Phi0 = twice(std::min(x0, b));
+    if (x0 > b) {
+      Phi0.c2 += full.c2 * (x0 - b);
+      Phi0.s2 += full.s2 * (x0 - b);
+      Phi0.sc += full.sc * (x0 - b);
+    }
+  }
+  const TrigIntegrals turn_phi = b > a ? [&] {
+    TrigIntegrals t = twice(b);
+    t.c2 += full.c2 * (kPi - b);
+    t.s2 += full.s2 * (kPi - b);
+    t.sc += full.sc * (kPi - b);
+    return t;
+  }() : TrigIntegrals{};
+  // Phi(x) = turns Phi_turn + F_turn (pi turns (turns - 1) + turns (x0 + pi)) + Phi0(x0).
+  const double grow = kPi * turns * (turns - 1.0) + turns * (x0 + kPi);
+  TrigIntegrals phi;
+  phi.c2 = turns * turn_phi.c2 + full.c2 * grow + Phi0.c2;
+  phi.s2 = turns * turn_phi.s2 + full.s2 * grow + Phi0.s2;
+  phi.sc = turns * turn_phi.sc + full.sc * grow + Phi0.sc;
+  return phi;
+}
+}  // namespace detail
+
+inline TrigIntegrals engaged_lagged(double p0, double p1, double lag, Engagement e) {
+  if (!(lag > 1e-6)) return engaged(p0 - 0.5 * lag, p1 - 0.5 * lag, e);
+  const TrigIntegrals P[4] = {detail::second_antiderivative(p1, e), detail::second_antiderivative(p1 - lag, e),
+                              detail::second_antiderivative(p0, e), detail::second_antiderivative(p0 - lag, e)};
+  TrigIntegrals t;
+  t.c2 = (P[0].c2 - P[1].c2 - P[2].c2 + P[3].c2) / lag;
+  t.s2 = (P[0].s2 - P[1].s2 - P[2].s2 + P[3].s2) / lag;
+  t.sc = (P[0].sc - P[1].sc - P[2].sc + P[3].sc) / lag;
+  return t;
+}
+
 }  // namespace dexelmill::analysis::directional

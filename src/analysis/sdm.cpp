@@ -89,7 +89,7 @@ double chatter_frequency(const StabilityProblem& sc, const Engagement& e, std::c
 }
 
 SplitMonodromy::SplitMonodromy(const StabilityProblem& sc, double rpm, int m, const Engagement& e)
-    : problem_(sc), rpm_(rpm), intervals_per_tooth_(m), tool_(Tool::compile(sc.model.tool)), e_(e) {
+    : problem_(sc), tool_(Tool::compile(sc.model.tool)), e_(e) {
   timing_ = timing(sc, tool_, rpm, m);
   const auto osc = search::oscillators(sc.model.structure);
   M_ = static_cast<int>(osc.size());
@@ -143,19 +143,30 @@ SplitMonodromy::SplitMonodromy(const StabilityProblem& sc, double rpm, int m, co
 
 void SplitMonodromy::set_depth(double depth) {
   depth_ = depth;
-  // The directional matrices do not depend on the depth but through a helix's slices.
-  const int slices = sdm_axial_slices(problem_, rpm_, depth, intervals_per_tooth_);
-  const double lag = depth * tool_.tan_helix_over_radius / slices;
-  if (slices == slices_ && lag == lag_per_slice_) return;
-  slices_ = slices;
-  lag_per_slice_ = lag;
+  // The directional matrices do not depend on the depth but through a helix's lag, a tooth's
+  // axial slices lagging it continuously over [0, depth tan(helix) / r] (the exact form: the
+  // mean of sdm_axial_slices slices; the same to their rule's error, a tenth of an interval's
+  // turn per slice).
+  const double lag = depth * tool_.tan_helix_over_radius;
+  if (lag == lag_) return;
+  lag_ = lag;
   const std::size_t G = timing_.groups.size();
+  const double w = timing_.omega_spindle, dt = timing_.dt;
   for (int i = 0; i < timing_.intervals; ++i) {
     const std::size_t ii = static_cast<std::size_t>(i);
     h_sum_[ii].setZero();
     cuts_[ii] = 0;
     for (std::size_t g = 0; g < G; ++g) {
-      const Eigen::Matrix2d h = interval_directional(problem_, tool_, e_, timing_, timing_.groups[g], i, slices, lag);
+      directional::TrigIntegrals sum;
+      for (int j : timing_.groups[g].teeth) {
+        const double p0 = w * (i * dt) + tool_.angle[static_cast<std::size_t>(j)] - e_.feed_angle;
+        const directional::TrigIntegrals t = lag > 0.0 ? directional::engaged_lagged(p0, p0 + w * dt, lag, e_)
+                                                       : directional::engaged(p0, p0 + w * dt, e_);
+        sum.c2 += t.c2;
+        sum.s2 += t.s2;
+        sum.sc += t.sc;
+      }
+      const Eigen::Matrix2d h = directional::to_xy(directional::matrix(problem_.model.cutting, sum), e_.feed_angle) / (w * dt);
       h_group_[ii * G + g] = h;
       group_cuts_[ii * G + g] = h.isZero(0.0) ? 0 : 1;
       cuts_[ii] = static_cast<char>(cuts_[ii] | group_cuts_[ii * G + g]);

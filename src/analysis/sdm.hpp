@@ -82,8 +82,6 @@ class SplitMonodromy {
   void apply(Eigen::Ref<const Eigen::VectorXd> in, Eigen::VectorXd& out);
 
   const StabilityProblem& problem_;
-  double rpm_ = 0.0;
-  int intervals_per_tooth_ = 0;
   Tool tool_;
   Engagement e_;
   Timing timing_;
@@ -104,8 +102,7 @@ class SplitMonodromy {
   std::vector<char> cuts_;         // per interval: any tooth in the cut
   std::vector<char> group_cuts_;   // per interval and group
   double depth_ = -1.0;
-  int slices_ = 0;
-  double lag_per_slice_ = -1.0;
+  double lag_ = -1.0;              // rad, the helix's lag at the depth set (0 without helix)
   std::vector<double> timeline_;   // the displacement samples of one period and its history
   std::vector<double> q_, v_;      // the modal displacements and velocities while applying
 };
