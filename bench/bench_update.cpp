@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "dexelmill/analysis/run.hpp"
+#include "dexelmill/analysis/stability.hpp"
 #include "dexelmill/config/scenario.hpp"
 #include "dexelmill/simulator.hpp"
 
@@ -187,8 +188,49 @@ void slices_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"slices", "kienzle_runout", "general"});
 }
 
+// The chatter control's stability table at load (issue 27 item 3: <= 2 s on two cores for the
+// most modes and speeds the keys allow): examples/finishing_pass.toml's straight cut (a slot, N 4,
+// R 6 mm) with range(0) modes alternating x/y at 300 + 170 k Hz (damping 0.03, 5e7 N/m), 2001
+// speeds over 3000-15000 rev/min, range(1): helix (deg), range(2): 1 for a variable pitch
+// (80/100 deg). Two threads; counters: the speeds sdm computed.
+void TableAtLoad(benchmark::State& state) {
+  Scenario sc = load_scenario(std::string(DEXELMILL_SOURCE_DIR) + "/examples/finishing_pass.toml");
+  const int modes = static_cast<int>(state.range(0));
+  sc.model.structure.kind = StructureKind::modal;
+  sc.model.structure.mode_count = modes;
+  for (int k = 0; k < modes; ++k) sc.model.structure.modes[static_cast<std::size_t>(k)] = {k % 2, 300.0 + 170.0 * k, 0.03, 5e7};
+  sc.model.tool.helix = static_cast<double>(state.range(1)) * kPi / 180.0;
+  if (state.range(2) != 0) {
+    sc.model.tool.pitch = {};
+    for (int j = 1; j < 4; ++j) sc.model.tool.pitch[static_cast<std::size_t>(j)] = (j % 2 == 1 ? 80.0 : 100.0) * kPi / 180.0;
+  }
+  ControlParams c = sc.control;
+  c.speeds = 2001;
+  c.rpm_min = 3000.0;
+  c.rpm_max = 15000.0;
+  const StabilityProblem problem = sc.straight_cut();
+  std::size_t computed = 0;
+  for (auto _ : state) {
+    const dexelmill::StabilityTable t = analysis::stability_table(problem, c, nullptr, 2);
+    computed = t.computed;
+    benchmark::DoNotOptimize(t.depth.data());
+  }
+  state.counters["computed"] = static_cast<double>(computed);
+}
+
 }  // namespace
 
+BENCHMARK(TableAtLoad)
+    ->Args({1, 0, 0})
+    ->Args({4, 0, 0})
+    ->Args({16, 0, 0})
+    ->Args({16, 30, 0})
+    ->Args({16, 0, 1})
+    ->ArgNames({"modes", "helix_deg", "variable_pitch"})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(3);
 BENCHMARK(Table3Arc)->Apply(table3_args);
 BENCHMARK(Slices)->Apply(slices_args);
 BENCHMARK(Table3Paper)->Apply(table3_args);
