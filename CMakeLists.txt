@@ -84,6 +84,9 @@ target_link_libraries(dexelmill_config PUBLIC dexelmill PRIVATE tomlplusplus::to
 add_library(dexelmill_stability src/analysis/stability.cpp src/analysis/sdm.cpp src/analysis/engagement_tables.cpp)
 target_include_directories(dexelmill_stability PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_options(dexelmill_stability PRIVATE ${DEXELMILL_WARNINGS})
+# sdm's split form sums the modes' displacements in its vectorised loops (`omp simd reduction`,
+# no OpenMP runtime): a fixed order for one build, like any other loop.
+set_source_files_properties(src/analysis/sdm.cpp PROPERTIES COMPILE_OPTIONS -fopenmp-simd)
 target_link_libraries(dexelmill_stability PUBLIC dexelmill PRIVATE fmt::fmt Threads::Threads)
 
 # Offline analysis: runs and their summaries and files, the chatter criterion, the time-domain

@@ -191,8 +191,9 @@ void slices_args(benchmark::internal::Benchmark* b) {
 // The chatter control's stability table at load (issue 27 item 3: <= 2 s on two cores for the
 // most modes and speeds the keys allow): examples/finishing_pass.toml's straight cut (a slot, N 4,
 // R 6 mm) with range(0) modes alternating x/y at 300 + 170 k Hz (damping 0.03, 5e7 N/m), 2001
-// speeds over 3000-15000 rev/min, range(1): helix (deg), range(2): 1 for a variable pitch
-// (80/100 deg). Two threads; counters: the speeds sdm computed.
+// speeds over range(3)-15000 rev/min, range(1): helix (deg), range(2): 1 for a variable pitch
+// (80/100 deg; sdm takes a revolution as its period, as for any variable pitch). Two threads;
+// counters: the speeds sdm computed.
 void TableAtLoad(benchmark::State& state) {
   Scenario sc = load_scenario(std::string(DEXELMILL_SOURCE_DIR) + "/examples/finishing_pass.toml");
   const int modes = static_cast<int>(state.range(0));
@@ -206,7 +207,7 @@ void TableAtLoad(benchmark::State& state) {
   }
   ControlParams c = sc.control;
   c.speeds = 2001;
-  c.rpm_min = 3000.0;
+  c.rpm_min = static_cast<double>(state.range(3));
   c.rpm_max = 15000.0;
   const StabilityProblem problem = sc.straight_cut();
   std::size_t computed = 0;
@@ -221,12 +222,14 @@ void TableAtLoad(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(TableAtLoad)
-    ->Args({1, 0, 0})
-    ->Args({4, 0, 0})
-    ->Args({16, 0, 0})
-    ->Args({16, 30, 0})
-    ->Args({16, 0, 1})
-    ->ArgNames({"modes", "helix_deg", "variable_pitch"})
+    ->Args({1, 0, 0, 3000})
+    ->Args({4, 0, 0, 3000})
+    ->Args({16, 0, 0, 3000})
+    ->Args({16, 30, 0, 3000})
+    ->Args({16, 0, 1, 3000})
+    ->Args({16, 0, 0, 500})
+    ->Args({16, 0, 1, 500})
+    ->ArgNames({"modes", "helix_deg", "variable_pitch", "rpm_min"})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1)

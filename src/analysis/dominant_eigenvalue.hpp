@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -63,13 +64,31 @@ inline bool hessenberg_dominant(const Eigen::MatrixXd& Hk, std::complex<double>*
   }
   // (H - theta I) is singular to rounding: shift by a little so that LU's solution is the
   // eigenvector grown by the inverse of the shift.
-  const std::complex<double> shift = best * (1.0 + 1e-10) + std::complex<double>(1e-300, 0.0);
-  Eigen::MatrixXcd A = Hk.cast<std::complex<double>>();
+  // H - shift I is Hessenberg too: Gaussian elimination of its subdiagonal, swapping two adjacent
+  // rows where the lower holds the larger pivot, costs O(k^2) (a general LU: k^3).
+  using cd = std::complex<double>;
+  const cd shift = best * (1.0 + 1e-10) + cd(1e-300, 0.0);
+  Eigen::MatrixXcd A = Hk.cast<cd>();
   A.diagonal().array() -= shift;
-  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(A);
+  Eigen::VectorXcd l = Eigen::VectorXcd::Zero(k);
+  std::vector<char> swapped(static_cast<std::size_t>(k), 0);
+  for (Eigen::Index i = 0; i + 1 < k; ++i) {
+    if (std::abs(A(i + 1, i)) > std::abs(A(i, i))) {
+      for (Eigen::Index j = i; j < k; ++j) std::swap(A(i, j), A(i + 1, j));
+      swapped[static_cast<std::size_t>(i)] = 1;
+    }
+    if (A(i, i) == cd(0.0, 0.0)) A(i, i) = cd(1e-300, 0.0);
+    l(i) = A(i + 1, i) / A(i, i);
+    for (Eigen::Index j = i; j < k; ++j) A(i + 1, j) -= l(i) * A(i, j);
+  }
+  if (A(k - 1, k - 1) == cd(0.0, 0.0)) A(k - 1, k - 1) = cd(1e-300, 0.0);
   Eigen::VectorXcd v = Eigen::VectorXcd::Ones(k);
   for (int it = 0; it < 2; ++it) {
-    v = lu.solve(v);
+    for (Eigen::Index i = 0; i + 1 < k; ++i) {
+      if (swapped[static_cast<std::size_t>(i)]) std::swap(v(i), v(i + 1));
+      v(i + 1) -= l(i) * v(i);
+    }
+    v = A.triangularView<Eigen::Upper>().solve(v);
     const double nv = v.norm();
     if (!(nv > 0.0) || !std::isfinite(nv)) return false;
     v /= nv;
@@ -85,11 +104,21 @@ inline bool hessenberg_dominant(const Eigen::MatrixXd& Hk, std::complex<double>*
 // begins again from the last Ritz vector of largest modulus (its real and imaginary parts summed,
 // the plane of a complex pair), plus the fixed start vector.
 // *steps (optional): the Krylov dimension it took (of the last restart), 0 where all() was used.
+// warm (optional): on entry, where it holds n rows, a vector near the wanted eigenvector (the last
+// one of a nearby operator: a search's previous depth); the start is then it plus the fixed start
+// vector, both of unit length, so that every eigenvector keeps at least about half the component
+// the fixed vector alone gives it (a new largest eigenvalue is found as from the fixed start). On
+// return the Ritz vector accepted (real and imaginary parts summed), or empty where all() was used.
 template <class Apply, class All>
 std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, double scale, All&& all,
-                                            Eigen::Index* steps_taken = nullptr, const ArnoldiOptions& options = {}) {
+                                            Eigen::Index* steps_taken = nullptr, const ArnoldiOptions& options = {},
+                                            Eigen::VectorXd* warm = nullptr) {
   if (steps_taken != nullptr) *steps_taken = 0;
-  if (n <= kArnoldiMinRows) return all();
+  const bool warm_start = warm != nullptr && warm->size() == n && warm->norm() > 0.0 && warm->allFinite();
+  if (n <= kArnoldiMinRows) {
+    if (warm != nullptr) warm->resize(0);
+    return all();
+  }
   const Eigen::Index steps = std::min(n, options.steps);
   Eigen::MatrixXd V(n, steps + 1);
   Eigen::MatrixXd H(steps + 1, steps);
@@ -98,6 +127,7 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
   for (Eigen::Index i = 0; i < n; ++i) fixed(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i) + 0.3);
   fixed.normalize();
   V.col(0) = fixed;
+  if (warm_start) V.col(0) = (warm->normalized() + fixed).normalized();
   scale = std::max(scale, 1e-300);
   Eigen::VectorXd w(n);
   for (int restart = 0; restart <= options.restarts; ++restart) {
@@ -105,14 +135,26 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
     std::complex<double> last(0.0, 0.0);
     bool have_last = false;
     Eigen::Index next_check = 12;
+    double last_residual = 0.0;  // the check before's, and its Krylov dimension
+    Eigen::Index last_k = 0;
     Eigen::VectorXd best;  // the last check's Ritz vector of largest modulus, for a restart
     for (Eigen::Index j = 0; j < steps; ++j) {
       apply(V.col(j), w);
-      for (int pass = 0; pass < 2; ++pass) {
-        for (Eigen::Index i = 0; i <= j; ++i) {
-          const double h = V.col(i).dot(w);
-          H(i, j) += h;
-          w -= h * V.col(i);
+      if (options.lean_checks) {
+        // Classical Gram-Schmidt twice (as stable as the modified form twice: "twice is
+        // enough"), as matrix-vector products over the basis.
+        for (int pass = 0; pass < 2; ++pass) {
+          const Eigen::VectorXd h = V.leftCols(j + 1).transpose() * w;
+          H.col(j).head(j + 1) += h;
+          w.noalias() -= V.leftCols(j + 1) * h;
+        }
+      } else {
+        for (int pass = 0; pass < 2; ++pass) {
+          for (Eigen::Index i = 0; i <= j; ++i) {
+            const double h = V.col(i).dot(w);
+            H(i, j) += h;
+            w -= h * V.col(i);
+          }
         }
       }
       const double beta = w.norm();
@@ -138,6 +180,7 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
         };
         if (invariant) {
           if (steps_taken != nullptr) *steps_taken = k;
+          if (warm != nullptr) *warm = vector();
           return theta;
         }
         const double residual = beta * std::abs(y(k - 1));
@@ -147,11 +190,23 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
         const double moved = options.lean_checks ? std::abs(std::abs(theta) - std::abs(last)) : std::abs(theta - last);
         if (residual <= tol && have_last && moved <= tol) {
           if (steps_taken != nullptr) *steps_taken = k;
+          if (warm != nullptr) *warm = vector();
           return theta;
         }
         last = theta;
         have_last = true;
         next_check = k + std::max<Eigen::Index>(4, k / 4);
+        if (options.lean_checks && last_residual > 0.0 && residual < last_residual) {
+          // The residual falls about geometrically: the next check where it should be below the
+          // tolerance (one step beyond), at least two steps on, at most twice the dimension (a
+          // check's Schur form costs ~10 k^3, as many flops as some k / 4 products of n ~ 4k
+          // rows: on a large space fewer checks and a step or two too many are the cheaper).
+          const double per_step = std::log(residual / last_residual) / static_cast<double>(k - last_k);
+          const double needed = residual <= tol ? 0.0 : std::log(tol / residual) / per_step;
+          next_check = k + std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::ceil(std::min(needed, 1e6))) + 1, 2, k);
+        }
+        last_residual = residual;
+        last_k = k;
         if (restart < options.restarts && k == steps) best = vector();
       }
       V.col(j + 1) = w / beta;
@@ -160,6 +215,7 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
     V.col(0) = best.normalized() + fixed;
     V.col(0).normalize();
   }
+  if (warm != nullptr) warm->resize(0);
   return all();
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -152,88 +153,114 @@ LobePoint bisect_near(double rpm, double guess, double start, double rel_tol, Un
 // to the tolerance ([lo, hi] within rel_tol of hi, the midpoint), its guards below at a half and
 // three quarters, its fallback to the full scan. mu_of(a): the multiplier of largest modulus;
 // freq_of(mu): its chatter frequency (rad/s).
+// slope (optional): on entry, where positive, dg / d(log a) at a nearby speed's change of stability
+// (the last search's): with g at the guess it predicts the change, and the two depths 0.45 of the
+// tolerance either side of that prediction close the bracket at once where it is good (the step
+// from the guess otherwise: no evaluation more than without the hint but those two). On return
+// this search's own slope (its last bracket's secant), 0 where it has none.
 template <class Multiplier, class Frequency>
-LobePoint secant_near(double rpm, double guess, double start, double rel_tol, Multiplier&& mu_of, Frequency&& freq_of) {
+LobePoint secant_near(double rpm, double guess, double start, double rel_tol, Multiplier&& mu_of, Frequency&& freq_of,
+                      double* slope = nullptr) {
   const auto unstable = [&](double a, double* f) {
     const std::complex<double> mu = mu_of(a);
     if (f != nullptr) *f = freq_of(mu);
     return std::abs(mu) > 1.0;
   };
+  const double hint = slope != nullptr && *slope > 0.0 && std::isfinite(*slope) ? *slope : 0.0;
+  if (slope != nullptr) *slope = 0.0;
   double f = 0.0;
   if (!(guess > 0.0) || !std::isfinite(guess)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
-  const auto g_of = [&](double a, std::complex<double>* mu) {
-    *mu = mu_of(a);
-    return std::log(std::abs(*mu));
+  struct Point {
+    double a = 0.0, g = 0.0;
+    std::complex<double> mu;
   };
-  std::complex<double> mu0, mu1, mu_hi;
-  double a0 = std::min(guess, kMaxSearchDepth);
-  double g0 = g_of(a0, &mu0);
-  const double dir = g0 > 0.0 ? -1.0 : 1.0;  // down from an unstable guess, up from a stable one
-  double step = dir * std::log(1.05);
-  double a1 = a0 * std::exp(step);
-  double g1 = g_of(a1, &mu1);
-  while ((g0 > 0.0) == (g1 > 0.0)) {
-    // Towards the secant's zero beyond a1 (a fifth past it, to bracket it), at least the last
-    // step again and at most four times it; twice the step where g moved away from zero.
-    double next = 2.0 * step;
-    if (std::abs(g1) < std::abs(g0)) {
-      const double to_zero = std::abs(g1 * step / (g1 - g0));
-      next = dir * std::clamp(1.2 * to_zero, std::abs(step), 4.0 * std::abs(step));
+  const auto at = [&](double a) {
+    Point p{a, 0.0, mu_of(a)};
+    p.g = std::log(std::abs(p.mu));
+    return p;
+  };
+  Point p = at(std::min(guess, kMaxSearchDepth));
+  bool bracketed = false;
+  Point lo, hi;
+  if (hint > 0.0) {
+    // The prediction, at most a factor 1.5 from the guess.
+    const double r = p.a * std::exp(std::clamp(-p.g / hint, -std::log(1.5), std::log(1.5)));
+    const double r1 = r * (1.0 - 0.45 * rel_tol), r2 = r * (1.0 + 0.45 * rel_tol);
+    if (r2 <= kMaxSearchDepth && r1 >= 0.5 * start) {
+      std::array<Point, 3> s3 = {p, at(r1), at(r2)};
+      std::sort(s3.begin(), s3.end(), [](const Point& u, const Point& v) { return u.a < v.a; });
+      if (s3[0].g > 0.0) {
+        p = s3[0];  // unstable below the prediction: the step down from the lowest
+      } else {
+        p = s3[2];  // stable throughout: the step up from the highest
+        for (std::size_t k = 0; k + 1 < s3.size(); ++k) {
+          if (s3[k + 1].g > 0.0) {  // the lowest change from stable to unstable
+            lo = s3[k];
+            hi = s3[k + 1];
+            bracketed = true;
+            break;
+          }
+        }
+      }
     }
-    a0 = a1;
-    g0 = g1;
-    mu0 = mu1;
-    step = next;
-    a1 = a0 * std::exp(step);
-    if (a1 > kMaxSearchDepth) {
-      if (dir > 0.0) return {rpm, kInf, 0.0};
-      a1 = kMaxSearchDepth;
-    }
-    if (a1 < 0.5 * start) return bisect_depth(rpm, start, rel_tol, unstable, &f);
-    g1 = g_of(a1, &mu1);
   }
-  double lo = a0, glo = g0, hi = a1, ghi = g1;
-  mu_hi = mu1;
-  if (g0 > 0.0) {
-    std::swap(lo, hi);
-    std::swap(glo, ghi);
-    mu_hi = mu0;
+  if (!bracketed) {
+    Point p0 = p;
+    const double dir = p0.g > 0.0 ? -1.0 : 1.0;  // down from an unstable guess, up from a stable one
+    double step = dir * std::log(1.05);
+    Point p1 = at(p0.a * std::exp(step));
+    while ((p0.g > 0.0) == (p1.g > 0.0)) {
+      // Towards the secant's zero beyond p1 (a fifth past it, to bracket it), at least the last
+      // step again and at most four times it; twice the step where g moved away from zero.
+      double next = 2.0 * step;
+      if (std::abs(p1.g) < std::abs(p0.g)) {
+        const double to_zero = std::abs(p1.g * step / (p1.g - p0.g));
+        next = dir * std::clamp(1.2 * to_zero, std::abs(step), 4.0 * std::abs(step));
+      }
+      p0 = p1;
+      step = next;
+      double a1 = p0.a * std::exp(step);
+      if (a1 > kMaxSearchDepth) {
+        if (dir > 0.0) return {rpm, kInf, 0.0};
+        a1 = kMaxSearchDepth;
+      }
+      if (a1 < 0.5 * start) return bisect_depth(rpm, start, rel_tol, unstable, &f);
+      p1 = at(a1);
+    }
+    lo = p0.g > 0.0 ? p1 : p0;
+    hi = p0.g > 0.0 ? p0 : p1;
   }
   bool nudge = false, last_unstable = false;
   double last = 0.0;
   int slow = 0;
-  while ((hi - lo) > rel_tol * hi) {
-    const double width = hi - lo;
+  while ((hi.a - lo.a) > rel_tol * hi.a) {
+    const double width = hi.a - lo.a;
     double x = 0.0;
     if (slow >= 2) {
-      x = 0.5 * (lo + hi);
+      x = 0.5 * (lo.a + hi.a);
       nudge = false;
       slow = 0;
     } else if (nudge) {
       x = last * (last_unstable ? 1.0 - 0.5 * rel_tol : 1.0 + 0.5 * rel_tol);
       nudge = false;
     } else {
-      x = std::exp(std::log(lo) - glo * (std::log(hi) - std::log(lo)) / (ghi - glo));
+      x = std::exp(std::log(lo.a) - lo.g * (std::log(hi.a) - std::log(lo.a)) / (hi.g - lo.g));
       nudge = true;
     }
-    x = std::clamp(x, lo + 0.02 * width, hi - 0.02 * width);
-    std::complex<double> mu;
-    const double g = g_of(x, &mu);
+    x = std::clamp(x, lo.a + 0.02 * width, hi.a - 0.02 * width);
+    const Point q = at(x);
     last = x;
-    last_unstable = g > 0.0;
-    if (g > 0.0) {
-      hi = x;
-      ghi = g;
-      mu_hi = mu;
-    } else {
-      lo = x;
-      glo = g;
-    }
-    slow = hi - lo > 0.5 * width ? slow + 1 : 0;
+    last_unstable = q.g > 0.0;
+    (q.g > 0.0 ? hi : lo) = q;
+    slow = hi.a - lo.a > 0.5 * width ? slow + 1 : 0;
   }
-  const double a = 0.5 * (lo + hi);
+  const double a = 0.5 * (lo.a + hi.a);
   if (unstable(0.75 * a, nullptr) || unstable(0.5 * a, nullptr)) return bisect_depth(rpm, start, rel_tol, unstable, &f);
-  return {rpm, a, freq_of(mu_hi)};
+  if (slope != nullptr) {
+    const double s = (hi.g - lo.g) / (std::log(hi.a) - std::log(lo.a));
+    *slope = s > 0.0 && std::isfinite(s) ? s : 0.0;
+  }
+  return {rpm, a, freq_of(hi.mu)};
 }
 
 template <class PerSpeed>

@@ -105,12 +105,24 @@ SplitMonodromy::SplitMonodromy(const StabilityProblem& sc, double rpm, int m, co
   row_y_ = row[1];
   n_ = ny_ + static_cast<Eigen::Index>(timing_.history) * D_;
   const double dt = timing_.dt;
-  for (const auto& o : osc) {
-    const double x = o.direction == 0 ? 1.0 : 0.0;
-    in_x_.push_back(x);
-    in_y_.push_back(1.0 - x);
-    gain_x_.push_back(x * o.omega * o.omega / o.stiffness);
-    gain_y_.push_back((1.0 - x) * o.omega * o.omega / o.stiffness);
+  // The slots: the modes in x first, then those in y, each in the oscillators' order.
+  slot_of_row_.assign(osc.size(), 0);
+  for (int dir = 0, slot = 0; dir < 2; ++dir) {
+    for (std::size_t r = 0; r < osc.size(); ++r) {
+      if (osc[r].direction != dir) continue;
+      slot_of_row_[r] = slot++;
+      if (dir == 0) Mx_ = slot;
+    }
+  }
+  const std::size_t Ms = osc.size();
+  for (auto* a : {&gain_, &half_qq_, &half_qv_, &half_vq_, &half_vv_, &full_qq_, &full_qv_, &full_vq_, &full_vv_,
+                  &forced_q_, &forced_v_}) {
+    a->assign(Ms, 0.0);
+  }
+  for (std::size_t r = 0; r < Ms; ++r) {
+    const auto& o = osc[r];
+    const std::size_t p = static_cast<std::size_t>(slot_of_row_[r]);
+    gain_[p] = o.omega * o.omega / o.stiffness;
     // One mode's free flow, q'' + 2 zeta w q' + w^2 q = 0, and int_0^dt exp(L s) ds from the
     // exponential of [L I; 0 0] dt (Van Loan).
     Eigen::Matrix2d L;
@@ -120,16 +132,16 @@ SplitMonodromy::SplitMonodromy(const StabilityProblem& sc, double rpm, int m, co
     aug.topLeftCorner<2, 2>() = L;
     aug.topRightCorner<2, 2>().setIdentity();
     const Eigen::Matrix4d E = (aug * dt).exp();
-    half_qq_.push_back(half(0, 0));
-    half_qv_.push_back(half(0, 1));
-    half_vq_.push_back(half(1, 0));
-    half_vv_.push_back(half(1, 1));
-    full_qq_.push_back(E(0, 0));
-    full_qv_.push_back(E(0, 1));
-    full_vq_.push_back(E(1, 0));
-    full_vv_.push_back(E(1, 1));
-    forced_q_.push_back(E(0, 3));
-    forced_v_.push_back(E(1, 3));
+    half_qq_[p] = half(0, 0);
+    half_qv_[p] = half(0, 1);
+    half_vq_[p] = half(1, 0);
+    half_vv_[p] = half(1, 1);
+    full_qq_[p] = E(0, 0);
+    full_qv_[p] = E(0, 1);
+    full_vq_[p] = E(1, 0);
+    full_vv_[p] = E(1, 1);
+    forced_q_[p] = gain_[p] * E(0, 3);
+    forced_v_[p] = gain_[p] * E(1, 3);
   }
   const std::size_t intervals = static_cast<std::size_t>(timing_.intervals);
   h_sum_.assign(intervals, Eigen::Matrix2d::Zero());
@@ -176,49 +188,74 @@ void SplitMonodromy::set_depth(double depth) {
 }
 
 void SplitMonodromy::apply(Eigen::Ref<const Eigen::VectorXd> in, Eigen::VectorXd& out) {
-  const int M = M_, D = D_, hist = timing_.history, intervals = timing_.intervals;
+  const int M = M_, Mx = Mx_, D = D_, hist = timing_.history, intervals = timing_.intervals;
   const std::size_t G = timing_.groups.size();
   const double dt = timing_.dt, depth = depth_;
   double* q = q_.data();
   double* v = v_.data();
   double* tl = timeline_.data();
-  const double *in_x = in_x_.data(), *in_y = in_y_.data(), *gain_x = gain_x_.data(), *gain_y = gain_y_.data();
+  const double* gain = gain_.data();
+  const double *hqq = half_qq_.data(), *hqv = half_qv_.data(), *hvq = half_vq_.data(), *hvv = half_vv_.data();
+  const double *fqq = full_qq_.data(), *fqv = full_qv_.data(), *fvq = full_vq_.data(), *fvv = full_vv_.data();
+  const double *gq = forced_q_.data(), *gv = forced_v_.data();
   // The state [q; q'; w_{-1}; ...; w_{-hist}] in time order on the timeline: sample k at row k - hist.
-  for (int i = 0; i < M; ++i) {
-    q[i] = in(i);
-    v[i] = in(M + i);
+  for (int r = 0; r < M; ++r) {
+    const int p = slot_of_row_[static_cast<std::size_t>(r)];
+    q[p] = in(r);
+    v[p] = in(M + r);
   }
   for (int k = 1; k <= hist; ++k) {
     for (int r = 0; r < D; ++r) tl[(hist - k) * D + r] = in(ny_ + (k - 1) * D + r);
   }
-  const auto flow = [M, q, v](const double* qq, const double* qv, const double* vq, const double* vv) {
-    for (int m = 0; m < M; ++m) {
-      const double qm = qq[m] * q[m] + qv[m] * v[m];
-      v[m] = vq[m] * q[m] + vv[m] * v[m];
-      q[m] = qm;
+  // Each pass over the modes of one direction ([b, e): x or y) also sums their displacements, the
+  // tool's in that direction, after it.
+  const auto free_flow = [=](int b, int e) {
+    double s = 0.0;
+#pragma omp simd reduction(+ : s)
+    for (int p = b; p < e; ++p) {
+      const double qp = fqq[p] * q[p] + fqv[p] * v[p];
+      v[p] = fvq[p] * q[p] + fvv[p] * v[p];
+      q[p] = qp;
+      s += qp;
     }
+    return s;
   };
-  // The tool's displacement in x and y: the sum of the modes' in each direction.
-  const auto displacement = [M, q, in_x, in_y](double* x, double* y) {
-    double sx = 0.0, sy = 0.0;
-    for (int m = 0; m < M; ++m) {
-      sx += in_x[m] * q[m];
-      sy += in_y[m] * q[m];
+  const auto half_flow = [=](int b, int e) {
+    double s = 0.0;
+#pragma omp simd reduction(+ : s)
+    for (int p = b; p < e; ++p) {
+      const double qp = hqq[p] * q[p] + hqv[p] * v[p];
+      v[p] = hvq[p] * q[p] + hvv[p] * v[p];
+      q[p] = qp;
+      s += qp;
     }
-    *x = sx;
-    *y = sy;
+    return s;
   };
+  // The kick of the cutting term (k: dt times its force per unit of the modal gain), the second
+  // half flow and the delayed terms held over the interval (f: their force per unit gain).
+  const auto kick_flow_forced = [=](int b, int e, double k, double f) {
+    double s = 0.0;
+#pragma omp simd reduction(+ : s)
+    for (int p = b; p < e; ++p) {
+      const double vk = v[p] + gain[p] * k;
+      const double qp = hqq[p] * q[p] + hqv[p] * vk + gq[p] * f;
+      v[p] = hvq[p] * q[p] + hvv[p] * vk + gv[p] * f;
+      q[p] = qp;
+      s += qp;
+    }
+    return s;
+  };
+  double sx = 0.0, sy = 0.0;  // the tool's displacement at the interval's start
+  for (int p = 0; p < Mx; ++p) sx += q[p];
+  for (int p = Mx; p < M; ++p) sy += q[p];
   for (int i = 0; i < intervals; ++i) {
     const std::size_t ii = static_cast<std::size_t>(i);
     double* w = tl + (hist + i) * D;  // this interval's displacement sample w_i = S q_i
-    {
-      double x = 0.0, y = 0.0;
-      displacement(&x, &y);
-      if (row_x_ >= 0) w[row_x_] = x;
-      if (row_y_ >= 0) w[row_y_] = y;
-    }
+    if (row_x_ >= 0) w[row_x_] = sx;
+    if (row_y_ >= 0) w[row_y_] = sy;
     if (!cuts_[ii]) {
-      flow(full_qq_.data(), full_qv_.data(), full_vq_.data(), full_vv_.data());
+      sx = free_flow(0, Mx);
+      sy = free_flow(Mx, M);
       continue;
     }
     // The delayed terms' force (x, y per unit depth): each group's matrix on its interpolated sample.
@@ -234,26 +271,18 @@ void SplitMonodromy::apply(Eigen::Ref<const Eigen::VectorXd> in, Eigen::VectorXd
       fx += h(0, 0) * xy[0] + h(0, 1) * xy[1];
       fy += h(1, 0) * xy[0] + h(1, 1) * xy[1];
     }
-    // exp(L dt/2) (I + C dt) exp(L dt/2): C q'' += R q with R = depth W P^T h P.
-    flow(half_qq_.data(), half_qv_.data(), half_vq_.data(), half_vv_.data());
-    double x = 0.0, y = 0.0;
-    displacement(&x, &y);
+    // exp(L dt/2) (I + C dt) exp(L dt/2): C q'' += R q with R = depth W P^T h P; then
+    // + int_0^dt exp(L s) ds [0; -R_g q_delayed].
+    const double x = half_flow(0, Mx), y = half_flow(Mx, M);
     const Eigen::Matrix2d& h = h_sum_[ii];
     const double kx = dt * depth * (h(0, 0) * x + h(0, 1) * y), ky = dt * depth * (h(1, 0) * x + h(1, 1) * y);
-    for (int m = 0; m < M; ++m) v[m] += gain_x[m] * kx + gain_y[m] * ky;
-    flow(half_qq_.data(), half_qv_.data(), half_vq_.data(), half_vv_.data());
-    // The delayed terms, held over the interval: + int_0^dt exp(L s) ds [0; -R_g q_delayed].
-    const double* fq = forced_q_.data();
-    const double* fv = forced_v_.data();
-    for (int m = 0; m < M; ++m) {
-      const double f = -depth * (gain_x[m] * fx + gain_y[m] * fy);
-      q[m] += fq[m] * f;
-      v[m] += fv[m] * f;
-    }
+    sx = kick_flow_forced(0, Mx, kx, -depth * fx);
+    sy = kick_flow_forced(Mx, M, ky, -depth * fy);
   }
-  for (int i = 0; i < M; ++i) {
-    out(i) = q[i];
-    out(M + i) = v[i];
+  for (int r = 0; r < M; ++r) {
+    const int p = slot_of_row_[static_cast<std::size_t>(r)];
+    out(r) = q[p];
+    out(M + r) = v[p];
   }
   for (int k = 1; k <= hist; ++k) {
     for (int r = 0; r < D; ++r) out(ny_ + (k - 1) * D + r) = tl[(hist + intervals - k) * D + r];
@@ -291,7 +320,7 @@ std::complex<double> SplitMonodromy::dominant(double depth, Eigen::Index* steps)
   o.lean_checks = true;
   return dominant_eigenvalue_of(
       n_, [this](const auto& x, Eigen::VectorXd& y) { apply(x, y); }, image.norm(),
-      [this, depth] { return largest_of(matrix(depth).eigenvalues()); }, steps, o);
+      [this, depth] { return largest_of(matrix(depth).eigenvalues()); }, steps, o, &warm_);
 }
 
 }  // namespace dexelmill::analysis::sdm

@@ -89,10 +89,13 @@ class SplitMonodromy {
   Eigen::Index n_ = 0;
   std::vector<int> xy_of_row_;     // 0 (x) or 1 (y) for each displacement row
   int row_x_ = -1, row_y_ = -1;    // the displacement rows of x and y (-1: no mode there)
-  // Per mode, as arrays over the modes (the loops over them vectorise): in_x, in_y 1 where the
-  // mode moves in x, y; gain_x, gain_y its modal force's gain omega^2 / k on the x, y force;
-  // exp(L dt/2) and exp(L dt) as their four entries; int_0^dt exp(L s) ds [0; 1].
-  std::vector<double> in_x_, in_y_, gain_x_, gain_y_;
+  // Per mode, as arrays over the modes (the loops over them vectorise), the modes moving in x
+  // first (slots [0, Mx_)), then those in y: slot_of_row_[r] is state row r's slot; gain its modal
+  // force's gain omega^2 / k on its direction's force; exp(L dt/2) and exp(L dt) as their four
+  // entries; gain times int_0^dt exp(L s) ds [0; 1].
+  int Mx_ = 0;
+  std::vector<int> slot_of_row_;
+  std::vector<double> gain_;
   std::vector<double> half_qq_, half_qv_, half_vq_, half_vv_;
   std::vector<double> full_qq_, full_qv_, full_vq_, full_vv_;
   std::vector<double> forced_q_, forced_v_;
@@ -105,6 +108,7 @@ class SplitMonodromy {
   double lag_ = -1.0;              // rad, the helix's lag at the depth set (0 without helix)
   std::vector<double> timeline_;   // the displacement samples of one period and its history
   std::vector<double> q_, v_;      // the modal displacements and velocities while applying
+  Eigen::VectorXd warm_;           // the last depth's Ritz vector: Arnoldi's warm start at the next
 };
 
 }  // namespace dexelmill::analysis::sdm

@@ -280,19 +280,25 @@ double sdm_split_evaluation_seconds(const StabilityProblem& sc, double rpm) {
   const bool uniform = sc.model.tool.uniform_pitch();
   const double teeth = sc.model.tool.teeth;
   const double intervals = sdm_default_intervals(sc, rpm) * (uniform ? 1.0 : teeth);
-  const double n = 2.0 * M + intervals * D;
-  // Calibrated here (one core, 2026-12-22): Arnoldi's steps s grow with the modes (16 for one or
-  // two modes, 35-42 for 16); each step one product, intervals x (M + 2) x 3 ns, and its
-  // orthogonalisation, n s x 1.5 ns; the directional matrices intervals x N x 50 ns. 16 modes at
-  // 3000/8000/15000 rev/min: 1.30/1.23/1.43 ms measured, 1.2/1.2/1.4 ms by this; one mode
-  // (finishing pass) 0.14/0.08/0.07 ms, 0.15/0.09/0.07 ms.
-  const double s = std::min(60.0, 14.0 + 1.7 * M);
+  // The state keeps the samples of the longest delay: a tooth period, or a variable pitch's
+  // widest pitch of the revolution.
+  double widest = 0.0;
+  for (int j = 0; j < sc.model.tool.teeth; ++j) widest = std::max(widest, sc.model.tool.pitch[static_cast<std::size_t>(j)]);
+  const double history = uniform ? intervals : intervals * widest / (2.0 * kPi);
+  const double n = 2.0 * M + history * D;
+  // Calibrated here (one core, 2026-12-25, the table's benchmark TableAtLoad): Arnoldi's steps s
+  // grow with the modes (about 14 for one mode, 36 for 16; a variable pitch's revolution, whose
+  // multipliers lie further apart, about 0.6 times as many); each step one product, intervals x
+  // (M + 2) x 3 ns, and its orthogonalisation, n s x 1.5 ns; the directional matrices intervals
+  // x N x 50 ns. 16 modes over 3000-15000 rev/min: 1.0 ms per evaluation measured (the table's
+  // mean), 1.2-1.3 ms by this; with the variable pitch 0.9 ms and 1.4 ms.
+  const double s = std::min(60.0, 12.0 + 1.5 * M) * (uniform ? 1.0 : 0.6);
   return s * (intervals * (M + 2.0) * 3e-9 + n * s * 1.5e-9) + intervals * teeth * 50e-9 + 4e-5;
 }
 
 double stability_table_estimated_seconds(const StabilityProblem& sc, const ControlParams& c, unsigned jobs) {
   if (!(c.rpm_max > c.rpm_min) || c.rpm_min <= 0.0 || sc.model.structure.kind == StructureKind::rigid) return 0.0;
-  constexpr double kEvaluations = 7.0;  // per speed, from the neighbour's depth (secant_near: 5-8)
+  constexpr double kEvaluations = 6.0;  // per speed, from the neighbour's depth (secant_near: 5-8)
   // The speeds computed: the coarse ones and, refining towards the cusps, about as many again
   // (none where every speed is coarse).
   const std::vector<std::size_t> coarse = table_coarse_indices(sc, c);
@@ -485,16 +491,22 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   std::vector<double> rpms;
   for (int k = 0; k < c.speeds; ++k) rpms.push_back(c.rpm_min + (c.rpm_max - c.rpm_min) * k / (c.speeds - 1));
   std::vector<LobePoint> pts(rpms.size());
-  const auto solve = [&](std::size_t i, double guess) {
+  // Each computed speed's dg / d(log depth) at its change of stability (secant_near's slope): the
+  // next search's prediction.
+  std::vector<double> slopes(rpms.size(), 0.0);
+  const auto solve = [&](std::size_t i, double guess, double slope_hint) {
     if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw LobesCancelled();
     const double rpm = rpms[i];
     const int m = sdm_default_intervals(sc, rpm);
     // sdm in split form: one speed's free-flow exponentials and directional matrices shared by
     // the depths of its search.
     sdm::SplitMonodromy z(sc, rpm, m, e);
-    return secant_near(
+    double slope = slope_hint;
+    const LobePoint p = secant_near(
         rpm, guess, start, 0.005, [&](double a) { return z.dominant(a); },
-        [&](std::complex<double> mu) { return sdm::chatter_frequency(sc, e, mu, z.period()); });
+        [&](std::complex<double> mu) { return sdm::chatter_frequency(sc, e, mu, z.period()); }, &slope);
+    slopes[i] = slope;
+    return p;
   };
   // The speeds sdm is asked for first (table_coarse_indices: several per lobe, where the lobes
   // are far apart fewer of the grid's speeds), in runs of 8 taken by the threads as they come
@@ -506,10 +518,11 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   const std::size_t threads = std::min<std::size_t>(std::max(1u, jobs), runs);
   parallel_for(runs, static_cast<unsigned>(threads), [&](std::size_t chunk) {
     const std::size_t b = chunk * kRun, end = std::min(coarse.size(), b + kRun);
-    double guess = 0.0;
+    double guess = 0.0, slope = 0.0;
     for (std::size_t k = b; k < end; ++k) {
-      pts[coarse[k]] = solve(coarse[k], guess);
+      pts[coarse[k]] = solve(coarse[k], guess, slope);
       guess = pts[coarse[k]].critical_depth_m;
+      slope = slopes[coarse[k]];
     }
   });
   // Between them, level by level: the middle speed of each gap is computed; where it lies on the
@@ -534,7 +547,10 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
                    const std::size_t mid = (a + b) / 2;
                    const bool fa = std::isfinite(depth_of(a)), fb = std::isfinite(depth_of(b));
                    const double guess = fa && fb ? lerp(a, b, mid) : (fa ? depth_of(a) : (fb ? depth_of(b) : 0.0));
-                   pts[mid] = solve(mid, guess);
+                   // The ends' slopes: their mean where both have one (the prediction's hint).
+                   const double slope = slopes[a] > 0.0 && slopes[b] > 0.0 ? 0.5 * (slopes[a] + slopes[b])
+                                                                            : std::max(slopes[a], slopes[b]);
+                   pts[mid] = solve(mid, guess, fa && fb ? slope : 0.0);
                  });
     computed += gaps.size();
     std::vector<std::pair<std::size_t, std::size_t>> next;
