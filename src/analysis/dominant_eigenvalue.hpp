@@ -104,21 +104,11 @@ inline bool hessenberg_dominant(const Eigen::MatrixXd& Hk, std::complex<double>*
 // begins again from the last Ritz vector of largest modulus (its real and imaginary parts summed,
 // the plane of a complex pair), plus the fixed start vector.
 // *steps (optional): the Krylov dimension it took (of the last restart), 0 where all() was used.
-// warm (optional): on entry, where it holds n rows, a vector near the wanted eigenvector (the last
-// one of a nearby operator: a search's previous depth); the start is then it plus the fixed start
-// vector, both of unit length, so that every eigenvector keeps at least about half the component
-// the fixed vector alone gives it (a new largest eigenvalue is found as from the fixed start). On
-// return the Ritz vector accepted (real and imaginary parts summed), or empty where all() was used.
 template <class Apply, class All>
 std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, double scale, All&& all,
-                                            Eigen::Index* steps_taken = nullptr, const ArnoldiOptions& options = {},
-                                            Eigen::VectorXd* warm = nullptr) {
+                                            Eigen::Index* steps_taken = nullptr, const ArnoldiOptions& options = {}) {
   if (steps_taken != nullptr) *steps_taken = 0;
-  const bool warm_start = warm != nullptr && warm->size() == n && warm->norm() > 0.0 && warm->allFinite();
-  if (n <= kArnoldiMinRows) {
-    if (warm != nullptr) warm->resize(0);
-    return all();
-  }
+  if (n <= kArnoldiMinRows) return all();
   const Eigen::Index steps = std::min(n, options.steps);
   Eigen::MatrixXd V(n, steps + 1);
   Eigen::MatrixXd H(steps + 1, steps);
@@ -127,7 +117,6 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
   for (Eigen::Index i = 0; i < n; ++i) fixed(i) = 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(i) + 0.3);
   fixed.normalize();
   V.col(0) = fixed;
-  if (warm_start) V.col(0) = (warm->normalized() + fixed).normalized();
   scale = std::max(scale, 1e-300);
   Eigen::VectorXd w(n);
   for (int restart = 0; restart <= options.restarts; ++restart) {
@@ -180,7 +169,6 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
         };
         if (invariant) {
           if (steps_taken != nullptr) *steps_taken = k;
-          if (warm != nullptr) *warm = vector();
           return theta;
         }
         const double residual = beta * std::abs(y(k - 1));
@@ -190,7 +178,6 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
         const double moved = options.lean_checks ? std::abs(std::abs(theta) - std::abs(last)) : std::abs(theta - last);
         if (residual <= tol && have_last && moved <= tol) {
           if (steps_taken != nullptr) *steps_taken = k;
-          if (warm != nullptr) *warm = vector();
           return theta;
         }
         last = theta;
@@ -215,7 +202,6 @@ std::complex<double> dominant_eigenvalue_of(Eigen::Index n, Apply&& apply, doubl
     V.col(0) = best.normalized() + fixed;
     V.col(0).normalize();
   }
-  if (warm != nullptr) warm->resize(0);
   return all();
 }
 

@@ -320,7 +320,7 @@ std::complex<double> SplitMonodromy::dominant(double depth, Eigen::Index* steps)
   o.lean_checks = true;
   return dominant_eigenvalue_of(
       n_, [this](const auto& x, Eigen::VectorXd& y) { apply(x, y); }, image.norm(),
-      [this, depth] { return largest_of(matrix(depth).eigenvalues()); }, steps, o, &warm_);
+      [this, depth] { return largest_of(matrix(depth).eigenvalues()); }, steps, o);
 }
 
 }  // namespace dexelmill::analysis::sdm

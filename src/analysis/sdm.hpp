@@ -108,7 +108,6 @@ class SplitMonodromy {
   double lag_ = -1.0;              // rad, the helix's lag at the depth set (0 without helix)
   std::vector<double> timeline_;   // the displacement samples of one period and its history
   std::vector<double> q_, v_;      // the modal displacements and velocities while applying
-  Eigen::VectorXd warm_;           // the last depth's Ritz vector: Arnoldi's warm start at the next
 };
 
 }  // namespace dexelmill::analysis::sdm
