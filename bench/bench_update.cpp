@@ -191,9 +191,9 @@ void slices_args(benchmark::internal::Benchmark* b) {
 // The chatter control's stability table at load (issue 27 item 3: <= 2 s on two cores for the
 // most modes and speeds the keys allow): examples/finishing_pass.toml's straight cut (a slot, N 4,
 // R 6 mm) with range(0) modes alternating x/y at 300 + 170 k Hz (damping 0.03, 5e7 N/m), 2001
-// speeds over range(3)-15000 rev/min, range(1): helix (deg), range(2): 1 for a variable pitch
-// (80/100 deg; sdm takes a revolution as its period, as for any variable pitch). Two threads;
-// counters: the speeds sdm computed.
+// speeds over range(3)-15000 rev/min, range(1): helix (deg), range(2): a variable pitch, 1:
+// 80/100/80/100 deg (sdm's period half a revolution), 2: 70/80/100/110 deg (a revolution). Two
+// threads; counters: the speeds sdm computed.
 void TableAtLoad(benchmark::State& state) {
   Scenario sc = load_scenario(std::string(DEXELMILL_SOURCE_DIR) + "/examples/finishing_pass.toml");
   const int modes = static_cast<int>(state.range(0));
@@ -202,8 +202,12 @@ void TableAtLoad(benchmark::State& state) {
   for (int k = 0; k < modes; ++k) sc.model.structure.modes[static_cast<std::size_t>(k)] = {k % 2, 300.0 + 170.0 * k, 0.03, 5e7};
   sc.model.tool.helix = static_cast<double>(state.range(1)) * kPi / 180.0;
   if (state.range(2) != 0) {
+    // 1: 80/100/80/100 deg (repeating every two teeth), 2: 70/80/100/110 deg (a revolution).
+    const double repeating[3] = {80.0, 100.0, 80.0}, irregular[3] = {70.0, 80.0, 100.0};
     sc.model.tool.pitch = {};
-    for (int j = 1; j < 4; ++j) sc.model.tool.pitch[static_cast<std::size_t>(j)] = (j % 2 == 1 ? 80.0 : 100.0) * kPi / 180.0;
+    for (int j = 1; j < 4; ++j) {
+      sc.model.tool.pitch[static_cast<std::size_t>(j)] = (state.range(2) == 1 ? repeating : irregular)[j - 1] * kPi / 180.0;
+    }
   }
   ControlParams c = sc.control;
   c.speeds = 2001;
@@ -227,8 +231,10 @@ BENCHMARK(TableAtLoad)
     ->Args({16, 0, 0, 3000})
     ->Args({16, 30, 0, 3000})
     ->Args({16, 0, 1, 3000})
+    ->Args({16, 0, 2, 3000})
     ->Args({16, 0, 0, 500})
     ->Args({16, 0, 1, 500})
+    ->Args({16, 0, 2, 500})
     ->ArgNames({"modes", "helix_deg", "variable_pitch", "rpm_min"})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()

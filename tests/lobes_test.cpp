@@ -351,6 +351,37 @@ TEST(Lobes, ZoaRefusesVariablePitch) {
   EXPECT_THROW(lobes_zoa(sc, {400.0}), ConfigError);
 }
 
+// A pitch pattern that repeats within the revolution (70/110/70/110 deg: every two teeth) is
+// periodic in that repeat: sdm takes it as its period (half the intervals of a revolution, the teeth
+// 0, 2 and 1, 3 sharing their delays), and its multiplier squared is the revolution's. The
+// reference: the same cutter with the third pitch 1e-7 deg wider, no longer repeating, so sdm takes
+// the revolution, at the same interval length. 1e-6: the 1e-7 deg (2e-9 rad, ~1e-6 of an interval's
+// turn) moves the delayed samples' interpolation weights by about that much (measured: 1.6e-8 at
+// most); the exact and the split form alike.
+TEST(Lobes, ARepeatingPitchPatternIsPeriodicInItsRepeat) {
+  const Scenario repeating = variable_pitch(4, {70, 110, 70});
+  const Scenario revolution = variable_pitch(4, {70, 110, 70 + 1e-7});
+  EXPECT_EQ(sdm::teeth_per_period(repeating.model.tool), 2);
+  EXPECT_EQ(sdm::teeth_per_period(revolution.model.tool), 4);
+  EXPECT_EQ(sdm::teeth_per_period(variable_pitch(6, {50, 70, 60, 50, 70}).model.tool), 3);
+  EXPECT_EQ(sdm::teeth_per_period(variable_pitch(3, {100, 120}).model.tool), 3);
+  const Tool tool = Tool::compile(repeating.model.tool);
+  const sdm::Timing half = sdm::timing(repeating.straight_cut(), tool, 600.0, 40);
+  EXPECT_EQ(half.intervals, 80);
+  ASSERT_EQ(half.groups.size(), 2u);
+  EXPECT_EQ(half.groups[0].teeth, (std::vector<int>{0, 2}));
+  for (const double rpm : {400.0, 1000.0}) {
+    for (const double depth : {0.02, 0.04}) {
+      const double rho_half = sdm_spectral_radius(repeating.straight_cut(), rpm, depth, 40);
+      const double rho_rev = sdm_spectral_radius(revolution.straight_cut(), rpm, depth, 40);
+      EXPECT_NEAR(rho_half * rho_half, rho_rev, 1e-6 * rho_rev) << rpm << " rpm, " << depth << " m";
+      const double split_half = sdm_split_spectral_radius(repeating.straight_cut(), rpm, depth, 40);
+      const double split_rev = sdm_split_spectral_radius(revolution.straight_cut(), rpm, depth, 40);
+      EXPECT_NEAR(split_half * split_half, split_rev, 1e-6 * split_rev) << rpm << " rpm, " << depth << " m";
+    }
+  }
+}
+
 TEST(Lobes, SdmWithOneDelayPerToothAgreesWithTheTimeDomainForVariablePitch) {
   struct Case {
     int teeth;

@@ -15,25 +15,51 @@ namespace dexelmill::analysis::sdm {
 using search::kInf;
 using search::kPi;
 
+int teeth_per_period(const ToolParams& params) {
+  const int n = params.teeth;
+  if (params.uniform_pitch() || n <= 1) return 1;
+  const Tool tool = Tool::compile(params);
+  // The pitch from tooth j to the tooth ahead of it (j + 1; the last closes the circle).
+  std::vector<double> pitch(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    pitch[static_cast<std::size_t>(j)] = (j + 1 < n ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi) - tool.angle[j];
+  }
+  for (int s = 1; s < n; ++s) {
+    if (n % s != 0) continue;
+    bool repeats = true;
+    for (int j = 0; j < n && repeats; ++j) {
+      repeats = std::abs(pitch[static_cast<std::size_t>(j)] - pitch[static_cast<std::size_t>((j + s) % n)]) <= 1e-9;
+    }
+    if (repeats) return s;
+  }
+  return n;
+}
+
 Timing timing(const StabilityProblem& sc, const Tool& tool, double rpm, int m) {
   Timing t;
   const int teeth = sc.model.tool.teeth;
   t.omega_spindle = rpm * 2.0 * kPi / 60.0;
   const bool uniform = sc.model.tool.uniform_pitch();
   const double tooth_period = 2.0 * kPi / (t.omega_spindle * teeth);
-  t.period = uniform ? tooth_period : 2.0 * kPi / t.omega_spindle;
-  t.intervals = uniform ? m : m * teeth;
-  t.dt = t.period / t.intervals;
   if (uniform) {
+    t.period = tooth_period;
+    t.intervals = m;
     DelayGroup g{tooth_period, {}, 0, 0.0};
     for (int j = 0; j < teeth; ++j) g.teeth.push_back(j);
     t.groups.push_back(g);
   } else {
-    for (int j = 0; j < teeth; ++j) {
+    // s teeth a period (the pattern's repeat), each the first of its group: j, j + s, ...
+    const int s = teeth_per_period(sc.model.tool);
+    t.period = s == teeth ? 2.0 * kPi / t.omega_spindle : 2.0 * kPi * s / (t.omega_spindle * teeth);
+    t.intervals = m * s;
+    for (int j = 0; j < s; ++j) {
       const double ahead = j + 1 < teeth ? tool.angle[j + 1] : tool.angle[0] + 2.0 * kPi;
-      t.groups.push_back({(ahead - tool.angle[j]) / t.omega_spindle, {j}, 0, 0.0});
+      DelayGroup g{(ahead - tool.angle[j]) / t.omega_spindle, {}, 0, 0.0};
+      for (int k = j; k < teeth; k += s) g.teeth.push_back(k);
+      t.groups.push_back(g);
     }
   }
+  t.dt = t.period / t.intervals;
   t.history = 1;
   for (DelayGroup& g : t.groups) {
     // The delayed displacement at the middle of interval i: q(t_i + dt/2 - delay) = q(t_i - s dt).

@@ -40,9 +40,13 @@ struct DelayGroup {
 
 // One speed's discretisation. Uniform pitch: the system repeats every tooth period and every tooth
 // cuts what the one before it left one tooth period earlier: one delay, m intervals. Variable
-// pitch (Altintas, Engin, Budak 1999; Insperger & Stepan 2004): it repeats once a revolution, and
-// tooth j cuts the surface left by the tooth ahead of it (j + 1), so its delay is the pitch between
-// them over the spindle speed: one delay per tooth, m intervals per mean tooth period.
+// pitch (Altintas, Engin, Budak 1999; Insperger & Stepan 2004): tooth j cuts the surface left by the
+// tooth ahead of it (j + 1), so its delay is the pitch between them over the spindle speed: one
+// delay per tooth of the period, m intervals per mean tooth period. The system repeats where the
+// pattern of pitches does: once a revolution, or every s teeth where the pattern repeats itself
+// (80/100/80/100 deg: every 2), the teeth j, j + s, ... sharing one delay. The multipliers of a
+// revolution are those of that period to the power N / s: the same stability from s / N of the
+// intervals.
 struct Timing {
   double omega_spindle = 0.0;  // rad/s
   double period = 0.0;         // s, the principal period
@@ -52,6 +56,9 @@ struct Timing {
   std::vector<DelayGroup> groups;
 };
 Timing timing(const StabilityProblem& problem, const Tool& tool, double rpm, int intervals_per_tooth);
+// The teeth of one principal period: 1 for a uniform pitch, the smallest s dividing N after which
+// the pitches repeat (within 1e-9 rad), N where they do not.
+int teeth_per_period(const ToolParams& tool);
 
 // Group g's directional matrix (x and y) averaged over interval i, the mean over `slices` axial
 // slices lagging by (k + 1/2) lag_per_slice (a helical tool; 1 and 0 without helix).

@@ -238,7 +238,7 @@ double sdm_evaluation_seconds(const StabilityProblem& sc, double rpm, int interv
   for (const auto& o : osc) has[o.direction] = true;
   const double D = (has[0] ? 1.0 : 0.0) + (has[1] ? 1.0 : 0.0);
   const double H = D < M ? D : M;  // rows per delayed sample (sdm_spectral_radius_with)
-  const double teeth = sc.model.tool.uniform_pitch() ? 1.0 : sc.model.tool.teeth;
+  const double teeth = sdm::teeth_per_period(sc.model.tool);  // tooth periods in sdm's period
   const double m = intervals > 0 ? intervals : sdm_default_intervals(sc, rpm);
   const double steps = m * teeth;
   const double n = 2.0 * M + m * H;  // the history spans about one (the longest) delay
@@ -254,8 +254,9 @@ std::vector<std::size_t> table_coarse_indices(const StabilityProblem& sc, const 
   const std::size_t n = static_cast<std::size_t>(std::max(c.speeds, 2));
   double f_max = 0.0;  // Hz
   for (const auto& o : oscillators(sc.model.structure)) f_max = std::max(f_max, o.omega / (2.0 * kPi));
-  // The principal period: a tooth period (uniform pitch) or a revolution.
-  const double periods_per_rev = sc.model.tool.uniform_pitch() ? sc.model.tool.teeth : 1.0;
+  // The principal period: a tooth period (uniform pitch), a revolution, or the part of it after
+  // which a variable pitch's pattern repeats.
+  const double periods_per_rev = static_cast<double>(sc.model.tool.teeth) / sdm::teeth_per_period(sc.model.tool);
   const double fine = (c.rpm_max - c.rpm_min) / static_cast<double>(n - 1);
   std::vector<std::size_t> out;
   for (std::size_t i = 0; i < n - 1;) {
@@ -279,12 +280,17 @@ double sdm_split_evaluation_seconds(const StabilityProblem& sc, double rpm) {
   const double D = (has[0] ? 1.0 : 0.0) + (has[1] ? 1.0 : 0.0);
   const bool uniform = sc.model.tool.uniform_pitch();
   const double teeth = sc.model.tool.teeth;
-  const double intervals = sdm_default_intervals(sc, rpm) * (uniform ? 1.0 : teeth);
+  const double per_tooth = sdm_default_intervals(sc, rpm);
+  const double intervals = per_tooth * sdm::teeth_per_period(sc.model.tool);
   // The state keeps the samples of the longest delay: a tooth period, or a variable pitch's
-  // widest pitch of the revolution.
-  double widest = 0.0;
-  for (int j = 0; j < sc.model.tool.teeth; ++j) widest = std::max(widest, sc.model.tool.pitch[static_cast<std::size_t>(j)]);
-  const double history = uniform ? intervals : intervals * widest / (2.0 * kPi);
+  // widest pitch (the last closing the circle).
+  double widest = 0.0, sum = 0.0;
+  for (int j = 1; j < sc.model.tool.teeth; ++j) {
+    widest = std::max(widest, sc.model.tool.pitch[static_cast<std::size_t>(j)]);
+    sum += sc.model.tool.pitch[static_cast<std::size_t>(j)];
+  }
+  widest = std::max(widest, 2.0 * kPi - sum);
+  const double history = uniform ? per_tooth : per_tooth * teeth * widest / (2.0 * kPi);
   const double n = 2.0 * M + history * D;
   // Calibrated here (one core, 2026-12-25, the table's benchmark TableAtLoad): Arnoldi's steps s
   // grow with the modes (about 14 for one mode, 36 for 16; a variable pitch's revolution, whose
