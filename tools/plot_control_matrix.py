@@ -39,7 +39,10 @@ def main(out):
     for r, x, y in zip(unstable, xs, ys):
         bx.annotate(r["id"], (x, y), fontsize=6, xytext=(3, 2), textcoords="offset points")
     bx.axhline(1.0, color="k", lw=0.8)
-    bx.set_xscale("log")
+    if any(x > 0.0 for x in xs):  # a log axis needs a positive value (none: no unstable case run)
+        bx.set_xscale("log")
+    else:
+        bx.text(0.5, 0.5, "no unstable case in this run", transform=bx.transAxes, ha="center")
     bx.set_ylim(-1.5, 2.4)
     bx.set_xlabel("sdm's growth rate x the bound (e-folds the vibration can grow in it)")
     bx.set_ylabel("(flag - onset) / bound   (2.2: never flagged)")
