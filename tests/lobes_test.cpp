@@ -1,5 +1,6 @@
 // Stability lobes and chatter: closed forms, agreement of the three methods, the paper's Table 2.
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 
 #include <cmath>
 #include <cstdio>
@@ -349,6 +350,27 @@ TEST(Lobes, SplitSdmAgreesWithTheExactOne) {
 TEST(Lobes, ZoaRefusesVariablePitch) {
   const Scenario sc = variable_pitch(4, {70, 110, 70});
   EXPECT_THROW(lobes_zoa(sc, {400.0}), ConfigError);
+}
+
+// sdm says where its intervals sample the highest mode too coarsely for its stated accuracy: fewer
+// than 16.6 samples a period (about 1 % on the critical depth, sdm_resolution_note's measurement),
+// the limit speed from the samples' definition m rpm N / (60 f) at the default's cap of 200.
+TEST(Lobes, SdmSaysWhereItsIntervalsDoNotResolveTheHighestMode) {
+  Scenario sc = table2_scenario();  // one 80 Hz mode, N 10: 60 intervals per mode period everywhere
+  EXPECT_EQ(sdm_resolution_note(sc.straight_cut(), 100.0, 5000.0), "");
+  sc.model.structure.kind = StructureKind::modal;
+  sc.model.structure.mode_count = 2;
+  sc.model.structure.modes[0] = {0, 300.0, 0.03, 5e7};
+  sc.model.structure.modes[1] = {1, 2850.0, 0.03, 5e7};
+  sc.model.tool.teeth = 4;
+  const double limit = 16.6 * 60.0 * 2850.0 / (200.0 * 4);  // 3547.9 rev/min
+  const std::string note = sdm_resolution_note(sc.straight_cut(), 500.0, 15000.0);
+  EXPECT_NE(note.find(fmt::format("below {:.0f} rev/min", limit)), std::string::npos) << note;
+  EXPECT_NE(note.find("2850 Hz"), std::string::npos) << note;
+  EXPECT_EQ(sdm_resolution_note(sc.straight_cut(), limit + 1.0, 15000.0), "");
+  EXPECT_NE(sdm_resolution_note(sc.straight_cut(), 500.0, 1000.0).find("at every speed of [500, 1000]"), std::string::npos);
+  // Given intervals: 800 resolve it from a quarter of that speed.
+  EXPECT_EQ(sdm_resolution_note(sc.straight_cut(), limit / 4.0 + 1.0, 15000.0, 800), "");
 }
 
 // A pitch pattern that repeats within the revolution (70/110/70/110 deg: every two teeth) is

@@ -56,6 +56,11 @@ void add_lobes(CLI::App& app, int& exit_code) {
       fmt::print(stderr, "lobes: {} speeds by {}, estimated {:.0f} s on {} threads\n", opt.rpms.size(),
                  args->method, estimate, opt.jobs);
     }
+    if (method == analysis::LobeMethod::sdm) {
+      const std::string note = analysis::sdm_resolution_note(analysis::stability_problem(sc), opt.rpms.front(),
+                                                             opt.rpms.back(), opt.sdm_intervals);
+      if (!note.empty()) fmt::print(stderr, "lobes: {}\n", note);
+    }
     Progress progress(fmt::format("lobes {}", args->method));
     opt.progress = [&progress](double f) { progress(f); };
     const analysis::OutputDir out(args->out);

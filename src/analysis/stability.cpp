@@ -208,13 +208,45 @@ int sdm_axial_slices(const StabilityProblem& sc, double rpm, double depth, int i
   return std::clamp(static_cast<int>(std::ceil(10.0 * lag / per_interval)), 8, 2000);
 }
 
+// The default's cap (intervals per tooth period): the cost of an evaluation grows with it.
+constexpr int kSdmMaxDefaultIntervals = 200;
+
 int sdm_default_intervals(const StabilityProblem& sc, double rpm) {
   double fmax = 0.0;
   for (const auto& o : oscillators(sc.model.structure)) fmax = std::max(fmax, o.omega / (2.0 * kPi));
   const double tau = 60.0 / (rpm * sc.model.tool.teeth);
   // 60 intervals per period of the highest mode, at least 60: the critical depth is then within
   // 0.3 % of its converged value (tests/lobes_test.cpp checks against 4x the intervals).
-  return std::clamp(static_cast<int>(std::ceil(60.0 * tau * fmax)), 60, 200);
+  return std::clamp(static_cast<int>(std::ceil(60.0 * tau * fmax)), 60, kSdmMaxDefaultIntervals);
+}
+
+std::string sdm_resolution_note(const StabilityProblem& sc, double rpm_lo, double rpm_hi, int intervals) {
+  double fmax = 0.0;
+  for (const auto& o : oscillators(sc.model.structure)) fmax = std::max(fmax, o.omega / (2.0 * kPi));
+  const int teeth = sc.model.tool.teeth;
+  if (!(fmax > 0.0) || !(rpm_lo > 0.0) || rpm_hi < rpm_lo) return {};
+  // Samples of the highest mode's period at a speed: m / (tau f), tau = 60 / (rpm N). The error
+  // of the critical depth falls as their square: measured on 4 modes in x/y to 810 Hz (N 4, slot)
+  // against 800 intervals, +4.1 % at 8.2 samples (500 rev/min), +0.45 % at 24.7 (1500 rev/min):
+  // about 275 % / samples^2, 1 % at 16.6 (0.08 % at the default's 60).
+  constexpr double kFew = 16.6;
+  const auto samples = [&](double rpm) {
+    const double m = intervals > 0 ? intervals : sdm_default_intervals(sc, rpm);
+    return m * rpm * teeth / (60.0 * fmax);
+  };
+  const double s_lo = samples(rpm_lo);
+  if (s_lo >= kFew) return {};
+  // Where the intervals are fixed (given, or the default's cap) the samples grow with the speed.
+  const int m = intervals > 0 ? intervals : sdm_default_intervals(sc, rpm_lo);
+  const double resolved = kFew * 60.0 * fmax / ((intervals > 0 ? intervals : kSdmMaxDefaultIntervals) * teeth);
+  const std::string where = resolved >= rpm_hi ? fmt::format("at every speed of [{:g}, {:g}] rev/min", rpm_lo, rpm_hi)
+                                               : fmt::format("below {:.0f} rev/min", resolved);
+  return fmt::format(
+      "sdm: {} its {} intervals per tooth period sample the highest mode ({:.0f} Hz) fewer than {:g} times a "
+      "period ({:.1f} at {:g} rev/min): its critical depths there are too deep by about 275 / samples^2 per cent "
+      "({:.2g} % at {:g} rev/min; measured +4.1 % at 8.2 samples, +0.45 % at 24.7); "
+      "`lobes --method sdm --sdm-intervals 800` gives them converged at a speed",
+      where, m, fmax, kFew, s_lo, rpm_lo, 275.0 / (s_lo * s_lo), rpm_lo);
 }
 
 double sdm_spectral_radius(const StabilityProblem& sc, double rpm, double depth, int m,
@@ -595,9 +627,11 @@ StabilityTable stability_table(const StabilityProblem& sc, const ControlParams& 
   const std::string which = given != nullptr ? fmt::format("the engagement measured in the cut, {:.1f} to {:.1f} deg from a feed at {:.0f} deg", e.entry * deg, e.exit * deg, e.feed_angle * deg)
                                              : std::string("the straight cut's engagement");
   const std::string how = computed == pts.size() ? "by sdm" : fmt::format("({} by sdm, the others on the line between two within {:g} %)", computed, 100.0 * kTableInterpolation);
+  const std::string unresolved = sdm_resolution_note(sc, c.rpm_min, c.rpm_max);
   say(fmt::format("stability table ({}): {} speeds {} in [{:g}, {:g}] rev/min in {:.2f} s on {} thread{}; the deepest stable cut is {:.4g} mm at "
                   "{:g} rev/min; with the margin {:g}, cuts deeper than {:.4g} mm find no stable speed and keep theirs",
-                  which, pts.size(), how, c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3));
+                  which, pts.size(), how, c.rpm_min, c.rpm_max, seconds, threads, threads == 1 ? "" : "s", deepest * 1e3, at, c.margin, deepest / (1.0 + c.margin) * 1e3) +
+      (unresolved.empty() ? std::string() : "; " + unresolved));
   t.computed = computed;
   return t;
 }

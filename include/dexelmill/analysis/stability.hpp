@@ -124,14 +124,19 @@ double sdm_spectral_radius_with(const StabilityProblem& problem, double rpm, dou
 double sdm_split_spectral_radius(const StabilityProblem& problem, double rpm, double depth, int intervals,
                                  double* chatter_frequency_rad_s = nullptr, const Engagement* engagement = nullptr);
 int sdm_default_intervals(const StabilityProblem& problem, double rpm);
+// Where sdm's intervals per tooth period (`intervals`, 0: the default, at most 200) sample the
+// highest mode so coarsely that its critical depths are off by more than 1 % (fewer than 16.6
+// samples a period), below some speed within [rpm_lo, rpm_hi]: a sentence saying so (the speed,
+// the samples and the error at rpm_lo, as measured); empty where every speed is resolved.
+std::string sdm_resolution_note(const StabilityProblem& problem, double rpm_lo, double rpm_hi, int intervals = 0);
 // The estimated time of one sdm evaluation (seconds on one core of this machine: a cost model of
 // its products, exponentials and eigenvalues, calibrated on Table 2 at 800 intervals and checked
 // within 1.5x on 4 and 16 modes), at `intervals` per tooth period (0: the default).
 double sdm_evaluation_seconds(const StabilityProblem& problem, double rpm, int intervals = 0);
 // The same for the split form (sdm_split_spectral_radius) at the default intervals.
 double sdm_split_evaluation_seconds(const StabilityProblem& problem, double rpm);
-// The estimated time of stability_table (seconds, on `jobs` threads): about 7 evaluations of the
-// split form per speed with the warm start. Said before a long computation starts.
+// The estimated time of stability_table (seconds, on `jobs` threads): about 6 evaluations of the
+// split form per speed from the neighbour's depth. Said before a long computation starts.
 double stability_table_estimated_seconds(const StabilityProblem& problem, const ControlParams& control, unsigned jobs);
 // Axial slices the sdm's directional matrix is averaged over for a helical tool (1 without helix).
 int sdm_axial_slices(const StabilityProblem& problem, double rpm, double depth, int intervals);
