@@ -35,8 +35,11 @@ struct ArnoldiOptions {
   Eigen::Index steps = kArnoldiSteps;
   int restarts = 0;
   // The checks' eigenvalues from the Schur form of the Hessenberg matrix as it is (no reduction,
-  // no Schur vectors) and the Ritz vector by inverse iteration, instead of all eigenvectors: the
-  // same values to rounding, several times cheaper on the larger Krylov spaces.
+  // no Schur vectors) and the Ritz vector by inverse iteration (an O(k^2) Hessenberg solve),
+  // instead of all eigenvectors: the same values to rounding, several times cheaper on the larger
+  // Krylov spaces; the checks placed where the residual's decay says it converges, and the basis
+  // orthogonalised by classical Gram-Schmidt twice (matrix-vector products) instead of the
+  // modified form twice (the same to rounding, faster).
   bool lean_checks = false;
 };
 
@@ -62,10 +65,10 @@ inline bool hessenberg_dominant(const Eigen::MatrixXd& Hk, std::complex<double>*
       i += 1;
     }
   }
-  // (H - theta I) is singular to rounding: shift by a little so that LU's solution is the
-  // eigenvector grown by the inverse of the shift.
-  // H - shift I is Hessenberg too: Gaussian elimination of its subdiagonal, swapping two adjacent
-  // rows where the lower holds the larger pivot, costs O(k^2) (a general LU: k^3).
+  // (H - theta I) is singular to rounding: shift by a little so that the solution is the
+  // eigenvector grown by the inverse of the shift. H - shift I is Hessenberg too: Gaussian
+  // elimination of its subdiagonal, swapping two adjacent rows where the lower holds the larger
+  // pivot, costs O(k^2) (a general LU: k^3).
   using cd = std::complex<double>;
   const cd shift = best * (1.0 + 1e-10) + cd(1e-300, 0.0);
   Eigen::MatrixXcd A = Hk.cast<cd>();
