@@ -235,28 +235,19 @@ void SplitMonodromy::apply(Eigen::Ref<const Eigen::VectorXd> in, Eigen::VectorXd
   }
   // Each pass over the modes of one direction ([b, e): x or y) also sums their displacements, the
   // tool's in that direction, after it.
-  const auto free_flow = [=](int b, int e) {
+  const auto flow = [=](const double* qq, const double* qv, const double* vq, const double* vv, int b, int e) {
     double s = 0.0;
 #pragma omp simd reduction(+ : s)
     for (int p = b; p < e; ++p) {
-      const double qp = fqq[p] * q[p] + fqv[p] * v[p];
-      v[p] = fvq[p] * q[p] + fvv[p] * v[p];
+      const double qp = qq[p] * q[p] + qv[p] * v[p];
+      v[p] = vq[p] * q[p] + vv[p] * v[p];
       q[p] = qp;
       s += qp;
     }
     return s;
   };
-  const auto half_flow = [=](int b, int e) {
-    double s = 0.0;
-#pragma omp simd reduction(+ : s)
-    for (int p = b; p < e; ++p) {
-      const double qp = hqq[p] * q[p] + hqv[p] * v[p];
-      v[p] = hvq[p] * q[p] + hvv[p] * v[p];
-      q[p] = qp;
-      s += qp;
-    }
-    return s;
-  };
+  const auto free_flow = [=](int b, int e) { return flow(fqq, fqv, fvq, fvv, b, e); };
+  const auto half_flow = [=](int b, int e) { return flow(hqq, hqv, hvq, hvv, b, e); };
   // The kick of the cutting term (k: dt times its force per unit of the modal gain), the second
   // half flow and the delayed terms held over the interval (f: their force per unit gain).
   const auto kick_flow_forced = [=](int b, int e, double k, double f) {
