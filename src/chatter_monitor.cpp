@@ -210,13 +210,17 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
                 l >= highest - std::numbers::ln2 && settling_ == 0;
     }
   }
+  if (growing && growing_run_ == 0) growing_from_ = last_block_t_;
   growing_run_ = growing ? growing_run_ + 1 : 0;
   // Saturation while the engagement changes may be the change itself (a corner turns the static
   // deflection, a feed change steps it: the third difference of a step is the step): it counts
-  // once it holds for kPersist blocks. A vibration that decays (a transient: the first contact,
+  // once it holds for kPersist blocks spanning kPersistTime (the step of an exit or a feed
+  // change lasts some tooth periods: 15 and 30 ms over 30 % of the feed per tooth in c258 and
+  // c268 of `validate control --cases 300`, 3 blocks there). A vibration that decays (a transient: the first contact,
   // a step in the commanded velocity) is not saturated chatter, however large: saturation waits
   // for a fit that does not show a clear decay.
   const bool over = level > kSaturated * feed_per_tooth;
+  if (over && saturated_run_ == 0) saturated_from_ = last_block_t_;
   saturated_run_ = over ? saturated_run_ + 1 : 0;
   const bool decaying = blocks_ >= kMinBlocks && growth_ < -kConfidence * growth_se_;
   // ... nor one that falls from a peak over the last kPersist blocks (by a fifth or more: a step's
@@ -226,18 +230,19 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
   };
   const bool falling = blocks_ >= kPersist && at(0) < at(kPersist - 1) - std::log(1.25);
   const bool saturated = over && blocks_ >= kMinBlocks && !decaying && !falling &&
-                         (settling_ == 0 || saturated_run_ >= kPersist);
+                         (settling_ == 0 || (saturated_run_ >= kPersist && t - saturated_from_ >= kPersistTime));
   // While the engagement changes, growth is not told from the change: the flag does not rise by
   // growth, and clears only on a clear decay.
   if (settling_ == 0 || decaying || saturated) quiet_run_ = growing || saturated ? 0 : quiet_run_ + 1;
   if (!chatter_) {
-    if (growing_run_ >= kPersist || saturated) {
+    if ((growing_run_ >= kPersist && t - growing_from_ >= kPersistTime) || saturated) {
       chatter_ = true;
       flagged_at_ = t;
     }
   } else if (quiet_run_ >= kQuiet) {
     chatter_ = false;
   }
+  last_block_t_ = t;
 }
 
 }  // namespace dexelmill

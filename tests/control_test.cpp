@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,46 @@ TEST(Monitor, NoFlagForDecayingSteadyOrStaticChanges) {
   }
   // (A tanh-shaped step is not refused: its tails are exponentials of the static deflection,
   // which is what growth is.)
+}
+
+TEST(Monitor, NoiseThatScattersFromBlockToBlockIsNotGrowthWhereTheTeethPassFast) {
+  // 4 teeth at 30000 rpm (2 kHz tooth frequency: a block of 8 periods is 4 ms), 20 us calls, a
+  // vibration at 1.5 kHz whose level scatters as the numerics' noise does (c76 of `validate
+  // control`: 3-7x from block to block): log-normal, e^(0.8 xi), xi a fresh standard normal
+  // every 4 ms (linear in between; fixed seed). Over 3 s (750 blocks) the fit's test passes 3
+  // times in a row by chance (the flag rose without the rule of kPersistTime: checked by
+  // disabling it); no flag with it. Growth at 30 1/s on top of that noise is flagged within the
+  // issue's bound (1 s).
+  struct Fast {
+    ChatterMonitor m;
+    std::vector<double> xi;
+    Fast() {
+      m.reset(2.0 * kPi / 4.0, 4);
+      std::mt19937 gen(27);
+      std::normal_distribution<double> n;
+      for (int k = 0; k < 1501; ++k) xi.push_back(n(gen));
+    }
+    double level(double t) const {
+      const double u = t / 4e-3;
+      const auto k = static_cast<std::size_t>(u);
+      return 2e-8 * std::exp(0.8 * (xi[k] + (u - k) * (xi[k + 1] - xi[k])));
+    }
+    double run(double t0, double t1, double sigma) {
+      double first = -1.0;
+      for (double t = t0; t < t1; t += 20e-6) {
+        const double a = level(t) * std::exp(sigma * std::max(0.0, t - t0));
+        const Vec2 d{20e-6 + a * std::sin(2.0 * kPi * 1500.0 * t), 6e-6};
+        m.update(t, 2.0 * kPi * 500.0 * t, d, 25e-6, true);
+        if (m.chatter() && first < 0.0) first = t;
+      }
+      return first;
+    }
+  };
+  Fast f;
+  EXPECT_LT(f.run(0.0, 3.0, 0.0), 0.0);
+  const double first = f.run(3.0, 5.0, 30.0);
+  ASSERT_GE(first, 0.0);
+  EXPECT_LT(first, 4.0);
 }
 
 TEST(Monitor, GrowthDuringAnEngagementChangeIsFlaggedOnceItSettles) {

@@ -19,9 +19,9 @@
 //   the commanded feed per tooth does (by more than 1e-3 from block to block: a feed or speed
 //   change, the adaptive feed acting), and for the 8 blocks of the fit after it, growth is not
 //   told from the change: no block counts as growing, and the flag clears only on a clear decay.
-//   Chatter is flagged after 3 growing blocks in a row (about 0.24 s at 100 Hz tooth frequency),
-//   or at once when the vibration exceeds 30 % of the feed per tooth (saturated chatter, the tool
-//   leaving the cut, as the offline criterion's steady rule).
+//   Chatter is flagged after 3 growing blocks in a row spanning 0.1 s or more (about 0.24 s at
+//   100 Hz tooth frequency), or at once when the vibration exceeds 30 % of the feed per tooth
+//   (saturated chatter, the tool leaving the cut, as the offline criterion's steady rule).
 // - It clears after 8 blocks in a row neither growing nor saturated (a vibration that stopped
 //   growing below saturation, or decays once the speed was changed); out of the cut for more than
 //   two periods the monitor starts afresh.
@@ -44,6 +44,14 @@ class ChatterMonitor {
   static constexpr int kBlocks = 8;      // blocks in the fit (0.64 s at 100 Hz tooth frequency)
   static constexpr int kMinBlocks = 6;   // blocks before a first decision
   static constexpr int kPersist = 3;     // growing blocks in a row before the flag rises
+  // s: ... spanning at least this. Where the teeth pass fast, 3 blocks are a few milliseconds (8
+  // periods of 0.47 ms: c76 of `validate control`, 25555 rev/min, 5 teeth), less than the
+  // structure's own memory (1 / (zeta omega) = 2.7 ms there): blocks of the numerics' noise
+  // scatter 3-7x from one to the next, and in 400 of them the fit's test (2.5 standard errors)
+  // passes 3 times in a row by chance. Growth that persists for a tenth of the second the flag is
+  // due in is no chance; where blocks are 33 ms or longer (tooth frequencies below 240 Hz,
+  // Table 2's 100 Hz) 3 blocks span it already.
+  static constexpr double kPersistTime = 0.1;
   static constexpr int kQuiet = 8;       // blocks neither growing nor saturated before it clears
   static constexpr double kConfidence = 2.5;   // standard errors
   static constexpr double kSaturated = 0.3;    // of the feed per tooth
@@ -104,10 +112,12 @@ class ChatterMonitor {
   int in_block_ = 0;
   double block_start_t_ = 0.0, last_sample_t_ = 0.0;  // the sample before the block's first, the last
   int saturated_run_ = 0;
+  double saturated_from_ = 0.0;  // the block before the run of saturated ones
   // the fit's ring of (time, log level)
   std::array<double, kBlocks> block_t_{}, block_l_{};
   int blocks_ = 0, head_ = 0;
   int growing_run_ = 0, quiet_run_ = 0;
+  double growing_from_ = 0.0, last_block_t_ = 0.0;  // the block before the run of growing ones, the last
   double growth_ = 0.0, growth_se_ = 0.0;
   double level_ = 0.0;
   bool chatter_ = false;
