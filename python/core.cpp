@@ -208,7 +208,7 @@ PYBIND11_MODULE(_core, m) {
                         "The online chatter detector of the HAL component, fed one Output per cycle")
       .def(py::init([](const Simulator& sim) {
              auto p = std::make_unique<PyMonitor>();
-             p->monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+             p->monitor.reset(sim.tool());
              return p;
            }),
            py::arg("simulator"))

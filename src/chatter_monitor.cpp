@@ -12,10 +12,38 @@ void ChatterMonitor::reset(double pitch, int teeth) noexcept {
   teeth_ = std::max(1, teeth);
 }
 
+void ChatterMonitor::reset(const Tool& tool) noexcept {
+  const int n = tool.teeth;
+  bool even = n >= 3 && tool.runout;
+  for (int j = 0; j < n && even; ++j) {
+    if (tool.runout_radial[static_cast<std::size_t>(j)] != 0.0) even = false;
+    const double want = tool.angle[0] + 2.0 * std::numbers::pi * j / n;
+    if (std::abs(tool.angle[static_cast<std::size_t>(j)] - want) > 1e-12) even = false;
+  }
+  if (!even) {
+    reset(tool.period_angle, n);
+    return;
+  }
+  reset(2.0 * std::numbers::pi / n, n);
+  // (1 - z^-1)^3 (1 - 2 c z^-1 + z^-2) / (2 (1 + c)), c = cos(2 pi / N): the third difference's
+  // taps 1, -3, 3, -1 convolved with the notch's 1, -2c, 1.
+  const double c = std::cos(2.0 * std::numbers::pi / n), g = 1.0 / (2.0 * (1.0 + c));
+  const double third[4] = {1.0, -3.0, 3.0, -1.0}, notch[3] = {1.0, -2.0 * c, 1.0};
+  notch_ = {};
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 3; ++b) notch_[static_cast<std::size_t>(a + b)] += g * third[a] * notch[b];
+  }
+  unit_ = n;
+  notched_ = true;
+}
+
 void ChatterMonitor::rest() noexcept {
   ChatterMonitor fresh;
   fresh.pitch_ = pitch_;
   fresh.teeth_ = teeth_;
+  fresh.notch_ = notch_;
+  fresh.unit_ = unit_;
+  fresh.notched_ = notched_;
   fresh.flagged_at_ = flagged_at_;
   fresh.angle_total_ = angle_total_;
   fresh.last_angle_ = last_angle_;
@@ -121,18 +149,24 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   const auto j = static_cast<std::size_t>(phase_);
   phase_ = (phase_ + 1) % kPhases;
   auto& h = hist_[j];
-  h[0] = h[1];
-  h[1] = h[2];
-  h[2] = h[3];
-  h[3] = p;
-  if (have_ < 4) {
+  for (std::size_t k = 0; k + 1 < h.size(); ++k) h[k] = h[k + 1];
+  h[5] = p;
+  if (have_ < (notched_ ? 6 : 4)) {
     if (phase_ == 0) ++have_;  // a whole period of samples
     last_sample_t_ = t;
     return;
   }
-  // Third difference: p3 - 3 p2 + 3 p1 - p0.
-  const double ex = h[3].x - 3.0 * h[2].x + 3.0 * h[1].x - h[0].x;
-  const double ey = h[3].y - 3.0 * h[2].y + 3.0 * h[1].y - h[0].y;
+  double ex = 0.0, ey = 0.0;
+  if (notched_) {
+    for (std::size_t k = 0; k < 6; ++k) {
+      ex += notch_[k] * h[5 - k].x;
+      ey += notch_[k] * h[5 - k].y;
+    }
+  } else {
+    // Third difference: p3 - 3 p2 + 3 p1 - p0.
+    ex = h[5].x - 3.0 * h[4].x + 3.0 * h[3].x - h[2].x;
+    ey = h[5].y - 3.0 * h[4].y + 3.0 * h[3].y - h[2].y;
+  }
   sum_e2_ += ex * ex + ey * ey;
   sum_p2_ += p.x * p.x + p.y * p.y;
   sum_p_.x += p.x;
@@ -145,7 +179,13 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   // most kBlockTime, so that the fit's window stays within the time chatter must be told in.
   if (phase_ != 0) return;
   const int periods = in_block_ / kPhases;
-  if (periods < kBlock && !(periods >= kMinBlock && t - block_start_t_ >= kBlockTime)) return;
+  if (unit_ > 1) {
+    // Whole revolutions (the block means hold the runout's sinusoid whole): kBlock periods or
+    // more, one revolution where that takes kBlockTime.
+    if (periods % unit_ != 0 || (periods < kBlock && t - block_start_t_ < kBlockTime)) return;
+  } else if (periods < kBlock && !(periods >= kMinBlock && t - block_start_t_ >= kBlockTime)) {
+    return;
+  }
   const double nb = in_block_;
   const double level = std::sqrt(sum_e2_ / nb), rms = std::sqrt(sum_p2_ / nb);
   // The engagement changing (not linearly, as a depth ramp does): the second difference of the

@@ -28,7 +28,7 @@ void Process::reset() noexcept {
   if (!fixed_) sim_->set_clockwise(false);  // undecided again (reset: nothing is cut)
   chosen_ = 0;
   reversed_ = false;
-  monitor_.reset(simulator().tool().period_angle, simulator().tool().teeth);
+  monitor_.reset(simulator().tool());
   meter_.reset();
   if (control_) control_->reset();
 }

@@ -145,6 +145,49 @@ TEST(Monitor, NoiseThatScattersFromBlockToBlockIsNotGrowthWhereTheTeethPassFast)
   EXPECT_LT(first, 4.0);
 }
 
+TEST(Monitor, AnEccentricAxisIsCancelledOncePerToothAndPeriodDoublingStillSeen) {
+  // 4 evenly spaced teeth on an eccentric axis at 3000 rpm (50 Hz spindle, 200 Hz teeth): the
+  // forced vibration has lines at the spindle frequency and its sidebands around the tooth
+  // harmonics (50, 150, 250 Hz), all the first harmonic of the tooth's index once sampled per
+  // tooth period. The notch cancels them: a 5 um forced vibration leaves a level below 1e-9 m
+  // (round-off and the interpolation) and no flag; growth at 5 1/s from 1e-12 m at 80 Hz is
+  // flagged within 1 s. Saturated period-doubling chatter (a steady 20 um at 100 Hz, half the
+  // tooth frequency, 80 % of the feed per tooth: the tool leaves the cut) is flagged within 1 s;
+  // it repeats every revolution for an even N, so once-per-revolution samples (the fallback,
+  // before) cancel it with the runout and never flag it (c193 of `validate control --cases
+  // 300`: its chatter locked there, unflagged).
+  ToolParams params;
+  params.radius = 0.006;
+  params.teeth = 4;
+  params.runout_offset = 1e-5;
+  const Tool tool = Tool::compile(params);
+  const auto run = [](ChatterMonitor& m, double growing, double flip) {
+    double first = -1.0;
+    for (double t = 0.0; t < 2.0; t += 1e-4) {
+      const double forced = 5e-6 * std::sin(2.0 * kPi * 50.0 * t + 0.3) + 2e-6 * std::sin(2.0 * kPi * 150.0 * t) +
+                            1e-6 * std::cos(2.0 * kPi * 250.0 * t);
+      const double v = growing * 1e-12 * std::exp(5.0 * t) * std::sin(2.0 * kPi * 80.0 * t) +
+                       flip * std::sin(2.0 * kPi * 100.0 * t + 0.4);
+      m.update(t, 2.0 * kPi * 50.0 * t, {20e-6 + forced + v, 6e-6 + 0.5 * forced}, 25e-6, true);
+      if (m.chatter() && first < 0.0) first = t;
+    }
+    return first;
+  };
+  ChatterMonitor notched;
+  notched.reset(tool);
+  EXPECT_LT(run(notched, 0.0, 0.0), 0.0);
+  EXPECT_LT(notched.level_m(), 1e-9);
+  for (const auto& [growing, flip] : {std::pair{1.0, 0.0}, std::pair{0.0, 20e-6}}) {
+    notched.reset(tool);
+    const double first = run(notched, growing, flip);
+    ASSERT_GE(first, 0.0) << growing << " " << flip;
+    EXPECT_LT(first, 1.0) << growing << " " << flip;
+  }
+  ChatterMonitor per_revolution;
+  per_revolution.reset(tool.period_angle, tool.teeth);
+  EXPECT_LT(run(per_revolution, 0.0, 20e-6), 0.0);
+}
+
 TEST(Monitor, GrowthDuringAnEngagementChangeIsFlaggedOnceItSettles) {
   // Chatter that starts while the engagement still changes (growth at 4 1/s from 1e-12 m during
   // a 1 s smoothstep): no decision while it changes, the flag within 1 s after it settles.

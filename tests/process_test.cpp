@@ -49,7 +49,7 @@ TEST(Process, IsTheSimulatorMonitorAndControllerWiredByHand) {
   Process process(sc.model, Process::Direction::fixed, &params, table());
   Simulator sim(sc.model);
   ChatterMonitor monitor;
-  monitor.reset(sim.tool().period_angle, sim.tool().teeth);
+  monitor.reset(sim.tool());
   EngagementMeter meter;
   Controller control(params, table(), sim.tool());
   ProcessOutput po;

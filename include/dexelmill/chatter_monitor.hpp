@@ -32,6 +32,7 @@
 
 #include "dexelmill/geometry.hpp"
 #include "dexelmill/io.hpp"
+#include "dexelmill/tool.hpp"
 
 namespace dexelmill {
 
@@ -64,6 +65,16 @@ class ChatterMonitor {
   // pitch: the period angle of the cut (rad): a tooth pitch, a revolution for variable pitch.
   // teeth: for the feed per tooth in observe().
   void reset(double pitch, int teeth = 1) noexcept;
+  // The tool's: its period angle, except for evenly spaced teeth (3 or more) on an eccentric
+  // axis (runout_offset, no tooth's own radial runout). The eccentricity changes each tooth's chip
+  // by the first harmonic of the tooth's index, e (cos theta_j - cos theta_(j-1)) along the feed,
+  // so the forced vibration sampled once per tooth period is a constant plus one sinusoid at the
+  // spindle frequency. The samples are taken per tooth period and the sinusoid is cancelled
+  // exactly by the notch (1 - 2 cos(2 pi / N) z^-1 + z^-2) on top of the third difference
+  // (normalised to gain 1 at half the tooth frequency): once-per-revolution samples (the
+  // fallback) would take N times longer, and cancel period-doubling chatter (at half the tooth
+  // frequency, which repeats every revolution for an even N) with the runout.
+  void reset(const Tool& tool) noexcept;
   // The usual call, once per cycle after Simulator::update: the deflection (x - u), the cumulative
   // angle (from the wrapped one), the commanded feed per tooth (from the commanded positions, not
   // the vibrating tool's) and whether the tool cut this cycle. rpm: the speed's magnitude.
@@ -98,10 +109,16 @@ class ChatterMonitor {
   std::array<double, 4> call_t_{}, call_a_{};
   std::array<Vec2, 4> call_d_{};
   int calls_ = 0;
-  // each phase's last four samples (newest last), the phase of the next sample, and how many
-  // whole periods there are (up to 4)
-  std::array<std::array<Vec2, 4>, kPhases> hist_{};
+  // each phase's last six samples (newest last), the phase of the next sample, and how many
+  // whole periods there are (up to 6)
+  std::array<std::array<Vec2, 6>, kPhases> hist_{};
   int phase_ = 0, have_ = 0;
+  // the eccentric axis' notch (see reset(const Tool&)): its taps on the samples from the newest,
+  // the teeth a block's periods come in multiples of (a revolution: its mean holds the forced
+  // vibration's whole sinusoid), and whether it is on
+  std::array<double, 6> notch_{};
+  int unit_ = 1;
+  bool notched_ = false;
   // the current block
   double sum_e2_ = 0.0, sum_p2_ = 0.0;
   Vec2 sum_p_{};
