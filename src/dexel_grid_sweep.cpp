@@ -170,17 +170,21 @@ double DexelGrid::cut(const StepContext& ctx, const ToothSweep& t, double /*held
       if (h > bound) h = std::max(0.0, bound);
     }
   }
-  // This blade's passage over the step: the bins after dir0's up to dir1's (the spindle turns
-  // counter-clockwise in the model's frame), the centre interpolated across them.
+  // This blade's passage over the step: the bins it left, from dir0's up to dir1's (the spindle
+  // turns counter-clockwise in the model's frame), the centre interpolated across them. Not the
+  // bin it is in: while it stays there (a step's turn below a bin's width, 2 pi / 1024) the bin
+  // must still hold the blade before it, or the bound would measure this blade against itself a
+  // step ago (it did: chips clipped to a micrometre, and no chatter on the general workpiece at
+  // 1000 rev/min and dt 26 us, c201 of `validate control --cases 300`).
   const int b0 = passage_bin(t.dir0);
   int n = b1 - b0;
   if (n < 0) n += kPassageBins;
   if (ctx.dphi >= kTwoPi) n = kPassageBins;
-  for (int i = 1; i <= n; ++i) {
+  for (int i = 0; i < n; ++i) {
     int b = b0 + i;
     if (b >= kPassageBins) b -= kPassageBins;
     Passage& p = passage_[static_cast<std::size_t>(b)];
-    p.centre = ctx.tcp0 + (static_cast<double>(i) / n) * ctx.dT;
+    p.centre = ctx.tcp0 + (static_cast<double>(i + 1) / n) * ctx.dT;
     p.angle = t.me.angle;
   }
   return h;

@@ -191,6 +191,30 @@ TEST(General, AgreesWithTheSingleFieldOnThePapersSlot) {
   EXPECT_NEAR(a.summary.fx.mean, b.summary.fx.mean, 0.045);
 }
 
+// The same slot with a step that turns the spindle by a fifth of a passage bin (2 pi / 1024 rad,
+// the chip bound's directions: DexelGrid::Passage), as automatic substeps and fine steps do: the
+// bound must compare a blade with the blade before it, not with itself a step ago. Before the fix
+// it did, and clipped the chips to a micrometre whenever a blade stayed in a bin for a step: Table
+// 2's slot at dt 2e-5 s gave a mean torque of 1.40 instead of 6.37 N m, and an unstable slot on
+// the general workpiece never chattered (c201 of `validate control --cases 300`). The same bounds
+// as above, and the single field at the same step within 0.1 %.
+TEST(General, AStepShorterThanAPassageBinKeepsTheWholeChip) {
+  Scenario single = table1_scenario();
+  single.model.tool.teeth = 4;
+  single.duration = 1.5;
+  const double omega = single.rpm * 2.0 * kPi / 60.0;
+  single.model.dt = 2.0 * kPi / 1024.0 / 5.0 / omega;
+  Scenario general = single;
+  general.model.workpiece.general = true;
+  general.model.workpiece.spacing = 1e-4;
+  const auto a = analysis::run(single), b = analysis::run(general);
+  ASSERT_TRUE(a.summary.window.found && b.summary.window.found);
+  EXPECT_NEAR(b.summary.fx.mean, -45.0, 0.045);
+  EXPECT_NEAR(b.summary.fy.mean, -75.0, 0.075);
+  EXPECT_NEAR(a.summary.fx.mean, b.summary.fx.mean, 0.045);
+  EXPECT_NEAR(a.summary.torque.mean, b.summary.torque.mean, 1e-3 * std::abs(a.summary.torque.mean));
+}
+
 // reset() restores the initial workpiece without allocating; the same run twice is bit-identical.
 TEST(General, ResetRepeatsTheRunBitForBit) {
   Scenario sc = parse_scenario(crossing_slots(8), "cross.toml");
