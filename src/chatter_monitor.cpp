@@ -13,14 +13,15 @@ void ChatterMonitor::reset(double pitch, int teeth) noexcept {
 }
 
 void ChatterMonitor::reset(const Tool& tool) noexcept {
+  // Alike teeth on an eccentric axis: 3 or more, evenly spaced, no tooth's own radial runout.
   const int n = tool.teeth;
-  bool even = n >= 3 && tool.runout;
-  for (int j = 0; j < n && even; ++j) {
-    if (tool.runout_radial[static_cast<std::size_t>(j)] != 0.0) even = false;
-    const double want = tool.angle[0] + 2.0 * std::numbers::pi * j / n;
-    if (std::abs(tool.angle[static_cast<std::size_t>(j)] - want) > 1e-12) even = false;
+  bool eccentric_only = n >= 3 && tool.runout;
+  for (int j = 0; j < n && eccentric_only; ++j) {
+    if (tool.runout_radial[static_cast<std::size_t>(j)] != 0.0) eccentric_only = false;
+    const double even = tool.angle[0] + 2.0 * std::numbers::pi * j / n;
+    if (std::abs(tool.angle[static_cast<std::size_t>(j)] - even) > 1e-12) eccentric_only = false;
   }
-  if (!even) {
+  if (!eccentric_only) {
     reset(tool.period_angle, n);
     return;
   }
@@ -256,9 +257,9 @@ void ChatterMonitor::block(double t, double level, double floor, double feed_per
   // deflection, a feed change steps it: the third difference of a step is the step): it counts
   // once it holds for kPersist blocks spanning kPersistTime (the step of an exit or a feed
   // change lasts some tooth periods: 15 and 30 ms over 30 % of the feed per tooth in c258 and
-  // c268 of `validate control --cases 300`, 3 blocks there). A vibration that decays (a transient: the first contact,
-  // a step in the commanded velocity) is not saturated chatter, however large: saturation waits
-  // for a fit that does not show a clear decay.
+  // c268 of `validate control --cases 300`, 3 blocks there). A vibration that decays (a
+  // transient: the first contact, a step in the commanded velocity) is not saturated chatter,
+  // however large: saturation waits for a fit that does not show a clear decay.
   const bool over = level > kSaturated * feed_per_tooth;
   if (over && saturated_run_ == 0) saturated_from_ = last_block_t_;
   saturated_run_ = over ? saturated_run_ + 1 : 0;
