@@ -73,6 +73,12 @@ TEST(Scenario, CrossFieldChecks) {
   expect_error("[workpiece]\nx = [0.0, 5e-109]\n", {"workpiece.x[1] = 5e-109", "at least 1e-06 m after x[0]"});
   expect_error("[workpiece]\noutline = [[0.0, 0.0], [1e-7, 0.0], [1e-7, 1e-7]]\n", {"workpiece.x[1] = 1e-07", "workpiece.outline's extent"});
   expect_error("[simulation]\ndt = 1e-3\nduration = 1e-4\n", {"simulation.duration", "shorter than one cycle"});
+  // The fuzzer's programme on an 8 m outline at 1 um (8.15e6 lines): refused by the grid's size
+  // before the programme's intervals are counted line by line (that ran past the fuzzer's 20 s).
+  expect_error("[path]\nstart = [-0.015, 0.0]\nfeed = 0.01\n[[path.segment]]\nto = [0.0, 0.0]\ndepth = 0.002\n"
+               "[[path.segment]]\nto = [0.04, 5.0]\n[workpiece]\n"
+               "outline = [[0.0, -0.06], [0.06, -0.03], [0.06, 8.03], [0.0, 0.03]]\nspacing = 1.0e-6\n",
+               {"workpiece.spacing = 1e-06 m gives 8150000 lines", "more than the 2 GB allowed"});
   expect_error("[tool]\nteeth = 3\npitch_deg = [100, 100, 100]\n", {"tool.pitch_deg adds up to 300"});
   expect_error("[tool]\nteeth = 3\npitch_deg = [180, 180]\n", {"tool.pitch_deg has 2 elements"});
 }
