@@ -35,7 +35,6 @@ void ChatterMonitor::reset(const Tool& tool) noexcept {
     for (int b = 0; b < 3; ++b) notch_[static_cast<std::size_t>(a + b)] += g * third[a] * notch[b];
   }
   unit_ = n;
-  notched_ = true;
 }
 
 void ChatterMonitor::rest() noexcept {
@@ -44,7 +43,6 @@ void ChatterMonitor::rest() noexcept {
   fresh.teeth_ = teeth_;
   fresh.notch_ = notch_;
   fresh.unit_ = unit_;
-  fresh.notched_ = notched_;
   fresh.flagged_at_ = flagged_at_;
   fresh.angle_total_ = angle_total_;
   fresh.last_angle_ = last_angle_;
@@ -152,13 +150,13 @@ void ChatterMonitor::sample(double t, Vec2 p, double feed_per_tooth) noexcept {
   auto& h = hist_[j];
   for (std::size_t k = 0; k + 1 < h.size(); ++k) h[k] = h[k + 1];
   h[5] = p;
-  if (have_ < (notched_ ? 6 : 4)) {
+  if (have_ < (unit_ > 1 ? 6 : 4)) {
     if (phase_ == 0) ++have_;  // a whole period of samples
     last_sample_t_ = t;
     return;
   }
   double ex = 0.0, ey = 0.0;
-  if (notched_) {
+  if (unit_ > 1) {
     for (std::size_t k = 0; k < 6; ++k) {
       ex += notch_[k] * h[5 - k].x;
       ey += notch_[k] * h[5 - k].y;

@@ -81,12 +81,21 @@ void validate_structure(const StructureParams& s, double dt) {
 
 }  // namespace
 
+double Model::grid_lines() const noexcept {
+  const WorkpieceParams& w = workpiece;
+  if (!(w.general && w.spacing > 0.0)) return 0.0;
+  return std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing);
+}
+
+double Model::grid_bytes() const noexcept {
+  return 2.0 * grid_lines() * workpiece.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
+}
+
 double Model::material_bytes() const noexcept {
   const WorkpieceParams& w = workpiece;
   double per = 0.0;
   if (w.general && w.spacing > 0.0) {
-    const double lines = std::ceil((w.x_end - w.x_begin) / w.spacing) + std::ceil((w.y_end - w.y_begin) / w.spacing);
-    per = 2.0 * lines * w.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
+    per = grid_bytes();
   } else {
     per = static_cast<double>(w.capacity) * static_cast<double>(DexelField::bytes_per_dexel());
   }
@@ -188,9 +197,7 @@ void Model::validate() const {
     if (!workpiece.outline.empty()) check_outline(workpiece.outline, "workpiece.outline");
     check("workpiece.spacing", workpiece.spacing);
     check("workpiece.intervals", workpiece.intervals);
-    const double lines = std::ceil((workpiece.x_end - workpiece.x_begin) / workpiece.spacing) +
-                         std::ceil((workpiece.y_end - workpiece.y_begin) / workpiece.spacing);
-    const double bytes = 2.0 * lines * workpiece.intervals * static_cast<double>(DexelGrid::bytes_per_interval());
+    const double lines = grid_lines(), bytes = grid_bytes();
     if (bytes > kMaxGridBytes) {
       throw ConfigError(text::format(
           "workpiece.spacing = {:g} m gives {:.0f} lines of {} intervals over the {:g} x {:g} m "

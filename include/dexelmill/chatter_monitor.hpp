@@ -114,11 +114,10 @@ class ChatterMonitor {
   std::array<std::array<Vec2, 6>, kPhases> hist_{};
   int phase_ = 0, have_ = 0;
   // the eccentric axis' notch (see reset(const Tool&)): its taps on the samples from the newest,
-  // the teeth a block's periods come in multiples of (a revolution: its mean holds the forced
-  // vibration's whole sinusoid), and whether it is on
+  // and the teeth a block's periods come in multiples of (a revolution: its mean holds the forced
+  // vibration's whole sinusoid; 1 without the notch)
   std::array<double, 6> notch_{};
   int unit_ = 1;
-  bool notched_ = false;
   // the current block
   double sum_e2_ = 0.0, sum_p2_ = 0.0;
   Vec2 sum_p_{};

@@ -65,6 +65,10 @@ struct Model {
   }
   // Memory of the workpiece's material over all slices (bytes), as the simulator will hold it.
   double material_bytes() const noexcept;
+  // The general workpiece's dexel lines (both families) and one grid's memory (bytes) at the
+  // intervals set; 0 for the single field.
+  double grid_lines() const noexcept;
+  double grid_bytes() const noexcept;
   // Most process steps a cycle can have.
   int steps_per_cycle_limit() const noexcept { return max_angle_per_step > 0.0 ? max_substeps : substeps; }
 };

@@ -422,12 +422,7 @@ CapacityNeed intervals_needed(const Scenario& sc) {
   if (!m.workpiece.general || sc.program.empty()) return need;
   // A grid the model refuses (more than kMaxGridBytes: Model::validate says why and what to change)
   // is not counted line by line: that took minutes for a 8 m outline at 1 um (fuzz_scenario).
-  const double grid_lines = std::ceil((m.workpiece.x_end - m.workpiece.x_begin) / m.workpiece.spacing) +
-                            std::ceil((m.workpiece.y_end - m.workpiece.y_begin) / m.workpiece.spacing);
-  if (!(2.0 * grid_lines * std::max(1, m.workpiece.intervals) * static_cast<double>(DexelGrid::bytes_per_interval()) <=
-        kMaxGridBytes)) {
-    return need;
-  }
+  if (!(m.grid_bytes() <= kMaxGridBytes)) return need;
   const double r = m.tool.radius, spacing = m.workpiece.spacing;
   const Path& p = sc.program;
   // The moves as chords, in order.
